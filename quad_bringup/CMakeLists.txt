@@ -1,0 +1,27 @@
+cmake_minimum_required(VERSION 3.10)
+project(quad_bringup)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+add_compile_options(-Wall -Wextra)
+
+find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode)
+find_package(Eigen3 REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES quad_bringup_core
+  CATKIN_DEPENDS roscpp quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode
+  DEPENDS EIGEN3
+)
+
+# ---- ROS-free core: grasp metrics used by the bag tools and the integration tests
+add_library(quad_bringup_core src/grasp_metrics.cpp)
+target_include_directories(quad_bringup_core PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+
+install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_bringup_core test/test_grasp_metrics.cpp)
+  target_link_libraries(test_bringup_core quad_bringup_core gtest_main)
+endif()

@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.10)
+project(quad_grasp_planner)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+add_compile_options(-Wall -Wextra)
+
+find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs)
+find_package(Eigen3 REQUIRED)
+find_package(Boost REQUIRED)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES quad_grasp_planner_core
+  CATKIN_DEPENDS roscpp quad_grasp_msgs
+  DEPENDS EIGEN3 Boost
+)
+
+# ---- ROS-free core: vehicle model, flat maps, B-splines, transfers, closures
+add_library(quad_grasp_planner_core
+  src/vehicle_params.cpp
+  src/flat_map.cpp
+  src/bspline.cpp
+  src/transfer.cpp
+  src/closure.cpp
+)
+target_include_directories(quad_grasp_planner_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
+
+install(TARGETS quad_grasp_planner_core
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+
+# ---- tests
+if(CATKIN_ENABLE_TESTING)
+  catkin_add_gtest(test_planner_core
+    test/test_vehicle_params.cpp
+    test/test_flat_map.cpp
+    test/test_bspline.cpp
+    test/test_closure.cpp
+  )
+  target_link_libraries(test_planner_core quad_grasp_planner_core gtest_main)
+endif()

@@ -1,0 +1,49 @@
+// Vehicle model of the quadrotor with gripper: physical parameters and rotor allocation.
+// Thesis ch. 2 (eq. 2.6-2.8), ch. 7 (force-form allocation, table 7.1); DESIGN.md section 2.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <string>
+
+namespace quad_grasp_planner {
+
+struct VehicleParams {
+  double mass = 0.74906;  // m [kg]
+  Eigen::Matrix3d inertia = (Eigen::Matrix3d() << 1.008e-2, -1.679e-4, -2.443e-10,  //
+                             -1.679e-4, 1.027e-2, -4.740e-6,                       //
+                             -2.443e-10, -4.740e-6, 1.946e-2)
+                                .finished();  // J, body frame, about the CoM [kg m^2]
+  double arm_length = 0.25;          // l: CoM to rotor axis [m]
+  double drag_to_thrust = 0.0035;    // c = k_M / k_F: yaw torque per unit rotor force [m]
+  double min_rotor_force = 0.0;      // F_i lower limit [N]
+  double max_rotor_force = 10.0;     // F_i upper limit [N]
+  double gripper_azimuth = M_PI / 4.0;       // alpha of B r_G [rad]
+  double gripper_zenith = 3.0 * M_PI / 4.0;  // beta of B r_G [rad]
+  double gripper_radius = 1.0;               // rho = |B r_G| [m]
+  double min_grasp_duration = 0.1;           // T_g,min: time the gripper needs to close [s]
+  double gravity = 9.81;                     // g [m/s^2], acting along -z_W
+
+  // Empty when the parameters describe a vehicle that can fly; otherwise names the first problem
+  // (which parameter, which value, which bound).
+  std::string validate() const;
+  bool isValid() const { return validate().empty(); }
+
+  // B r_G = rho (sin(beta) cos(alpha), sin(beta) sin(alpha), cos(beta)) [m], body frame.
+  Eigen::Vector3d gripperOffsetBody() const;
+
+  // Allocation: (u1, u2, u3, u4) = A (F1, F2, F3, F4) with
+  //   u1 = F1+F2+F3+F4, u2 = l(F2-F4), u3 = l(F3-F1), u4 = c(F1-F2+F3-F4).
+  Eigen::Matrix4d allocationMatrix() const;
+  // Thrust u1 [N] and body torque (u2, u3, u4) [N m] from the four rotor forces [N].
+  Eigen::Vector4d wrenchFromRotorForces(const Eigen::Vector4d& forces) const;
+  // The unique rotor forces that produce thrust u1 [N] and body torque [N m] (no saturation).
+  Eigen::Vector4d rotorForcesFromWrench(double thrust, const Eigen::Vector3d& torque_B) const;
+};
+
+// Rotor speeds [rad/s] from rotor forces [N] through F_i = k_F w_i^2 (thesis eq. 2.6), with the
+// thrust coefficient k_F [N s^2 / rad^2] > 0. Negative forces (not realisable) map to speed 0.
+Eigen::Vector4d rotorSpeedsFromForces(const Eigen::Vector4d& forces, double thrust_coefficient);
+
+}  // namespace quad_grasp_planner

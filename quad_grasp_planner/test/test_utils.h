@@ -1,0 +1,73 @@
+// Helpers shared by the planner core tests: seeded random inputs and finite differences.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Core>
+#include <functional>
+#include <random>
+
+#include "quad_grasp_planner/flat_map.h"
+
+namespace quad_grasp_planner {
+namespace testing {
+
+// Seeds every randomised test runs over.
+inline std::vector<unsigned> seeds() { return {1u, 2u, 3u, 5u, 8u, 13u, 21u, 34u}; }
+
+class Random {
+ public:
+  explicit Random(unsigned seed) : engine_(seed) {}
+  double uniform(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(engine_); }
+  Eigen::Vector3d vector(double magnitude) {
+    return Eigen::Vector3d(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)) * magnitude;
+  }
+
+ private:
+  std::mt19937 engine_;
+};
+
+// A smooth flat trajectory: position a degree-6 polynomial and yaw a degree-4 polynomial in t, so
+// every derivative is exact and non-trivial (non-hover).
+struct PolynomialFlatTrajectory {
+  Eigen::Matrix<double, 3, 7> p;  // position coefficients, column k multiplies t^k
+  Eigen::Matrix<double, 1, 5> y;  // yaw coefficients
+
+  explicit PolynomialFlatTrajectory(Random& rng, double scale = 1.0) {
+    for (int k = 0; k < 7; ++k) p.col(k) = rng.vector(scale * (k == 0 ? 3.0 : 1.0 / (k + 1)));
+    for (int k = 0; k < 5; ++k) y(k) = rng.uniform(-1.0, 1.0) * (k == 0 ? 3.0 : 0.5);
+  }
+
+  FlatOutput at(double t) const {
+    FlatOutput f;
+    Eigen::Vector3d* out[5] = {&f.position, &f.velocity, &f.acceleration, &f.jerk, &f.snap};
+    for (int d = 0; d < 5; ++d) {
+      Eigen::Vector3d v = Eigen::Vector3d::Zero();
+      for (int k = d; k < 7; ++k) v += p.col(k) * falling(k, d) * std::pow(t, k - d);
+      *out[d] = v;
+    }
+    double yd[3] = {0, 0, 0};
+    for (int d = 0; d < 3; ++d) {
+      for (int k = d; k < 5; ++k) yd[d] += y(k) * falling(k, d) * std::pow(t, k - d);
+    }
+    f.yaw = yd[0];
+    f.yaw_rate = yd[1];
+    f.yaw_acceleration = yd[2];
+    return f;
+  }
+
+  static double falling(int k, int d) {
+    double r = 1.0;
+    for (int i = 0; i < d; ++i) r *= (k - i);
+    return r;
+  }
+};
+
+// Central finite difference of a vector-valued function of time.
+template <typename F>
+auto centralDifference(F f, double t, double h = 1e-5) -> decltype(f(t)) {
+  return (f(t + h) - f(t - h)) / (2.0 * h);
+}
+
+}  // namespace testing
+}  // namespace quad_grasp_planner
