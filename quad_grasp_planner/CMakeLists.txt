@@ -8,6 +8,12 @@ add_compile_options(-Wall -Wextra)
 find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(Boost REQUIRED)
+find_package(NLopt CONFIG REQUIRED)
+if(TARGET NLopt::nlopt_cxx)
+  set(NLOPT_TARGET NLopt::nlopt_cxx)
+else()
+  set(NLOPT_TARGET NLopt::nlopt)
+endif()
 
 catkin_package(
   INCLUDE_DIRS include
@@ -23,10 +29,18 @@ add_library(quad_grasp_planner_core
   src/bspline.cpp
   src/transfer.cpp
   src/closure.cpp
+  src/min_time_transfer.cpp
+  src/grasp_planner.cpp
 )
 target_include_directories(quad_grasp_planner_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
+target_link_libraries(quad_grasp_planner_core PUBLIC ${NLOPT_TARGET})
 
-install(TARGETS quad_grasp_planner_core
+# ---- benchmark (plain executable: rosrun quad_grasp_planner planner_benchmark)
+add_executable(planner_benchmark benchmark/planner_benchmark.cpp)
+target_link_libraries(planner_benchmark quad_grasp_planner_core)
+
+install(TARGETS quad_grasp_planner_core planner_benchmark
+  RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
@@ -38,6 +52,8 @@ if(CATKIN_ENABLE_TESTING)
     test/test_flat_map.cpp
     test/test_bspline.cpp
     test/test_closure.cpp
+    test/test_min_time_transfer.cpp
+    test/test_grasp_planner.cpp
   )
   target_link_libraries(test_planner_core quad_grasp_planner_core gtest_main)
 endif()

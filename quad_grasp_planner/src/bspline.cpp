@@ -12,6 +12,7 @@ namespace quad_grasp_planner {
 BSpline::BSpline(int degree, Eigen::VectorXd knots, Eigen::MatrixXd control_points)
     : degree_(degree), knots_(std::move(knots)), control_points_(std::move(control_points)) {
   assert(knots_.size() == control_points_.rows() + degree_ + 1);
+  assert(degree_ <= kMaxDegree);
 }
 
 Eigen::VectorXd BSpline::clampedUniformKnots(int degree, int num_control_points, double t0,
@@ -45,12 +46,14 @@ int BSpline::findSpan(double t) const {
   return mid;
 }
 
-Eigen::MatrixXd BSpline::basisDerivatives(double t, int max_order, int* span_out) const {
+BSpline::BasisTable BSpline::basisDerivatives(double t, int max_order, int* span_out) const {
+  using Square = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDegree + 1, kMaxDegree + 1>;
+  using Column = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxDegree + 1, 1>;
   const int p = degree_;
   const int span = findSpan(t);
   t = std::clamp(t, startTime(), endTime());
-  Eigen::MatrixXd ndu(p + 1, p + 1);
-  Eigen::VectorXd left(p + 1), right(p + 1);
+  Square ndu(p + 1, p + 1);
+  Column left(p + 1), right(p + 1);
   ndu(0, 0) = 1.0;
   for (int j = 1; j <= p; ++j) {
     left(j) = t - knots_(span + 1 - j);
@@ -64,10 +67,10 @@ Eigen::MatrixXd BSpline::basisDerivatives(double t, int max_order, int* span_out
     }
     ndu(j, j) = saved;
   }
-  Eigen::MatrixXd ders = Eigen::MatrixXd::Zero(max_order + 1, p + 1);
+  BasisTable ders = BasisTable::Zero(max_order + 1, p + 1);
   for (int j = 0; j <= p; ++j) ders(0, j) = ndu(j, p);
   const int n = std::min(max_order, p);
-  Eigen::MatrixXd a(2, p + 1);
+  Eigen::Matrix<double, 2, Eigen::Dynamic, 0, 2, kMaxDegree + 1> a(2, p + 1);
   for (int r = 0; r <= p; ++r) {
     int s1 = 0, s2 = 1;
     a(0, 0) = 1.0;
@@ -103,7 +106,7 @@ Eigen::MatrixXd BSpline::basisDerivatives(double t, int max_order, int* span_out
 
 Eigen::MatrixXd BSpline::evaluate(double t, int max_order) const {
   int span = 0;
-  const Eigen::MatrixXd ders = basisDerivatives(t, max_order, &span);
+  const BasisTable ders = basisDerivatives(t, max_order, &span);
   return ders * control_points_.middleRows(span - degree_, degree_ + 1);
 }
 
@@ -118,6 +121,7 @@ bool BSpline::interpolateBoundary(int degree, double t0, double t1, const Eigen:
   if (end.rows() != k || end.cols() != start.cols()) return fail("boundary sizes differ");
   if (!(t1 > t0) || !std::isfinite(t0) || !std::isfinite(t1)) return fail("need t0 < t1, finite");
   if (!start.allFinite() || !end.allFinite()) return fail("non-finite boundary condition");
+  if (degree > kMaxDegree) return fail("degree above BSpline::kMaxDegree");
   if (k > degree) return fail("more boundary derivatives than the degree allows");
   if (n < degree + 1) return fail("too few control points for the degree");
   BSpline shape(degree, clampedUniformKnots(degree, n, t0, t1),
@@ -126,7 +130,7 @@ bool BSpline::interpolateBoundary(int degree, double t0, double t1, const Eigen:
   Eigen::MatrixXd b(n, start.cols());
   for (int side = 0; side < 2; ++side) {
     int span = 0;
-    const Eigen::MatrixXd ders = shape.basisDerivatives(side == 0 ? t0 : t1, k - 1, &span);
+    const BasisTable ders = shape.basisDerivatives(side == 0 ? t0 : t1, k - 1, &span);
     a.block(side * k, span - degree, k, degree + 1) = ders;
     b.middleRows(side * k, k) = side == 0 ? start : end;
   }

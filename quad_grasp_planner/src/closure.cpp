@@ -143,29 +143,30 @@ std::string ClosureTrajectory::create(const VehicleParams& vehicle, const Closur
           << " rad: cos(beta) = 0 makes ODE 6.12 singular";
       return formatReason(why);
     }
-    const double thrust_duration =
-        verticalThrustDuration(vehicle, p.xi, p.xi_rate, p.duration, std::min(1e-3, p.duration / 20));
-    if (thrust_duration < p.duration) {
-      why << "vertical closure (xi_g = " << p.xi << " rad, xi_dot_g = " << p.xi_rate
-          << " rad/s): thrust stays positive only for " << thrust_duration
-          << " s < T_g = " << p.duration << " s (eq. 6.11)";
-      return formatReason(why);
-    }
     R_R_B_ = rotY(beta - M_PI) * rotZ(M_PI - alpha);
-    // Integrate (6.12) once on a uniform grid; evaluate() refines with one RK4 step.
+    // Integrate (6.12) once on a uniform grid (evaluate() refines with one RK4 step) and check that
+    // the thrust (6.11) stays positive along it.
     const VerticalCircleOde ode = verticalOde(vehicle);
-    const int steps = std::max(1, static_cast<int>(std::ceil(p.duration / 1e-3)));
+    const int steps = std::max(4, static_cast<int>(std::ceil(p.duration / 1e-3)));
     grid_step_ = p.duration / steps;
     xi_grid_.resize(steps + 1);
     XiState x{p.xi, p.xi_rate};
-    xi_grid_[0] = x;
     namespace odeint = boost::numeric::odeint;
-    auto stepper = odeint::make_dense_output(1e-13, 1e-13, odeint::runge_kutta_dopri5<XiState>());
+    auto stepper = odeint::make_dense_output(1e-12, 1e-12, odeint::runge_kutta_dopri5<XiState>());
     std::vector<double> times(steps + 1);
     for (int i = 0; i <= steps; ++i) times[i] = i * grid_step_;
     int index = 0;
-    odeint::integrate_times(stepper, ode, x, times.begin(), times.end(), 1e-3,
+    odeint::integrate_times(stepper, ode, x, times.begin(), times.end(), grid_step_,
                             [this, &index](const XiState& s, double) { xi_grid_[index++] = s; });
+    for (int i = 0; i <= steps; ++i) {
+      if (!(thrust(i * grid_step_) > 0.0)) {
+        why << "vertical closure (xi_g = " << p.xi << " rad, xi_dot_g = " << p.xi_rate
+            << " rad/s): thrust stays positive only for about " << std::max(0, i - 1) * grid_step_
+            << " s < T_g = " << p.duration << " s (eq. 6.11)";
+        xi_grid_.clear();
+        return formatReason(why);
+      }
+    }
   }
   r_B_R_ = -R_R_B_ * vehicle.gripperOffsetBody();
 
@@ -175,7 +176,11 @@ std::string ClosureTrajectory::create(const VehicleParams& vehicle, const Closur
     return "closure attitude has an undefined yaw (pitch or roll at 90 deg)";
   }
   yaw0_ = yaw;
-  const int checks = p.closure_class == ClosureClass::kHorizontal ? 1 : 20;
+  // One pass over the closure: flat-map regularity and the range of the rotor forces (constant for
+  // the horizontal class).
+  min_force_ = std::numeric_limits<double>::infinity();
+  max_force_ = -std::numeric_limits<double>::infinity();
+  const int checks = p.closure_class == ClosureClass::kHorizontal ? 1 : kVerticalChecks;
   for (int i = 0; i <= checks; ++i) {
     VehicleState state;
     const double tau = p.duration * i / checks;
@@ -184,6 +189,8 @@ std::string ClosureTrajectory::create(const VehicleParams& vehicle, const Closur
       why << "closure passes a flat-map singularity at tau = " << tau << " s: " << toString(status);
       return formatReason(why);
     }
+    min_force_ = std::min(min_force_, state.rotor_forces.minCoeff());
+    max_force_ = std::max(max_force_, state.rotor_forces.maxCoeff());
   }
   return "";
 }
@@ -249,19 +256,9 @@ double ClosureTrajectory::thrust(double tau) const {
          m * g * std::cos(x[0] + beta);
 }
 
-bool ClosureTrajectory::rotorForceRange(int samples, double* min_force, double* max_force) const {
-  *min_force = std::numeric_limits<double>::infinity();
-  *max_force = -std::numeric_limits<double>::infinity();
-  const int n = params_.closure_class == ClosureClass::kHorizontal ? 1 : std::max(1, samples - 1);
-  for (int i = 0; i <= n; ++i) {
-    VehicleState state;
-    if (flatToState(vehicle_, evaluate(params_.duration * i / n), &state) != FlatMapStatus::kOk) {
-      return false;
-    }
-    *min_force = std::min(*min_force, state.rotor_forces.minCoeff());
-    *max_force = std::max(*max_force, state.rotor_forces.maxCoeff());
-  }
-  return true;
+void ClosureTrajectory::rotorForceRange(double* min_force, double* max_force) const {
+  *min_force = min_force_;
+  *max_force = max_force_;
 }
 
 double ClosureTrajectory::verticalThrustDuration(const VehicleParams& vehicle, double xi,

@@ -1,9 +1,50 @@
-// Transfer trajectories: B-spline interpolation of flat boundary conditions (thesis section 6.5).
+// Transfer trajectories: B-spline interpolation of flat boundary conditions (thesis section 6.5,
+// the square systems A_rB P_rB = B_rB and A_psi p_psi = b_psi), solved once in normalised time.
 #include "quad_grasp_planner/transfer.h"
 
+#include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 namespace quad_grasp_planner {
+namespace {
+
+// The normalised (s in [0, 1]) splines and the inverses of their boundary-interpolation matrices.
+struct NormalisedShape {
+  BSpline position;
+  BSpline yaw;
+  Eigen::Matrix<double, 8, 8> position_inverse;
+  Eigen::Matrix4d yaw_inverse;
+
+  NormalisedShape() {
+    constexpr int kP = TransferTrajectory::kPositionDegree, kY = TransferTrajectory::kYawDegree;
+    constexpr int kNp = TransferTrajectory::kPositionControlPoints;
+    constexpr int kNy = TransferTrajectory::kYawControlPoints;
+    position = BSpline(kP, BSpline::clampedUniformKnots(kP, kNp, 0.0, 1.0), Eigen::MatrixXd::Zero(kNp, 1));
+    yaw = BSpline(kY, BSpline::clampedUniformKnots(kY, kNy, 0.0, 1.0), Eigen::MatrixXd::Zero(kNy, 1));
+    position_inverse = boundaryMatrix(position, kNp / 2).inverse();
+    yaw_inverse = boundaryMatrix(yaw, kNy / 2).inverse();
+  }
+
+  // Rows: derivatives 0..k-1 at s = 0, then at s = 1 (section 6.5).
+  static Eigen::MatrixXd boundaryMatrix(const BSpline& shape, int k) {
+    const int n = static_cast<int>(shape.controlPoints().rows());
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+    for (int side = 0; side < 2; ++side) {
+      int span = 0;
+      const BSpline::BasisTable ders = shape.basisDerivatives(side, k - 1, &span);
+      a.block(side * k, span - shape.degree(), k, shape.degree() + 1) = ders;
+    }
+    return a;
+  }
+};
+
+const NormalisedShape& shape() {
+  static const NormalisedShape instance;  // thread-safe initialisation
+  return instance;
+}
+
+}  // namespace
 
 bool FlatBoundary::allFinite() const {
   return position.allFinite() && velocity.allFinite() && acceleration.allFinite() &&
@@ -21,6 +62,14 @@ FlatBoundary FlatBoundary::fromFlatOutput(const FlatOutput& f) {
   return b;
 }
 
+TransferTrajectory::BasisSample TransferTrajectory::basisSample(double s) {
+  BasisSample b;
+  b.s = std::clamp(s, 0.0, 1.0);
+  b.position_basis = shape().position.basisDerivatives(b.s, 4, &b.position_span);
+  b.yaw_basis = shape().yaw.basisDerivatives(b.s, 2, &b.yaw_span);
+  return b;
+}
+
 bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end,
                                 double duration, std::string* why) {
   if (!(duration > 0.0) || !std::isfinite(duration)) {
@@ -31,41 +80,52 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
     if (why != nullptr) *why = "non-finite transfer boundary condition";
     return false;
   }
-  const auto rows = [](const FlatBoundary& b) {
-    Eigen::MatrixXd m(4, 3);
-    m.row(0) = b.position.transpose();
-    m.row(1) = b.velocity.transpose();
-    m.row(2) = b.acceleration.transpose();
-    m.row(3) = b.jerk.transpose();
-    return m;
-  };
-  const Eigen::MatrixXd yaw0 = (Eigen::MatrixXd(2, 1) << start.yaw, start.yaw_rate).finished();
-  const Eigen::MatrixXd yaw1 = (Eigen::MatrixXd(2, 1) << end.yaw, end.yaw_rate).finished();
-  BSpline position, yaw;
-  if (!BSpline::interpolateBoundary(kPositionDegree, 0.0, duration, rows(start), rows(end),
-                                    &position, why) ||
-      !BSpline::interpolateBoundary(kYawDegree, 0.0, duration, yaw0, yaw1, &yaw, why)) {
-    return false;
-  }
+  // d^k/ds^k = T^k d^k/dt^k: scale the boundary derivatives into normalised time.
+  const double T = duration, T2 = T * T, T3 = T2 * T;
+  Eigen::Matrix<double, 8, 3> b;
+  b.row(0) = start.position.transpose();
+  b.row(1) = T * start.velocity.transpose();
+  b.row(2) = T2 * start.acceleration.transpose();
+  b.row(3) = T3 * start.jerk.transpose();
+  b.row(4) = end.position.transpose();
+  b.row(5) = T * end.velocity.transpose();
+  b.row(6) = T2 * end.acceleration.transpose();
+  b.row(7) = T3 * end.jerk.transpose();
+  position_control_ = shape().position_inverse * b;
+  yaw_control_ = shape().yaw_inverse * Eigen::Vector4d(start.yaw, T * start.yaw_rate, end.yaw, T * end.yaw_rate);
   duration_ = duration;
-  position_ = std::move(position);
-  yaw_ = std::move(yaw);
   return true;
 }
 
-FlatOutput TransferTrajectory::evaluate(double t) const {
-  const Eigen::MatrixXd p = position_.evaluate(t, 4);
-  const Eigen::MatrixXd y = yaw_.evaluate(t, 2);
+FlatOutput TransferTrajectory::evaluate(const BasisSample& b) const {
+  const Eigen::Matrix<double, 5, 3> d =
+      b.position_basis * position_control_.middleRows<5>(b.position_span - kPositionDegree);
+  const Eigen::Vector3d y = b.yaw_basis * yaw_control_.segment<3>(b.yaw_span - kYawDegree);
+  const double inv = 1.0 / duration_;
   FlatOutput f;
-  f.position = p.row(0).transpose();
-  f.velocity = p.row(1).transpose();
-  f.acceleration = p.row(2).transpose();
-  f.jerk = p.row(3).transpose();
-  f.snap = p.row(4).transpose();
-  f.yaw = y(0, 0);
-  f.yaw_rate = y(1, 0);
-  f.yaw_acceleration = y(2, 0);
+  f.position = d.row(0).transpose();
+  f.velocity = d.row(1).transpose() * inv;
+  f.acceleration = d.row(2).transpose() * (inv * inv);
+  f.jerk = d.row(3).transpose() * (inv * inv * inv);
+  f.snap = d.row(4).transpose() * (inv * inv * inv * inv);
+  f.yaw = y(0);
+  f.yaw_rate = y(1) * inv;
+  f.yaw_acceleration = y(2) * inv * inv;
   return f;
+}
+
+FlatOutput TransferTrajectory::evaluate(double t) const {
+  return evaluate(basisSample(duration_ > 0.0 ? t / duration_ : 0.0));
+}
+
+std::array<double, 3> TransferTrajectory::interiorKnotTimes() const {
+  return {0.25 * duration_, 0.5 * duration_, 0.75 * duration_};
+}
+
+BSpline TransferTrajectory::positionSpline() const {
+  return BSpline(kPositionDegree,
+                 BSpline::clampedUniformKnots(kPositionDegree, kPositionControlPoints, 0.0, duration_),
+                 position_control_);
 }
 
 }  // namespace quad_grasp_planner

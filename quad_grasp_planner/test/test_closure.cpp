@@ -142,12 +142,13 @@ TEST_P(VerticalClosureTest, ForceBalance611HoldsAlongTheCircle) {
     // The body rotates about the frame's y axis at xi_dot.
     EXPECT_NEAR(s.omega_B.norm(), std::abs(x[1]), 1e-9);
   }
-  // xi(tau) solves the ODE: compare with finite differences of the integrated xi.
-  const double h = 1e-4, tau = 0.5 * c.closure.duration();
+  // xi(tau) solves the ODE: compare with second differences of the integrated xi (the truncation
+  // error h^2/12 d4xi and the integration error / h^2 are both well below the bound).
+  const double h = 1e-3, tau = 0.5 * c.closure.duration();
   const double xi_ddot_fd =
       (c.closure.xiDerivatives(tau + h)[0] - 2 * c.closure.xiDerivatives(tau)[0] +
        c.closure.xiDerivatives(tau - h)[0]) / (h * h);
-  EXPECT_NEAR(xi_ddot_fd, c.closure.xiDerivatives(tau)[2], 1e-5);
+  EXPECT_NEAR(xi_ddot_fd, c.closure.xiDerivatives(tau)[2], 1e-4);
 }
 
 TEST(VerticalClosure, ThrustDurationEndsWhereThrustVanishes) {

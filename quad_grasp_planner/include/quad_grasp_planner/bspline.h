@@ -10,9 +10,15 @@ namespace quad_grasp_planner {
 
 class BSpline {
  public:
+  static constexpr int kMaxDegree = 7;
+  // Basis-derivative table of at most (kMaxDegree + 1) x (kMaxDegree + 1) entries: no heap use.
+  using BasisTable = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxDegree + 1,
+                                   kMaxDegree + 1>;
+
   BSpline() = default;
   // control_points: one row per control point, one column per dimension.
-  // Requires knots.size() == control_points.rows() + degree + 1, non-decreasing knots.
+  // Requires knots.size() == control_points.rows() + degree + 1, non-decreasing knots and
+  // degree <= kMaxDegree.
   BSpline(int degree, Eigen::VectorXd knots, Eigen::MatrixXd control_points);
 
   // Clamped knot vector on [t0, t1]: degree+1 copies of each end, uniform simple interior knots.
@@ -29,7 +35,8 @@ class BSpline {
   int findSpan(double t) const;
   // Derivatives of order 0..max_order of the degree+1 basis functions that are non-zero on the
   // span of t: result(k, j) = d^k/dt^k B_{span-degree+j}(t). Orders above the degree are zero.
-  Eigen::MatrixXd basisDerivatives(double t, int max_order, int* span) const;
+  // max_order <= kMaxDegree.
+  BasisTable basisDerivatives(double t, int max_order, int* span) const;
   // Row k: the k-th derivative of the spline at t, k = 0..max_order.
   Eigen::MatrixXd evaluate(double t, int max_order) const;
 

@@ -66,9 +66,10 @@ class ClosureTrajectory {
   const ClosureParams& params() const { return params_; }
   double duration() const { return params_.duration; }
 
-  // Minimum and maximum rotor force over the closure through the flat map, sampled at `samples`
-  // points (constant for the horizontal class). False if the flat map is singular somewhere.
-  bool rotorForceRange(int samples, double* min_force, double* max_force) const;
+  // Minimum and maximum rotor force over the closure through the flat map, from create(): exact for
+  // the horizontal class (constant forces), kVerticalChecks + 1 samples for the vertical one.
+  static constexpr int kVerticalChecks = 24;
+  void rotorForceRange(double* min_force, double* max_force) const;
 
   // Vertical class: the longest T <= max_duration from (xi_g, xi_dot_g) during which the thrust
   // stays positive (and the flat map regular), by integrating the ODE at step dt.
@@ -86,6 +87,8 @@ class ClosureTrajectory {
   Eigen::Matrix3d R_R_B_ = Eigen::Matrix3d::Identity();
   Eigen::Vector3d r_B_R_ = Eigen::Vector3d::Zero();  // CoM in the rotating frame
   double omega_zeta_ = 0.0;
+  double min_force_ = 0.0;  // [N]
+  double max_force_ = 0.0;  // [N]
   double yaw0_ = 0.0;  // unwrapped yaw at tau = 0
   // Vertical: (xi, xi_dot) on a uniform grid of step grid_step_, from the ODE.
   double grid_step_ = 1e-3;

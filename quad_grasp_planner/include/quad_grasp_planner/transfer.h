@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <array>
 #include <string>
 
 #include "quad_grasp_planner/bspline.h"
@@ -25,10 +26,25 @@ struct FlatBoundary {
   static FlatBoundary fromFlatOutput(const FlatOutput& f);
 };
 
+// The splines are built on normalised time s = t / T in [0, 1], where the interpolation matrices are
+// constant (inverted once): a derivative of order k at t is the s-derivative divided by T^k (property
+// 6). Changing T only rescales the boundary data, so evaluating many durations is cheap.
 class TransferTrajectory {
  public:
   static constexpr int kPositionDegree = 4;
+  static constexpr int kPositionControlPoints = 8;
   static constexpr int kYawDegree = 2;
+  static constexpr int kYawControlPoints = 4;
+
+  // Basis functions and their s-derivatives at one normalised time, for repeated evaluation.
+  struct BasisSample {
+    double s = 0.0;
+    int position_span = 0;
+    Eigen::Matrix<double, 5, 5> position_basis;  // (order 0..4) x (5 non-zero basis functions)
+    int yaw_span = 0;
+    Eigen::Matrix3d yaw_basis;  // (order 0..2) x (3 non-zero basis functions)
+  };
+  static BasisSample basisSample(double s);
 
   TransferTrajectory() = default;
 
@@ -38,15 +54,19 @@ class TransferTrajectory {
 
   // Flat outputs at time t in [0, duration] (t is clamped into the interval).
   FlatOutput evaluate(double t) const;
+  // Flat outputs at t = sample.s * duration.
+  FlatOutput evaluate(const BasisSample& sample) const;
 
   double duration() const { return duration_; }
-  const BSpline& positionSpline() const { return position_; }
-  const BSpline& yawSpline() const { return yaw_; }
+  // Interior knots of the position spline (where snap, hence torque, may jump) [s].
+  std::array<double, 3> interiorKnotTimes() const;
+  // The position spline in time t (degree 4, clamped knots on [0, duration]).
+  BSpline positionSpline() const;
 
  private:
   double duration_ = 0.0;
-  BSpline position_;
-  BSpline yaw_;
+  Eigen::Matrix<double, kPositionControlPoints, 3> position_control_;  // in s
+  Eigen::Vector4d yaw_control_ = Eigen::Vector4d::Zero();              // in s
 };
 
 }  // namespace quad_grasp_planner

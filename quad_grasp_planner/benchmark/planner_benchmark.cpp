@@ -1,0 +1,201 @@
+// Planner benchmark: planning time and total maneuver time per mode over the thesis scenarios (7.1
+// fixed and moving target, 7.4 second set of states, hovering and non-hovering guesses) and a seeded
+// set of random scenarios, side by side with the thesis-faithful reference configuration.
+//   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--no-reference]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <map>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "quad_grasp_planner/grasp_planner.h"
+
+using namespace quad_grasp_planner;
+
+namespace {
+
+struct Scenario {
+  std::string name;
+  PlanRequest request;
+  bool thesis_case = false;
+};
+
+FlatBoundary hoverAt(double x, double y, double z, double yaw) {
+  FlatBoundary b;
+  b.position = Eigen::Vector3d(x, y, z);
+  b.yaw = yaw;
+  return b;
+}
+
+std::vector<Scenario> thesisScenarios(const VehicleParams& v) {
+  std::vector<Scenario> out;
+  const double beta = v.gripper_zenith;
+  struct StateSet {
+    const char* name;
+    FlatBoundary initial, final;
+  } sets[] = {{"7.1", hoverAt(0, 4, 3, -0.75 * M_PI), hoverAt(0, -4, 3, -0.75 * M_PI)},
+              {"7.4", hoverAt(-1, 4, 3, 0.0), hoverAt(3, -4, 3, M_PI_2)}};
+  for (const StateSet& set : sets) {
+    for (double speed : {0.0, 1.0}) {
+      struct Guess {
+        const char* name;
+        ClosureParams p;
+      };
+      ClosureParams hover_h, moving_h, hover_v, moving_v;
+      hover_h.closure_class = moving_h.closure_class = ClosureClass::kHorizontal;
+      hover_v.closure_class = moving_v.closure_class = ClosureClass::kVertical;
+      for (ClosureParams* p : {&hover_h, &moving_h, &hover_v, &moving_v}) {
+        p->zeta = M_PI_2;
+        p->xi = M_PI - beta;
+        p->duration = v.min_grasp_duration;
+      }
+      moving_h.xi = M_PI - beta - 0.3;
+      moving_v.xi = M_PI - beta - 0.1;
+      moving_v.xi_rate = -0.1;
+      for (const Guess& g : {Guess{"hover-h", hover_h}, Guess{"moving-h", moving_h},
+                             Guess{"hover-v", hover_v}, Guess{"moving-v", moving_v}}) {
+        Scenario s;
+        s.name = std::string(set.name) + (speed > 0 ? " moving " : " fixed ") + g.name;
+        s.request.initial = set.initial;
+        s.request.final = set.final;
+        s.request.target_position = Eigen::Vector3d(0, 0, 0.478);
+        s.request.target_velocity = Eigen::Vector3d(0, speed, 0);
+        s.request.guess = g.p;
+        s.thesis_case = true;
+        out.push_back(s);
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<Scenario> randomScenarios(const VehicleParams& v, int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  std::vector<Scenario> out;
+  for (int i = 0; i < n; ++i) {
+    Scenario s;
+    s.name = "random " + std::to_string(i);
+    s.request.initial = hoverAt(4 * u(rng), 4 + 2 * u(rng), 3 + u(rng), M_PI * u(rng));
+    s.request.final = hoverAt(4 * u(rng), -4 + 2 * u(rng), 3 + u(rng), M_PI * u(rng));
+    s.request.target_position = Eigen::Vector3d(u(rng), u(rng), 0.5 + 0.3 * u(rng));
+    s.request.target_velocity = Eigen::Vector3d(u(rng), u(rng), 0.0);
+    s.request.guess.closure_class = ClosureClass::kHorizontal;
+    s.request.guess.zeta = M_PI * u(rng);
+    s.request.guess.xi = M_PI - v.gripper_zenith;
+    s.request.guess.duration = v.min_grasp_duration;
+    out.push_back(s);
+  }
+  return out;
+}
+
+struct Stats {
+  std::vector<double> planning, total;
+  int failures = 0;
+};
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double idx = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(idx)), hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (idx - lo) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int random_count = 20, repeat = 1;
+  bool reference = true, verbose = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--random") && i + 1 < argc) random_count = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--no-reference")) reference = false;
+    else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
+    else {
+      std::fprintf(stderr, "usage: planner_benchmark [--random N] [--repeat K] [--no-reference] [--verbose]\n");
+      return 2;
+    }
+  }
+  const VehicleParams vehicle;
+  std::vector<Scenario> scenarios = thesisScenarios(vehicle);
+  for (const Scenario& s : randomScenarios(vehicle, random_count, 42)) scenarios.push_back(s);
+
+  PlannerOptions fast;
+  fast.time_budget = 5.0;
+  PlannerOptions thesis = fast;
+  thesis.thesis_reference = true;
+  thesis.time_budget = 600.0;
+  const GraspPlanner ours(vehicle, fast), reference_planner(vehicle, thesis);
+
+  std::map<std::string, Stats> stats;
+  std::map<std::string, double> totals;  // per scenario and mode, for the paired comparison
+  int global_worse = 0, global_better_than_local = 0, compared = 0;
+  for (const Scenario& s : scenarios) {
+    for (const char* mode : {"fixed", "local", "global"}) {
+      for (int pass = 0; pass < (reference ? 2 : 1); ++pass) {
+        if (pass == 1 && !std::strcmp(mode, "global") && !s.thesis_case) continue;
+        const GraspPlanner& planner = pass == 0 ? ours : reference_planner;
+        PlanRequest req = s.request;
+        req.mode = mode;
+        for (int k = 0; k < repeat; ++k) {
+          const PlanResult r = planner.plan(req);
+          const std::string key = std::string(mode) + (pass == 0 ? "" : " (thesis reference)");
+          Stats& st = stats[key];
+          if (!r.success) {
+            ++st.failures;
+            if (verbose) std::printf("  FAIL %-24s %-28s %s\n", s.name.c_str(), key.c_str(), r.message.c_str());
+            continue;
+          }
+          st.planning.push_back(r.planning_time);
+          st.total.push_back(r.totalDuration());
+          if (k == 0) totals[s.name + "|" + key] = r.totalDuration();
+          if (verbose && k == 0) {
+            std::printf("  %-24s %-28s total %7.3f s  plan %8.2f ms  %s\n", s.name.c_str(), key.c_str(),
+                        r.totalDuration(), 1e3 * r.planning_time, toString(r.closure.closure_class));
+          }
+        }
+      }
+    }
+    const auto g = totals.find(s.name + "|global"), l = totals.find(s.name + "|local");
+    if (g != totals.end() && l != totals.end()) {
+      ++compared;
+      if (g->second > l->second + 1e-3) ++global_worse;
+      if (g->second < l->second - 1e-3) ++global_better_than_local;
+    }
+  }
+
+  std::printf("\nquad_grasp planner benchmark: %zu scenarios (%d thesis cases, %d random), %d repeat(s), "
+              "table 7.1 vehicle, one thread\n\n", scenarios.size(), 16, random_count, repeat);
+  std::printf("%-30s %6s %6s %12s %12s %14s\n", "mode", "plans", "fails", "median [ms]", "p95 [ms]",
+              "median T [s]");
+  for (const auto& [key, st] : stats) {
+    std::printf("%-30s %6zu %6d %12.2f %12.2f %14.3f\n", key.c_str(), st.planning.size(), st.failures,
+                1e3 * quantile(st.planning, 0.5), 1e3 * quantile(st.planning, 0.95), quantile(st.total, 0.5));
+  }
+  std::printf("\nglobal vs local (ours), per scenario: %d compared, global better on %d, worse on %d\n",
+              compared, global_better_than_local, global_worse);
+  if (reference) {
+    for (const char* mode : {"fixed", "local"}) {
+      std::vector<double> speedups, gains;
+      for (const Scenario& s : scenarios) {
+        const auto a = totals.find(s.name + "|" + mode);
+        const auto b = totals.find(s.name + "|" + mode + " (thesis reference)");
+        if (a == totals.end() || b == totals.end()) continue;
+        gains.push_back(b->second - a->second);
+      }
+      const Stats& ours_stats = stats[mode];
+      const Stats& ref_stats = stats[std::string(mode) + " (thesis reference)"];
+      std::printf("%s: median planning-time speed-up over the thesis reference %.1fx; total time "
+                  "(reference - ours) median %+.3f s, min %+.3f s over %zu paired scenarios\n",
+                  mode, quantile(ref_stats.planning, 0.5) / quantile(ours_stats.planning, 0.5),
+                  quantile(gains, 0.5), gains.empty() ? NAN : *std::min_element(gains.begin(), gains.end()),
+                  gains.size());
+    }
+  }
+  return 0;
+}

@@ -1,0 +1,107 @@
+// Minimum-time compound grasp planning (thesis Alg. 1, sections 6.4-6.7 and ch. 7):
+// approach transfer (Alg. 2) -> gripper-closure trajectory -> departure transfer, minimising
+// T_i + T_g + T_f over the closure parameters (zeta_g, xi_g, T_g[, xi_dot_g]) subject to the
+// rotor-force limits along the whole compound trajectory, with NLopt.
+#pragma once
+
+#include <Eigen/Core>
+#include <nlopt.hpp>
+#include <string>
+#include <vector>
+
+#include "quad_grasp_planner/closure.h"
+#include "quad_grasp_planner/min_time_transfer.h"
+#include "quad_grasp_planner/transfer.h"
+#include "quad_grasp_planner/vehicle_params.h"
+
+namespace quad_grasp_planner {
+
+enum class PlanMode { kGlobal, kLocal, kFixed };
+const char* toString(PlanMode mode);
+// "" and "global" -> kGlobal, "local", "fixed"; false otherwise.
+bool parsePlanMode(const std::string& name, PlanMode* out);
+
+struct PlannerOptions {
+  double time_budget = 1.0;          // wall-clock budget per plan [s]; best feasible so far wins
+  MinTimeTransferOptions transfer;   // Alg. 2 search
+  double max_grasp_duration = 2.0;   // upper bound on T_g [s]
+  double max_xi_rate = 6.0;          // |xi_dot_g| bound for vertical closures [rad/s]
+  int local_max_evaluations = 300;   // per local optimisation
+  double local_xtol = 1e-3;          // relative parameter tolerance of the local optimiser
+  double local_ftol = 2e-4;          // absolute total-time tolerance of the local optimiser [s]
+  int global_local_runs = 1;         // local optimisations from the best seeds, per class/direction
+  bool warm_start_seeds = true;      // global: chain transfer warm starts through the seed grid
+  nlopt::algorithm explore_algorithm = nlopt::LN_SBPLX;  // global: local runs from the seeds
+  bool polish = false;               // global: one more Sbplx run from the best closure found
+  double verify_dt = 1e-3;           // independent dense check of the final plan [s]
+  // Thesis-faithful configuration (benchmark reference): Nelder-Mead on T with 10 ms sampling and
+  // SLSQP with finite-difference gradients, no warm starts.
+  bool thesis_reference = false;
+};
+
+struct PlanRequest {
+  FlatBoundary initial;
+  FlatBoundary final;
+  Eigen::Vector3d target_position = Eigen::Vector3d::Zero();  // at t_g [m]
+  Eigen::Vector3d target_velocity = Eigen::Vector3d::Zero();  // [m/s]
+  std::string closure_class = "auto";  // "", "auto", "horizontal", "vertical"
+  std::string mode = "global";         // "", "global", "local", "fixed"
+  ClosureParams guess;                 // local / fixed
+  double min_grasp_duration = 0.0;     // <= 0: vehicle default [s]
+  double sample_period = 0.0;          // <= 0: 0.01 s
+};
+
+enum class Phase { kApproach = 0, kGrasp = 1, kDepart = 2 };
+
+struct TrajectorySample {
+  double time = 0.0;  // from the start of the plan [s]
+  Phase phase = Phase::kApproach;
+  FlatOutput flat;
+  VehicleState state;
+  Eigen::Vector3d gripper_position = Eigen::Vector3d::Zero();  // r_G [m]
+  Eigen::Vector3d target_position = Eigen::Vector3d::Zero();   // r_T [m]
+};
+
+struct PlanResult {
+  bool success = false;
+  std::string message;  // what was done, or why it failed
+  ClosureParams closure;
+  double approach_duration = 0.0;  // T_i [s]
+  double grasp_duration = 0.0;     // T_g [s]
+  double depart_duration = 0.0;    // T_f [s]
+  double totalDuration() const { return approach_duration + grasp_duration + depart_duration; }
+  double graspTime() const { return approach_duration; }  // t_g [s]
+  TransferTrajectory approach;
+  ClosureTrajectory closure_trajectory;
+  TransferTrajectory depart;
+  FlatOutput grasp_start;  // flat outputs at t_g
+  FlatOutput grasp_end;    // at t_g + T_g
+  double planning_time = 0.0;  // wall [s]
+  int evaluations = 0;         // compound objective evaluations
+  double max_violation = 0.0;  // worst rotor-limit violation of the plan, dense check [N]
+  double sample_period = 0.01;
+  std::vector<TrajectorySample> samples;  // the trajectory at sample_period, last point at the end
+
+  // The compound trajectory at any t in [0, totalDuration()].
+  TrajectorySample evaluate(const VehicleParams& vehicle, double t) const;
+};
+
+class GraspPlanner {
+ public:
+  GraspPlanner(const VehicleParams& vehicle, const PlannerOptions& options = PlannerOptions());
+
+  // Validates the request (a failure names the offending field) and plans. Deterministic.
+  PlanResult plan(const PlanRequest& request) const;
+
+  // "" when the request is acceptable, else what is wrong with it.
+  std::string validate(const PlanRequest& request) const;
+
+  const VehicleParams& vehicle() const { return vehicle_; }
+  const PlannerOptions& options() const { return options_; }
+
+ private:
+  VehicleParams vehicle_;
+  PlannerOptions options_;
+};
+
+}  // namespace quad_grasp_planner

@@ -1,0 +1,60 @@
+// Minimum-time transfer between two flat boundary sets under rotor-force limits (thesis section 6.5,
+// Alg. 2, problem 6.23; section 6.6 on why feasibility is not monotone in T).
+//
+// The constraint is g(T) = max over t in [0, T] and rotors i of max(F_i(t) - F_max, F_min - F_i(t))
+// <= 0. g is evaluated on a fixed normalised grid (plus the left limits at the interior knots, where
+// the snap of a degree-4 spline jumps) and every local maximum within a margin of the limit is refined
+// by golden-section search, so a peak between samples cannot slip through. The smallest feasible T is
+// found by a geometric scan (with golden-section probes of near-feasible dips, the "islands" of
+// section 6.6), then bisection of the first infeasible -> feasible bracket. A warm start walks from a
+// previous T instead of scanning.
+#pragma once
+
+#include <string>
+
+#include "quad_grasp_planner/transfer.h"
+#include "quad_grasp_planner/vehicle_params.h"
+
+namespace quad_grasp_planner {
+
+struct MinTimeTransferOptions {
+  double min_duration = 0.05;  // T_lo [s]
+  double max_duration = 30.0;  // T_hi [s]
+  int scan_points = 40;        // geometric scan of [T_lo, T_hi]
+  double tolerance = 1e-4;     // bracket width at which bisection stops [s]
+  int samples = 40;            // uniform samples of g on a transfer (plus knot limits)
+  double refine_margin = 0.2;  // local maxima within this of the limit are refined [N]
+};
+
+// Worst rotor-limit violation along a transfer [N] (<= 0: feasible) and where it occurs.
+struct RotorViolation {
+  double value = 0.0;     // [N]; kSingularViolation when the flat map is singular somewhere
+  double time = 0.0;      // [s]
+  double min_force = 0.0;  // over the samples [N]
+  double max_force = 0.0;  // [N]
+};
+constexpr double kSingularViolation = 1e3;  // [N]
+
+// g(T) for one transfer with the sampling and refinement described above.
+RotorViolation transferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
+                                 const MinTimeTransferOptions& options);
+
+// Independent dense check: the violation at every multiple of dt (and both ends), no refinement.
+RotorViolation denseTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
+                                      double dt);
+
+struct MinTimeTransferResult {
+  bool feasible = false;
+  double duration = 0.0;    // the minimum feasible T, or the least-violating T when infeasible [s]
+  double violation = 0.0;   // g at duration [N]
+  int evaluations = 0;      // how many g(T) were computed
+  std::string message;      // why not, when infeasible
+  TransferTrajectory trajectory;
+};
+
+// warm_start > 0: start the search from that duration (a previous optimum) instead of scanning.
+MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
+                                      const FlatBoundary& end, const MinTimeTransferOptions& options,
+                                      double warm_start = 0.0);
+
+}  // namespace quad_grasp_planner

@@ -1,0 +1,301 @@
+// Minimum-time transfer search (thesis Alg. 2, eq. 6.23): see min_time_transfer.h.
+#include "quad_grasp_planner/min_time_transfer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <vector>
+
+namespace quad_grasp_planner {
+namespace {
+
+constexpr double kGoldenRatio = 0.6180339887498949;
+
+// Normalised sample grid: uniform points plus the left limits at the three interior knots.
+const std::vector<TransferTrajectory::BasisSample>& sampleGrid(int samples) {
+  static std::mutex mutex;
+  static std::map<int, std::vector<TransferTrajectory::BasisSample>> grids;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = grids.find(samples);
+  if (it == grids.end()) {
+    std::vector<TransferTrajectory::BasisSample> grid;
+    for (int i = 0; i <= samples; ++i) grid.push_back(TransferTrajectory::basisSample(double(i) / samples));
+    for (double knot : {0.25, 0.5, 0.75}) grid.push_back(TransferTrajectory::basisSample(knot - 1e-12));
+    it = grids.emplace(samples, std::move(grid)).first;
+  }
+  return it->second;
+}
+
+struct PointViolation {
+  double value;
+  double min_force;
+  double max_force;
+};
+
+PointViolation pointViolation(const VehicleParams& v, const FlatOutput& flat) {
+  VehicleState state;
+  if (flatToState(v, flat, &state) != FlatMapStatus::kOk) {
+    return {kSingularViolation, 0.0, 0.0};
+  }
+  const double lo = state.rotor_forces.minCoeff(), hi = state.rotor_forces.maxCoeff();
+  return {std::max(hi - v.max_rotor_force, v.min_rotor_force - lo), lo, hi};
+}
+
+}  // namespace
+
+RotorViolation transferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
+                                 const MinTimeTransferOptions& options) {
+  const int n = 4 * std::max(2, options.samples / 4);  // a multiple of 4: the knots are samples
+  const auto& grid = sampleGrid(n);
+  std::vector<double> values(grid.size());
+  RotorViolation worst;
+  worst.value = -std::numeric_limits<double>::infinity();
+  worst.min_force = std::numeric_limits<double>::infinity();
+  worst.max_force = -std::numeric_limits<double>::infinity();
+  const auto account = [&](const PointViolation& p, double s) {
+    worst.min_force = std::min(worst.min_force, p.min_force);
+    worst.max_force = std::max(worst.max_force, p.max_force);
+    if (p.value > worst.value) {
+      worst.value = p.value;
+      worst.time = s * transfer.duration();
+    }
+  };
+  for (size_t i = 0; i < grid.size(); ++i) {
+    const PointViolation p = pointViolation(v, transfer.evaluate(grid[i]));
+    values[i] = p.value;
+    account(p, grid[i].s);
+  }
+  if (worst.value >= kSingularViolation) return worst;
+  // Refine, knot span by knot span (forces may jump at the knots), every local maximum of the samples
+  // that comes close to the limit: safeguarded parabolic steps inside its bracket, or golden-section
+  // search when the maximum sits at a span end. A peak between samples cannot hide from this.
+  const auto f = [&](double x) {
+    const PointViolation p = pointViolation(v, transfer.evaluate(TransferTrajectory::basisSample(x)));
+    account(p, x);
+    return p.value;
+  };
+  const int per_span = n / 4;
+  for (int span = 0; span < 4; ++span) {
+    const int i0 = span * per_span, i1 = (span + 1) * per_span;
+    // Value at index i within this span: the left limit at the span's right knot.
+    const auto value = [&](int i) { return (i == i1 && span < 3) ? values[n + 1 + span] : values[i]; };
+    for (int i = i0; i <= i1; ++i) {
+      double fb = value(i);
+      if (fb < -options.refine_margin) continue;
+      if ((i > i0 && value(i - 1) > fb) || (i < i1 && value(i + 1) > fb)) continue;
+      const double lo = double(i0) / n, hi = double(i1) / n - (span < 3 ? 1e-12 : 0.0);
+      if (i == i0 || i == i1) {
+        // Maximum at a span end: the parabola through it and its two inner neighbours tells whether
+        // a hump lies between the end and the first neighbour; refine only then.
+        const int d = i == i0 ? 1 : -1;
+        if (i + 2 * d < i0 || i + 2 * d > i1) continue;
+        const double y0 = fb, y1 = value(i + d), y2 = value(i + 2 * d);
+        const double curvature = y0 - 2.0 * y1 + y2;
+        if (!(curvature < 0.0)) continue;
+        const double vertex = 0.5 * (3.0 * y0 - 4.0 * y1 + y2) / curvature;  // in samples from the end
+        if (!(vertex > 0.0 && vertex < 1.0)) continue;
+        double a = i == i0 ? lo : double(i - 1) / n, c = i == i0 ? double(i + 1) / n : hi;
+        double x1 = c - kGoldenRatio * (c - a), x2 = a + kGoldenRatio * (c - a);
+        double f1 = f(x1), f2 = f(x2);
+        for (int it = 0; it < 8; ++it) {
+          if (f1 > f2) {
+            c = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = c - kGoldenRatio * (c - a);
+            f1 = f(x1);
+          } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + kGoldenRatio * (c - a);
+            f2 = f(x2);
+          }
+        }
+        continue;
+      }
+      double a = double(i - 1) / n, b = double(i) / n, c = double(i + 1) / n;
+      double fa = value(i - 1), fc = value(i + 1);
+      for (int it = 0; it < 4; ++it) {
+        const double den = (b - a) * (fb - fc) - (b - c) * (fb - fa);
+        if (!(std::abs(den) > 1e-300)) break;
+        double x = b - 0.5 * ((b - a) * (b - a) * (fb - fc) - (b - c) * (b - c) * (fb - fa)) / den;
+        x = std::clamp(x, a + 1e-3 * (c - a), c - 1e-3 * (c - a));
+        if (std::abs(x - b) < 1e-10) break;
+        const double fx = f(x);
+        if (fx >= fb) {  // new best: it becomes the centre of a smaller bracket
+          (x < b ? c : a) = b;
+          (x < b ? fc : fa) = fb;
+          b = x;
+          fb = fx;
+        } else {
+          (x < b ? a : c) = x;
+          (x < b ? fa : fc) = fx;
+        }
+      }
+    }
+  }
+  return worst;
+}
+
+RotorViolation denseTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
+                                      double dt) {
+  RotorViolation worst;
+  worst.value = -std::numeric_limits<double>::infinity();
+  worst.min_force = std::numeric_limits<double>::infinity();
+  worst.max_force = -std::numeric_limits<double>::infinity();
+  const int n = std::max(1, static_cast<int>(std::ceil(transfer.duration() / dt)));
+  for (int i = 0; i <= n; ++i) {
+    const double t = std::min(transfer.duration(), i * dt);
+    const PointViolation p = pointViolation(v, transfer.evaluate(t));
+    worst.min_force = std::min(worst.min_force, p.min_force);
+    worst.max_force = std::max(worst.max_force, p.max_force);
+    if (p.value > worst.value) {
+      worst.value = p.value;
+      worst.time = t;
+    }
+  }
+  return worst;
+}
+
+MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
+                                      const FlatBoundary& end, const MinTimeTransferOptions& options,
+                                      double warm_start) {
+  MinTimeTransferResult result;
+  const double t_lo = options.min_duration, t_hi = options.max_duration;
+  if (!(t_lo > 0.0) || !(t_hi > t_lo)) {
+    result.message = "invalid transfer duration range";
+    return result;
+  }
+  if (!start.allFinite() || !end.allFinite()) {
+    result.message = "non-finite transfer boundary condition";
+    return result;
+  }
+  TransferTrajectory trial;
+  const auto g = [&](double T) {
+    ++result.evaluations;
+    trial.create(start, end, T);
+    return transferViolation(vehicle, trial, options).value;
+  };
+  // Shrinks an (infeasible, feasible) bracket down to the tolerance and returns its feasible end:
+  // regula falsi with the Illinois modification (g is continuous in T), bisection when g is flat or
+  // saturated by a singularity.
+  const auto bisect = [&](double a, double fa, double b, double fb) {
+    int side = 0;
+    for (int it = 0; it < 60 && b - a > options.tolerance; ++it) {
+      double c = 0.5 * (a + b);
+      if (fa < kSingularViolation && fb < kSingularViolation && fa - fb > 1e-12) {
+        c = b - fb * (b - a) / (fb - fa);
+        const double guard = 0.5 * options.tolerance;
+        c = std::clamp(c, a + guard, b - guard);
+      }
+      const double fc = g(c);
+      if (fc <= 0.0) {
+        b = c;
+        fb = fc;
+        if (side == -1) fa *= 0.5;
+        side = -1;
+      } else {
+        a = c;
+        fa = fc;
+        if (side == 1) fb *= 0.5;
+        side = 1;
+      }
+    }
+    return b;
+  };
+  const auto finish = [&](double T) {
+    result.feasible = true;
+    result.duration = T;
+    result.trajectory.create(start, end, T);
+    result.violation = transferViolation(vehicle, result.trajectory, options).value;
+    return result;
+  };
+
+  // Warm start: walk geometrically from the previous optimum to the nearest feasibility boundary.
+  if (warm_start >= t_lo && warm_start <= t_hi) {
+    double step = 0.02;
+    const double g_warm = g(warm_start);
+    if (g_warm <= 0.0) {
+      double feasible = warm_start, g_feasible = g_warm;
+      while (feasible > t_lo) {
+        const double next = std::max(t_lo, feasible * (1.0 - step));
+        const double g_next = g(next);
+        if (g_next > 0.0) return finish(bisect(next, g_next, feasible, g_feasible));
+        feasible = next;
+        g_feasible = g_next;
+        step = std::min(0.5, 2.0 * step);
+      }
+      return finish(feasible);
+    }
+    double infeasible = warm_start, g_infeasible = g_warm;
+    for (int i = 0; i < 6 && infeasible < t_hi; ++i) {
+      const double next = std::min(t_hi, infeasible * (1.0 + step));
+      const double g_next = g(next);
+      if (g_next <= 0.0) return finish(bisect(infeasible, g_infeasible, next, g_next));
+      infeasible = next;
+      g_infeasible = g_next;
+      step *= 2.0;
+    }
+    // Not found nearby: fall through to the full scan.
+  }
+
+  // Geometric scan of [T_lo, T_hi].
+  const int n = std::max(4, options.scan_points);
+  const double ratio = std::pow(t_hi / t_lo, 1.0 / (n - 1));
+  std::vector<double> ts(n), gs(n);
+  double best_t = t_lo, best_g = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n; ++k) {
+    ts[k] = t_lo * std::pow(ratio, k);
+    gs[k] = g(ts[k]);
+    if (gs[k] < best_g) {
+      best_g = gs[k];
+      best_t = ts[k];
+    }
+    if (gs[k] <= 0.0) {
+      // Before accepting the first feasible grid point, probe near-feasible dips below it.
+      for (int j = 1; j + 1 < k; ++j) {
+        if (!(gs[j] <= gs[j - 1] && gs[j] <= gs[j + 1] && gs[j] < options.refine_margin)) continue;
+        double a = ts[j - 1], b = ts[j + 1];
+        double x1 = b - kGoldenRatio * (b - a), x2 = a + kGoldenRatio * (b - a);
+        double f1 = g(x1), f2 = g(x2);
+        for (int it = 0; it < 16; ++it) {
+          if (f1 <= 0.0) return finish(bisect(ts[j - 1], gs[j - 1], x1, f1));
+          if (f2 <= 0.0) return finish(bisect(ts[j - 1], gs[j - 1], x2, f2));
+          if (f1 < f2) {
+            b = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = b - kGoldenRatio * (b - a);
+            f1 = g(x1);
+          } else {
+            a = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = a + kGoldenRatio * (b - a);
+            f2 = g(x2);
+          }
+        }
+      }
+      return finish(k == 0 ? ts[0] : bisect(ts[k - 1], gs[k - 1], ts[k], gs[k]));
+    }
+  }
+  result.feasible = false;
+  result.duration = best_t;
+  result.violation = best_g;
+  result.trajectory.create(start, end, best_t);
+  std::ostringstream why;
+  if (best_g >= kSingularViolation) {
+    why << "no feasible transfer duration in [" << t_lo << ", " << t_hi
+        << "] s: every candidate passes a flat-map singularity";
+  } else {
+    why << "no feasible transfer duration in [" << t_lo << ", " << t_hi
+        << "] s: the least violation of the rotor limits is " << best_g << " N at T = " << best_t << " s";
+  }
+  result.message = why.str();
+  return result;
+}
+
+}  // namespace quad_grasp_planner

@@ -1,0 +1,182 @@
+// Compound grasp planning (thesis Alg. 1, ch. 7 scenarios): feasibility of the whole plan, gripper on
+// the target during the closure, continuity at the junctions, fixed mode, bad input.
+#include <gtest/gtest.h>
+
+#include "quad_grasp_planner/grasp_planner.h"
+#include "test_utils.h"
+
+namespace quad_grasp_planner {
+namespace {
+
+FlatBoundary hoverAt(const Eigen::Vector3d& p, double yaw) {
+  FlatBoundary b;
+  b.position = p;
+  b.yaw = yaw;
+  return b;
+}
+
+// Thesis 7.1/7.2: hover at (0, 4, 3) -> hover at (0, -4, 3), yaw -3 pi / 4, target at (0, 0, 0.478).
+PlanRequest thesisRequest(double target_speed, const std::string& mode) {
+  PlanRequest r;
+  r.initial = hoverAt(Eigen::Vector3d(0, 4, 3), -0.75 * M_PI);
+  r.final = hoverAt(Eigen::Vector3d(0, -4, 3), -0.75 * M_PI);
+  r.target_position = Eigen::Vector3d(0, 0, 0.478);
+  r.target_velocity = Eigen::Vector3d(0, target_speed, 0);
+  r.mode = mode;
+  r.guess.closure_class = ClosureClass::kHorizontal;
+  r.guess.zeta = M_PI_2;
+  r.guess.xi = M_PI - 0.75 * M_PI;  // hovering closure
+  r.guess.duration = 0.1;
+  return r;
+}
+
+void expectPlanIsPhysical(const VehicleParams& v, const PlanResult& plan) {
+  ASSERT_TRUE(plan.success) << plan.message;
+  EXPECT_LE(plan.max_violation, 1e-6);
+  ASSERT_FALSE(plan.samples.empty());
+  const double t_g = plan.graspTime(), t_end = t_g + plan.grasp_duration;
+  for (const TrajectorySample& s : plan.samples) {
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_GE(s.state.rotor_forces(i), v.min_rotor_force - 1e-6) << "t = " << s.time;
+      EXPECT_LE(s.state.rotor_forces(i), v.max_rotor_force + 1e-6) << "t = " << s.time;
+    }
+    EXPECT_TRUE(s.state.R_W_B.allFinite());
+    if (s.time >= t_g && s.time <= t_end) {
+      EXPECT_EQ(s.phase, Phase::kGrasp);
+      EXPECT_LT((s.gripper_position - s.target_position).norm(), 1e-9) << "t = " << s.time;
+    }
+  }
+  EXPECT_NEAR(plan.samples.back().time, plan.totalDuration(), 1e-12);
+  // C^3 position and C^1 yaw across both junctions.
+  for (double junction : {t_g, t_end}) {
+    const double eps = 1e-9;
+    const TrajectorySample a = plan.evaluate(v, junction - eps), b = plan.evaluate(v, junction + eps);
+    EXPECT_LT((a.flat.position - b.flat.position).norm(), 1e-7);
+    EXPECT_LT((a.flat.velocity - b.flat.velocity).norm(), 1e-7);
+    EXPECT_LT((a.flat.acceleration - b.flat.acceleration).norm(), 1e-6);
+    EXPECT_LT((a.flat.jerk - b.flat.jerk).norm(), 1e-5);
+    EXPECT_NEAR(a.flat.yaw, b.flat.yaw, 1e-7);
+    EXPECT_NEAR(a.flat.yaw_rate, b.flat.yaw_rate, 1e-6);
+  }
+}
+
+TEST(GraspPlanner, FixedModeReproducesTheGivenClosure) {
+  const VehicleParams v;
+  const GraspPlanner planner(v);
+  PlanRequest req = thesisRequest(1.0, "fixed");
+  req.guess.xi = M_PI - 0.75 * M_PI - 0.3;  // a moving horizontal closure (thesis 7.3)
+  const PlanResult plan = planner.plan(req);
+  expectPlanIsPhysical(v, plan);
+  EXPECT_EQ(plan.closure.xi, req.guess.xi);
+  EXPECT_EQ(plan.closure.zeta, req.guess.zeta);
+  EXPECT_EQ(plan.grasp_duration, req.guess.duration);
+  ClosureTrajectory expected;
+  ASSERT_EQ(expected.create(v, req.guess, req.target_position, req.target_velocity), "");
+  expected.setYawReference(req.initial.yaw);
+  const FlatOutput f = expected.evaluate(0.0);
+  EXPECT_LT((plan.grasp_start.position - f.position).norm(), 1e-12);
+  EXPECT_LT((plan.grasp_start.velocity - f.velocity).norm(), 1e-12);
+  EXPECT_NEAR(plan.grasp_start.yaw, f.yaw, 1e-12);
+}
+
+TEST(GraspPlanner, LocalAndGlobalPlansAreFeasibleAndGlobalIsNoWorse) {
+  const VehicleParams v;
+  const GraspPlanner planner(v);
+  for (double speed : {0.0, 1.0}) {
+    const PlanResult local = planner.plan(thesisRequest(speed, "local"));
+    expectPlanIsPhysical(v, local);
+    const PlanResult global = planner.plan(thesisRequest(speed, "global"));
+    expectPlanIsPhysical(v, global);
+    EXPECT_LE(global.totalDuration(), local.totalDuration() + 1e-3)
+        << "speed " << speed << ": global " << global.message << " / local " << local.message;
+    // The target moves toward the final position: the plan is shorter (thesis 7.2).
+  }
+}
+
+TEST(GraspPlanner, MovingTowardTheGoalShortensThePlan) {
+  const VehicleParams v;
+  const GraspPlanner planner(v);
+  const PlanResult still = planner.plan(thesisRequest(0.0, "fixed"));
+  const PlanResult moving = planner.plan(thesisRequest(-1.0, "fixed"));
+  ASSERT_TRUE(still.success && moving.success);
+  EXPECT_LT(moving.totalDuration(), still.totalDuration());
+}
+
+TEST(GraspPlanner, IsDeterministic) {
+  const VehicleParams v;
+  PlannerOptions options;
+  options.time_budget = 1e9;  // no wall-clock dependence
+  const GraspPlanner planner(v, options);
+  const PlanResult a = planner.plan(thesisRequest(1.0, "global"));
+  const PlanResult b = planner.plan(thesisRequest(1.0, "global"));
+  ASSERT_TRUE(a.success && b.success);
+  EXPECT_EQ(a.totalDuration(), b.totalDuration());
+  EXPECT_EQ(a.closure.zeta, b.closure.zeta);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+}
+
+TEST(GraspPlanner, BadInputFailsWithAClearMessage) {
+  const VehicleParams v;
+  const GraspPlanner planner(v);
+  const auto expectFailure = [&](PlanRequest req, const std::string& needle) {
+    const PlanResult r = planner.plan(req);
+    EXPECT_FALSE(r.success);
+    EXPECT_NE(r.message.find(needle), std::string::npos) << "message: " << r.message;
+    EXPECT_TRUE(r.samples.empty());
+  };
+  PlanRequest req = thesisRequest(0.0, "global");
+  req.initial.position.x() = std::nan("");
+  expectFailure(req, "initial.position is not finite");
+  req = thesisRequest(0.0, "global");
+  req.target_velocity.y() = std::numeric_limits<double>::infinity();
+  expectFailure(req, "target_velocity is not finite");
+  req = thesisRequest(0.0, "global");
+  req.final.position.x() = 5000.0;
+  expectFailure(req, "final.position has magnitude");
+  req = thesisRequest(0.0, "global");
+  req.mode = "fastest";
+  expectFailure(req, "unknown mode 'fastest'");
+  req = thesisRequest(0.0, "global");
+  req.closure_class = "diagonal";
+  expectFailure(req, "unknown closure_class 'diagonal'");
+  req = thesisRequest(0.0, "global");
+  req.sample_period = 5.0;
+  expectFailure(req, "sample_period");
+  req = thesisRequest(0.0, "global");
+  req.min_grasp_duration = 100.0;
+  expectFailure(req, "min_grasp_duration");
+  req = thesisRequest(0.0, "fixed");
+  req.guess.duration = -1.0;
+  expectFailure(req, "guess.duration");
+  req = thesisRequest(0.0, "fixed");
+  req.guess.xi = 2.0;
+  expectFailure(req, "admissible interval");
+  req = thesisRequest(0.0, "global");
+  req.initial.acceleration = Eigen::Vector3d(0, 0, 45.0);  // needs m (g + 45) / 4 = 10.3 N per rotor
+  expectFailure(req, "initial state needs rotor forces");
+
+  VehicleParams weak = v;
+  weak.max_rotor_force = 1.5;  // 4 F_max < m g
+  const PlanResult r = GraspPlanner(weak).plan(thesisRequest(0.0, "global"));
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("cannot hover"), std::string::npos) << r.message;
+}
+
+TEST(GraspPlanner, UnreachableTargetFailsWithinTheBudget) {
+  const VehicleParams v;
+  // Without aerodynamic drag the table 7.1 vehicle covers 900 m in under 30 s, so the transfer range
+  // is what makes this target unreachable here.
+  PlannerOptions options;
+  options.time_budget = 0.5;
+  options.transfer.max_duration = 3.0;
+  const GraspPlanner planner(v, options);
+  PlanRequest req = thesisRequest(0.0, "global");
+  req.target_position = Eigen::Vector3d(900, 0, 0);
+  const PlanResult r = planner.plan(req);
+  EXPECT_FALSE(r.success);
+  EXPECT_NE(r.message.find("no feasible"), std::string::npos) << r.message;
+  EXPECT_LT(r.planning_time, 5.0);  // generous: the budget is checked between evaluations
+}
+
+}  // namespace
+}  // namespace quad_grasp_planner

@@ -1,0 +1,78 @@
+// Minimum-time transfers (thesis Alg. 2): the result is feasible under an independent dense check,
+// a slightly shorter duration is not, infeasible requests say why.
+#include <gtest/gtest.h>
+
+#include "quad_grasp_planner/min_time_transfer.h"
+#include "test_utils.h"
+
+namespace quad_grasp_planner {
+namespace {
+
+class MinTimeTransferTest : public ::testing::TestWithParam<unsigned> {};
+
+FlatBoundary hoverAt(const Eigen::Vector3d& p, double yaw) {
+  FlatBoundary b;
+  b.position = p;
+  b.yaw = yaw;
+  return b;
+}
+
+TEST_P(MinTimeTransferTest, HoverToHoverIsFeasibleAndMinimal) {
+  testing::Random rng(GetParam());
+  const VehicleParams v;
+  const MinTimeTransferOptions options;
+  const FlatBoundary a = hoverAt(rng.vector(4.0), rng.uniform(-3, 3));
+  const FlatBoundary b = hoverAt(rng.vector(4.0), rng.uniform(-3, 3));
+  const MinTimeTransferResult r = minTimeTransfer(v, a, b, options);
+  ASSERT_TRUE(r.feasible) << r.message;
+  // Independent dense check at 0.5 ms of the returned trajectory.
+  const RotorViolation dense = denseTransferViolation(v, r.trajectory, 5e-4);
+  EXPECT_LE(dense.value, 1e-6) << "T = " << r.duration << " at t = " << dense.time;
+  EXPECT_GE(dense.min_force, v.min_rotor_force - 1e-6);
+  EXPECT_LE(dense.max_force, v.max_rotor_force + 1e-6);
+  // 0.5 % faster violates the limits: the duration is minimal (to the search's resolution).
+  TransferTrajectory shorter;
+  ASSERT_TRUE(shorter.create(a, b, r.duration * 0.995));
+  EXPECT_GT(transferViolation(v, shorter, options).value, 0.0) << "T = " << r.duration;
+  // A rest-to-rest transfer uses the limit somewhere: the binding force is at F_min or F_max.
+  EXPECT_NEAR(std::max(dense.max_force - v.max_rotor_force, v.min_rotor_force - dense.min_force), 0.0, 0.05);
+}
+
+TEST_P(MinTimeTransferTest, NonHoverBoundariesAndWarmStart) {
+  testing::Random rng(GetParam());
+  const VehicleParams v;
+  const MinTimeTransferOptions options;
+  FlatBoundary a = hoverAt(Eigen::Vector3d(0, 4, 3), -2.35);
+  FlatBoundary b = hoverAt(rng.vector(1.0), rng.uniform(-3, 3));
+  b.velocity = rng.vector(1.0);
+  b.acceleration = rng.vector(1.0);
+  b.jerk = rng.vector(1.0);
+  b.yaw_rate = rng.uniform(-0.5, 0.5);
+  const MinTimeTransferResult r = minTimeTransfer(v, a, b, options);
+  ASSERT_TRUE(r.feasible) << r.message;
+  EXPECT_LE(denseTransferViolation(v, r.trajectory, 5e-4).value, 1e-6);
+  const FlatOutput end = r.trajectory.evaluate(r.duration);
+  EXPECT_LT((end.velocity - b.velocity).norm(), 1e-9);
+  EXPECT_LT((end.jerk - b.jerk).norm(), 1e-9);
+  // Started close to the optimum, the warm search lands on the same boundary with fewer evaluations.
+  const MinTimeTransferResult warm = minTimeTransfer(v, a, b, options, r.duration * 1.01);
+  ASSERT_TRUE(warm.feasible);
+  EXPECT_NEAR(warm.duration, r.duration, 2 * options.tolerance);
+  EXPECT_LT(warm.evaluations, r.evaluations);
+}
+
+TEST(MinTimeTransfer, InfeasibleRequestsSayWhy) {
+  const VehicleParams v;
+  MinTimeTransferOptions options;
+  options.max_duration = 0.5;  // far too short for 40 m
+  const MinTimeTransferResult r =
+      minTimeTransfer(v, hoverAt(Eigen::Vector3d::Zero(), 0), hoverAt(Eigen::Vector3d(40, 0, 0), 0), options);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_GT(r.violation, 0.0);
+  EXPECT_NE(r.message.find("no feasible transfer duration in [0.05, 0.5] s"), std::string::npos) << r.message;
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, MinTimeTransferTest, ::testing::ValuesIn(testing::seeds()));
+
+}  // namespace
+}  // namespace quad_grasp_planner
