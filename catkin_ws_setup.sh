@@ -52,6 +52,7 @@ PACKAGES=(
   python3-geometry-msgs python3-nav-msgs python3-sensor-msgs python3-visualization-msgs
   python3-tf2-msgs python3-std-srvs python3-std-msgs python3-rosgraph-msgs
   # numerics and tests
+  libroslib-dev
   libeigen3-dev libnlopt-cxx-dev libboost-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev
   # bag inspection and plots
   python3-numpy python3-matplotlib python3-yaml

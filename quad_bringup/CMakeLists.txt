@@ -22,6 +22,13 @@ target_include_directories(quad_bringup_core PUBLIC include ${EIGEN3_INCLUDE_DIR
 install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
 if(CATKIN_ENABLE_TESTING)
+  find_package(rostest REQUIRED)
   catkin_add_gtest(test_bringup_core test/test_grasp_metrics.cpp)
   target_link_libraries(test_bringup_core quad_bringup_core gtest_main)
+
+  # rostests: the whole suite, headless, with real nodes and a real master
+  add_rostest_gtest(test_plan_grasp_service test/plan_grasp_service.test test/test_plan_grasp_service.cpp)
+  target_include_directories(test_plan_grasp_service PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_plan_grasp_service ${catkin_LIBRARIES})
+  add_dependencies(test_plan_grasp_service ${catkin_EXPORTED_TARGETS})
 endif()

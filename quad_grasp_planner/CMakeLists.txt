@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp roslib quad_grasp_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(Boost REQUIRED)
 find_package(NLopt CONFIG REQUIRED)
@@ -17,8 +17,8 @@ endif()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES quad_grasp_planner_core
-  CATKIN_DEPENDS roscpp quad_grasp_msgs
+  LIBRARIES quad_grasp_planner_core quad_grasp_planner_io quad_grasp_planner_ros
+  CATKIN_DEPENDS roscpp roslib quad_grasp_msgs
   DEPENDS EIGEN3 Boost
 )
 
@@ -35,11 +35,32 @@ add_library(quad_grasp_planner_core
 target_include_directories(quad_grasp_planner_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 target_link_libraries(quad_grasp_planner_core PUBLIC ${NLOPT_TARGET})
 
+# ---- scenario / vehicle YAML and trajectory export (ROS-free, yaml-cpp)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML_CPP REQUIRED yaml-cpp)
+add_library(quad_grasp_planner_io src/scenario_io.cpp)
+target_include_directories(quad_grasp_planner_io PUBLIC include ${YAML_CPP_INCLUDE_DIRS})
+target_link_libraries(quad_grasp_planner_io PUBLIC quad_grasp_planner_core ${YAML_CPP_LIBRARIES})
+
+# ---- ROS layer: conversions, the service node and the CLI
+add_library(quad_grasp_planner_ros src/nodes/ros_conversions.cpp)
+target_include_directories(quad_grasp_planner_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(quad_grasp_planner_ros PUBLIC quad_grasp_planner_core ${catkin_LIBRARIES})
+add_dependencies(quad_grasp_planner_ros ${catkin_EXPORTED_TARGETS})
+
+add_executable(plan_grasp_server src/nodes/plan_grasp_server.cpp)
+target_link_libraries(plan_grasp_server quad_grasp_planner_ros)
+
+add_executable(plan_grasp src/nodes/plan_grasp_cli.cpp)
+target_include_directories(plan_grasp PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(plan_grasp quad_grasp_planner_io ${catkin_LIBRARIES})
+
 # ---- benchmark (plain executable: rosrun quad_grasp_planner planner_benchmark)
 add_executable(planner_benchmark benchmark/planner_benchmark.cpp)
 target_link_libraries(planner_benchmark quad_grasp_planner_core)
 
-install(TARGETS quad_grasp_planner_core planner_benchmark
+install(TARGETS quad_grasp_planner_core quad_grasp_planner_io quad_grasp_planner_ros
+  plan_grasp_server plan_grasp planner_benchmark
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
@@ -54,6 +75,9 @@ if(CATKIN_ENABLE_TESTING)
     test/test_closure.cpp
     test/test_min_time_transfer.cpp
     test/test_grasp_planner.cpp
+    test/test_scenario_io.cpp
   )
-  target_link_libraries(test_planner_core quad_grasp_planner_core gtest_main)
+  target_link_libraries(test_planner_core quad_grasp_planner_io gtest_main)
+  target_compile_definitions(test_planner_core PRIVATE
+    QUAD_BRINGUP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../quad_bringup")
 endif()

@@ -1,6 +1,8 @@
 # Parameters of a gripper-closure trajectory (thesis ch. 6.1-6.3).
-string CLASS_HORIZONTAL=horizontal   # circle about a vertical axis through the target, constant rate
-string CLASS_VERTICAL=vertical       # circle about a horizontal axis through the target, xi(t) from ODE 6.12
+# circle about a vertical axis through the target, constant rate
+string CLASS_HORIZONTAL=horizontal
+# circle about a horizontal axis through the target, xi(t) from ODE 6.12
+string CLASS_VERTICAL=vertical
 
 string closure_class   # CLASS_HORIZONTAL or CLASS_VERTICAL
 float64 zeta           # zeta_g: azimuth of the rotating frame at t_g [rad]

@@ -527,7 +527,22 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     return result;
   }
 
+  // Guarantee the limits at the dense check's resolution (see repairTransfer), then publish.
+  {
+    FlatBoundary final_state = req.final;
+    final_state.yaw = unwrapNear(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
+    chosen.approach = repairTransfer(vehicle_, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)),
+                                     options_.transfer, chosen.approach, options_.verify_dt);
+    chosen.depart = repairTransfer(vehicle_, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
+                                   final_state, options_.transfer, chosen.depart, options_.verify_dt);
+    if (!chosen.approach.feasible || !chosen.depart.feasible) {
+      result.message = "no feasible plan: the best closure's transfers fail the dense rotor-limit check";
+      result.planning_time = elapsed(start);
+      return result;
+    }
+  }
   result.closure = chosen.params;
+  result.closure.zeta = wrapToPi(result.closure.zeta);  // R_z is 2 pi periodic: report it in (-pi, pi]
   result.closure_trajectory = chosen.closure;
   result.approach = chosen.approach.trajectory;
   result.depart = chosen.depart.trajectory;

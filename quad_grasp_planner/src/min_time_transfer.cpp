@@ -298,4 +298,37 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
   return result;
 }
 
+MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
+                                     const FlatBoundary& end, const MinTimeTransferOptions& options,
+                                     const MinTimeTransferResult& found, double dt) {
+  if (!found.feasible) return found;
+  MinTimeTransferResult result = found;
+  TransferTrajectory trial;
+  const auto dense = [&](double T) {
+    ++result.evaluations;
+    trial.create(start, end, T);
+    return denseTransferViolation(vehicle, trial, dt).value;
+  };
+  if (dense(found.duration) <= 0.0) return found;
+  double infeasible = found.duration, step = 0.002, feasible = 0.0;
+  while (feasible == 0.0) {
+    const double next = infeasible * (1.0 + step);
+    if (next > options.max_duration) {
+      result.feasible = false;
+      result.message = "no duration passes the dense rotor-limit check below the transfer range's end";
+      return result;
+    }
+    (dense(next) <= 0.0 ? feasible : infeasible) = next;
+    step *= 2.0;
+  }
+  while (feasible - infeasible > options.tolerance) {
+    const double mid = 0.5 * (infeasible + feasible);
+    (dense(mid) <= 0.0 ? feasible : infeasible) = mid;
+  }
+  result.duration = feasible;
+  result.trajectory.create(start, end, feasible);
+  result.violation = denseTransferViolation(vehicle, result.trajectory, dt).value;
+  return result;
+}
+
 }  // namespace quad_grasp_planner

@@ -61,6 +61,23 @@ TEST_P(MinTimeTransferTest, NonHoverBoundariesAndWarmStart) {
   EXPECT_LT(warm.evaluations, r.evaluations);
 }
 
+TEST(MinTimeTransfer, RepairMakesATooShortTransferPassTheDenseCheck) {
+  const VehicleParams v;
+  const MinTimeTransferOptions options;
+  const FlatBoundary a = hoverAt(Eigen::Vector3d(0, 4, 3), -2.35), b = hoverAt(Eigen::Vector3d(1, -3, 2), 0.5);
+  const MinTimeTransferResult good = minTimeTransfer(v, a, b, options);
+  ASSERT_TRUE(good.feasible);
+  MinTimeTransferResult short_one = good;
+  short_one.duration = 0.97 * good.duration;
+  ASSERT_TRUE(short_one.trajectory.create(a, b, short_one.duration));
+  ASSERT_GT(denseTransferViolation(v, short_one.trajectory, 1e-3).value, 0.0);
+  const MinTimeTransferResult repaired = repairTransfer(v, a, b, options, short_one, 1e-3);
+  ASSERT_TRUE(repaired.feasible);
+  EXPECT_LE(denseTransferViolation(v, repaired.trajectory, 1e-3).value, 0.0);
+  EXPECT_GT(repaired.duration, short_one.duration);
+  EXPECT_LT(repaired.duration, 1.01 * good.duration);
+}
+
 TEST(MinTimeTransfer, InfeasibleRequestsSayWhy) {
   const VehicleParams v;
   MinTimeTransferOptions options;

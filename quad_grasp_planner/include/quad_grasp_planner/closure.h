@@ -68,7 +68,7 @@ class ClosureTrajectory {
 
   // Minimum and maximum rotor force over the closure through the flat map, from create(): exact for
   // the horizontal class (constant forces), kVerticalChecks + 1 samples for the vertical one.
-  static constexpr int kVerticalChecks = 24;
+  static constexpr int kVerticalChecks = 32;
   void rotorForceRange(double* min_force, double* max_force) const;
 
   // Vertical class: the longest T <= max_duration from (xi_g, xi_dot_g) during which the thrust

@@ -57,4 +57,12 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
                                       const FlatBoundary& end, const MinTimeTransferOptions& options,
                                       double warm_start = 0.0);
 
+// Makes a found transfer pass the dense check at dt: returns `found` when it does, else the smallest
+// longer duration that does (stepping up from found.duration, then bracketing with the dense check).
+// The fast search samples g; a narrow peak between its samples is rare but possible, and this is the
+// guarantee that a returned plan never exceeds the limits at the control rate.
+MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
+                                     const FlatBoundary& end, const MinTimeTransferOptions& options,
+                                     const MinTimeTransferResult& found, double dt);
+
 }  // namespace quad_grasp_planner

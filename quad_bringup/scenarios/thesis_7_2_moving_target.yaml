@@ -1,0 +1,7 @@
+# Thesis section 7.2: as 7.1 with the target moving at 1 m/s along y.
+initial: {position: [0, 4, 3], yaw: -2.35619}
+final:   {position: [0, -4, 3], yaw: -2.35619}
+target:  {position: [0, 0, 0.478], velocity: [0, 1, 0]}
+closure_class: auto
+mode: global
+guess: {closure_class: horizontal, zeta: 1.5708, xi: 0.7854, xi_rate: 0, duration: 0.1, direction: 1}

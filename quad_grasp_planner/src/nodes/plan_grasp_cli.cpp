@@ -1,0 +1,98 @@
+// plan_grasp CLI: plans a scenario file (DESIGN.md section 3) without a ROS master.
+//   rosrun quad_grasp_planner plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json]
+//          [--vehicle vehicle.yaml] [--budget seconds]
+// A bare name is looked up in quad_bringup/scenarios/<name>.yaml. Exit status 0 only when every
+// grasp of the scenario was planned.
+#include <ros/package.h>
+
+#include <cstdio>
+#include <cstring>
+#include <string>
+
+#include "quad_grasp_planner/grasp_planner.h"
+#include "quad_grasp_planner/scenario_io.h"
+
+namespace qgp = quad_grasp_planner;
+
+namespace {
+
+int usage() {
+  std::fprintf(stderr,
+               "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
+               "[--budget seconds]\n");
+  return 2;
+}
+
+std::string bringupPath(const std::string& relative) {
+  const std::string root = ros::package::getPath("quad_bringup");
+  return root.empty() ? relative : root + "/" + relative;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string scenario, out, vehicle_path;
+  double budget = 1.0;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
+      out = argv[++i];
+    } else if (!std::strcmp(argv[i], "--vehicle") && i + 1 < argc) {
+      vehicle_path = argv[++i];
+    } else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) {
+      budget = std::atof(argv[++i]);
+    } else if (argv[i][0] == '-' || !scenario.empty()) {
+      return usage();
+    } else {
+      scenario = argv[i];
+    }
+  }
+  if (scenario.empty() || !(budget > 0.0)) return usage();
+  if (scenario.find('/') == std::string::npos && scenario.find(".yaml") == std::string::npos) {
+    scenario = bringupPath("scenarios/" + scenario + ".yaml");
+  }
+  if (vehicle_path.empty()) vehicle_path = bringupPath("config/vehicle.yaml");
+
+  std::string why;
+  qgp::VehicleParams vehicle;
+  if (!qgp::loadVehicleYaml(vehicle_path, &vehicle, &why)) {
+    std::fprintf(stderr, "plan_grasp: vehicle: %s\n", why.c_str());
+    return 1;
+  }
+  std::vector<qgp::ScenarioGrasp> grasps;
+  if (!qgp::loadScenarioYaml(scenario, &grasps, &why)) {
+    std::fprintf(stderr, "plan_grasp: scenario: %s\n", why.c_str());
+    return 1;
+  }
+  qgp::PlannerOptions options;
+  options.time_budget = budget;
+  const qgp::GraspPlanner planner(vehicle, options);
+  qgp::FlatBoundary previous_end;
+  for (size_t i = 0; i < grasps.size(); ++i) {
+    qgp::PlanRequest req = grasps[i].request;
+    if (grasps[i].chained) req.initial = previous_end;
+    const qgp::PlanResult plan = planner.plan(req);
+    if (!plan.success) {
+      std::printf("grasp %zu: FAILED after %.1f ms: %s\n", i + 1, 1e3 * plan.planning_time, plan.message.c_str());
+      return 1;
+    }
+    std::printf("grasp %zu: %s closure (zeta %.3f, xi %.3f, xi_dot %.3f, direction %+d), t_g = %.3f s, "
+                "T_g = %.3f s, total %.3f s, planning %.1f ms, max rotor-limit violation %.2e N\n",
+                i + 1, qgp::toString(plan.closure.closure_class), plan.closure.zeta, plan.closure.xi,
+                plan.closure.xi_rate, plan.closure.direction, plan.graspTime(), plan.grasp_duration,
+                plan.totalDuration(), 1e3 * plan.planning_time, plan.max_violation);
+    if (!out.empty()) {
+      std::string path = out;
+      if (grasps.size() > 1) {
+        const size_t dot = out.rfind('.');
+        path = out.substr(0, dot) + "_" + std::to_string(i + 1) + out.substr(dot);
+      }
+      if (!qgp::writeTrajectory(path, plan, &why)) {
+        std::fprintf(stderr, "plan_grasp: %s\n", why.c_str());
+        return 1;
+      }
+      std::printf("  wrote %zu points to %s\n", plan.samples.size(), path.c_str());
+    }
+    previous_end = qgp::planEndState(plan);
+  }
+  return 0;
+}

@@ -1,0 +1,60 @@
+// plan_grasp_server: offers the plan_grasp service (quad_grasp_msgs/PlanGrasp, DESIGN.md section 3).
+// Parameters: vehicle/* (required, quad_bringup/config/vehicle.yaml), ~time_budget [s],
+// ~max_transfer_duration [s], ~max_grasp_duration [s].
+#include <ros/ros.h>
+
+#include "quad_grasp_planner/grasp_planner.h"
+#include "quad_grasp_planner/ros_conversions.h"
+
+namespace qgp = quad_grasp_planner;
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "plan_grasp_server");
+  ros::NodeHandle nh, pnh("~");
+  qgp::VehicleParams vehicle;
+  std::string why;
+  if (!qgp::loadVehicleParams(nh, &vehicle, &why)) {
+    ROS_FATAL("plan_grasp_server: %s", why.c_str());
+    return 1;
+  }
+  qgp::PlannerOptions options;
+  pnh.param("time_budget", options.time_budget, options.time_budget);
+  pnh.param("max_transfer_duration", options.transfer.max_duration, options.transfer.max_duration);
+  pnh.param("max_grasp_duration", options.max_grasp_duration, options.max_grasp_duration);
+  if (!(options.time_budget > 0.0) || !(options.transfer.max_duration > options.transfer.min_duration) ||
+      !(options.max_grasp_duration > 0.0)) {
+    ROS_FATAL("plan_grasp_server: ~time_budget, ~max_transfer_duration and ~max_grasp_duration must be > 0");
+    return 1;
+  }
+  const qgp::GraspPlanner planner(vehicle, options);
+
+  ros::ServiceServer server = nh.advertiseService<quad_grasp_msgs::PlanGrasp::Request,
+                                                  quad_grasp_msgs::PlanGrasp::Response>(
+      "plan_grasp", [&](quad_grasp_msgs::PlanGrasp::Request& req, quad_grasp_msgs::PlanGrasp::Response& res) {
+        qgp::PlanRequest request;
+        std::string parse_error;
+        qgp::PlanResult plan;
+        if (!qgp::fromMsg(req, &request, &parse_error)) {
+          plan.message = parse_error;
+        } else {
+          plan = planner.plan(request);
+        }
+        qgp::toMsg(plan, &res);
+        const std::string mode = req.mode.empty() ? "global" : req.mode;
+        const std::string cls = req.closure_class.empty() ? "auto" : req.closure_class;
+        if (plan.success) {
+          ROS_INFO("plan_grasp: mode=%s class=%s -> %s closure, total %.3f s (t_g %.3f s), planning %.1f ms",
+                   mode.c_str(), cls.c_str(), qgp::toString(plan.closure.closure_class), plan.totalDuration(),
+                   plan.graspTime(), 1e3 * plan.planning_time);
+        } else {
+          ROS_WARN("plan_grasp: mode=%s class=%s -> failed after %.1f ms: %s", mode.c_str(), cls.c_str(),
+                   1e3 * plan.planning_time, plan.message.c_str());
+        }
+        return true;  // failures are answered with success=false, never by dropping the call
+      });
+  ROS_INFO("plan_grasp_server: offering %s (budget %.2f s, vehicle m = %.4f kg, F in [%.2f, %.2f] N)",
+           server.getService().c_str(), options.time_budget, vehicle.mass, vehicle.min_rotor_force,
+           vehicle.max_rotor_force);
+  ros::spin();
+  return 0;
+}

@@ -1,0 +1,79 @@
+// Scenario and vehicle files: the shipped files load, and every shipped scenario plans.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+
+#include "quad_grasp_planner/scenario_io.h"
+
+namespace quad_grasp_planner {
+namespace {
+
+const std::string kBringup = QUAD_BRINGUP_DIR;
+
+TEST(ScenarioIo, ShippedVehicleFileIsTable71) {
+  VehicleParams v;
+  std::string why;
+  ASSERT_TRUE(loadVehicleYaml(kBringup + "/config/vehicle.yaml", &v, &why)) << why;
+  const VehicleParams table71;
+  EXPECT_DOUBLE_EQ(v.mass, table71.mass);
+  EXPECT_TRUE(v.inertia.isApprox(table71.inertia, 1e-12));
+  EXPECT_DOUBLE_EQ(v.max_rotor_force, table71.max_rotor_force);
+  EXPECT_NEAR(v.gripper_zenith, table71.gripper_zenith, 1e-12);
+}
+
+TEST(ScenarioIo, MissingVehicleParameterIsNamed) {
+  const std::string path = ::testing::TempDir() + "/vehicle_missing.yaml";
+  std::ofstream(path) << "vehicle: {mass: 0.75}\n";
+  VehicleParams v;
+  std::string why;
+  EXPECT_FALSE(loadVehicleYaml(path, &v, &why));
+  EXPECT_NE(why.find("vehicle.inertia"), std::string::npos) << why;
+}
+
+TEST(ScenarioIo, MalformedScenarioSaysWhere) {
+  const std::string path = ::testing::TempDir() + "/bad_scenario.yaml";
+  std::ofstream(path) << "initial: {position: [0, 4]}\nfinal: {position: [0, -4, 3]}\ntarget: {position: [0, 0, 0]}\n";
+  std::vector<ScenarioGrasp> grasps;
+  std::string why;
+  EXPECT_FALSE(loadScenarioYaml(path, &grasps, &why));
+  EXPECT_NE(why.find("initial.position"), std::string::npos) << why;
+}
+
+class ShippedScenario : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(ShippedScenario, LoadsAndPlansEveryGrasp) {
+  std::vector<ScenarioGrasp> grasps;
+  std::string why;
+  ASSERT_TRUE(loadScenarioYaml(kBringup + "/scenarios/" + GetParam() + ".yaml", &grasps, &why)) << why;
+  ASSERT_FALSE(grasps.empty());
+  const VehicleParams v;
+  const GraspPlanner planner(v);
+  FlatBoundary end;
+  for (size_t i = 0; i < grasps.size(); ++i) {
+    PlanRequest req = grasps[i].request;
+    if (grasps[i].chained) req.initial = end;
+    const PlanResult plan = planner.plan(req);
+    ASSERT_TRUE(plan.success) << GetParam() << " grasp " << i << ": " << plan.message;
+    EXPECT_LE(plan.max_violation, 1e-6);
+    end = planEndState(plan);
+    EXPECT_LT((end.position - req.final.position).norm(), 1e-9);
+  }
+  // CSV export has a header and one row per sample.
+  const std::string csv = ::testing::TempDir() + "/" + GetParam() + ".csv";
+  const PlanResult plan = planner.plan(grasps[0].request);
+  ASSERT_TRUE(writeTrajectory(csv, plan, &why)) << why;
+  std::ifstream in(csv);
+  std::string line;
+  size_t rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_EQ(rows, plan.samples.size() + 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(Bringup, ShippedScenario,
+                         ::testing::Values("default", "thesis_7_1_fixed_target", "thesis_7_2_moving_target",
+                                           "thesis_7_4_fixed_target", "thesis_7_4_moving_target",
+                                           "pick_and_place"));
+
+}  // namespace
+}  // namespace quad_grasp_planner
