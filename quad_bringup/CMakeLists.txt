@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode)
+find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs nav_msgs sensor_msgs geometry_msgs quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode)
 find_package(Eigen3 REQUIRED)
 
 catkin_package(
@@ -31,4 +31,8 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(test_plan_grasp_service PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_plan_grasp_service ${catkin_LIBRARIES})
   add_dependencies(test_plan_grasp_service ${catkin_EXPORTED_TARGETS})
+  add_rostest_gtest(test_sim_hover test/sim_hover.test test/test_sim_hover.cpp)
+  target_include_directories(test_sim_hover PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_sim_hover ${catkin_LIBRARIES})
+  add_dependencies(test_sim_hover ${catkin_EXPORTED_TARGETS})
 endif()

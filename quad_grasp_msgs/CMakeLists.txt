@@ -13,7 +13,7 @@ add_message_files(FILES
   GripperCommand.msg
   GripperState.msg
 )
-add_service_files(FILES PlanGrasp.srv)
+add_service_files(FILES PlanGrasp.srv SetTarget.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(CATKIN_DEPENDS message_runtime std_msgs geometry_msgs)

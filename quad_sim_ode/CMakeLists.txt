@@ -5,22 +5,34 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros)
 find_package(Eigen3 REQUIRED)
 find_package(Boost REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES quad_sim_ode_core
-  CATKIN_DEPENDS roscpp quad_grasp_msgs
+  CATKIN_DEPENDS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros
   DEPENDS EIGEN3 Boost
 )
 
 # ---- ROS-free core: Newton-Euler dynamics integrated with boost::numeric::odeint
-add_library(quad_sim_ode_core src/rigid_body.cpp)
+add_library(quad_sim_ode_core src/quadrotor_sim.cpp src/sensors.cpp src/sim_world.cpp)
 target_include_directories(quad_sim_ode_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 
+# ---- nodes
+add_library(quad_sim_ode_ros src/nodes/ros_conversions.cpp)
+target_include_directories(quad_sim_ode_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(quad_sim_ode_ros PUBLIC quad_sim_ode_core ${catkin_LIBRARIES})
+add_dependencies(quad_sim_ode_ros ${catkin_EXPORTED_TARGETS})
+foreach(node sim_node radio_link_node hover_responder)
+  add_executable(${node} src/nodes/${node}.cpp)
+  target_link_libraries(${node} quad_sim_ode_ros)
+endforeach()
+set_target_properties(sim_node PROPERTIES OUTPUT_NAME quad_sim)
+set_target_properties(radio_link_node PROPERTIES OUTPUT_NAME radio_link)
+
 if(CATKIN_ENABLE_TESTING)
-  catkin_add_gtest(test_sim_core test/test_rigid_body.cpp)
+  catkin_add_gtest(test_sim_core test/test_sim_core.cpp)
   target_link_libraries(test_sim_core quad_sim_ode_core gtest_main)
 endif()

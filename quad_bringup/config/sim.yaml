@@ -1,0 +1,26 @@
+# Simulator parameters (quad_sim_ode/quad_sim, private namespace). Vehicle parameters: vehicle.yaml.
+physics_rate: 1000.0          # [Hz] RK4 steps of the rigid-body ODE
+motor_time_constant: 0.02     # first-order rotor response [s]
+linear_drag: 0.0              # [N s/m]; the thesis neglects aerodynamics
+ground_height: 0.0            # [m]
+lockstep_timeout: 0.05        # [wall s] bounded wait for a rotor command in lockstep mode
+odom_rate: 200.0              # ground truth, target odometry and tf [Hz]
+gripper_state_rate: 50.0      # [Hz]
+mocap:                        # Vicon
+  rate: 200.0                 # [Hz]
+  latency: 0.008              # [s]
+  position_noise: 0.001       # [m], standard deviation per axis
+  attitude_noise: 0.001745    # [rad] (0.1 deg)
+  dropout_probability: 0.0
+imu:
+  rate: 500.0                 # [Hz]
+  latency: 0.0                # [s]
+  gyro_noise: 0.002           # [rad/s] per sample
+  gyro_bias_walk: 0.0001      # [rad/s/sqrt(s)]
+  accel_noise: 0.03           # [m/s^2] per sample
+  accel_bias_walk: 0.001      # [m/s^2/sqrt(s)]
+gripper:
+  closing_time: 0.1           # [s] (overrides vehicle/min_grasp_duration when set)
+  position_tolerance: 0.03    # |r_G - r_T| allowed during the whole closing [m]
+  velocity_tolerance: 0.3     # |v_G - v_T| allowed during the whole closing [m/s]
+  target_mass: 0.05           # [kg]

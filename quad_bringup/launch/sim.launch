@@ -1,0 +1,38 @@
+<!-- Simulator machine: the physical truth (quad_sim) and the radio link between base station and
+     onboard loop. Publishes /clock: every node of the suite runs on sim time. -->
+<launch>
+  <arg name="machine" default="localhost"/>
+  <arg name="seed" default="0" doc="seeds every noise source (sensors, link)"/>
+  <arg name="real_time_factor" default="1.0" doc="1 = wall clock, 0 = as fast as possible"/>
+  <arg name="lockstep" default="false" doc="wait for the rotor command answering each IMU sample"/>
+  <arg name="initial_position" default="[0.0, 4.0, 3.0]" doc="hover start [m]"/>
+  <arg name="initial_yaw" default="-2.35619" doc="[rad]"/>
+  <arg name="duration" default="0" doc="stop after this sim time [s]; 0 = run until shut down"/>
+  <arg name="link_latency" default="0.010"/>
+  <arg name="link_jitter" default="0.002"/>
+  <arg name="link_drop_probability" default="0.01"/>
+  <machine name="localhost" address="localhost" default="true"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
+
+  <group ns="quad">
+    <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
+    <node machine="$(arg machine)" name="sim" pkg="quad_sim_ode" type="quad_sim" output="screen" required="true">
+      <rosparam file="$(find quad_bringup)/config/sim.yaml" command="load"/>
+      <param name="seed" value="$(arg seed)"/>
+      <param name="real_time_factor" value="$(arg real_time_factor)"/>
+      <param name="lockstep" value="$(arg lockstep)"/>
+      <rosparam param="initial_position" subst_value="true">$(arg initial_position)</rosparam>
+      <param name="initial_yaw" value="$(arg initial_yaw)"/>
+      <param name="duration" value="$(arg duration)"/>
+      <remap from="target/odom" to="/target/odom"/>
+    </node>
+    <node machine="$(arg machine)" name="radio_link" pkg="quad_sim_ode" type="radio_link" output="screen">
+      <param name="seed" value="$(arg seed)"/>
+      <param name="latency" value="$(arg link_latency)"/>
+      <param name="jitter" value="$(arg link_jitter)"/>
+      <param name="drop_probability" value="$(arg link_drop_probability)"/>
+    </node>
+  </group>
+</launch>

@@ -1,0 +1,26 @@
+// Simulator types <-> ROS messages and parameters (the one ROS-facing file of quad_sim_ode).
+#pragma once
+
+#include <geometry_msgs/PoseStamped.h>
+#include <nav_msgs/Odometry.h>
+#include <ros/node_handle.h>
+#include <sensor_msgs/Imu.h>
+
+#include <string>
+
+#include "quad_sim_ode/sim_world.h"
+
+namespace quad_sim_ode {
+
+geometry_msgs::PoseStamped toPoseMsg(const MocapSample& sample, const std::string& frame_id);
+sensor_msgs::Imu toImuMsg(const ImuSample& sample, const std::string& frame_id, const ImuParams& params);
+nav_msgs::Odometry toOdometryMsg(double stamp, const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
+                                 const Eigen::Vector3d& velocity_W, const Eigen::Vector3d& omega_B,
+                                 const std::string& frame_id, const std::string& child_frame_id);
+
+// Vehicle parameters from `vehicle/*` (quad_bringup/config/vehicle.yaml, all required) and the
+// simulator's own parameters from the private namespace (defaults documented in the README).
+bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimWorldParams* params,
+                        std::string* why);
+
+}  // namespace quad_sim_ode

@@ -1,0 +1,54 @@
+// The simulated lab in one ROS-free object: vehicle physics, motion capture, IMU, gripper and target.
+// The simulator node and closed-loop tests drive it step by step.
+#pragma once
+
+#include <vector>
+
+#include "quad_sim_ode/quadrotor_sim.h"
+#include "quad_sim_ode/sensors.h"
+
+namespace quad_sim_ode {
+
+struct SimWorldParams {
+  SimParams vehicle;
+  MocapParams mocap;
+  ImuParams imu;
+  GripperParams gripper;
+  unsigned seed = 0;  // seeds every noise source (mocap seed, imu seed + 1)
+};
+
+struct StepOutput {
+  std::vector<MocapSample> mocap;  // samples released during this step
+  std::vector<ImuSample> imu;
+  bool grasped = false;  // the grasp succeeded on this step
+};
+
+class SimWorld {
+ public:
+  explicit SimWorld(const SimWorldParams& params);
+
+  void resetHover(const Eigen::Vector3d& position, double yaw);
+  void setRotorCommand(const Eigen::Vector4d& forces) { quad_.setRotorCommand(forces); }
+  void closeGripper() { gripper_.close(quad_.time()); }
+  void openGripper();
+  // The target is at `position` at time `time` and moves at `velocity` (ignored while held).
+  void setTarget(double time, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity);
+
+  StepOutput step(double dt);
+
+  double time() const { return quad_.time(); }
+  const QuadrotorSim& quad() const { return quad_; }
+  const Gripper& gripper() const { return gripper_; }
+  Eigen::Vector3d targetPosition() const;
+  Eigen::Vector3d targetVelocity() const;
+
+ private:
+  SimWorldParams params_;
+  QuadrotorSim quad_;
+  MocapSensor mocap_;
+  ImuSensor imu_;
+  Gripper gripper_;
+  Target target_;
+};
+
+}  // namespace quad_sim_ode

@@ -1,0 +1,47 @@
+// radio_link: relays AttitudeCommand from the base station (~input, default attitude_cmd) to the
+// onboard loop (~output, default onboard/attitude_cmd) through the RadioLink model (latency, jitter,
+// drops, rate limit), on sim time. Parameters: ~latency [s], ~jitter [s], ~drop_probability,
+// ~max_rate [Hz], ~seed, ~update_rate [Hz].
+#include <quad_grasp_msgs/AttitudeCommand.h>
+#include <ros/ros.h>
+
+#include "quad_sim_ode/sensors.h"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "radio_link");
+  ros::NodeHandle nh, pnh("~");
+  quad_sim_ode::RadioLinkParams params;
+  pnh.param("latency", params.latency, params.latency);
+  pnh.param("jitter", params.jitter, params.jitter);
+  pnh.param("drop_probability", params.drop_probability, params.drop_probability);
+  pnh.param("max_rate", params.max_rate, params.max_rate);
+  int seed = 0;
+  pnh.param("seed", seed, seed);
+  double update_rate = 1000.0;
+  pnh.param("update_rate", update_rate, update_rate);
+  if (params.latency < 0 || params.jitter < 0 || params.drop_probability < 0 || params.drop_probability > 1 ||
+      params.max_rate < 0 || !(update_rate > 0)) {
+    ROS_FATAL("radio_link: latency, jitter, max_rate >= 0, drop_probability in [0, 1], update_rate > 0");
+    return 1;
+  }
+  quad_sim_ode::RadioLink<quad_grasp_msgs::AttitudeCommand> link(params, static_cast<unsigned>(seed) + 7);
+  ros::Publisher out = nh.advertise<quad_grasp_msgs::AttitudeCommand>("onboard/attitude_cmd", 20);
+  ros::Subscriber in = nh.subscribe<quad_grasp_msgs::AttitudeCommand>(
+      "attitude_cmd", 20,
+      [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& msg) { link.send(ros::Time::now().toSec(), *msg); },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  std::vector<quad_grasp_msgs::AttitudeCommand> delivered;
+  ros::Timer timer = nh.createTimer(ros::Duration(1.0 / update_rate), [&](const ros::TimerEvent&) {
+    delivered.clear();
+    link.update(ros::Time::now().toSec(), &delivered);
+    for (const auto& m : delivered) out.publish(m);
+  });
+  ros::Timer report = nh.createTimer(ros::Duration(10.0), [&](const ros::TimerEvent&) {
+    ROS_INFO("radio_link: %ld sent, %ld delivered, %ld dropped (%ld overwritten), mean latency %.1f ms",
+             link.sent(), link.delivered(), link.dropped(), link.overwritten(), 1e3 * link.meanLatency());
+  });
+  ROS_INFO("radio_link: latency %.1f ms + up to %.1f ms jitter, %.1f%% drops, %.0f Hz", 1e3 * params.latency,
+           1e3 * params.jitter, 100 * params.drop_probability, params.max_rate);
+  ros::spin();
+  return 0;
+}

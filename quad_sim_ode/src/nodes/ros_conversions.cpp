@@ -1,0 +1,136 @@
+#include "quad_sim_ode/ros_conversions.h"
+
+#include <cmath>
+#include <vector>
+
+namespace quad_sim_ode {
+namespace {
+
+void fill(geometry_msgs::Quaternion* m, const Eigen::Quaterniond& q) {
+  m->w = q.w();
+  m->x = q.x();
+  m->y = q.y();
+  m->z = q.z();
+}
+
+}  // namespace
+
+geometry_msgs::PoseStamped toPoseMsg(const MocapSample& s, const std::string& frame_id) {
+  geometry_msgs::PoseStamped m;
+  m.header.stamp = ros::Time(s.stamp);
+  m.header.frame_id = frame_id;
+  m.pose.position.x = s.position.x();
+  m.pose.position.y = s.position.y();
+  m.pose.position.z = s.position.z();
+  fill(&m.pose.orientation, s.attitude);
+  return m;
+}
+
+sensor_msgs::Imu toImuMsg(const ImuSample& s, const std::string& frame_id, const ImuParams& p) {
+  sensor_msgs::Imu m;
+  m.header.stamp = ros::Time(s.stamp);
+  m.header.frame_id = frame_id;
+  m.orientation_covariance[0] = -1.0;  // no orientation estimate
+  m.angular_velocity.x = s.angular_velocity.x();
+  m.angular_velocity.y = s.angular_velocity.y();
+  m.angular_velocity.z = s.angular_velocity.z();
+  m.linear_acceleration.x = s.linear_acceleration.x();
+  m.linear_acceleration.y = s.linear_acceleration.y();
+  m.linear_acceleration.z = s.linear_acceleration.z();
+  for (int i = 0; i < 3; ++i) {
+    m.angular_velocity_covariance[4 * i] = p.gyro_noise * p.gyro_noise;
+    m.linear_acceleration_covariance[4 * i] = p.accel_noise * p.accel_noise;
+  }
+  return m;
+}
+
+nav_msgs::Odometry toOdometryMsg(double stamp, const Eigen::Vector3d& p, const Eigen::Quaterniond& q,
+                                 const Eigen::Vector3d& v_W, const Eigen::Vector3d& w_B,
+                                 const std::string& frame_id, const std::string& child_frame_id) {
+  nav_msgs::Odometry m;
+  m.header.stamp = ros::Time(stamp);
+  m.header.frame_id = frame_id;
+  m.child_frame_id = child_frame_id;
+  m.pose.pose.position.x = p.x();
+  m.pose.pose.position.y = p.y();
+  m.pose.pose.position.z = p.z();
+  fill(&m.pose.pose.orientation, q);
+  // REP 105: twist in the child frame.
+  const Eigen::Vector3d v_B = q.inverse() * v_W;
+  m.twist.twist.linear.x = v_B.x();
+  m.twist.twist.linear.y = v_B.y();
+  m.twist.twist.linear.z = v_B.z();
+  m.twist.twist.angular.x = w_B.x();
+  m.twist.twist.angular.y = w_B.y();
+  m.twist.twist.angular.z = w_B.z();
+  return m;
+}
+
+bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimWorldParams* out,
+                        std::string* why) {
+  SimWorldParams p;
+  SimParams& v = p.vehicle;
+  double alpha = 0.0, beta = 0.0, rho = 0.0;
+  const struct {
+    const char* name;
+    double* value;
+  } required[] = {{"mass", &v.mass},
+                  {"arm_length", &v.arm_length},
+                  {"drag_to_thrust", &v.drag_to_thrust},
+                  {"min_rotor_force", &v.min_rotor_force},
+                  {"max_rotor_force", &v.max_rotor_force},
+                  {"gripper_azimuth", &alpha},
+                  {"gripper_zenith", &beta},
+                  {"gripper_radius", &rho},
+                  {"min_grasp_duration", &p.gripper.closing_time},
+                  {"gravity", &v.gravity}};
+  for (const auto& r : required) {
+    if (!nh.getParam(std::string("vehicle/") + r.name, *r.value)) {
+      *why = std::string("missing or non-numeric parameter vehicle/") + r.name +
+             " (load quad_bringup/config/vehicle.yaml)";
+      return false;
+    }
+  }
+  std::vector<double> inertia;
+  if (!nh.getParam("vehicle/inertia", inertia) || inertia.size() != 9) {
+    *why = "missing parameter vehicle/inertia (9 numbers, row-major)";
+    return false;
+  }
+  for (int i = 0; i < 9; ++i) v.inertia(i / 3, i % 3) = inertia[i];
+  v.gripper_offset = rho * Eigen::Vector3d(std::sin(beta) * std::cos(alpha), std::sin(beta) * std::sin(alpha),
+                                           std::cos(beta));
+  pnh.param("motor_time_constant", v.motor_time_constant, v.motor_time_constant);
+  pnh.param("linear_drag", v.linear_drag, v.linear_drag);
+  pnh.param("ground_height", v.ground_height, v.ground_height);
+  pnh.param("mocap/rate", p.mocap.rate, p.mocap.rate);
+  pnh.param("mocap/latency", p.mocap.latency, p.mocap.latency);
+  pnh.param("mocap/position_noise", p.mocap.position_noise, p.mocap.position_noise);
+  pnh.param("mocap/attitude_noise", p.mocap.attitude_noise, p.mocap.attitude_noise);
+  pnh.param("mocap/dropout_probability", p.mocap.dropout_probability, p.mocap.dropout_probability);
+  pnh.param("imu/rate", p.imu.rate, p.imu.rate);
+  pnh.param("imu/latency", p.imu.latency, p.imu.latency);
+  pnh.param("imu/gyro_noise", p.imu.gyro_noise, p.imu.gyro_noise);
+  pnh.param("imu/gyro_bias_walk", p.imu.gyro_bias_walk, p.imu.gyro_bias_walk);
+  pnh.param("imu/accel_noise", p.imu.accel_noise, p.imu.accel_noise);
+  pnh.param("imu/accel_bias_walk", p.imu.accel_bias_walk, p.imu.accel_bias_walk);
+  pnh.param("gripper/closing_time", p.gripper.closing_time, p.gripper.closing_time);
+  pnh.param("gripper/position_tolerance", p.gripper.position_tolerance, p.gripper.position_tolerance);
+  pnh.param("gripper/velocity_tolerance", p.gripper.velocity_tolerance, p.gripper.velocity_tolerance);
+  pnh.param("gripper/target_mass", p.gripper.target_mass, p.gripper.target_mass);
+  int seed = 0;
+  pnh.param("seed", seed, seed);
+  p.seed = static_cast<unsigned>(seed);
+  const std::string invalid = v.validate();
+  if (!invalid.empty()) {
+    *why = "invalid vehicle parameters: " + invalid;
+    return false;
+  }
+  if (!(p.mocap.rate > 0.0) || !(p.imu.rate > 0.0) || p.mocap.latency < 0.0 || p.imu.latency < 0.0) {
+    *why = "sensor rates must be > 0 and latencies >= 0";
+    return false;
+  }
+  *out = p;
+  return true;
+}
+
+}  // namespace quad_sim_ode
