@@ -25,6 +25,10 @@ if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
   catkin_add_gtest(test_bringup_core test/test_grasp_metrics.cpp)
   target_link_libraries(test_bringup_core quad_bringup_core gtest_main)
+  catkin_add_gtest(test_closed_loop test/test_closed_loop.cpp)
+  target_include_directories(test_closed_loop PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_closed_loop ${quad_grasp_planner_LIBRARIES} ${quad_se3_controller_LIBRARIES}
+    ${quad_sim_ode_LIBRARIES} gtest_main)
 
   # rostests: the whole suite, headless, with real nodes and a real master
   add_rostest_gtest(test_plan_grasp_service test/plan_grasp_service.test test/test_plan_grasp_service.cpp)

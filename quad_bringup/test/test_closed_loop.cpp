@@ -1,0 +1,114 @@
+// Closed loop of the three cores without ROS: the planner's trajectory, the split SE(3) controller and
+// the simulator's physics. Ideal sensors and link (the noisy, delayed pipeline is the rostests' job).
+#include <gtest/gtest.h>
+#include <cstdlib>
+
+#include "quad_grasp_planner/geometry.h"
+#include "quad_grasp_planner/grasp_planner.h"
+#include "quad_se3_controller/se3_controller.h"
+#include "quad_sim_ode/quadrotor_sim.h"
+
+namespace {
+
+namespace qgp = quad_grasp_planner;
+namespace qsc = quad_se3_controller;
+namespace qs = quad_sim_ode;
+
+qs::SimParams simFrom(const qgp::VehicleParams& v, double motor_time_constant) {
+  qs::SimParams p;
+  p.mass = v.mass;
+  p.inertia = v.inertia;
+  p.arm_length = v.arm_length;
+  p.drag_to_thrust = v.drag_to_thrust;
+  p.min_rotor_force = v.min_rotor_force;
+  p.max_rotor_force = v.max_rotor_force;
+  p.gravity = v.gravity;
+  p.gripper_offset = v.gripperOffsetBody();
+  p.motor_time_constant = motor_time_constant;
+  return p;
+}
+
+// Flies `reference(t)` for `duration` s: base station at 100 Hz on the true pose, onboard at 500 Hz on
+// the true rates, physics at 1 kHz. Calls observe(t, sim) after every physics step.
+template <typename Reference, typename Observer>
+void fly(const qgp::VehicleParams& v, qs::QuadrotorSim* sim, Reference reference, double duration,
+         Observer observe) {
+  const qsc::ControllerGains gains;
+  qsc::BaseStationController base(v, gains);
+  qsc::AttitudeCommand cmd;
+  for (int k = 0; k < static_cast<int>(duration * 1000); ++k) {
+    const double t = k * 1e-3;
+    const qs::SimState& s = sim->state();
+    if (k % 10 == 0) {
+      qsc::MocapState m;
+      m.position = s.position;
+      m.velocity = s.velocity;
+      m.R_W_B = s.attitude.toRotationMatrix();
+      cmd = base.update(m, reference(t), 0.01);
+    }
+    if (k % 2 == 0) {
+      const Eigen::Vector3d tau = qsc::onboardTorque(v, gains, cmd, s.omega_B);
+      sim->setRotorCommand(qsc::allocate(v, cmd.thrust, tau).forces);
+    }
+    sim->step(1e-3);
+    observe(t + 1e-3, *sim);
+  }
+}
+
+TEST(ClosedLoop, RecoversFrom170DegreesOfAttitudeError) {
+  const qgp::VehicleParams v;
+  qs::QuadrotorSim sim(simFrom(v, 0.02));
+  qs::SimState s;
+  s.position = Eigen::Vector3d(0, 0, 20);
+  s.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(170.0 * M_PI / 180.0, Eigen::Vector3d(1, 1, 0).normalized()));
+  s.rotor_forces.setConstant(v.mass * v.gravity / 4);
+  sim.reset(s);
+  qgp::FlatOutput hover;
+  hover.position = s.position;
+  double final_tilt = M_PI;
+  fly(v, &sim, [&](double) { return hover; }, 8.0, [&](double, const qs::QuadrotorSim& q) {
+    final_tilt = std::acos(std::clamp((q.state().attitude * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+  });
+  EXPECT_LT(final_tilt, 0.02) << "tilt after 8 s [rad]";
+  EXPECT_LT((sim.state().position - hover.position).norm(), 0.1);
+  EXPECT_LT(sim.state().omega_B.norm(), 0.05);
+}
+
+class PlannedGrasp : public ::testing::TestWithParam<double> {};
+
+TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
+  const qgp::VehicleParams v;
+  qgp::PlanRequest req;
+  req.initial.position = Eigen::Vector3d(0, 4, 3);
+  req.initial.yaw = -0.75 * M_PI;
+  req.final.position = Eigen::Vector3d(0, -4, 3);
+  req.final.yaw = -0.75 * M_PI;
+  req.target_position = Eigen::Vector3d(0, 0, 0.478);
+  req.target_velocity = Eigen::Vector3d(0, GetParam(), 0);
+  req.mode = "global";
+  const qgp::PlanResult plan = qgp::GraspPlanner(v).plan(req);
+  ASSERT_TRUE(plan.success) << plan.message;
+
+  qs::QuadrotorSim sim(simFrom(v, std::getenv("QG_TAU") ? std::atof(std::getenv("QG_TAU")) : 0.02));
+  sim.resetHover(req.initial.position, req.initial.yaw);
+  double max_grasp_error = 0.0, sq = 0.0;
+  int n = 0;
+  const double t_g = plan.graspTime(), t_end = t_g + plan.grasp_duration;
+  fly(v, &sim, [&](double t) { return plan.evaluate(v, t).flat; }, plan.totalDuration() + 1.0,
+      [&](double t, const qs::QuadrotorSim& q) {
+        const qgp::TrajectorySample ref = plan.evaluate(v, t);
+        sq += (q.state().position - ref.flat.position).squaredNorm();
+        ++n;
+        if (t >= t_g && t <= t_end) {
+          max_grasp_error = std::max(max_grasp_error, (q.gripperPosition() - ref.target_position).norm());
+        }
+      });
+  RecordProperty("max_grasp_error_mm", std::to_string(1e3 * max_grasp_error));
+  EXPECT_LT(max_grasp_error, 0.005) << "gripper-to-target distance during the closure [m]";
+  EXPECT_LT(std::sqrt(sq / n), 0.02) << "RMS position tracking error [m]";
+  EXPECT_LT((sim.state().position - req.final.position).norm(), 0.02) << "final hover error [m]";
+}
+
+INSTANTIATE_TEST_SUITE_P(TargetSpeeds, PlannedGrasp, ::testing::Values(0.0, 1.0));
+
+}  // namespace

@@ -1,0 +1,140 @@
+// Geometric tracking control on SE(3) (Lee, Leok, McClamroch 2010, as simplified by Mellinger & Kumar
+// 2011; thesis ch. 8 eq. 8.1-8.7), split as in the lab (thesis ch. 9):
+//  - base station (motion capture, 100 Hz): desired force f_d = m a_t + K_p e_p + K_v e_v (+ K_i int e_p)
+//    + m g e3, thrust u1 = f_d . z_B, desired attitude R_d from f_d and the reference yaw, desired body
+//    rates and accelerations from the flat map applied to the corrected jerk and snap (the thesis'
+//    h_d, l_d), the attitude term K_R e_R and the references rotated into the current body frame;
+//  - onboard (IMU gyro, 500 Hz): tau = K_R e_R + K_w (w_ref - w) + w x J w + J (w_dot_ref - w x w_ref),
+//    then allocation to rotor forces with saturation.
+// Sign conventions of the thesis: e_R = 1/2 vee(R^T R_d - R_d^T R), e_w = R^T R_d w_d - w ("desired
+// minus actual"), so positive gains restore.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <string>
+
+#include "quad_grasp_planner/flat_map.h"
+#include "quad_grasp_planner/vehicle_params.h"
+
+namespace quad_se3_controller {
+
+using quad_grasp_planner::FlatOutput;
+using quad_grasp_planner::VehicleParams;
+
+struct ControllerGains {
+  Eigen::Vector3d kp = Eigen::Vector3d(7.0, 7.0, 9.0);   // K_p, world axes [N/m]
+  Eigen::Vector3d kv = Eigen::Vector3d(4.0, 4.0, 5.0);   // K_v [N s/m]
+  Eigen::Vector3d ki = Eigen::Vector3d::Zero();          // K_i [N/(m s)]; 0 disables the integral
+  double integral_limit = 1.0;                           // |K_i int e_p| per axis [N]
+  Eigen::Vector3d kr = Eigen::Vector3d(0.6, 0.6, 0.25);  // K_R, body axes [N m/rad]
+  Eigen::Vector3d kw = Eigen::Vector3d(0.09, 0.09, 0.06);  // K_omega [N m s/rad]
+  double max_tilt = 1.2;                                 // limit on the angle of f_d from vertical [rad]
+
+  std::string validate() const;
+};
+
+// What the base station knows of the vehicle: from motion capture (and its velocity estimate).
+struct MocapState {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // world [m/s]
+  Eigen::Matrix3d R_W_B = Eigen::Matrix3d::Identity();
+};
+
+// One base-station command (the content of quad_grasp_msgs/AttitudeCommand).
+struct AttitudeCommand {
+  double thrust = 0.0;                                           // u1 [N]
+  Eigen::Matrix3d R_W_Bd = Eigen::Matrix3d::Identity();          // desired attitude
+  Eigen::Vector3d attitude_torque_B = Eigen::Vector3d::Zero();   // K_R e_R, current body frame [N m]
+  Eigen::Vector3d omega_ref_B = Eigen::Vector3d::Zero();         // R^T R_d w_d [rad/s]
+  Eigen::Vector3d omega_dot_ref_B = Eigen::Vector3d::Zero();     // R^T R_d w_dot_d [rad/s^2]
+};
+
+// Diagnostics of one base-station update.
+struct TrackingErrors {
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();  // e_p = r_t - r [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // e_v [m/s]
+  Eigen::Vector3d attitude = Eigen::Vector3d::Zero();  // e_R
+  bool tilt_limited = false;
+  bool flat_map_singular = false;
+};
+
+// e_R = 1/2 vee(R^T R_d - R_d^T R): zero iff R = R_d, |e_R| = sin(angle between them). Depends on
+// R only, so q and -q give the same error (no unwinding).
+Eigen::Vector3d attitudeError(const Eigen::Matrix3d& R_W_B, const Eigen::Matrix3d& R_W_Bd);
+
+// The base-station part: position loop, desired attitude and its derivatives, K_R e_R. The only state
+// is the optional integral of the position error, reset by reset().
+class BaseStationController {
+ public:
+  BaseStationController(const VehicleParams& vehicle, const ControllerGains& gains);
+  // dt: time since the previous update [s] (for the integral term).
+  AttitudeCommand update(const MocapState& state, const FlatOutput& reference, double dt,
+                         TrackingErrors* errors = nullptr);
+  void reset() { integral_.setZero(); }
+
+ private:
+  VehicleParams vehicle_;
+  ControllerGains gains_;
+  Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
+};
+
+// The onboard part: body torque from a base-station command and the gyro rates.
+Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGains& gains,
+                              const AttitudeCommand& command, const Eigen::Vector3d& gyro_B);
+
+// The unsplit law (eq. 8.7) with the true state, for comparison with the split one.
+Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGains& gains,
+                               const Eigen::Matrix3d& R_W_B, const Eigen::Vector3d& omega_B,
+                               const Eigen::Matrix3d& R_W_Bd, const Eigen::Vector3d& omega_d_Bd,
+                               const Eigen::Vector3d& omega_dot_d_Bd);
+
+// Rotor allocation with saturation. Priority: thrust, then roll/pitch torque, then yaw torque: when the
+// unsaturated forces leave [F_min, F_max], the yaw torque is scaled down first, then roll/pitch, and
+// only then is the thrust clamped to what four rotors can give.
+struct Allocation {
+  Eigen::Vector4d forces = Eigen::Vector4d::Zero();  // [N]
+  bool saturated = false;
+  double yaw_scale = 1.0;         // fraction of the yaw torque kept
+  double roll_pitch_scale = 1.0;  // fraction of the roll/pitch torque kept
+};
+Allocation allocate(const VehicleParams& vehicle, double thrust, const Eigen::Vector3d& torque_B);
+
+// Velocity from motion-capture positions: an alpha-beta filter (constant-velocity model) whose
+// output is predicted forward by the capture latency. Its only state is explicit and resettable.
+class VelocityEstimator {
+ public:
+  // alpha, beta: filter gains in (0, 1], (0, 2); latency [s] compensated by prediction.
+  VelocityEstimator(double alpha = 0.5, double beta = 0.15, double latency = 0.0);
+  void reset();
+  // A measurement taken at `stamp` [s]. Out-of-order or repeated stamps are ignored.
+  void update(double stamp, const Eigen::Vector3d& position);
+  bool initialised() const { return initialised_; }
+  Eigen::Vector3d velocity() const { return velocity_; }
+  // Position predicted at stamp + latency.
+  Eigen::Vector3d position() const { return position_ + velocity_ * latency_; }
+  double stamp() const { return stamp_; }
+
+ private:
+  double alpha_, beta_, latency_;
+  bool initialised_ = false;
+  double stamp_ = 0.0;
+  Eigen::Vector3d position_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();
+};
+
+// Onboard attitude estimate for the failsafe: gyro integration corrected toward the accelerometer's
+// gravity direction (complementary filter). Only roll and pitch are observable; yaw drifts.
+class AttitudeEstimator {
+ public:
+  explicit AttitudeEstimator(double accel_gain = 1.0) : gain_(accel_gain) {}
+  void reset(const Eigen::Quaterniond& q) { q_ = q.normalized(); }
+  void update(double dt, const Eigen::Vector3d& gyro_B, const Eigen::Vector3d& specific_force_B);
+  const Eigen::Quaterniond& attitude() const { return q_; }
+
+ private:
+  double gain_;  // [rad/s per unit tilt error]
+  Eigen::Quaterniond q_ = Eigen::Quaterniond::Identity();
+};
+
+}  // namespace quad_se3_controller

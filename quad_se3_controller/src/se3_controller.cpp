@@ -1,0 +1,178 @@
+// SE(3) tracking controller, base station / onboard split (thesis eq. 8.1-8.7, ch. 9; Lee et al.
+// 2010; Mellinger & Kumar 2011). See se3_controller.h.
+#include "quad_se3_controller/se3_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+
+#include "quad_grasp_planner/geometry.h"
+
+namespace quad_se3_controller {
+
+using quad_grasp_planner::flatToState;
+using quad_grasp_planner::FlatMapStatus;
+using quad_grasp_planner::vee;
+using quad_grasp_planner::VehicleState;
+
+std::string ControllerGains::validate() const {
+  const auto positive = [](const Eigen::Vector3d& v) { return v.allFinite() && (v.array() > 0.0).all(); };
+  if (!positive(kp) || !positive(kv)) return "kp and kv must be > 0 on every axis";
+  if (!ki.allFinite() || (ki.array() < 0.0).any()) return "ki must be >= 0";
+  if (!(integral_limit >= 0.0)) return "integral_limit must be >= 0";
+  if (!positive(kr) || !positive(kw)) return "kr and kw must be > 0 on every axis";
+  if (!(max_tilt > 0.0 && max_tilt < M_PI_2)) return "max_tilt must lie in (0, pi/2)";
+  return "";
+}
+
+Eigen::Vector3d attitudeError(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_d) {
+  return 0.5 * vee(R.transpose() * R_d - R_d.transpose() * R);
+}
+
+BaseStationController::BaseStationController(const VehicleParams& vehicle, const ControllerGains& gains)
+    : vehicle_(vehicle), gains_(gains) {}
+
+AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOutput& ref, double dt,
+                                              TrackingErrors* errors) {
+  const double m = vehicle_.mass, g = vehicle_.gravity;
+  const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
+  TrackingErrors e;
+  e.position = ref.position - s.position;
+  e.velocity = ref.velocity - s.velocity;
+  if (dt > 0.0 && (gains_.ki.array() > 0.0).any()) {
+    integral_ += e.position * dt;
+    for (int i = 0; i < 3; ++i) {
+      if (gains_.ki(i) > 0.0) {
+        const double bound = gains_.integral_limit / gains_.ki(i);
+        integral_(i) = std::clamp(integral_(i), -bound, bound);
+      }
+    }
+  }
+  // Desired force (eq. 8.1), with a tilt limit that keeps the vertical component.
+  Eigen::Vector3d f_d = m * ref.acceleration + gains_.kp.cwiseProduct(e.position) +
+                        gains_.kv.cwiseProduct(e.velocity) + gains_.ki.cwiseProduct(integral_) + m * g * e3;
+  f_d.z() = std::max(f_d.z(), 0.2 * m * g);
+  const double horizontal = f_d.head<2>().norm(), allowed = f_d.z() * std::tan(gains_.max_tilt);
+  if (horizontal > allowed) {
+    f_d.head<2>() *= allowed / horizontal;
+    e.tilt_limited = true;
+  }
+  const Eigen::Vector3d z_b = s.R_W_B.col(2);
+  AttitudeCommand cmd;
+  cmd.thrust = std::max(0.0, f_d.dot(z_b));  // eq. 8.4
+
+  // Desired attitude and its derivatives: the flat map applied to the desired acceleration and to the
+  // jerk and snap corrected by the tracking errors (eq. 8.6 and its derivative). The base station has
+  // no body-rate measurement, so the jerk-error term of the snap correction is left out.
+  const Eigen::Vector3d kp_m = gains_.kp / m, kv_m = gains_.kv / m;
+  const Eigen::Vector3d e_a = ref.acceleration + g * e3 - (cmd.thrust / m) * z_b;
+  FlatOutput desired = ref;
+  desired.acceleration = f_d / m - g * e3;
+  desired.jerk = ref.jerk + kp_m.cwiseProduct(e.velocity) + kv_m.cwiseProduct(e_a);
+  desired.snap = ref.snap + kp_m.cwiseProduct(e_a);
+  VehicleState d;
+  if (flatToState(vehicle_, desired, &d) != FlatMapStatus::kOk) {
+    // Desired attitude undefined (roll of 90 deg about the reference yaw): hold the current one.
+    e.flat_map_singular = true;
+    d.R_W_B = s.R_W_B;
+    d.omega_B.setZero();
+    d.omega_dot_B.setZero();
+  }
+  cmd.R_W_Bd = d.R_W_B;
+  e.attitude = attitudeError(s.R_W_B, d.R_W_B);
+  cmd.attitude_torque_B = gains_.kr.cwiseProduct(e.attitude);
+  const Eigen::Matrix3d R_B_Bd = s.R_W_B.transpose() * d.R_W_B;
+  cmd.omega_ref_B = R_B_Bd * d.omega_B;
+  cmd.omega_dot_ref_B = R_B_Bd * d.omega_dot_B;
+  if (errors != nullptr) *errors = e;
+  return cmd;
+}
+
+Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGains& gains,
+                              const AttitudeCommand& cmd, const Eigen::Vector3d& w) {
+  const Eigen::Matrix3d& J = vehicle.inertia;
+  return cmd.attitude_torque_B + gains.kw.cwiseProduct(cmd.omega_ref_B - w) + w.cross(J * w) +
+         J * (cmd.omega_dot_ref_B - w.cross(cmd.omega_ref_B));
+}
+
+Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGains& gains,
+                               const Eigen::Matrix3d& R, const Eigen::Vector3d& w, const Eigen::Matrix3d& R_d,
+                               const Eigen::Vector3d& w_d, const Eigen::Vector3d& w_dot_d) {
+  // Eq. 8.7 written out with the true state (the printed last term lost its J: Lee et al. 2010).
+  const Eigen::Matrix3d& J = vehicle.inertia;
+  const Eigen::Matrix3d R_B_Bd = R.transpose() * R_d;
+  const Eigen::Vector3d e_R = 0.5 * vee(R_B_Bd - R_B_Bd.transpose());
+  const Eigen::Vector3d e_w = R_B_Bd * w_d - w;
+  return gains.kr.cwiseProduct(e_R) + gains.kw.cwiseProduct(e_w) + w.cross(J * w) +
+         J * (R_B_Bd * w_dot_d - quad_grasp_planner::hat(w) * R_B_Bd * w_d);
+}
+
+namespace {
+
+// Largest s in [0, 1] with base + s d inside [lo, hi] on every rotor (base must be inside).
+double maxScale(const Eigen::Vector4d& base, const Eigen::Vector4d& d, double lo, double hi) {
+  double s = 1.0;
+  for (int i = 0; i < 4; ++i) {
+    if (d(i) > 1e-15) s = std::min(s, (hi - base(i)) / d(i));
+    if (d(i) < -1e-15) s = std::min(s, (lo - base(i)) / d(i));
+  }
+  return std::clamp(s, 0.0, 1.0);
+}
+
+}  // namespace
+
+Allocation allocate(const VehicleParams& v, double thrust, const Eigen::Vector3d& torque) {
+  Allocation a;
+  const double lo = v.min_rotor_force, hi = v.max_rotor_force;
+  const double u1 = std::clamp(std::isfinite(thrust) ? thrust : 0.0, 4.0 * lo, 4.0 * hi);
+  const Eigen::Vector3d tau = torque.allFinite() ? torque : Eigen::Vector3d::Zero();
+  const Eigen::Vector4d f_thrust = v.rotorForcesFromWrench(u1, Eigen::Vector3d::Zero());
+  const Eigen::Vector4d f_rp = v.rotorForcesFromWrench(0.0, Eigen::Vector3d(tau.x(), tau.y(), 0.0));
+  const Eigen::Vector4d f_yaw = v.rotorForcesFromWrench(0.0, Eigen::Vector3d(0.0, 0.0, tau.z()));
+  a.roll_pitch_scale = maxScale(f_thrust, f_rp, lo, hi);
+  const Eigen::Vector4d base = f_thrust + a.roll_pitch_scale * f_rp;
+  a.yaw_scale = maxScale(base, f_yaw, lo, hi);
+  a.forces = (base + a.yaw_scale * f_yaw).cwiseMax(lo).cwiseMin(hi);
+  a.saturated = u1 != thrust || a.roll_pitch_scale < 1.0 || a.yaw_scale < 1.0;
+  return a;
+}
+
+VelocityEstimator::VelocityEstimator(double alpha, double beta, double latency)
+    : alpha_(alpha), beta_(beta), latency_(latency) {}
+
+void VelocityEstimator::reset() {
+  initialised_ = false;
+  velocity_.setZero();
+}
+
+void VelocityEstimator::update(double stamp, const Eigen::Vector3d& z) {
+  if (!z.allFinite()) return;
+  if (!initialised_) {
+    position_ = z;
+    velocity_.setZero();
+    stamp_ = stamp;
+    initialised_ = true;
+    return;
+  }
+  const double dt = stamp - stamp_;
+  if (!(dt > 1e-6)) return;
+  const Eigen::Vector3d predicted = position_ + velocity_ * dt;
+  const Eigen::Vector3d residual = z - predicted;
+  position_ = predicted + alpha_ * residual;
+  velocity_ += (beta_ / dt) * residual;
+  stamp_ = stamp;
+}
+
+void AttitudeEstimator::update(double dt, const Eigen::Vector3d& gyro, const Eigen::Vector3d& f_B) {
+  Eigen::Vector3d w = gyro;
+  const double n = f_B.norm();
+  if (n > 1e-3) {
+    const Eigen::Vector3d up_measured = f_B / n;                 // body frame, at rest: R^T e3
+    const Eigen::Vector3d up_estimated = q_.inverse() * Eigen::Vector3d::UnitZ();
+    w += gain_ * up_measured.cross(up_estimated);
+  }
+  const double angle = w.norm() * dt;
+  if (angle > 0.0) q_ = (q_ * Eigen::Quaterniond(Eigen::AngleAxisd(angle, w.normalized()))).normalized();
+}
+
+}  // namespace quad_se3_controller

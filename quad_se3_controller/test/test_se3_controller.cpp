@@ -1,0 +1,156 @@
+// SE(3) controller core: hover, attitude error properties, split = unsplit, allocation priorities,
+// velocity estimation.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "quad_grasp_planner/geometry.h"
+#include "quad_se3_controller/se3_controller.h"
+
+namespace quad_se3_controller {
+namespace {
+
+class Rng {
+ public:
+  explicit Rng(unsigned seed) : e_(seed) {}
+  double u(double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(e_); }
+  Eigen::Vector3d v(double m) { return Eigen::Vector3d(u(-m, m), u(-m, m), u(-m, m)); }
+  Eigen::Matrix3d rotation() {
+    return Eigen::Quaterniond(u(-1, 1), u(-1, 1), u(-1, 1), u(-1, 1)).normalized().toRotationMatrix();
+  }
+
+ private:
+  std::mt19937 e_;
+};
+
+TEST(Se3Controller, HoverWithZeroErrorCommandsWeightAndNoTorque) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  BaseStationController base(v, gains);
+  for (double yaw : {0.0, 1.2, -2.5}) {
+    MocapState s;
+    s.position = Eigen::Vector3d(1, 2, 3);
+    s.R_W_B = quad_grasp_planner::rotZ(yaw);
+    FlatOutput ref;
+    ref.position = s.position;
+    ref.yaw = yaw;
+    const AttitudeCommand cmd = base.update(s, ref, 0.01);
+    EXPECT_NEAR(cmd.thrust, v.mass * v.gravity, 1e-12);
+    EXPECT_LT(cmd.attitude_torque_B.norm(), 1e-15);
+    EXPECT_LT(cmd.omega_ref_B.norm(), 1e-15);
+    const Eigen::Vector3d tau = onboardTorque(v, gains, cmd, Eigen::Vector3d::Zero());
+    EXPECT_LT(tau.norm(), 1e-15);
+    const Allocation a = allocate(v, cmd.thrust, tau);
+    EXPECT_FALSE(a.saturated);
+    for (int i = 0; i < 4; ++i) EXPECT_NEAR(a.forces(i), v.mass * v.gravity / 4, 1e-12);
+  }
+}
+
+class Seeded : public ::testing::TestWithParam<unsigned> {};
+
+TEST_P(Seeded, AttitudeErrorIsZeroSymmetricAndDoesNotUnwind) {
+  Rng rng(GetParam());
+  for (int i = 0; i < 50; ++i) {
+    const Eigen::Matrix3d R = rng.rotation();
+    EXPECT_LT(attitudeError(R, R).norm(), 1e-15);
+    const Eigen::Vector3d axis = rng.v(1.0).normalized();
+    const double angle = rng.u(0.0, 3.1);
+    const Eigen::Matrix3d R_d = R * Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+    const Eigen::Vector3d e = attitudeError(R, R_d);
+    EXPECT_NEAR(e.norm(), std::sin(angle), 1e-12);
+    EXPECT_GT(e.dot(axis), 0.0) << "e_R points toward R_d (body axis of the rotation R -> R_d)";
+    EXPECT_TRUE(attitudeError(R_d, R).isApprox(-e, 1e-12));
+    // Antipodal quaternions are the same attitude: the same error, no unwinding.
+    const Eigen::Quaterniond q(R_d), q_neg(-q.w(), -q.x(), -q.y(), -q.z());
+    EXPECT_TRUE(attitudeError(R, q_neg.toRotationMatrix()).isApprox(e, 1e-12));
+  }
+}
+
+TEST_P(Seeded, SplitLawEqualsTheUnsplitOneWithIdealSensorsAndLink) {
+  Rng rng(GetParam());
+  const VehicleParams v;
+  const ControllerGains gains;
+  BaseStationController base(v, gains);
+  for (int i = 0; i < 20; ++i) {
+    MocapState s;
+    s.position = rng.v(2.0);
+    s.velocity = rng.v(1.0);
+    s.R_W_B = quad_grasp_planner::rotationFromRpy(rng.u(-0.5, 0.5), rng.u(-0.5, 0.5), rng.u(-3, 3));
+    const Eigen::Vector3d w = rng.v(1.0);
+    FlatOutput ref;
+    ref.position = s.position + rng.v(0.2);
+    ref.velocity = rng.v(1.0);
+    ref.acceleration = rng.v(2.0);
+    ref.jerk = rng.v(2.0);
+    ref.snap = rng.v(2.0);
+    ref.yaw = rng.u(-3, 3);
+    ref.yaw_rate = rng.u(-1, 1);
+    const AttitudeCommand cmd = base.update(s, ref, 0.01);
+    const Eigen::Vector3d split = onboardTorque(v, gains, cmd, w);
+    // The same desired attitude and rates, back in the desired frame.
+    const Eigen::Matrix3d R_Bd_B = cmd.R_W_Bd.transpose() * s.R_W_B;
+    const Eigen::Vector3d unsplit = attitudeTorque(v, gains, s.R_W_B, w, cmd.R_W_Bd, R_Bd_B * cmd.omega_ref_B,
+                                                   R_Bd_B * cmd.omega_dot_ref_B);
+    EXPECT_LT((split - unsplit).norm(), 1e-12) << split.transpose() << " vs " << unsplit.transpose();
+  }
+}
+
+TEST(Allocation, SaturationKeepsThrustAndRollPitchAndGivesUpYawFirst) {
+  const VehicleParams v;
+  const double thrust = v.mass * v.gravity;
+  // A yaw torque far beyond what the rotors can give with this thrust.
+  Allocation a = allocate(v, thrust, Eigen::Vector3d(0.2, -0.1, 0.5));
+  EXPECT_TRUE(a.saturated);
+  EXPECT_LT(a.yaw_scale, 1.0);
+  EXPECT_EQ(a.roll_pitch_scale, 1.0);
+  Eigen::Vector4d w = v.wrenchFromRotorForces(a.forces);
+  EXPECT_NEAR(w(0), thrust, 1e-12);
+  EXPECT_NEAR(w(1), 0.2, 1e-12);
+  EXPECT_NEAR(w(2), -0.1, 1e-12);
+  EXPECT_NEAR(w(3), a.yaw_scale * 0.5, 1e-12);
+  EXPECT_GE(a.forces.minCoeff(), v.min_rotor_force - 1e-12);
+  EXPECT_LE(a.forces.maxCoeff(), v.max_rotor_force + 1e-12);
+  // Roll torque beyond the limits too: yaw goes to zero first, then roll/pitch is scaled, thrust stays.
+  a = allocate(v, thrust, Eigen::Vector3d(3.0, 0.0, 0.1));
+  w = v.wrenchFromRotorForces(a.forces);
+  EXPECT_EQ(a.yaw_scale, 0.0);
+  EXPECT_LT(a.roll_pitch_scale, 1.0);
+  EXPECT_NEAR(w(0), thrust, 1e-12);
+  EXPECT_GT(w(1), 0.0);
+  // Thrust beyond four rotors: clamped, nothing else survives.
+  a = allocate(v, 100.0, Eigen::Vector3d(0.1, 0.1, 0.1));
+  EXPECT_NEAR(v.wrenchFromRotorForces(a.forces)(0), 4 * v.max_rotor_force, 1e-12);
+  // Garbage in: finite forces out.
+  a = allocate(v, std::nan(""), Eigen::Vector3d(std::nan(""), 0, 0));
+  EXPECT_TRUE(a.forces.allFinite());
+}
+
+TEST(VelocityEstimator, ConvergesToTheTrueVelocityAndFiltersNoise) {
+  VelocityEstimator est(0.5, 0.15, 0.008);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0.0, 0.001);
+  const Eigen::Vector3d v(1.0, -0.5, 0.2);
+  double sq = 0.0;
+  int n = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const double t = i * 0.005;
+    est.update(t, v * t + Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+    if (i > 400) {
+      sq += (est.velocity() - v).squaredNorm();
+      ++n;
+    }
+  }
+  const double rms = std::sqrt(sq / n);
+  EXPECT_LT(rms, 0.1);  // raw differences of 1 mm noise at 200 Hz would give ~0.5 m/s
+  // Latency prediction: the position is extrapolated to the present.
+  EXPECT_NEAR((est.position() - v * (est.stamp() + 0.008)).norm(), 0.0, 3e-3);
+  // Out-of-order stamps are ignored.
+  const Eigen::Vector3d before = est.velocity();
+  est.update(1.0, Eigen::Vector3d(100, 100, 100));
+  EXPECT_TRUE(est.velocity().isApprox(before));
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, Seeded, ::testing::Values(1u, 2u, 3u, 4u, 5u));
+
+}  // namespace
+}  // namespace quad_se3_controller
