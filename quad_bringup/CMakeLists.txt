@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs nav_msgs sensor_msgs geometry_msgs quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode)
+find_package(catkin REQUIRED COMPONENTS roscpp rosbag tf2_msgs rosgraph_msgs nav_msgs sensor_msgs geometry_msgs quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode)
 find_package(Eigen3 REQUIRED)
 
 catkin_package(
@@ -18,6 +18,11 @@ catkin_package(
 # ---- ROS-free core: grasp metrics used by the bag tools and the integration tests
 add_library(quad_bringup_core src/grasp_metrics.cpp)
 target_include_directories(quad_bringup_core PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+
+add_executable(mission src/nodes/mission.cpp)
+target_include_directories(mission PRIVATE include ${catkin_INCLUDE_DIRS})
+target_link_libraries(mission quad_bringup_core ${catkin_LIBRARIES})
+add_dependencies(mission ${catkin_EXPORTED_TARGETS})
 
 install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

@@ -12,9 +12,14 @@
   <depend>quad_grasp_planner</depend>
   <depend>quad_se3_controller</depend>
   <depend>quad_sim_ode</depend>
+  <depend>rosbag</depend>
+  <depend>tf2_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>rosgraph_msgs</depend>
   <depend>eigen</depend>
   <exec_depend>roslaunch</exec_depend>
-  <exec_depend>rosbag</exec_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
 </package>

@@ -12,6 +12,9 @@ add_message_files(FILES
   RotorCommand.msg
   GripperCommand.msg
   GripperState.msg
+  TrackingReference.msg
+  OnboardStatus.msg
+  MissionResult.msg
 )
 add_service_files(FILES PlanGrasp.srv SetTarget.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)

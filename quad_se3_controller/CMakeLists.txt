@@ -5,20 +5,30 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs quad_grasp_planner)
+find_package(catkin REQUIRED COMPONENTS roscpp geometry_msgs sensor_msgs quad_grasp_msgs quad_grasp_planner)
 find_package(Eigen3 REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES quad_se3_controller_core
-  CATKIN_DEPENDS roscpp quad_grasp_msgs quad_grasp_planner
+  LIBRARIES quad_se3_controller_core quad_se3_controller_ros
+  CATKIN_DEPENDS roscpp geometry_msgs sensor_msgs quad_grasp_msgs quad_grasp_planner
   DEPENDS EIGEN3
 )
 
 # ---- ROS-free core (reuses the planner's geometry and flat map)
-add_library(quad_se3_controller_core src/se3_controller.cpp)
+add_library(quad_se3_controller_core src/se3_controller.cpp src/onboard_controller.cpp src/reference_trajectory.cpp)
 target_include_directories(quad_se3_controller_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${quad_grasp_planner_INCLUDE_DIRS})
 target_link_libraries(quad_se3_controller_core ${quad_grasp_planner_LIBRARIES})
+
+# ---- nodes
+add_library(quad_se3_controller_ros src/nodes/ros_conversions.cpp)
+target_include_directories(quad_se3_controller_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(quad_se3_controller_ros PUBLIC quad_se3_controller_core ${catkin_LIBRARIES})
+add_dependencies(quad_se3_controller_ros ${catkin_EXPORTED_TARGETS})
+foreach(node base_station onboard_attitude)
+  add_executable(${node} src/nodes/${node}.cpp)
+  target_link_libraries(${node} quad_se3_controller_ros)
+endforeach()
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_controller_core test/test_se3_controller.cpp)

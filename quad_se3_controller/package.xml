@@ -8,6 +8,8 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
+  <depend>geometry_msgs</depend>
+  <depend>sensor_msgs</depend>
   <depend>quad_grasp_msgs</depend>
   <depend>quad_grasp_planner</depend>
   <depend>eigen</depend>

@@ -1,14 +1,24 @@
-<!-- Base-station machine: the planner service (and the SE(3) base-station controller once it lands).
-     Vehicle parameters come from config/vehicle.yaml (required by every node that reads them). -->
+<!-- Base-station machine: the planner service (/plan_grasp) and the SE(3) base-station controller
+     (motion capture -> attitude commands over the radio link). -->
 <launch>
   <arg name="machine" default="localhost" doc="machine the base-station nodes run on (plain ROS multi-machine)"/>
   <arg name="planning_time_budget" default="1.0" doc="planner wall-clock budget per request [s]"/>
+  <arg name="controller" default="true" doc="also start the base-station controller"/>
   <machine name="localhost" address="localhost" default="true"/>
 
+  <param name="/use_sim_time" value="true" if="$(arg controller)"/>
   <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
 
   <node machine="$(arg machine)" name="plan_grasp_server" pkg="quad_grasp_planner" type="plan_grasp_server"
         output="screen" required="true">
     <param name="time_budget" value="$(arg planning_time_budget)"/>
   </node>
+
+  <group ns="quad" if="$(arg controller)">
+    <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
+    <node machine="$(arg machine)" name="base_station" pkg="quad_se3_controller" type="base_station"
+          output="screen" required="true">
+      <rosparam file="$(find quad_bringup)/config/controller.yaml" command="load"/>
+    </node>
+  </group>
 </launch>

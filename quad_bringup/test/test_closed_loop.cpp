@@ -1,10 +1,11 @@
 // Closed loop of the three cores without ROS: the planner's trajectory, the split SE(3) controller and
 // the simulator's physics. Ideal sensors and link (the noisy, delayed pipeline is the rostests' job).
 #include <gtest/gtest.h>
-#include <cstdlib>
 
 #include "quad_grasp_planner/geometry.h"
 #include "quad_grasp_planner/grasp_planner.h"
+#include "quad_se3_controller/onboard_controller.h"
+#include "quad_se3_controller/reference_trajectory.h"
 #include "quad_se3_controller/se3_controller.h"
 #include "quad_sim_ode/quadrotor_sim.h"
 
@@ -32,9 +33,13 @@ qs::SimParams simFrom(const qgp::VehicleParams& v, double motor_time_constant) {
 // the true rates, physics at 1 kHz. Calls observe(t, sim) after every physics step.
 template <typename Reference, typename Observer>
 void fly(const qgp::VehicleParams& v, qs::QuadrotorSim* sim, Reference reference, double duration,
-         Observer observe) {
+         Observer observe, double payload_mass = 0.0) {
   const qsc::ControllerGains gains;
   qsc::BaseStationController base(v, gains);
+  base.setPayload(payload_mass);
+  qsc::OnboardParams onboard_params;
+  onboard_params.motor_time_constant = sim->params().motor_time_constant;
+  qsc::OnboardController onboard(v, gains, onboard_params);
   qsc::AttitudeCommand cmd;
   for (int k = 0; k < static_cast<int>(duration * 1000); ++k) {
     const double t = k * 1e-3;
@@ -45,10 +50,12 @@ void fly(const qgp::VehicleParams& v, qs::QuadrotorSim* sim, Reference reference
       m.velocity = s.velocity;
       m.R_W_B = s.attitude.toRotationMatrix();
       cmd = base.update(m, reference(t), 0.01);
+      onboard.commandReceived(t, cmd, s.attitude, t);
     }
     if (k % 2 == 0) {
-      const Eigen::Vector3d tau = qsc::onboardTorque(v, gains, cmd, s.omega_B);
-      sim->setRotorCommand(qsc::allocate(v, cmd.thrust, tau).forces);
+      const Eigen::Vector3d f = s.attitude.inverse() * (sim->acceleration() + v.gravity * Eigen::Vector3d::UnitZ());
+      const qsc::OnboardOutput o = onboard.update(t, s.omega_B, f);
+      sim->setRotorCommand(o.forces);
     }
     sim->step(1e-3);
     observe(t + 1e-3, *sim);
@@ -74,6 +81,39 @@ TEST(ClosedLoop, RecoversFrom170DegreesOfAttitudeError) {
   EXPECT_LT(sim.state().omega_B.norm(), 0.05);
 }
 
+TEST(ClosedLoop, HoverStepSettles) {
+  const qgp::VehicleParams v;
+  qs::QuadrotorSim sim(simFrom(v, 0.02));
+  sim.resetHover(Eigen::Vector3d(0.3, -0.2, 2.8), 0.4);
+  qgp::FlatOutput hover;
+  hover.position = Eigen::Vector3d(0, 0, 3);
+  hover.yaw = 0.2;
+  fly(v, &sim, [&](double) { return hover; }, 6.0, [](double, const qs::QuadrotorSim&) {});
+  EXPECT_LT((sim.state().position - hover.position).norm(), 0.01);
+}
+
+TEST(ClosedLoop, HeldPayloadIsCompensated) {
+  const qgp::VehicleParams v;
+  for (double model : {0.05, 0.0}) {
+    qs::QuadrotorSim sim(simFrom(v, 0.02));
+    sim.resetHover(Eigen::Vector3d(0, 0, 3), 0.3);
+    sim.attachPayload(0.05);
+    const qgp::FlatOutput hover = qsc::ReferenceTrajectory::hold(Eigen::Vector3d(0, 0, 3), 0.3);
+    double worst_tilt = 0.0;
+    fly(v, &sim, [&](double) { return hover; }, 4.0, [&](double, const qs::QuadrotorSim& q) {
+      worst_tilt = std::max(worst_tilt, std::acos(std::clamp((q.state().attitude * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0)));
+    }, model);
+    if (model > 0.0) {
+      EXPECT_LT((sim.state().position - hover.position).norm(), 0.02) << "with the payload model";
+    } else {
+      // Without the model the moment of 50 g at 1 m is a large disturbance for the attitude loop.
+      EXPECT_GT((sim.state().position - hover.position).norm(), 0.05) << "without the payload model";
+    }
+    RecordProperty(model > 0.0 ? "worst_tilt_with_model_rad" : "worst_tilt_without_model_rad",
+                   std::to_string(worst_tilt));
+  }
+}
+
 class PlannedGrasp : public ::testing::TestWithParam<double> {};
 
 TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
@@ -89,12 +129,24 @@ TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
   const qgp::PlanResult plan = qgp::GraspPlanner(v).plan(req);
   ASSERT_TRUE(plan.success) << plan.message;
 
-  qs::QuadrotorSim sim(simFrom(v, std::getenv("QG_TAU") ? std::atof(std::getenv("QG_TAU")) : 0.02));
+  qs::QuadrotorSim sim(simFrom(v, 0.02));
   sim.resetHover(req.initial.position, req.initial.yaw);
   double max_grasp_error = 0.0, sq = 0.0;
   int n = 0;
   const double t_g = plan.graspTime(), t_end = t_g + plan.grasp_duration;
-  fly(v, &sim, [&](double t) { return plan.evaluate(v, t).flat; }, plan.totalDuration() + 1.0,
+  // After the end the final point is held with zero derivatives (the spline's end snap is free).
+  const auto reference = [&](double t) {
+    qgp::FlatOutput f = plan.evaluate(v, t).flat;
+    if (t > plan.totalDuration()) {
+      f.velocity.setZero();
+      f.acceleration.setZero();
+      f.jerk.setZero();
+      f.snap.setZero();
+      f.yaw_rate = f.yaw_acceleration = 0.0;
+    }
+    return f;
+  };
+  fly(v, &sim, reference, plan.totalDuration() + 3.0,
       [&](double t, const qs::QuadrotorSim& q) {
         const qgp::TrajectorySample ref = plan.evaluate(v, t);
         sq += (q.state().position - ref.flat.position).squaredNorm();
@@ -106,7 +158,8 @@ TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
   RecordProperty("max_grasp_error_mm", std::to_string(1e3 * max_grasp_error));
   EXPECT_LT(max_grasp_error, 0.005) << "gripper-to-target distance during the closure [m]";
   EXPECT_LT(std::sqrt(sq / n), 0.02) << "RMS position tracking error [m]";
-  EXPECT_LT((sim.state().position - req.final.position).norm(), 0.02) << "final hover error [m]";
+  EXPECT_LT((sim.state().position - req.final.position).norm(), 0.02)
+      << "final hover error [m]: " << (sim.state().position - req.final.position).transpose();
 }
 
 INSTANTIATE_TEST_SUITE_P(TargetSpeeds, PlannedGrasp, ::testing::Values(0.0, 1.0));

@@ -22,7 +22,29 @@ std::string ControllerGains::validate() const {
   if (!(integral_limit >= 0.0)) return "integral_limit must be >= 0";
   if (!positive(kr) || !positive(kw)) return "kr and kw must be > 0 on every axis";
   if (!(max_tilt > 0.0 && max_tilt < M_PI_2)) return "max_tilt must lie in (0, pi/2)";
+  if (!(min_thrust_ratio >= 0.0 && min_thrust_ratio < 1.0)) return "min_thrust_ratio must lie in [0, 1)";
   return "";
+}
+
+Eigen::Matrix3d compositeInertia(const VehicleParams& v, double payload_mass, Eigen::Vector3d* com_B) {
+  const auto point = [](double m, const Eigen::Vector3d& r) {
+    return Eigen::Matrix3d(m * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose()));
+  };
+  const Eigen::Vector3d r_g = v.gripperOffsetBody();
+  const Eigen::Vector3d c = payload_mass * r_g / (v.mass + payload_mass);
+  if (com_B != nullptr) *com_B = c;
+  return v.inertia + point(v.mass, -c) + point(payload_mass, r_g - c);
+}
+
+ControllerGains scaledForInertia(const ControllerGains& gains, const Eigen::Matrix3d& nominal,
+                                 const Eigen::Matrix3d& actual) {
+  ControllerGains g = gains;
+  for (int i = 0; i < 3; ++i) {
+    const double ratio = actual(i, i) / nominal(i, i);
+    g.kr(i) *= ratio;
+    g.kw(i) *= ratio;
+  }
+  return g;
 }
 
 Eigen::Vector3d attitudeError(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_d) {
@@ -34,7 +56,7 @@ BaseStationController::BaseStationController(const VehicleParams& vehicle, const
 
 AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOutput& ref, double dt,
                                               TrackingErrors* errors) {
-  const double m = vehicle_.mass, g = vehicle_.gravity;
+  const double m = vehicle_.mass + payload_mass_, g = vehicle_.gravity;
   const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
   TrackingErrors e;
   e.position = ref.position - s.position;
@@ -59,7 +81,9 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   }
   const Eigen::Vector3d z_b = s.R_W_B.col(2);
   AttitudeCommand cmd;
-  cmd.thrust = std::max(0.0, f_d.dot(z_b));  // eq. 8.4
+  // Eq. 8.4, floored so that the rotors keep attitude authority when z_B points away from f_d (a
+  // thrust of zero leaves no torque once the forces saturate at F_min = 0).
+  cmd.thrust = std::max(gains_.min_thrust_ratio * m * g, f_d.dot(z_b));
 
   // Desired attitude and its derivatives: the flat map applied to the desired acceleration and to the
   // jerk and snap corrected by the tracking errors (eq. 8.6 and its derivative). The base station has
@@ -80,7 +104,14 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   }
   cmd.R_W_Bd = d.R_W_B;
   e.attitude = attitudeError(s.R_W_B, d.R_W_B);
-  cmd.attitude_torque_B = gains_.kr.cwiseProduct(e.attitude);
+  cmd.payload_mass = payload_mass_;
+  if (payload_mass_ > 0.0) {
+    Eigen::Vector3d c;
+    const ControllerGains scaled = scaledForInertia(gains_, vehicle_.inertia, compositeInertia(vehicle_, payload_mass_, &c));
+    cmd.attitude_torque_B = scaled.kr.cwiseProduct(e.attitude) + c.cross(cmd.thrust * e3);
+  } else {
+    cmd.attitude_torque_B = gains_.kr.cwiseProduct(e.attitude);
+  }
   const Eigen::Matrix3d R_B_Bd = s.R_W_B.transpose() * d.R_W_B;
   cmd.omega_ref_B = R_B_Bd * d.omega_B;
   cmd.omega_dot_ref_B = R_B_Bd * d.omega_dot_B;
@@ -90,8 +121,11 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
 
 Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGains& gains,
                               const AttitudeCommand& cmd, const Eigen::Vector3d& w) {
-  const Eigen::Matrix3d& J = vehicle.inertia;
-  return cmd.attitude_torque_B + gains.kw.cwiseProduct(cmd.omega_ref_B - w) + w.cross(J * w) +
+  const Eigen::Matrix3d J = cmd.payload_mass > 0.0 ? compositeInertia(vehicle, cmd.payload_mass, nullptr)
+                                                   : vehicle.inertia;
+  const Eigen::Vector3d kw =
+      cmd.payload_mass > 0.0 ? scaledForInertia(gains, vehicle.inertia, J).kw : gains.kw;
+  return cmd.attitude_torque_B + kw.cwiseProduct(cmd.omega_ref_B - w) + w.cross(J * w) +
          J * (cmd.omega_dot_ref_B - w.cross(cmd.omega_ref_B));
 }
 
@@ -145,8 +179,9 @@ void VelocityEstimator::reset() {
   velocity_.setZero();
 }
 
-void VelocityEstimator::update(double stamp, const Eigen::Vector3d& z) {
+void VelocityEstimator::update(double stamp, const Eigen::Vector3d& z, const Eigen::Vector3d& a) {
   if (!z.allFinite()) return;
+  acceleration_ = a.allFinite() ? a : Eigen::Vector3d::Zero();
   if (!initialised_) {
     position_ = z;
     velocity_.setZero();
@@ -156,10 +191,10 @@ void VelocityEstimator::update(double stamp, const Eigen::Vector3d& z) {
   }
   const double dt = stamp - stamp_;
   if (!(dt > 1e-6)) return;
-  const Eigen::Vector3d predicted = position_ + velocity_ * dt;
+  const Eigen::Vector3d predicted = position_ + velocity_ * dt + 0.5 * acceleration_ * dt * dt;
   const Eigen::Vector3d residual = z - predicted;
   position_ = predicted + alpha_ * residual;
-  velocity_ += (beta_ / dt) * residual;
+  velocity_ += acceleration_ * dt + (beta_ / dt) * residual;
   stamp_ = stamp;
 }
 

@@ -126,7 +126,7 @@ TEST(Allocation, SaturationKeepsThrustAndRollPitchAndGivesUpYawFirst) {
 }
 
 TEST(VelocityEstimator, ConvergesToTheTrueVelocityAndFiltersNoise) {
-  VelocityEstimator est(0.5, 0.15, 0.008);
+  VelocityEstimator est(0.3, 0.03, 0.008);
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 0.001);
   const Eigen::Vector3d v(1.0, -0.5, 0.2);

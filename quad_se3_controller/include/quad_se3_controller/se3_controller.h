@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <string>
 
 #include "quad_grasp_planner/flat_map.h"
@@ -30,6 +31,7 @@ struct ControllerGains {
   Eigen::Vector3d kr = Eigen::Vector3d(0.6, 0.6, 0.25);  // K_R, body axes [N m/rad]
   Eigen::Vector3d kw = Eigen::Vector3d(0.09, 0.09, 0.06);  // K_omega [N m s/rad]
   double max_tilt = 1.2;                                 // limit on the angle of f_d from vertical [rad]
+  double min_thrust_ratio = 0.3;                         // floor of u1 / (m g), keeps torque authority
 
   std::string validate() const;
 };
@@ -44,6 +46,7 @@ struct MocapState {
 // One base-station command (the content of quad_grasp_msgs/AttitudeCommand).
 struct AttitudeCommand {
   double thrust = 0.0;                                           // u1 [N]
+  double payload_mass = 0.0;                                     // held payload the command assumes [kg]
   Eigen::Matrix3d R_W_Bd = Eigen::Matrix3d::Identity();          // desired attitude
   Eigen::Vector3d attitude_torque_B = Eigen::Vector3d::Zero();   // K_R e_R, current body frame [N m]
   Eigen::Vector3d omega_ref_B = Eigen::Vector3d::Zero();         // R^T R_d w_d [rad/s]
@@ -59,6 +62,15 @@ struct TrackingErrors {
   bool flat_map_singular = false;
 };
 
+// A payload of mass m_p held at the gripper centre r_G: the composite centre of mass c = m_p r_G / M
+// (body frame, from O_B) and the composite inertia about c, J_c = J + m (|c|^2 I - c c^T) +
+// m_p (|r_G - c|^2 I - (r_G - c)(r_G - c)^T).
+Eigen::Matrix3d compositeInertia(const VehicleParams& vehicle, double payload_mass, Eigen::Vector3d* com_B);
+
+// The attitude gains scaled per axis by J_c / J, so that the loop keeps its bandwidth with a payload.
+ControllerGains scaledForInertia(const ControllerGains& gains, const Eigen::Matrix3d& nominal,
+                                 const Eigen::Matrix3d& actual);
+
 // e_R = 1/2 vee(R^T R_d - R_d^T R): zero iff R = R_d, |e_R| = sin(angle between them). Depends on
 // R only, so q and -q give the same error (no unwinding).
 Eigen::Vector3d attitudeError(const Eigen::Matrix3d& R_W_B, const Eigen::Matrix3d& R_W_Bd);
@@ -72,14 +84,21 @@ class BaseStationController {
   AttitudeCommand update(const MocapState& state, const FlatOutput& reference, double dt,
                          TrackingErrors* errors = nullptr);
   void reset() { integral_.setZero(); }
+  // A held payload of `mass` [kg] at the gripper centre (0 releases it): the thrust feed-forward uses the
+  // composite mass, the attitude gains follow the composite inertia, and the torque about O_B gets the
+  // moment c x (u1 e3) that the thrust, applied at O_B, has about the shifted centre of mass c.
+  void setPayload(double mass) { payload_mass_ = std::max(0.0, mass); }
+  double payloadMass() const { return payload_mass_; }
 
  private:
   VehicleParams vehicle_;
   ControllerGains gains_;
+  double payload_mass_ = 0.0;
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
 };
 
-// The onboard part: body torque from a base-station command and the gyro rates.
+// The onboard part: body torque from a base-station command and the gyro rates (with the command's
+// payload, the composite inertia and the scaled K_omega).
 Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGains& gains,
                               const AttitudeCommand& command, const Eigen::Vector3d& gyro_B);
 
@@ -100,19 +119,26 @@ struct Allocation {
 };
 Allocation allocate(const VehicleParams& vehicle, double thrust, const Eigen::Vector3d& torque_B);
 
-// Velocity from motion-capture positions: an alpha-beta filter (constant-velocity model) whose
-// output is predicted forward by the capture latency. Its only state is explicit and resettable.
+// Velocity from motion-capture positions: an alpha-beta filter whose prediction uses the known
+// acceleration (the commanded thrust along the measured z_B minus gravity), so that small gains
+// suffice and the estimate is neither noisy nor late; its output is predicted forward by the capture
+// latency. Its only state is explicit and resettable.
 class VelocityEstimator {
  public:
   // alpha, beta: filter gains in (0, 1], (0, 2); latency [s] compensated by prediction.
-  VelocityEstimator(double alpha = 0.5, double beta = 0.15, double latency = 0.0);
+  VelocityEstimator(double alpha = 0.3, double beta = 0.03, double latency = 0.0);
   void reset();
-  // A measurement taken at `stamp` [s]. Out-of-order or repeated stamps are ignored.
-  void update(double stamp, const Eigen::Vector3d& position);
+  // A measurement taken at `stamp` [s], with the acceleration acting since the previous one [m/s^2].
+  // Out-of-order or repeated stamps are ignored.
+  void update(double stamp, const Eigen::Vector3d& position,
+              const Eigen::Vector3d& acceleration = Eigen::Vector3d::Zero());
   bool initialised() const { return initialised_; }
   Eigen::Vector3d velocity() const { return velocity_; }
   // Position predicted at stamp + latency.
-  Eigen::Vector3d position() const { return position_ + velocity_ * latency_; }
+  Eigen::Vector3d position() const {
+    return position_ + velocity_ * latency_ + 0.5 * acceleration_ * latency_ * latency_;
+  }
+  Eigen::Vector3d predictedVelocity() const { return velocity_ + acceleration_ * latency_; }
   double stamp() const { return stamp_; }
 
  private:
@@ -121,6 +147,7 @@ class VelocityEstimator {
   double stamp_ = 0.0;
   Eigen::Vector3d position_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d acceleration_ = Eigen::Vector3d::Zero();
 };
 
 // Onboard attitude estimate for the failsafe: gyro integration corrected toward the accelerometer's

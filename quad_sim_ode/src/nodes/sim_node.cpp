@@ -8,6 +8,7 @@
 #include <quad_grasp_msgs/GripperState.h>
 #include <quad_grasp_msgs/RotorCommand.h>
 #include <quad_grasp_msgs/SetTarget.h>
+#include <XmlRpcException.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 #include <rosgraph_msgs/Clock.h>
@@ -78,7 +79,30 @@ int main(int argc, char** argv) {
   pnh.param("body_frame", body_frame, body_frame);
   pnh.param("gripper_frame", gripper_frame, gripper_frame);
   pnh.param("target_frame", target_frame, target_frame);
-  const Eigen::Vector3d initial_position = vectorParam(pnh, "initial_position", Eigen::Vector3d(0, 0, 1));
+  Eigen::Vector3d initial_position = vectorParam(pnh, "initial_position", Eigen::Vector3d(0, 0, 1));
+  // A scenario loaded on the parameter server (DESIGN.md section 3) overrides the initial state.
+  std::string scenario_param;
+  pnh.param("scenario_param", scenario_param, scenario_param);
+  if (!scenario_param.empty()) {
+    XmlRpc::XmlRpcValue scenario;
+    if (!nh.getParam(scenario_param, scenario) || scenario.getType() != XmlRpc::XmlRpcValue::TypeStruct) {
+      ROS_FATAL("quad_sim: no scenario map at %s", scenario_param.c_str());
+      return 1;
+    }
+    try {
+      XmlRpc::XmlRpcValue entry = scenario.hasMember("grasps") ? scenario["grasps"][0] : scenario;
+      XmlRpc::XmlRpcValue& p = entry["initial"]["position"];
+      const auto number = [](XmlRpc::XmlRpcValue& v) {
+        return v.getType() == XmlRpc::XmlRpcValue::TypeInt ? double(int(v)) : double(v);
+      };
+      initial_position = Eigen::Vector3d(number(p[0]), number(p[1]), number(p[2]));
+      if (entry["initial"].hasMember("yaw")) initial_yaw = number(entry["initial"]["yaw"]);
+    } catch (const XmlRpc::XmlRpcException& e) {
+      ROS_FATAL("quad_sim: scenario at %s has no usable initial position/yaw: %s", scenario_param.c_str(),
+                e.getMessage().c_str());
+      return 1;
+    }
+  }
   if (!(physics_rate >= 100.0) || real_time_factor < 0.0 || !(odom_rate > 0.0) || !(gripper_rate > 0.0)) {
     ROS_FATAL("quad_sim: need ~physics_rate >= 100 Hz, ~real_time_factor >= 0 and positive publish rates");
     return 1;

@@ -1,0 +1,27 @@
+# SE(3) controller (quad_se3_controller), tuned for the table 7.1 vehicle. Loaded into the private
+# namespace of both base_station and onboard_attitude (each reads what it uses).
+kp: [7.0, 7.0, 9.0]        # K_p, world x y z [N/m]
+kv: [4.0, 4.0, 5.0]        # K_v [N s/m]
+ki: [0.0, 0.0, 0.0]        # K_i [N/(m s)]; 0 disables the integral term
+integral_limit: 1.0        # |K_i int e_p| per axis [N]
+kr: [0.6, 0.6, 0.25]       # K_R, body x y z [N m/rad]
+kw: [0.09, 0.09, 0.06]     # K_omega [N m s/rad]
+max_tilt: 1.2              # limit on the angle of the desired force from vertical [rad]
+min_thrust_ratio: 0.3      # floor of u1 / (m g): keeps attitude authority
+
+# base_station
+rate: 100.0                # control and command rate [Hz]
+mocap_latency: 0.008       # predicted away from the motion-capture poses [s]
+velocity_filter_alpha: 0.3 # alpha-beta velocity estimator with the known acceleration (position gain)
+velocity_filter_beta: 0.03 #   (velocity gain)
+max_start_distance: 0.5    # refuse trajectories starting farther from the vehicle [m]
+mocap_timeout: 0.1         # stop commanding (onboard failsafe takes over) after this without poses [s]
+reference_lead: 0.011      # evaluate the reference this far ahead: the radio link's mean delay [s]
+
+# onboard_attitude
+command_timeout: 0.1       # failsafe after this without commands [s]
+failsafe_thrust_ratio: 0.95  # failsafe thrust / (m g): a gentle descent
+motor_time_constant: 0.02  # rotor lag compensated by a lead term [s] (0 = off)
+accel_correction_gain: 0.5 # attitude estimate for the failsafe, toward the accelerometer [rad/s]
+payload_mass: 0.05         # mass of a held target [kg] (the simulator's gripper/target_mass): its weight and
+                           # gravity moment are fed forward while the gripper reports holding

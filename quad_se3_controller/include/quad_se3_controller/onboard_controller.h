@@ -1,0 +1,67 @@
+// The onboard attitude loop (thesis ch. 9): runs on every IMU sample, holds the last base-station
+// command between packets, compensates the first-order motor lag, and falls back to a safe behaviour
+// when packets stop: level the vehicle (gyro-propagated attitude from the last packet's measured
+// orientation, slowly corrected by the accelerometer) and descend at a thrust a little below hover.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <deque>
+#include <utility>
+
+#include "quad_se3_controller/se3_controller.h"
+
+namespace quad_se3_controller {
+
+struct OnboardParams {
+  double command_timeout = 0.1;        // command age that triggers the failsafe [s]
+  double failsafe_thrust_ratio = 0.95;  // failsafe thrust / (m g): a gentle descent
+  double motor_time_constant = 0.02;   // lag compensated by a lead F + tau dF/dt [s]; 0 = off
+  double accel_correction_gain = 0.5;  // attitude estimator, toward the accelerometer [rad/s]
+};
+
+enum class OnboardMode { kWaiting = 0, kTracking = 1, kFailsafe = 2 };
+const char* toString(OnboardMode mode);
+
+struct OnboardOutput {
+  Eigen::Vector4d forces = Eigen::Vector4d::Zero();  // [N]
+  OnboardMode mode = OnboardMode::kWaiting;
+  bool saturated = false;
+  double command_age = 0.0;  // [s]
+};
+
+class OnboardController {
+ public:
+  OnboardController(const VehicleParams& vehicle, const ControllerGains& gains, const OnboardParams& params);
+
+  // A command arrived at `now` [s]. It was computed from the motion-capture attitude measured at
+  // `measurement_time` [s] (measured_attitude, which also resets the onboard estimate). The attitude
+  // error K_R e_R it carries is that old: the loop brings it to the present by integrating the rate
+  // error w_ref - w of the buffered gyro samples since then (small-angle propagation), and keeps
+  // integrating it between packets, so the slow, delayed link carries references, not the feedback.
+  void commandReceived(double now, const AttitudeCommand& command, const Eigen::Quaterniond& measured_attitude,
+                       double measurement_time);
+  // One IMU sample at `now` [s]: gyro [rad/s] and specific force [m/s^2], body frame.
+  OnboardOutput update(double now, const Eigen::Vector3d& gyro_B, const Eigen::Vector3d& specific_force_B);
+
+  OnboardMode mode() const { return mode_; }
+  const Eigen::Quaterniond& attitudeEstimate() const { return estimator_.attitude(); }
+
+ private:
+  VehicleParams vehicle_;
+  ControllerGains gains_;
+  OnboardParams params_;
+  OnboardMode mode_ = OnboardMode::kWaiting;
+  AttitudeCommand command_;
+  double command_time_ = -1.0;
+  double last_update_ = -1.0;
+  AttitudeEstimator estimator_;
+  Eigen::Vector4d previous_forces_ = Eigen::Vector4d::Zero();
+  bool have_previous_ = false;
+  Eigen::Vector3d attitude_error_ = Eigen::Vector3d::Zero();  // e_R propagated to the present
+  Eigen::Vector3d kr_ = Eigen::Vector3d::Zero();             // K_R of the current command
+  Eigen::Vector3d torque_offset_ = Eigen::Vector3d::Zero();  // payload moment term of the command
+  std::deque<std::pair<double, Eigen::Vector3d>> gyro_history_;  // (stamp, w), the last 0.25 s
+};
+
+}  // namespace quad_se3_controller

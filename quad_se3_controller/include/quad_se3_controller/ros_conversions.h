@@ -1,0 +1,26 @@
+// Controller types <-> ROS messages and parameters (the one ROS-facing file of quad_se3_controller).
+#pragma once
+
+#include <quad_grasp_msgs/AttitudeCommand.h>
+#include <quad_grasp_msgs/GraspTrajectory.h>
+#include <ros/node_handle.h>
+
+#include <string>
+
+#include "quad_se3_controller/onboard_controller.h"
+#include "quad_se3_controller/reference_trajectory.h"
+#include "quad_se3_controller/se3_controller.h"
+
+namespace quad_se3_controller {
+
+quad_grasp_msgs::AttitudeCommand toMsg(const AttitudeCommand& command, const Eigen::Quaterniond& measured);
+AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& msg, Eigen::Quaterniond* measured);
+
+// The trajectory's points as reference samples; "" or what is wrong with them.
+std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajectory* trajectory);
+
+// Gains from the private namespace (quad_bringup/config/controller.yaml); keys missing keep the
+// defaults of ControllerGains, malformed ones fail with their name.
+bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* why);
+
+}  // namespace quad_se3_controller

@@ -1,0 +1,99 @@
+// onboard_attitude: the vehicle's attitude loop (thesis ch. 9). On every IMU sample: K_omega e_omega,
+// gyroscopic cancellation and feed-forward on top of the last base-station command, allocation with
+// saturation, RotorCommand stamped like the IMU sample. When commands stop for ~command_timeout it
+// levels the vehicle and descends gently, and says so in its log and on `onboard/status`.
+#include <quad_grasp_msgs/AttitudeCommand.h>
+#include <quad_grasp_msgs/OnboardStatus.h>
+#include <quad_grasp_msgs/RotorCommand.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Imu.h>
+
+#include "quad_grasp_planner/ros_conversions.h"
+#include "quad_se3_controller/ros_conversions.h"
+
+namespace qgp = quad_grasp_planner;
+namespace qsc = quad_se3_controller;
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "onboard_attitude");
+  ros::NodeHandle nh, pnh("~");
+  qgp::VehicleParams vehicle;
+  qsc::ControllerGains gains;
+  std::string why;
+  if (!qgp::loadVehicleParams(nh, &vehicle, &why) || !qsc::loadGains(pnh, &gains, &why)) {
+    ROS_FATAL("onboard_attitude: %s", why.c_str());
+    return 1;
+  }
+  qsc::OnboardParams params;
+  pnh.param("command_timeout", params.command_timeout, params.command_timeout);
+  pnh.param("failsafe_thrust_ratio", params.failsafe_thrust_ratio, params.failsafe_thrust_ratio);
+  pnh.param("motor_time_constant", params.motor_time_constant, params.motor_time_constant);
+  pnh.param("accel_correction_gain", params.accel_correction_gain, params.accel_correction_gain);
+  if (!(params.command_timeout > 0) || !(params.failsafe_thrust_ratio > 0 && params.failsafe_thrust_ratio < 1.5) ||
+      params.motor_time_constant < 0) {
+    ROS_FATAL("onboard_attitude: need ~command_timeout > 0, ~failsafe_thrust_ratio in (0, 1.5), "
+              "~motor_time_constant >= 0");
+    return 1;
+  }
+  qsc::OnboardController controller(vehicle, gains, params);
+  ros::Publisher rotor_pub = nh.advertise<quad_grasp_msgs::RotorCommand>("rotor_cmd", 10);
+  ros::Publisher status_pub = nh.advertise<quad_grasp_msgs::OnboardStatus>("onboard/status", 10, true);
+  quad_grasp_msgs::OnboardStatus status;
+  long last_sequence = -1;
+  double latest_imu = 0.0;
+
+  ros::Subscriber cmd_sub = nh.subscribe<quad_grasp_msgs::AttitudeCommand>(
+      "onboard/attitude_cmd", 10,
+      [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& m) {
+        Eigen::Quaterniond measured;
+        const qsc::AttitudeCommand cmd = qsc::fromMsg(*m, &measured);
+        if (!std::isfinite(cmd.thrust) || !cmd.attitude_torque_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
+            !cmd.omega_dot_ref_B.allFinite()) {
+          ROS_WARN_THROTTLE(1.0, "onboard_attitude: ignoring a command with non-finite values");
+          return;
+        }
+        if (last_sequence >= 0 && m->sequence > last_sequence + 1) status.commands_lost += m->sequence - last_sequence - 1;
+        last_sequence = m->sequence;
+        ++status.commands;
+        controller.commandReceived(latest_imu, cmd, measured, m->header.stamp.toSec());
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+
+  qsc::OnboardMode last_mode = qsc::OnboardMode::kWaiting;
+  double last_status = -1.0;
+  ros::Subscriber imu_sub = nh.subscribe<sensor_msgs::Imu>(
+      "imu", 10,
+      [&](const sensor_msgs::Imu::ConstPtr& imu) {
+        const double now = imu->header.stamp.toSec();
+        latest_imu = now;
+        const Eigen::Vector3d gyro = qgp::toEigen(imu->angular_velocity);
+        const Eigen::Vector3d accel = qgp::toEigen(imu->linear_acceleration);
+        const qsc::OnboardOutput out = controller.update(now, gyro, accel);
+        quad_grasp_msgs::RotorCommand cmd;
+        cmd.header.stamp = imu->header.stamp;
+        cmd.header.frame_id = "quad/base_link";
+        for (int i = 0; i < 4; ++i) cmd.forces[i] = out.forces(i);
+        rotor_pub.publish(cmd);
+        if (out.mode != last_mode) {
+          if (out.mode == qsc::OnboardMode::kFailsafe) {
+            ROS_WARN("onboard_attitude: no command for %.3f s: FAILSAFE, levelling and descending", out.command_age);
+          } else {
+            ROS_INFO("onboard_attitude: mode %s", qsc::toString(out.mode));
+          }
+        }
+        if (out.mode != last_mode || now - last_status >= 0.1) {
+          status.header.stamp = imu->header.stamp;
+          status.mode = static_cast<uint8_t>(out.mode);
+          status.command_age = out.command_age;
+          status.saturated = out.saturated;
+          status_pub.publish(status);
+          last_status = now;
+        }
+        last_mode = out.mode;
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  ROS_INFO("onboard_attitude: command timeout %.0f ms, motor lag compensation %.0f ms", 1e3 * params.command_timeout,
+           1e3 * params.motor_time_constant);
+  ros::spin();
+  return 0;
+}

@@ -1,0 +1,99 @@
+#include "quad_se3_controller/ros_conversions.h"
+
+#include <vector>
+
+#include "quad_grasp_planner/ros_conversions.h"
+
+namespace quad_se3_controller {
+
+using quad_grasp_planner::toEigen;
+using quad_grasp_planner::toVector3Msg;
+
+namespace {
+
+geometry_msgs::Quaternion toQuaternionMsg(const Eigen::Quaterniond& q) {
+  geometry_msgs::Quaternion m;
+  m.w = q.w();
+  m.x = q.x();
+  m.y = q.y();
+  m.z = q.z();
+  return m;
+}
+
+Eigen::Quaterniond toEigen(const geometry_msgs::Quaternion& m) { return Eigen::Quaterniond(m.w, m.x, m.y, m.z); }
+
+}  // namespace
+
+quad_grasp_msgs::AttitudeCommand toMsg(const AttitudeCommand& c, const Eigen::Quaterniond& measured) {
+  quad_grasp_msgs::AttitudeCommand m;
+  m.thrust = c.thrust;
+  m.payload_mass = c.payload_mass;
+  m.orientation = toQuaternionMsg(Eigen::Quaterniond(c.R_W_Bd));
+  m.attitude_torque = toVector3Msg(c.attitude_torque_B);
+  m.angular_velocity = toVector3Msg(c.omega_ref_B);
+  m.angular_acceleration = toVector3Msg(c.omega_dot_ref_B);
+  m.measured_orientation = toQuaternionMsg(measured);
+  return m;
+}
+
+AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& m, Eigen::Quaterniond* measured) {
+  AttitudeCommand c;
+  c.thrust = m.thrust;
+  c.payload_mass = std::max(0.0, m.payload_mass);
+  const Eigen::Quaterniond q = toEigen(m.orientation);
+  c.R_W_Bd = q.norm() > 0.5 ? q.normalized().toRotationMatrix() : Eigen::Matrix3d::Identity();
+  c.attitude_torque_B = quad_grasp_planner::toEigen(m.attitude_torque);
+  c.omega_ref_B = quad_grasp_planner::toEigen(m.angular_velocity);
+  c.omega_dot_ref_B = quad_grasp_planner::toEigen(m.angular_acceleration);
+  if (measured != nullptr) *measured = toEigen(m.measured_orientation);
+  return c;
+}
+
+std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajectory* trajectory) {
+  std::vector<ReferenceSample> samples;
+  samples.reserve(msg.points.size());
+  for (const auto& p : msg.points) {
+    ReferenceSample s;
+    s.time = p.time_from_start.toSec();
+    s.flat.position = quad_grasp_planner::toEigen(p.position);
+    s.flat.velocity = quad_grasp_planner::toEigen(p.velocity);
+    s.flat.acceleration = quad_grasp_planner::toEigen(p.acceleration);
+    s.flat.jerk = quad_grasp_planner::toEigen(p.jerk);
+    s.flat.snap = quad_grasp_planner::toEigen(p.snap);
+    s.flat.yaw = p.yaw;
+    s.flat.yaw_rate = p.yaw_rate;
+    s.flat.yaw_acceleration = p.yaw_acceleration;
+    s.phase = p.phase;
+    samples.push_back(s);
+  }
+  return trajectory->set(std::move(samples));
+}
+
+bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* why) {
+  ControllerGains g = *gains;
+  const struct {
+    const char* name;
+    Eigen::Vector3d* value;
+  } vectors[] = {{"kp", &g.kp}, {"kv", &g.kv}, {"ki", &g.ki}, {"kr", &g.kr}, {"kw", &g.kw}};
+  for (const auto& v : vectors) {
+    if (!pnh.hasParam(v.name)) continue;
+    std::vector<double> x;
+    if (!pnh.getParam(v.name, x) || x.size() != 3) {
+      *why = pnh.resolveName(v.name) + " must be a list of 3 numbers";
+      return false;
+    }
+    *v.value = Eigen::Vector3d(x[0], x[1], x[2]);
+  }
+  pnh.param("integral_limit", g.integral_limit, g.integral_limit);
+  pnh.param("max_tilt", g.max_tilt, g.max_tilt);
+  pnh.param("min_thrust_ratio", g.min_thrust_ratio, g.min_thrust_ratio);
+  const std::string invalid = g.validate();
+  if (!invalid.empty()) {
+    *why = "controller gains: " + invalid;
+    return false;
+  }
+  *gains = g;
+  return true;
+}
+
+}  // namespace quad_se3_controller

@@ -1,0 +1,96 @@
+// Onboard attitude loop with command hold, motor-lag lead and failsafe (see onboard_controller.h).
+#include "quad_se3_controller/onboard_controller.h"
+
+#include <cmath>
+
+namespace quad_se3_controller {
+
+const char* toString(OnboardMode mode) {
+  switch (mode) {
+    case OnboardMode::kWaiting: return "waiting";
+    case OnboardMode::kTracking: return "tracking";
+    case OnboardMode::kFailsafe: return "failsafe";
+  }
+  return "unknown";
+}
+
+OnboardController::OnboardController(const VehicleParams& vehicle, const ControllerGains& gains,
+                                     const OnboardParams& params)
+    : vehicle_(vehicle), gains_(gains), params_(params), estimator_(params.accel_correction_gain) {}
+
+void OnboardController::commandReceived(double now, const AttitudeCommand& command,
+                                        const Eigen::Quaterniond& measured_attitude, double measurement_time) {
+  command_ = command;
+  command_time_ = now;
+  // The command carries K_R e_R plus, with a payload, the thrust moment about the shifted centre of mass.
+  kr_ = gains_.kr;
+  torque_offset_.setZero();
+  if (command.payload_mass > 0.0) {
+    Eigen::Vector3d c;
+    kr_ = scaledForInertia(gains_, vehicle_.inertia, compositeInertia(vehicle_, command.payload_mass, &c)).kr;
+    torque_offset_ = c.cross(command.thrust * Eigen::Vector3d::UnitZ());
+  }
+  attitude_error_ = (command.attitude_torque_B - torque_offset_).cwiseQuotient(kr_);
+  // Bring e_R from the measurement to now with the gyro samples in between (rectangle rule).
+  for (size_t i = 0; i < gyro_history_.size(); ++i) {
+    const double t = gyro_history_[i].first;
+    const double next = i + 1 < gyro_history_.size() ? gyro_history_[i + 1].first : now;
+    if (next <= measurement_time || t >= now) continue;
+    const double span = std::min(next, now) - std::max(t, measurement_time);
+    if (span > 0.0) attitude_error_ += (command.omega_ref_B - gyro_history_[i].second) * span;
+  }
+  if (measured_attitude.coeffs().allFinite() && measured_attitude.norm() > 0.5) {
+    estimator_.reset(measured_attitude);
+  }
+}
+
+OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
+                                        const Eigen::Vector3d& specific_force) {
+  OnboardOutput out;
+  const double dt = last_update_ >= 0.0 ? std::clamp(now - last_update_, 0.0, 0.05) : 0.0;
+  last_update_ = now;
+  const Eigen::Vector3d w = gyro.allFinite() ? gyro : Eigen::Vector3d::Zero();
+  gyro_history_.emplace_back(now, w);
+  while (!gyro_history_.empty() && gyro_history_.front().first < now - 0.25) gyro_history_.pop_front();
+  estimator_.update(dt, w, specific_force.allFinite() ? specific_force : Eigen::Vector3d::Zero());
+  const Eigen::Matrix3d& J = vehicle_.inertia;
+  const double hover = vehicle_.mass * vehicle_.gravity;
+  double thrust = hover;
+  Eigen::Vector3d tau;
+  if (command_time_ < 0.0) {
+    mode_ = OnboardMode::kWaiting;  // before the first packet: hover thrust, damp the rates
+    tau = -gains_.kw.cwiseProduct(w) + w.cross(J * w);
+  } else {
+    out.command_age = now - command_time_;
+    if (out.command_age <= params_.command_timeout) {
+      mode_ = OnboardMode::kTracking;
+      thrust = command_.thrust;
+      attitude_error_ += (command_.omega_ref_B - w) * dt;  // held between packets
+      AttitudeCommand present = command_;
+      present.attitude_torque_B = kr_.cwiseProduct(attitude_error_) + torque_offset_;
+      tau = onboardTorque(vehicle_, gains_, present, w);
+    } else {
+      // Failsafe: level at the estimated yaw, gentle descent.
+      mode_ = OnboardMode::kFailsafe;
+      const Eigen::Matrix3d R = estimator_.attitude().toRotationMatrix();
+      const double yaw = std::atan2(R(1, 0), R(0, 0));
+      const Eigen::Matrix3d R_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      tau = gains_.kr.cwiseProduct(attitudeError(R, R_d)) - gains_.kw.cwiseProduct(w) + w.cross(J * w);
+      thrust = params_.failsafe_thrust_ratio * hover;
+    }
+  }
+  const Allocation a = allocate(vehicle_, thrust, tau);
+  out.saturated = a.saturated;
+  out.forces = a.forces;
+  // Lead for the first-order motor lag: command F + tau_m dF/dt so that the rotors produce F.
+  if (params_.motor_time_constant > 0.0 && have_previous_ && dt > 1e-6) {
+    const Eigen::Vector4d lead = a.forces + params_.motor_time_constant * (a.forces - previous_forces_) / dt;
+    out.forces = lead.cwiseMax(vehicle_.min_rotor_force).cwiseMin(vehicle_.max_rotor_force);
+  }
+  previous_forces_ = a.forces;
+  have_previous_ = true;
+  out.mode = mode_;
+  return out;
+}
+
+}  // namespace quad_se3_controller
