@@ -78,7 +78,7 @@ TEST(QuadrotorSim, MotorStepFollowsTheFirstOrderLag) {
   // Commands beyond the limits saturate.
   sim.setRotorCommand(Eigen::Vector4d::Constant(50.0));
   for (int i = 0; i < 1000; ++i) sim.step(1e-3);
-  EXPECT_NEAR(sim.state().rotor_forces.maxCoeff(), p.max_rotor_force, 1e-9);
+  EXPECT_NEAR(sim.state().rotor_forces.maxCoeff(), p.max_rotor_force, 1e-6);  // e^(-20) of the step left
 }
 
 TEST(QuadrotorSim, GroundStopsAFallingVehicle) {
