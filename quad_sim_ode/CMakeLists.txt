@@ -5,14 +5,14 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros)
+find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros std_srvs)
 find_package(Eigen3 REQUIRED)
 find_package(Boost REQUIRED)
 
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES quad_sim_ode_core
-  CATKIN_DEPENDS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros
+  CATKIN_DEPENDS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros std_srvs
   DEPENDS EIGEN3 Boost
 )
 

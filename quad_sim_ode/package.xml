@@ -14,6 +14,7 @@
   <depend>sensor_msgs</depend>
   <depend>rosgraph_msgs</depend>
   <depend>tf2_ros</depend>
+  <depend>std_srvs</depend>
   <depend>eigen</depend>
   <depend>boost</depend>
   <test_depend>gtest</test_depend>

@@ -4,10 +4,11 @@ kp: [7.0, 7.0, 9.0]        # K_p, world x y z [N/m]
 kv: [4.0, 4.0, 5.0]        # K_v [N s/m]
 ki: [0.0, 0.0, 0.0]        # K_i [N/(m s)]; 0 disables the integral term
 integral_limit: 1.0        # |K_i int e_p| per axis [N]
-kr: [0.6, 0.6, 0.25]       # K_R, body x y z [N m/rad]
-kw: [0.09, 0.09, 0.06]     # K_omega [N m s/rad]
+kr: [0.6, 0.6, 0.12]       # K_R, body x y z [N m/rad]
+kw: [0.09, 0.09, 0.04]     # K_omega [N m s/rad]
 max_tilt: 1.2              # limit on the angle of the desired force from vertical [rad]
 min_thrust_ratio: 0.3      # floor of u1 / (m g): keeps attitude authority
+max_yaw_error: 0.3         # clamp of the yaw part of e_R [rad]: yaw authority (k_M/k_F = 3.5 mm) is small
 
 # base_station
 rate: 100.0                # control and command rate [Hz]
@@ -23,5 +24,5 @@ command_timeout: 0.1       # failsafe after this without commands [s]
 failsafe_thrust_ratio: 0.95  # failsafe thrust / (m g): a gentle descent
 motor_time_constant: 0.02  # rotor lag compensated by a lead term [s] (0 = off)
 accel_correction_gain: 0.5 # attitude estimate for the failsafe, toward the accelerometer [rad/s]
-payload_mass: 0.05         # mass of a held target [kg] (the simulator's gripper/target_mass): its weight and
+payload_mass: 0.02         # mass of a held target [kg] (the simulator's gripper/target_mass): its weight and
                            # gravity moment are fed forward while the gripper reports holding

@@ -23,4 +23,5 @@ gripper:
   closing_time: 0.1           # [s] (overrides vehicle/min_grasp_duration when set)
   position_tolerance: 0.03    # |r_G - r_T| allowed during the whole closing [m]
   velocity_tolerance: 0.3     # |v_G - v_T| allowed during the whole closing [m/s]
-  target_mass: 0.05           # [kg]
+  target_mass: 0.02           # [kg] (a light target: the thesis neglects its weight; 1 m from O_B it still
+                              #  adds about 2x the vehicle's roll/pitch inertia)

@@ -4,6 +4,7 @@
   <arg name="machine" default="localhost" doc="machine the base-station nodes run on (plain ROS multi-machine)"/>
   <arg name="planning_time_budget" default="1.0" doc="planner wall-clock budget per request [s]"/>
   <arg name="controller" default="true" doc="also start the base-station controller"/>
+  <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the limits [N]"/>
   <machine name="localhost" address="localhost" default="true"/>
 
   <param name="/use_sim_time" value="true" if="$(arg controller)"/>
@@ -12,6 +13,7 @@
   <node machine="$(arg machine)" name="plan_grasp_server" pkg="quad_grasp_planner" type="plan_grasp_server"
         output="screen" required="true">
     <param name="time_budget" value="$(arg planning_time_budget)"/>
+    <param name="rotor_force_margin" value="$(arg rotor_force_margin)"/>
   </node>
 
   <group ns="quad" if="$(arg controller)">

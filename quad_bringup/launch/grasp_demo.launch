@@ -10,6 +10,7 @@
   <arg name="lockstep" default="false"/>
   <arg name="planning_time_budget" default="1.0"/>
   <arg name="link_drop_probability" default="0.01"/>
+  <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
   <arg name="scenario_file" value="$(eval arg('scenario') if arg('scenario').endswith('.yaml') else find('quad_bringup') + '/scenarios/' + arg('scenario') + '.yaml')"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -27,7 +28,7 @@
   </include>
   <include file="$(find quad_bringup)/launch/onboard.launch"/>
 
-  <node name="mission" pkg="quad_bringup" type="mission" output="screen" required="true">
+  <node name="mission" pkg="quad_bringup" type="mission" output="screen" required="$(arg mission_required)">
     <param name="scenario_file" value="$(arg scenario_file)"/>
     <param name="bag" value="$(arg bag)"/>
   </node>

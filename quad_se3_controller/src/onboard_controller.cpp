@@ -67,6 +67,7 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       thrust = command_.thrust;
       attitude_error_ += (command_.omega_ref_B - w) * dt;  // held between packets
       AttitudeCommand present = command_;
+      attitude_error_ = clampYawError(attitude_error_, gains_);
       present.attitude_torque_B = kr_.cwiseProduct(attitude_error_) + torque_offset_;
       tau = onboardTorque(vehicle_, gains_, present, w);
     } else {
@@ -75,7 +76,8 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       const Eigen::Matrix3d R = estimator_.attitude().toRotationMatrix();
       const double yaw = std::atan2(R(1, 0), R(0, 0));
       const Eigen::Matrix3d R_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      tau = gains_.kr.cwiseProduct(attitudeError(R, R_d)) - gains_.kw.cwiseProduct(w) + w.cross(J * w);
+      tau = gains_.kr.cwiseProduct(clampYawError(attitudeError(R, R_d), gains_)) - gains_.kw.cwiseProduct(w) +
+            w.cross(J * w);
       thrust = params_.failsafe_thrust_ratio * hover;
     }
   }

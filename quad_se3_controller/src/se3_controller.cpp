@@ -23,6 +23,7 @@ std::string ControllerGains::validate() const {
   if (!positive(kr) || !positive(kw)) return "kr and kw must be > 0 on every axis";
   if (!(max_tilt > 0.0 && max_tilt < M_PI_2)) return "max_tilt must lie in (0, pi/2)";
   if (!(min_thrust_ratio >= 0.0 && min_thrust_ratio < 1.0)) return "min_thrust_ratio must lie in [0, 1)";
+  if (!(max_yaw_error > 0.0)) return "max_yaw_error must be > 0";
   return "";
 }
 
@@ -49,6 +50,12 @@ ControllerGains scaledForInertia(const ControllerGains& gains, const Eigen::Matr
 
 Eigen::Vector3d attitudeError(const Eigen::Matrix3d& R, const Eigen::Matrix3d& R_d) {
   return 0.5 * vee(R.transpose() * R_d - R_d.transpose() * R);
+}
+
+Eigen::Vector3d clampYawError(const Eigen::Vector3d& e_R, const ControllerGains& gains) {
+  Eigen::Vector3d e = e_R;
+  e.z() = std::clamp(e.z(), -gains.max_yaw_error, gains.max_yaw_error);
+  return e;
 }
 
 BaseStationController::BaseStationController(const VehicleParams& vehicle, const ControllerGains& gains)
@@ -108,9 +115,9 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   if (payload_mass_ > 0.0) {
     Eigen::Vector3d c;
     const ControllerGains scaled = scaledForInertia(gains_, vehicle_.inertia, compositeInertia(vehicle_, payload_mass_, &c));
-    cmd.attitude_torque_B = scaled.kr.cwiseProduct(e.attitude) + c.cross(cmd.thrust * e3);
+    cmd.attitude_torque_B = scaled.kr.cwiseProduct(clampYawError(e.attitude, gains_)) + c.cross(cmd.thrust * e3);
   } else {
-    cmd.attitude_torque_B = gains_.kr.cwiseProduct(e.attitude);
+    cmd.attitude_torque_B = gains_.kr.cwiseProduct(clampYawError(e.attitude, gains_));
   }
   const Eigen::Matrix3d R_B_Bd = s.R_W_B.transpose() * d.R_W_B;
   cmd.omega_ref_B = R_B_Bd * d.omega_B;
@@ -135,7 +142,7 @@ Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGai
   // Eq. 8.7 written out with the true state (the printed last term lost its J: Lee et al. 2010).
   const Eigen::Matrix3d& J = vehicle.inertia;
   const Eigen::Matrix3d R_B_Bd = R.transpose() * R_d;
-  const Eigen::Vector3d e_R = 0.5 * vee(R_B_Bd - R_B_Bd.transpose());
+  const Eigen::Vector3d e_R = clampYawError(0.5 * vee(R_B_Bd - R_B_Bd.transpose()), gains);
   const Eigen::Vector3d e_w = R_B_Bd * w_d - w;
   return gains.kr.cwiseProduct(e_R) + gains.kw.cwiseProduct(e_w) + w.cross(J * w) +
          J * (R_B_Bd * w_dot_d - quad_grasp_planner::hat(w) * R_B_Bd * w_d);

@@ -111,7 +111,7 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "mission");
   ros::NodeHandle nh, pnh("~");
   std::string scenario_file, bag_path, why;
-  double start_delay = 0.5, settle_time = 1.5, wait_timeout = 60.0;
+  double start_delay = 0.5, settle_time = 2.0, wait_timeout = 60.0;
   pnh.param("scenario_file", scenario_file, scenario_file);
   pnh.param("bag", bag_path, bag_path);
   pnh.param("start_delay", start_delay, start_delay);
@@ -223,13 +223,16 @@ int main(int argc, char** argv) {
     qsc::ReferenceTrajectory planned;
     qsc::fromMsg(traj, &planned);
     std::vector<quad_bringup::TimedPoint> gripper, body, target;
+    // The meeting point moves as planned (the carrier agrees): compare with the planned target.
+    for (const auto& p : traj.points) {
+      target.push_back({t0 + p.time_from_start.toSec(), qgp::toEigen(p.target_position)});
+    }
     {
       std::lock_guard<std::mutex> lock(truth.mutex);
       for (size_t k = 0; k < truth.body.size(); ++k) {
         gripper.push_back({truth.body[k].t, truth.body[k].value + truth.attitude[k] * r_g_b});
       }
       body = truth.body;
-      target = truth.target;
       result.holding = truth.holding;
     }
     result.max_closure_error = quad_bringup::maxErrorInWindow(gripper, target, t0 + t_g, t0 + t_end);

@@ -1,6 +1,7 @@
 // plan_grasp_server: offers the plan_grasp service (quad_grasp_msgs/PlanGrasp, DESIGN.md section 3).
 // Parameters: vehicle/* (required, quad_bringup/config/vehicle.yaml), ~time_budget [s],
-// ~max_transfer_duration [s], ~max_grasp_duration [s].
+// ~max_transfer_duration [s], ~max_grasp_duration [s], ~rotor_force_margin [N] (planned forces stay
+// this far inside [F_min, F_max], leaving the rest to the controller; default 0).
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
@@ -26,7 +27,19 @@ int main(int argc, char** argv) {
     ROS_FATAL("plan_grasp_server: ~time_budget, ~max_transfer_duration and ~max_grasp_duration must be > 0");
     return 1;
   }
-  const qgp::GraspPlanner planner(vehicle, options);
+  // Leave part of every rotor's range to the controller: a time-optimal plan rides the limits, and a
+  // plan that uses all of them leaves nothing to correct tracking errors with.
+  double margin = 0.0;
+  pnh.param("rotor_force_margin", margin, margin);
+  qgp::VehicleParams planning_vehicle = vehicle;
+  planning_vehicle.min_rotor_force += margin;
+  planning_vehicle.max_rotor_force -= margin;
+  if (margin < 0.0 || !planning_vehicle.isValid()) {
+    ROS_FATAL("plan_grasp_server: ~rotor_force_margin = %.3f N leaves no usable rotor range: %s", margin,
+              planning_vehicle.validate().c_str());
+    return 1;
+  }
+  const qgp::GraspPlanner planner(planning_vehicle, options);
 
   ros::ServiceServer server = nh.advertiseService<quad_grasp_msgs::PlanGrasp::Request,
                                                   quad_grasp_msgs::PlanGrasp::Response>(
@@ -52,9 +65,9 @@ int main(int argc, char** argv) {
         }
         return true;  // failures are answered with success=false, never by dropping the call
       });
-  ROS_INFO("plan_grasp_server: offering %s (budget %.2f s, vehicle m = %.4f kg, F in [%.2f, %.2f] N)",
-           server.getService().c_str(), options.time_budget, vehicle.mass, vehicle.min_rotor_force,
-           vehicle.max_rotor_force);
+  ROS_INFO("plan_grasp_server: offering %s (budget %.2f s, vehicle m = %.4f kg, planning F in [%.2f, %.2f] N)",
+           server.getService().c_str(), options.time_budget, vehicle.mass, planning_vehicle.min_rotor_force,
+           planning_vehicle.max_rotor_force);
   ros::spin();
   return 0;
 }

@@ -28,10 +28,11 @@ struct ControllerGains {
   Eigen::Vector3d kv = Eigen::Vector3d(4.0, 4.0, 5.0);   // K_v [N s/m]
   Eigen::Vector3d ki = Eigen::Vector3d::Zero();          // K_i [N/(m s)]; 0 disables the integral
   double integral_limit = 1.0;                           // |K_i int e_p| per axis [N]
-  Eigen::Vector3d kr = Eigen::Vector3d(0.6, 0.6, 0.25);  // K_R, body axes [N m/rad]
-  Eigen::Vector3d kw = Eigen::Vector3d(0.09, 0.09, 0.06);  // K_omega [N m s/rad]
+  Eigen::Vector3d kr = Eigen::Vector3d(0.6, 0.6, 0.12);  // K_R, body axes [N m/rad]
+  Eigen::Vector3d kw = Eigen::Vector3d(0.09, 0.09, 0.04);  // K_omega [N m s/rad]
   double max_tilt = 1.2;                                 // limit on the angle of f_d from vertical [rad]
   double min_thrust_ratio = 0.3;                         // floor of u1 / (m g), keeps torque authority
+  double max_yaw_error = 0.3;  // clamp of the z component of e_R: yaw authority (k_M/k_F = 3.5 mm) is small [rad]
 
   std::string validate() const;
 };
@@ -74,6 +75,8 @@ ControllerGains scaledForInertia(const ControllerGains& gains, const Eigen::Matr
 // e_R = 1/2 vee(R^T R_d - R_d^T R): zero iff R = R_d, |e_R| = sin(angle between them). Depends on
 // R only, so q and -q give the same error (no unwinding).
 Eigen::Vector3d attitudeError(const Eigen::Matrix3d& R_W_B, const Eigen::Matrix3d& R_W_Bd);
+// e_R with its z (yaw) component clamped to +-gains.max_yaw_error.
+Eigen::Vector3d clampYawError(const Eigen::Vector3d& e_R, const ControllerGains& gains);
 
 // The base-station part: position loop, desired attitude and its derivatives, K_R e_R. The only state
 // is the optional integral of the position error, reset by reset().

@@ -152,8 +152,7 @@ int main(int argc, char** argv) {
     double t_rel = 0.0;
     if (!trajectory.empty()) {
       t_rel = now - trajectory_start + reference_lead;
-      ref = trajectory.at(t_rel, &active, &phase);
-      if (t_rel < 0.0) ref = *hold;
+      ref = trajectory.at(t_rel, &active, &phase);  // before its start: its first point, held
     }
     qsc::MocapState state;
     state.position = estimator.position();

@@ -87,6 +87,7 @@ bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* 
   pnh.param("integral_limit", g.integral_limit, g.integral_limit);
   pnh.param("max_tilt", g.max_tilt, g.max_tilt);
   pnh.param("min_thrust_ratio", g.min_thrust_ratio, g.min_thrust_ratio);
+  pnh.param("max_yaw_error", g.max_yaw_error, g.max_yaw_error);
   const std::string invalid = g.validate();
   if (!invalid.empty()) {
     *why = "controller gains: " + invalid;

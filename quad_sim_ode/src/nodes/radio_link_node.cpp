@@ -1,9 +1,10 @@
 // radio_link: relays AttitudeCommand from the base station (~input, default attitude_cmd) to the
 // onboard loop (~output, default onboard/attitude_cmd) through the RadioLink model (latency, jitter,
 // drops, rate limit), on sim time. Parameters: ~latency [s], ~jitter [s], ~drop_probability,
-// ~max_rate [Hz], ~seed, ~update_rate [Hz].
+// ~max_rate [Hz], ~seed, ~update_rate [Hz]; service ~set_enabled (std_srvs/SetBool).
 #include <quad_grasp_msgs/AttitudeCommand.h>
 #include <ros/ros.h>
+#include <std_srvs/SetBool.h>
 
 #include "quad_sim_ode/sensors.h"
 
@@ -26,9 +27,20 @@ int main(int argc, char** argv) {
   }
   quad_sim_ode::RadioLink<quad_grasp_msgs::AttitudeCommand> link(params, static_cast<unsigned>(seed) + 7);
   ros::Publisher out = nh.advertise<quad_grasp_msgs::AttitudeCommand>("onboard/attitude_cmd", 20);
+  bool enabled = true;  // ~set_enabled false silences the link (tests the onboard failsafe)
+  ros::ServiceServer enable_srv = pnh.advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(
+      "set_enabled", [&](std_srvs::SetBool::Request& req, std_srvs::SetBool::Response& res) {
+        enabled = req.data;
+        res.success = true;
+        res.message = enabled ? "link enabled" : "link silenced";
+        ROS_WARN("radio_link: %s", res.message.c_str());
+        return true;
+      });
   ros::Subscriber in = nh.subscribe<quad_grasp_msgs::AttitudeCommand>(
       "attitude_cmd", 20,
-      [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& msg) { link.send(ros::Time::now().toSec(), *msg); },
+      [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& msg) {
+        if (enabled) link.send(ros::Time::now().toSec(), *msg);
+      },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   std::vector<quad_grasp_msgs::AttitudeCommand> delivered;
   ros::Timer timer = nh.createTimer(ros::Duration(1.0 / update_rate), [&](const ros::TimerEvent&) {
