@@ -110,8 +110,8 @@ CMAKE_ARGS=(
   -DPYTHON_EXECUTABLE=/usr/bin/python3 -DPython3_EXECUTABLE=/usr/bin/python3
   -DCATKIN_ENABLE_TESTING=ON
 )
-say "build: catkin_make ($BUILD_TYPE, -j$JOBS) in $WS"
-if ! catkin_make -j"$JOBS" "${CMAKE_ARGS[@]}" > >(tee "$WS/logs/build.log") 2>&1; then
+say "build: catkin_make ($BUILD_TYPE, -j$JOBS) in $WS (log: logs/build.log)"
+if ! catkin_make -j"$JOBS" "${CMAKE_ARGS[@]}" > "$WS/logs/build.log" 2>&1; then
   pkg="$(grep -oE 'src/(quad_[a-z_]+)' "$WS/logs/build.log" | tail -n 1 | cut -d/ -f2)"
   grep -E 'error:|Error:|CMake Error' "$WS/logs/build.log" | head -n 10 >&2 || true
   die "build failed${pkg:+ in package $pkg} (full log: logs/build.log)"
@@ -173,8 +173,16 @@ case "$MODE" in
     ;;
   demo)
     source_devel
-    export ROS_HOME
-    say "demo: roslaunch quad_bringup grasp_demo.launch ${DEMO_ARGS[*]}"
-    exec roslaunch quad_bringup grasp_demo.launch "${DEMO_ARGS[@]}"
+    BAG="$WS/logs/grasp_demo.bag"
+    for a in "${DEMO_ARGS[@]}"; do case "$a" in bag:=*) BAG="${a#bag:=}" ;; esac; done
+    say "demo: roslaunch quad_bringup grasp_demo.launch bag:=$BAG ${DEMO_ARGS[*]} (headless, log: logs/demo.log)"
+    roslaunch quad_bringup grasp_demo.launch bag:="$BAG" "${DEMO_ARGS[@]}" 2>&1 | tee "$WS/logs/demo.log" \
+      | grep --line-buffered -E '^grasp [0-9]|^mission:|ERROR|FATAL' || true
+    if ! grep -q '^mission: all grasps succeeded' "$WS/logs/demo.log"; then
+      die "the demo mission did not succeed (full log: logs/demo.log)"
+    fi
+    say "demo: bag written to $BAG; inspecting it and plotting to logs/plots/"
+    /usr/bin/python3 "$WS/quad_bringup/scripts/inspect_grasp" "$BAG" --plots "$WS/logs/plots" \
+      || die "inspect_grasp could not read $BAG"
     ;;
 esac

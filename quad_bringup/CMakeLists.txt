@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp rosbag std_srvs tf2_msgs rosgraph_msgs nav_msgs sensor_msgs geometry_msgs quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode)
+find_package(catkin REQUIRED COMPONENTS roscpp roslib rosbag std_srvs tf2_msgs rosgraph_msgs nav_msgs sensor_msgs geometry_msgs quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode)
 find_package(Eigen3 REQUIRED)
 
 catkin_package(
@@ -23,6 +23,8 @@ add_executable(mission src/nodes/mission.cpp)
 target_include_directories(mission PRIVATE include ${catkin_INCLUDE_DIRS})
 target_link_libraries(mission quad_bringup_core ${catkin_LIBRARIES})
 add_dependencies(mission ${catkin_EXPORTED_TARGETS})
+
+catkin_install_python(PROGRAMS scripts/inspect_grasp DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

@@ -5,6 +5,10 @@
 #include <quad_grasp_msgs/MissionResult.h>
 #include <ros/ros.h>
 
+#include <ros/package.h>
+
+#include <cstdlib>
+#include <fstream>
 #include <map>
 #include <mutex>
 
@@ -50,6 +54,37 @@ TEST(GraspPipeline, EveryGraspHoldsWithinTheErrorBounds) {
     EXPECT_LT(r.final_hover_error, max_final) << "grasp " << k << ": final hover error [m]";
     RecordProperty("grasp" + std::to_string(k) + "_closure_error_mm", std::to_string(1e3 * r.max_closure_error));
     RecordProperty("grasp" + std::to_string(k) + "_rms_tracking_mm", std::to_string(1e3 * r.rms_tracking_error));
+  }
+}
+
+TEST(GraspPipeline, TheRecordedBagIsReadAndPlottedByInspectGrasp) {
+  ros::NodeHandle pnh("~");
+  std::string bag, plots;
+  int grasps = 1;
+  pnh.param("bag", bag, bag);
+  pnh.param("plots_dir", plots, plots);
+  pnh.param("grasps", grasps, grasps);
+  ASSERT_FALSE(bag.empty()) << "~bag not set";
+  const std::string tool = ros::package::getPath("quad_bringup") + "/scripts/inspect_grasp";
+  const std::string command = "/usr/bin/python3 " + tool + " " + bag + " --plots " + plots + " > " + plots + ".txt 2>&1";
+  // The mission closes the bag right after its last result: retry until it is readable.
+  int status = -1;
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(60.0);
+  while (ros::WallTime::now() < give_up) {
+    status = std::system(command.c_str());
+    if (status == 0) break;
+    ros::WallDuration(0.5).sleep();
+  }
+  std::ifstream report(plots + ".txt");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  ASSERT_EQ(status, 0) << text;
+  EXPECT_NE(text.find("closure max [mm]"), std::string::npos) << text;
+  for (int k = 1; k <= grasps; ++k) {
+    const std::string png = plots + "/grasp_" + std::to_string(k) + ".png";
+    std::ifstream f(png, std::ios::binary);
+    char magic[4] = {0, 0, 0, 0};
+    f.read(magic, 4);
+    EXPECT_EQ(std::string(magic + 1, 3), "PNG") << png;
   }
 }
 
