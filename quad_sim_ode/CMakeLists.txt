@@ -30,6 +30,8 @@ foreach(node sim_node radio_link_node hover_responder)
   target_link_libraries(${node} quad_sim_ode_ros)
 endforeach()
 set_target_properties(sim_node PROPERTIES OUTPUT_NAME quad_sim)
+add_executable(sim_benchmark src/nodes/sim_benchmark.cpp)
+target_link_libraries(sim_benchmark quad_sim_ode_core)
 set_target_properties(radio_link_node PROPERTIES OUTPUT_NAME radio_link)
 
 if(CATKIN_ENABLE_TESTING)

@@ -11,6 +11,7 @@
   <arg name="link_latency" default="0.010"/>
   <arg name="link_jitter" default="0.002"/>
   <arg name="link_drop_probability" default="0.01"/>
+  <arg name="link" default="true" doc="start the radio link emulator"/>
   <machine name="localhost" address="localhost" default="true"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -28,7 +29,7 @@
       <param name="duration" value="$(arg duration)"/>
       <remap from="target/odom" to="/target/odom"/>
     </node>
-    <node machine="$(arg machine)" name="radio_link" pkg="quad_sim_ode" type="radio_link" output="screen">
+    <node if="$(arg link)" machine="$(arg machine)" name="radio_link" pkg="quad_sim_ode" type="radio_link" output="screen">
       <param name="seed" value="$(arg seed)"/>
       <param name="latency" value="$(arg link_latency)"/>
       <param name="jitter" value="$(arg link_jitter)"/>

@@ -2,7 +2,7 @@
 // ground-truth topic, takes rotor and gripper commands, offers ~set_target. Parameters: vehicle/*
 // (required), ~physics_rate [Hz], ~real_time_factor (1 = wall clock, 0 = as fast as possible),
 // ~lockstep (wait for the rotor command answering each IMU sample), ~lockstep_timeout [wall s],
-// ~initial_position [m], ~initial_yaw [rad], ~target/position, ~target/velocity, ~duration [s, 0 =
+// ~clock_rate [Hz] (default: the physics rate), ~initial_position [m], ~initial_yaw [rad], ~target/position, ~target/velocity, ~duration [s, 0 =
 // forever], ~seed, and the sensor/gripper parameters of ros_conversions.cpp.
 #include <quad_grasp_msgs/GripperCommand.h>
 #include <quad_grasp_msgs/GripperState.h>
@@ -168,6 +168,9 @@ int main(int argc, char** argv) {
   const double dt = 1.0 / physics_rate;
   const int odom_every = std::max(1, static_cast<int>(std::lround(physics_rate / odom_rate)));
   const int gripper_every = std::max(1, static_cast<int>(std::lround(physics_rate / gripper_rate)));
+  double clock_rate = physics_rate;
+  pnh.param("clock_rate", clock_rate, clock_rate);
+  const int clock_every = std::max(1, static_cast<int>(std::lround(physics_rate / std::max(1.0, clock_rate))));
   ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
   ROS_INFO("quad_sim: hovering at (%.2f, %.2f, %.2f), %.0f Hz physics, real-time factor %.2f%s, seed %u",
            initial_position.x(), initial_position.y(), initial_position.z(), physics_rate, real_time_factor,
@@ -179,8 +182,10 @@ int main(int argc, char** argv) {
     queue->callAvailable();
     const qs::StepOutput out = world.step(dt);
     const double t = world.time();
-    clock.clock = ros::Time(t);
-    clock_pub.publish(clock);
+    if (k % clock_every == 0) {
+      clock.clock = ros::Time(t);
+      clock_pub.publish(clock);
+    }
     for (const qs::MocapSample& s : out.mocap) mocap_pub.publish(qs::toPoseMsg(s, world_frame));
     for (const qs::ImuSample& s : out.imu) imu_pub.publish(qs::toImuMsg(s, body_frame, params.imu));
     if (out.grasped) {
