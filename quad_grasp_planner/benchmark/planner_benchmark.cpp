@@ -138,7 +138,7 @@ int main(int argc, char** argv) {
   for (const Scenario& s : scenarios) {
     for (const char* mode : {"fixed", "local", "global"}) {
       for (int pass = 0; pass < (reference ? 2 : 1); ++pass) {
-        if (pass == 1 && !std::strcmp(mode, "global") && !s.thesis_case) continue;
+        if (pass == 1 && !std::strcmp(mode, "global")) continue;  // the thesis method is local
         const GraspPlanner& planner = pass == 0 ? ours : reference_planner;
         PlanRequest req = s.request;
         req.mode = mode;

@@ -125,10 +125,15 @@ class CompoundProblem {
     const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(e.closure.evaluate(p.duration));
     FlatBoundary final_state = request_.final;
     final_state.yaw = unwrapNear(final_state.yaw, grasp_end.yaw);
-    e.approach = minTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer,
-                                 warm ? warm_approach_ : 0.0);
-    e.depart = minTimeTransfer(vehicle_, grasp_end, final_state, options_.transfer,
-                               warm ? warm_depart_ : 0.0);
+    if (options_.thesis_reference) {
+      e.approach = thesisMinTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer);
+      e.depart = thesisMinTimeTransfer(vehicle_, grasp_end, final_state, options_.transfer);
+    } else {
+      e.approach = minTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer,
+                                   warm ? warm_approach_ : 0.0);
+      e.depart = minTimeTransfer(vehicle_, grasp_end, final_state, options_.transfer,
+                                 warm ? warm_depart_ : 0.0);
+    }
     e.cost = e.approach.duration + p.duration + e.depart.duration;
     e.violation = std::max({closure_violation, e.approach.feasible ? 0.0 : e.approach.violation,
                             e.depart.feasible ? 0.0 : e.depart.violation});
@@ -229,6 +234,7 @@ class ClosureSearch {
                       nlopt::algorithm algorithm = nlopt::LN_SBPLX) {
     problem_->resetWarmStart();
     Evaluation run_best = problem_->evaluate(toParams(toVector(from)), false);
+    if (options.thesis_reference) return optimiseThesis(from, options, stop, run_best);
     nlopt::opt opt(algorithm, dimension());
     opt.set_lower_bounds(lower_);
     opt.set_upper_bounds(upper_);
@@ -260,6 +266,70 @@ class ClosureSearch {
       *stop = "roundoff limited";
     } catch (const std::exception& ex) {
       *stop = std::string("optimiser error: ") + ex.what();
+    }
+    return run_best;
+  }
+
+  // The thesis' method (section 7): SLSQP on T_i + T_g + T_f with the worst rotor-limit violation as an
+  // inequality constraint, gradients by forward differences, from the guess.
+  Evaluation optimiseThesis(const ClosureParams& from, const PlannerOptions& options, std::string* stop,
+                            Evaluation run_best) {
+    struct Context {
+      ClosureSearch* self;
+      Evaluation* run_best;
+      std::vector<double> last_x;
+      Evaluation last;
+      Evaluation at(const std::vector<double>& x) {
+        if (x != last_x) {
+          if (self->problem_->outOfTime()) throw nlopt::forced_stop();
+          last = self->problem_->evaluate(self->toParams(x), false);
+          last_x = x;
+          if (last.feasible && (!run_best->feasible || last.cost < run_best->cost)) *run_best = last;
+        }
+        return last;
+      }
+    } context{this, &run_best, {}, {}};
+    const auto value = [](Context* c, const std::vector<double>& x, bool constraint) {
+      const Evaluation e = c->at(x);
+      if (constraint) return e.closure.duration() > 0.0 ? e.violation : 100.0;
+      return e.closure.duration() > 0.0 ? e.cost : 1e3;
+    };
+    struct Function {
+      Context* context;
+      bool constraint;
+      decltype(value) f;
+    };
+    static const auto evaluate = [](const std::vector<double>& x, std::vector<double>& grad, void* data) {
+      auto* fn = static_cast<Function*>(data);
+      const double f0 = fn->f(fn->context, x, fn->constraint);
+      if (!grad.empty()) {
+        for (size_t i = 0; i < x.size(); ++i) {
+          std::vector<double> xh = x;
+          const double h = 1e-6 * std::max(1.0, std::abs(x[i]));
+          xh[i] += h;
+          grad[i] = (fn->f(fn->context, xh, fn->constraint) - f0) / h;
+        }
+        fn->context->at(x);  // restore the cache to x
+      }
+      return f0;
+    };
+    Function objective{&context, false, value}, constraint{&context, true, value};
+    nlopt::opt opt(nlopt::LD_SLSQP, dimension());
+    opt.set_lower_bounds(lower_);
+    opt.set_upper_bounds(upper_);
+    opt.set_maxeval(options.local_max_evaluations);
+    opt.set_xtol_rel(1e-4);
+    opt.set_min_objective(evaluate, &objective);
+    opt.add_inequality_constraint(evaluate, &constraint, 1e-3);
+    std::vector<double> x = toVector(from);
+    double f = 0.0;
+    try {
+      opt.optimize(x, f);
+      *stop = "converged";
+    } catch (const nlopt::forced_stop&) {
+      *stop = "time budget";
+    } catch (const std::exception& ex) {
+      *stop = std::string("SLSQP stopped: ") + ex.what();
     }
     return run_best;
   }

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <mutex>
+#include <nlopt.hpp>
 #include <sstream>
 #include <vector>
 
@@ -328,6 +329,58 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
   result.duration = feasible;
   result.trajectory.create(start, end, feasible);
   result.violation = denseTransferViolation(vehicle, result.trajectory, dt).value;
+  return result;
+}
+
+MinTimeTransferResult thesisMinTimeTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
+                                            const FlatBoundary& end, const MinTimeTransferOptions& options,
+                                            double dt, double tolerance) {
+  MinTimeTransferResult result;
+  TransferTrajectory trial;
+  struct Context {
+    const VehicleParams* vehicle;
+    const FlatBoundary *start, *end;
+    TransferTrajectory* trial;
+    double dt;
+    int* evaluations;
+  } context{&vehicle, &start, &end, &trial, dt, &result.evaluations};
+  const auto g = [](Context* c, double T) {
+    ++*c->evaluations;
+    if (!(T > 0.0) || !c->trial->create(*c->start, *c->end, T)) return HUGE_VAL;
+    return denseTransferViolation(*c->vehicle, *c->trial, c->dt).value;
+  };
+  nlopt::opt opt(nlopt::LN_NELDERMEAD, 1);
+  opt.set_lower_bounds(options.min_duration);
+  opt.set_upper_bounds(options.max_duration);
+  opt.set_xtol_abs(options.tolerance);
+  opt.set_maxeval(300);
+  opt.set_min_objective(
+      [](const std::vector<double>& x, std::vector<double>&, void* data) {
+        auto* c = static_cast<Context*>(data);
+        const double T = x[0];
+        ++*c->evaluations;
+        if (!(T > 0.0) || !c->trial->create(*c->start, *c->end, T)) return HUGE_VAL;
+        const double v = denseTransferViolation(*c->vehicle, *c->trial, c->dt).value;
+        return v * v;
+      },
+      &context);
+  std::vector<double> x = {std::clamp((end.position - start.position).norm() / 1.0, std::max(0.5, options.min_duration),
+                                      options.max_duration)};
+  double f = 0.0;
+  try {
+    opt.optimize(x, f);
+  } catch (const std::exception&) {
+    // roundoff / forced stop: keep the last point
+  }
+  result.duration = x[0];
+  result.violation = g(&context, x[0]);
+  result.feasible = result.violation <= tolerance;
+  result.trajectory.create(start, end, result.duration);
+  if (!result.feasible) {
+    std::ostringstream why;
+    why << "thesis search ended at T = " << result.duration << " s with a violation of " << result.violation << " N";
+    result.message = why.str();
+  }
   return result;
 }
 

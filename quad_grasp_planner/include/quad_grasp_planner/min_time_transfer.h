@@ -57,6 +57,13 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
                                       const FlatBoundary& end, const MinTimeTransferOptions& options,
                                       double warm_start = 0.0);
 
+// The thesis' own transfer search (section 7, eq. 7.2), kept as the benchmark's reference: Nelder-Mead
+// on T minimising g(T)^2 with g sampled every dt (10 ms in the thesis), started from T0 = |r_1 - r_2| / v
+// with v = 1 m/s, no refinement, no warm start. Feasible when g(T) <= tolerance.
+MinTimeTransferResult thesisMinTimeTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
+                                            const FlatBoundary& end, const MinTimeTransferOptions& options,
+                                            double dt = 0.01, double tolerance = 1e-3);
+
 // Makes a found transfer pass the dense check at dt: returns `found` when it does, else the smallest
 // longer duration that does (stepping up from found.duration, then bracketing with the dense check).
 // The fast search samples g; a narrow peak between its samples is rare but possible, and this is the
