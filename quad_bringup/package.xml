@@ -13,6 +13,7 @@
   <depend>quad_se3_controller</depend>
   <depend>quad_sim_ode</depend>
   <depend>rosbag</depend>
+  <depend>visualization_msgs</depend>
   <depend>roslib</depend>
   <depend>std_srvs</depend>
   <depend>tf2_msgs</depend>

@@ -20,6 +20,7 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/Imu.h>
 #include <tf2_msgs/TFMessage.h>
+#include <visualization_msgs/MarkerArray.h>
 
 #include <cstdio>
 #include <memory>
@@ -105,6 +106,66 @@ bool waitFor(const std::function<bool()>& condition, double wall_timeout, const 
   return ros::ok();
 }
 
+// RViz markers of a plan: the planned path, the gripper's arc during the closure, the full closure
+// circle at the meeting instant, the planned target path and the meeting point.
+visualization_msgs::MarkerArray planMarkers(const quad_grasp_msgs::PlanGrasp::Response& plan, int grasp,
+                                            double rho) {
+  visualization_msgs::MarkerArray out;
+  const auto line = [&](int id, const std::string& ns, float r, float g, float b, double width) {
+    visualization_msgs::Marker m;
+    m.header.frame_id = "world";
+    m.ns = ns;
+    m.id = 10 * grasp + id;
+    m.type = visualization_msgs::Marker::LINE_STRIP;
+    m.action = visualization_msgs::Marker::ADD;
+    m.pose.orientation.w = 1.0;
+    m.scale.x = width;
+    m.color.r = r;
+    m.color.g = g;
+    m.color.b = b;
+    m.color.a = 1.0;
+    return m;
+  };
+  visualization_msgs::Marker path = line(0, "planned_path", 0.1, 0.4, 1.0, 0.02);
+  visualization_msgs::Marker arc = line(1, "closure_arc", 1.0, 0.5, 0.0, 0.03);
+  visualization_msgs::Marker target_path = line(2, "target_path", 0.8, 0.1, 0.1, 0.01);
+  for (const auto& p : plan.trajectory.points) {
+    path.points.push_back(p.position);
+    target_path.points.push_back(p.target_position);
+    if (p.phase == quad_grasp_msgs::TrajectoryPoint::PHASE_GRASP) arc.points.push_back(p.gripper_position);
+  }
+  // The circle the centre of mass describes about the target (thesis 6.1 / 6.2), at t_g.
+  visualization_msgs::Marker circle = line(3, "closure_circle", 0.2, 0.9, 0.2, 0.01);
+  const auto& c = plan.closure;
+  geometry_msgs::Point meeting;
+  for (const auto& p : plan.trajectory.points) {
+    if (p.phase == quad_grasp_msgs::TrajectoryPoint::PHASE_GRASP) {
+      meeting = p.target_position;
+      break;
+    }
+  }
+  for (int k = 0; k <= 72; ++k) {
+    const double a = 2.0 * M_PI * k / 72.0;
+    Eigen::Vector3d r;
+    if (c.closure_class == "horizontal") {
+      r = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(rho * std::sin(c.xi), 0.0, rho * std::cos(c.xi));
+    } else {
+      r = Eigen::AngleAxisd(c.zeta, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(rho * std::sin(a), 0.0, rho * std::cos(a));
+    }
+    geometry_msgs::Point q;
+    q.x = meeting.x + r.x();
+    q.y = meeting.y + r.y();
+    q.z = meeting.z + r.z();
+    circle.points.push_back(q);
+  }
+  visualization_msgs::Marker sphere = line(4, "meeting_point", 1.0, 0.0, 0.0, 0.08);
+  sphere.type = visualization_msgs::Marker::SPHERE;
+  sphere.pose.position = meeting;
+  sphere.scale.y = sphere.scale.z = 0.08;
+  out.markers = {path, arc, target_path, circle, sphere};
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -162,6 +223,7 @@ int main(int argc, char** argv) {
 
   ros::Publisher traj_pub = nh.advertise<quad_grasp_msgs::GraspTrajectory>("/quad/trajectory", 1, true);
   ros::Publisher result_pub = nh.advertise<quad_grasp_msgs::MissionResult>("/mission/result", 10, true);
+  ros::Publisher marker_pub = nh.advertise<visualization_msgs::MarkerArray>("/mission/markers", 10, true);
   ros::ServiceClient planner = nh.serviceClient<quad_grasp_msgs::PlanGrasp>("/plan_grasp");
   ros::ServiceClient set_target = nh.serviceClient<quad_grasp_msgs::SetTarget>("/quad/sim/set_target");
 
@@ -203,6 +265,9 @@ int main(int argc, char** argv) {
       break;
     }
     bag.write("/mission/plan", ros::Time::now(), srv.response);
+    const visualization_msgs::MarkerArray markers = planMarkers(srv.response, static_cast<int>(i), vehicle.gripper_radius);
+    marker_pub.publish(markers);
+    bag.write("/mission/markers", ros::Time::now(), markers);
     quad_grasp_msgs::GraspTrajectory traj = srv.response.trajectory;
     const double t0 = ros::Time::now().toSec() + start_delay;
     traj.header.stamp = ros::Time(t0);
