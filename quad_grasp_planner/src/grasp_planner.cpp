@@ -65,17 +65,6 @@ std::string checkBoundary(const char* which, const FlatBoundary& b) {
   return s.str();
 }
 
-FlatOutput toFlat(const FlatBoundary& b) {
-  FlatOutput f;
-  f.position = b.position;
-  f.velocity = b.velocity;
-  f.acceleration = b.acceleration;
-  f.jerk = b.jerk;
-  f.yaw = b.yaw;
-  f.yaw_rate = b.yaw_rate;
-  return f;
-}
-
 // One evaluation of the compound objective.
 struct Evaluation {
   bool feasible = false;
@@ -454,7 +443,7 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
   for (const auto& [name, b] : {std::pair<const char*, const FlatBoundary*>{"initial", &req.initial},
                                 {"final", &req.final}}) {
     VehicleState state;
-    const FlatMapStatus status = flatToState(vehicle_, toFlat(*b), &state);
+    const FlatMapStatus status = flatToState(vehicle_, b->toFlatOutput(), &state);
     if (status != FlatMapStatus::kOk) {
       s << name << " state is singular for the flat map: " << toString(status);
       return s.str();

@@ -14,6 +14,37 @@ namespace {
 
 constexpr double kGoldenRatio = 0.6180339887498949;
 
+// Golden-section search for the minimum of f on [a, b] (pass -f for a maximum). Stops early when
+// stop(x, f(x)) is true for an evaluated point, which it then returns through *stopped_at.
+template <typename F, typename Stop>
+bool goldenSection(double a, double b, int iterations, F f, Stop stop, double* stopped_at, double* f_stopped) {
+  double x1 = b - kGoldenRatio * (b - a), x2 = a + kGoldenRatio * (b - a);
+  double f1 = f(x1), f2 = f(x2);
+  for (int it = 0; it < iterations; ++it) {
+    for (const auto& [x, fx] : {std::pair<double, double>{x1, f1}, {x2, f2}}) {
+      if (stop(x, fx)) {
+        *stopped_at = x;
+        *f_stopped = fx;
+        return true;
+      }
+    }
+    if (f1 < f2) {
+      b = x2;
+      x2 = x1;
+      f2 = f1;
+      x1 = b - kGoldenRatio * (b - a);
+      f1 = f(x1);
+    } else {
+      a = x1;
+      x1 = x2;
+      f1 = f2;
+      x2 = a + kGoldenRatio * (b - a);
+      f2 = f(x2);
+    }
+  }
+  return false;
+}
+
 // Normalised sample grid: uniform points plus the left limits at the three interior knots.
 const std::vector<TransferTrajectory::BasisSample>& sampleGrid(int samples) {
   static std::mutex mutex;
@@ -97,24 +128,9 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
         if (!(curvature < 0.0)) continue;
         const double vertex = 0.5 * (3.0 * y0 - 4.0 * y1 + y2) / curvature;  // in samples from the end
         if (!(vertex > 0.0 && vertex < 1.0)) continue;
-        double a = i == i0 ? lo : double(i - 1) / n, c = i == i0 ? double(i + 1) / n : hi;
-        double x1 = c - kGoldenRatio * (c - a), x2 = a + kGoldenRatio * (c - a);
-        double f1 = f(x1), f2 = f(x2);
-        for (int it = 0; it < 8; ++it) {
-          if (f1 > f2) {
-            c = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = c - kGoldenRatio * (c - a);
-            f1 = f(x1);
-          } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + kGoldenRatio * (c - a);
-            f2 = f(x2);
-          }
-        }
+        double unused_x, unused_f;
+        goldenSection(i == i0 ? lo : double(i - 1) / n, i == i0 ? double(i + 1) / n : hi, 8,
+                      [&](double x) { return -f(x); }, [](double, double) { return false; }, &unused_x, &unused_f);
         continue;
       }
       double a = double(i - 1) / n, b = double(i) / n, c = double(i + 1) / n;
@@ -259,25 +275,9 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
       // Before accepting the first feasible grid point, probe near-feasible dips below it.
       for (int j = 1; j + 1 < k; ++j) {
         if (!(gs[j] <= gs[j - 1] && gs[j] <= gs[j + 1] && gs[j] < options.refine_margin)) continue;
-        double a = ts[j - 1], b = ts[j + 1];
-        double x1 = b - kGoldenRatio * (b - a), x2 = a + kGoldenRatio * (b - a);
-        double f1 = g(x1), f2 = g(x2);
-        for (int it = 0; it < 16; ++it) {
-          if (f1 <= 0.0) return finish(bisect(ts[j - 1], gs[j - 1], x1, f1));
-          if (f2 <= 0.0) return finish(bisect(ts[j - 1], gs[j - 1], x2, f2));
-          if (f1 < f2) {
-            b = x2;
-            x2 = x1;
-            f2 = f1;
-            x1 = b - kGoldenRatio * (b - a);
-            f1 = g(x1);
-          } else {
-            a = x1;
-            x1 = x2;
-            f1 = f2;
-            x2 = a + kGoldenRatio * (b - a);
-            f2 = g(x2);
-          }
+        double island = 0.0, g_island = 0.0;
+        if (goldenSection(ts[j - 1], ts[j + 1], 16, g, [](double, double v) { return v <= 0.0; }, &island, &g_island)) {
+          return finish(bisect(ts[j - 1], gs[j - 1], island, g_island));
         }
       }
       return finish(k == 0 ? ts[0] : bisect(ts[k - 1], gs[k - 1], ts[k], gs[k]));

@@ -62,6 +62,17 @@ FlatBoundary FlatBoundary::fromFlatOutput(const FlatOutput& f) {
   return b;
 }
 
+FlatOutput FlatBoundary::toFlatOutput() const {
+  FlatOutput f;
+  f.position = position;
+  f.velocity = velocity;
+  f.acceleration = acceleration;
+  f.jerk = jerk;
+  f.yaw = yaw;
+  f.yaw_rate = yaw_rate;
+  return f;
+}
+
 TransferTrajectory::BasisSample TransferTrajectory::basisSample(double s) {
   BasisSample b;
   b.s = std::clamp(s, 0.0, 1.0);

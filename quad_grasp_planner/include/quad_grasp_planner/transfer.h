@@ -24,6 +24,8 @@ struct FlatBoundary {
 
   bool allFinite() const;
   static FlatBoundary fromFlatOutput(const FlatOutput& f);
+  // As flat outputs with zero snap and yaw acceleration.
+  FlatOutput toFlatOutput() const;
 };
 
 // The splines are built on normalised time s = t / T in [0, 1], where the interpolation matrices are
