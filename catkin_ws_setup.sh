@@ -95,6 +95,9 @@ export PATH="/usr/bin:/bin:$PATH"
 export ROS_HOME="$WS/logs/ros"
 export ROS_LOG_DIR="$ROS_HOME/log"
 export PYTHONDONTWRITEBYTECODE=1
+# Tests and the demo run on this machine only; a minimal system may not even resolve its own host name.
+if [ -z "${ROS_IP:-}" ] && [ -z "${ROS_HOSTNAME:-}" ]; then export ROS_IP=127.0.0.1; fi
+if [ -z "${ROS_MASTER_URI:-}" ]; then export ROS_MASTER_URI=http://127.0.0.1:11311; fi
 mkdir -p "$ROS_LOG_DIR"
 cd "$WS"
 

@@ -5,7 +5,7 @@
   <arg name="planning_time_budget" default="1.0" doc="planner wall-clock budget per request [s]"/>
   <arg name="controller" default="true" doc="also start the base-station controller"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the limits [N]"/>
-  <machine name="localhost" address="localhost" default="true"/>
+  <machine name="localhost" address="127.0.0.1" default="true"/>
 
   <param name="/use_sim_time" value="true" if="$(arg controller)"/>
   <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>

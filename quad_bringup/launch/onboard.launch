@@ -1,7 +1,7 @@
 <!-- Onboard machine: the attitude loop (IMU -> rotor forces). -->
 <launch>
   <arg name="machine" default="localhost"/>
-  <machine name="localhost" address="localhost" default="true"/>
+  <machine name="localhost" address="127.0.0.1" default="true"/>
   <param name="/use_sim_time" value="true"/>
   <group ns="quad">
     <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>

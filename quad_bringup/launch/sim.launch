@@ -12,7 +12,7 @@
   <arg name="link_jitter" default="0.002"/>
   <arg name="link_drop_probability" default="0.01"/>
   <arg name="link" default="true" doc="start the radio link emulator"/>
-  <machine name="localhost" address="localhost" default="true"/>
+  <machine name="localhost" address="127.0.0.1" default="true"/>
 
   <param name="/use_sim_time" value="true"/>
   <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>

@@ -33,16 +33,20 @@ qs::SimParams simFrom(const qgp::VehicleParams& v, double motor_time_constant) {
 // the true rates, physics at 1 kHz. Calls observe(t, sim) after every physics step.
 template <typename Reference, typename Observer>
 void fly(const qgp::VehicleParams& v, qs::QuadrotorSim* sim, Reference reference, double duration,
-         Observer observe, double payload_mass = 0.0) {
+         Observer observe, double payload_mass = 0.0, double attach_at = -1.0) {
   const qsc::ControllerGains gains;
   qsc::BaseStationController base(v, gains);
-  base.setPayload(payload_mass);
+  base.setPayload(attach_at < 0.0 ? payload_mass : 0.0);
   qsc::OnboardParams onboard_params;
   onboard_params.motor_time_constant = sim->params().motor_time_constant;
   qsc::OnboardController onboard(v, gains, onboard_params);
   qsc::AttitudeCommand cmd;
   for (int k = 0; k < static_cast<int>(duration * 1000); ++k) {
     const double t = k * 1e-3;
+    if (attach_at >= 0.0 && std::abs(t - attach_at) < 5e-4) {
+      sim->attachPayload(payload_mass);
+      base.setPayload(payload_mass);
+    }
     const qs::SimState& s = sim->state();
     if (k % 10 == 0) {
       qsc::MocapState m;
@@ -114,6 +118,20 @@ TEST(ClosedLoop, HeldPayloadIsCompensated) {
   }
 }
 
+TEST(ClosedLoop, YawRecoversWithAHeldPayload) {
+  const qgp::VehicleParams v;
+  qs::QuadrotorSim sim(simFrom(v, 0.02));
+  sim.resetHover(Eigen::Vector3d(0, 0, 3), -1.0);
+  sim.attachPayload(0.02);
+  const qgp::FlatOutput hover = qsc::ReferenceTrajectory::hold(Eigen::Vector3d(0, 0, 3), -2.356);
+  double yaw = 0.0;
+  fly(v, &sim, [&](double) { return hover; }, 10.0, [&](double, const qs::QuadrotorSim& q) {
+    yaw = qgp::rpyFromRotation(q.state().attitude.toRotationMatrix()).z();
+  }, 0.02);
+  EXPECT_NEAR(qgp::wrapToPi(yaw - hover.yaw), 0.0, 0.02) << "yaw after 10 s [rad]";
+  EXPECT_LT((sim.state().position - hover.position).norm(), 0.05);
+}
+
 class PlannedGrasp : public ::testing::TestWithParam<double> {};
 
 TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
@@ -146,15 +164,23 @@ TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
     }
     return f;
   };
+  double max_yaw_error = 0.0;
   fly(v, &sim, reference, plan.totalDuration() + 3.0,
       [&](double t, const qs::QuadrotorSim& q) {
+        max_yaw_error = std::max(max_yaw_error, std::abs(qgp::wrapToPi(
+            qgp::rpyFromRotation(q.state().attitude.toRotationMatrix()).z() - reference(t).yaw)));
         const qgp::TrajectorySample ref = plan.evaluate(v, t);
         sq += (q.state().position - ref.flat.position).squaredNorm();
         ++n;
         if (t >= t_g && t <= t_end) {
           max_grasp_error = std::max(max_grasp_error, (q.gripperPosition() - ref.target_position).norm());
         }
-      });
+      }, 0.02, plan.graspTime() + plan.grasp_duration);
+  // Yaw is the weak axis: k_M/k_F = 3.5 mm gives about 0.026 N m at hover, and the held payload's
+  // products of inertia couple the departure's roll/pitch accelerations into yaw. Recorded, and
+  // bounded loosely (it must not run away).
+  RecordProperty("max_yaw_error_rad", std::to_string(max_yaw_error));
+  EXPECT_LT(max_yaw_error, 0.6) << "yaw error with the 20 g payload held after the closure [rad]";
   RecordProperty("max_grasp_error_mm", std::to_string(1e3 * max_grasp_error));
   EXPECT_LT(max_grasp_error, 0.005) << "gripper-to-target distance during the closure [m]";
   EXPECT_LT(std::sqrt(sq / n), 0.02) << "RMS position tracking error [m]";

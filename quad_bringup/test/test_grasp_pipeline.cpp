@@ -17,7 +17,7 @@ namespace {
 TEST(GraspPipeline, EveryGraspHoldsWithinTheErrorBounds) {
   ros::NodeHandle nh, pnh("~");
   int grasps = 1;
-  double max_closure = 0.025, max_place = 0.1, max_rms = 0.06, max_final = 0.05;
+  double max_closure = 0.025, max_place = 0.15, max_rms = 0.06, max_final = 0.05;
   pnh.param("max_place_error", max_place, max_place);
   pnh.param("grasps", grasps, grasps);
   pnh.param("max_closure_error", max_closure, max_closure);

@@ -1,6 +1,7 @@
 // Onboard attitude loop with command hold, motor-lag lead and failsafe (see onboard_controller.h).
 #include "quad_se3_controller/onboard_controller.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace quad_se3_controller {
@@ -85,9 +86,16 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
   out.saturated = a.saturated;
   out.forces = a.forces;
   // Lead for the first-order motor lag: command F + tau_m dF/dt so that the rotors produce F.
+  // The lead is scaled down as a whole where it would leave [F_min, F_max]: clipping single rotors
+  // would bias the wrench (the yaw torque first, the rotors near F_min being the ones that make it).
   if (params_.motor_time_constant > 0.0 && have_previous_ && dt > 1e-6) {
-    const Eigen::Vector4d lead = a.forces + params_.motor_time_constant * (a.forces - previous_forces_) / dt;
-    out.forces = lead.cwiseMax(vehicle_.min_rotor_force).cwiseMin(vehicle_.max_rotor_force);
+    const Eigen::Vector4d lead = params_.motor_time_constant * (a.forces - previous_forces_) / dt;
+    double scale = 1.0;
+    for (int i = 0; i < 4; ++i) {
+      if (lead(i) > 1e-12) scale = std::min(scale, (vehicle_.max_rotor_force - a.forces(i)) / lead(i));
+      if (lead(i) < -1e-12) scale = std::min(scale, (vehicle_.min_rotor_force - a.forces(i)) / lead(i));
+    }
+    out.forces = a.forces + std::clamp(scale, 0.0, 1.0) * lead;
   }
   previous_forces_ = a.forces;
   have_previous_ = true;

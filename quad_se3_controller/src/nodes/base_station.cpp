@@ -45,7 +45,9 @@ int main(int argc, char** argv) {
   }
 
   qsc::BaseStationController controller(vehicle, gains);
-  qsc::VelocityEstimator estimator(alpha, beta, mocap_latency);
+  // The state is predicted to the instant the command takes effect: the capture latency plus the link
+  // delay, the same instant the reference is evaluated at.
+  qsc::VelocityEstimator estimator(alpha, beta, mocap_latency + reference_lead);
   Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();
   double last_mocap_arrival = -1.0;
   std::optional<qgp::FlatOutput> hold;
