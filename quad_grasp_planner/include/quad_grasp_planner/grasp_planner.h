@@ -28,7 +28,7 @@ struct PlannerOptions {
   double max_xi_rate = 6.0;          // |xi_dot_g| bound for vertical closures [rad/s]
   int local_max_evaluations = 300;   // per local optimisation
   double local_xtol = 1e-3;          // relative parameter tolerance of the local optimiser
-  double local_ftol = 2e-4;          // absolute total-time tolerance of the local optimiser [s]
+  double local_ftol = 1e-3;          // absolute total-time tolerance of the local optimiser [s]
   int global_local_runs = 1;         // local optimisations from the best seeds, per class/direction
   bool warm_start_seeds = true;      // global: chain transfer warm starts through the seed grid
   nlopt::algorithm explore_algorithm = nlopt::LN_SBPLX;  // global: local runs from the seeds
