@@ -113,6 +113,34 @@ TEST_P(BSplineTest, TransferInterpolatesAllFlatBoundaryConditions) {
   EXPECT_LT((l.jerk - r.jerk).norm(), 1e-5);
 }
 
+TEST_P(BSplineTest, NormalisedTransferEqualsTheDirectInterpolationInTime) {
+  // The transfer solves its systems once in s = t / T; the general solver on knots in t must agree.
+  testing::Random rng(GetParam());
+  FlatBoundary a, b;
+  a.position = rng.vector(3.0);
+  a.velocity = rng.vector(1.0);
+  a.acceleration = rng.vector(2.0);
+  a.jerk = rng.vector(3.0);
+  b.position = rng.vector(3.0);
+  b.jerk = rng.vector(3.0);
+  const double T = rng.uniform(0.5, 5.0);
+  TransferTrajectory tr;
+  ASSERT_TRUE(tr.create(a, b, T));
+  Eigen::MatrixXd start(4, 3), end(4, 3);
+  start << a.position.transpose(), a.velocity.transpose(), a.acceleration.transpose(), a.jerk.transpose();
+  end << b.position.transpose(), b.velocity.transpose(), b.acceleration.transpose(), b.jerk.transpose();
+  BSpline direct;
+  std::string why;
+  ASSERT_TRUE(BSpline::interpolateBoundary(4, 0.0, T, start, end, &direct, &why)) << why;
+  EXPECT_LT((tr.positionSpline().controlPoints() - direct.controlPoints()).norm(), 1e-9);
+  for (double t : {0.0, 0.3 * T, 0.71 * T, T}) {
+    const FlatOutput f = tr.evaluate(t);
+    const Eigen::MatrixXd d = direct.evaluate(t, 4);
+    EXPECT_LT((f.snap - d.row(4).transpose()).norm(), 1e-7 * (1.0 + f.snap.norm())) << "t = " << t;
+    EXPECT_LT((f.velocity - d.row(1).transpose()).norm(), 1e-9) << "t = " << t;
+  }
+}
+
 TEST(Transfer, RejectsBadInput) {
   TransferTrajectory tr;
   FlatBoundary a, b;
