@@ -18,6 +18,9 @@ velocity_filter_beta: 0.03 #   (velocity gain)
 max_start_distance: 0.5    # refuse trajectories starting farther from the vehicle [m]
 mocap_timeout: 0.1         # stop commanding (onboard failsafe takes over) after this without poses [s]
 reference_lead: 0.011      # evaluate the reference this far ahead: the radio link's mean delay [s]
+closure_gain_scale: 0.2    # K_p, K_v scale during the closure: with the gripper 1 m from the body, corrective
+                           # tilts swing it the wrong way first, so the closure is flown on feed-forward mostly
+closure_soft_lead: 0.0     # start the softer loop this long before t_g [s]
 
 # onboard_attitude
 command_timeout: 0.1       # failsafe after this without commands [s]

@@ -78,8 +78,9 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
     }
   }
   // Desired force (eq. 8.1), with a tilt limit that keeps the vertical component.
-  Eigen::Vector3d f_d = m * ref.acceleration + gains_.kp.cwiseProduct(e.position) +
-                        gains_.kv.cwiseProduct(e.velocity) + gains_.ki.cwiseProduct(integral_) + m * g * e3;
+  const Eigen::Vector3d kp = position_gain_scale_ * gains_.kp, kv = position_gain_scale_ * gains_.kv;
+  Eigen::Vector3d f_d = m * ref.acceleration + kp.cwiseProduct(e.position) + kv.cwiseProduct(e.velocity) +
+                        gains_.ki.cwiseProduct(integral_) + m * g * e3;
   f_d.z() = std::max(f_d.z(), 0.2 * m * g);
   const double horizontal = f_d.head<2>().norm(), allowed = f_d.z() * std::tan(gains_.max_tilt);
   if (horizontal > allowed) {
@@ -95,7 +96,7 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   // Desired attitude and its derivatives: the flat map applied to the desired acceleration and to the
   // jerk and snap corrected by the tracking errors (eq. 8.6 and its derivative). The base station has
   // no body-rate measurement, so the jerk-error term of the snap correction is left out.
-  const Eigen::Vector3d kp_m = gains_.kp / m, kv_m = gains_.kv / m;
+  const Eigen::Vector3d kp_m = kp / m, kv_m = kv / m;
   const Eigen::Vector3d e_a = ref.acceleration + g * e3 - (cmd.thrust / m) * z_b;
   FlatOutput desired = ref;
   desired.acceleration = f_d / m - g * e3;

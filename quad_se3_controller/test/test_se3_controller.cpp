@@ -46,6 +46,26 @@ TEST(Se3Controller, HoverWithZeroErrorCommandsWeightAndNoTorque) {
   }
 }
 
+TEST(Se3Controller, PositionGainScaleRemovesOnlyThePositionFeedback) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  BaseStationController base(v, gains);
+  MocapState s;
+  s.position = Eigen::Vector3d(0.05, -0.02, 3.01);  // off the reference
+  FlatOutput ref;
+  ref.position = Eigen::Vector3d(0, 0, 3);
+  ref.acceleration = Eigen::Vector3d(0.5, 0, 0);
+  MocapState on_reference = s;
+  on_reference.position = ref.position;
+  base.setPositionGainScale(0.0);
+  const AttitudeCommand soft = base.update(s, ref, 0.01);
+  const AttitudeCommand exact = base.update(on_reference, ref, 0.01);
+  EXPECT_NEAR(soft.thrust, exact.thrust, 1e-12);
+  EXPECT_TRUE(soft.R_W_Bd.isApprox(exact.R_W_Bd, 1e-12));
+  base.setPositionGainScale(1.0);
+  EXPECT_FALSE(base.update(s, ref, 0.01).R_W_Bd.isApprox(exact.R_W_Bd, 1e-6));
+}
+
 class Seeded : public ::testing::TestWithParam<unsigned> {};
 
 TEST_P(Seeded, AttitudeErrorIsZeroSymmetricAndDoesNotUnwind) {

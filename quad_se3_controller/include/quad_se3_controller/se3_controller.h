@@ -91,12 +91,16 @@ class BaseStationController {
   // composite mass, the attitude gains follow the composite inertia, and the torque about O_B gets the
   // moment c x (u1 e3) that the thrust, applied at O_B, has about the shifted centre of mass c.
   void setPayload(double mass) { payload_mass_ = std::max(0.0, mass); }
+  // Scales K_p and K_v (not the feed-forward): with the gripper a metre from the body, a corrective tilt
+  // swings the gripper the wrong way first, so the closure is flown softer (1 = nominal).
+  void setPositionGainScale(double scale) { position_gain_scale_ = std::clamp(scale, 0.0, 1.0); }
   double payloadMass() const { return payload_mass_; }
 
  private:
   VehicleParams vehicle_;
   ControllerGains gains_;
   double payload_mass_ = 0.0;
+  double position_gain_scale_ = 1.0;
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
 };
 

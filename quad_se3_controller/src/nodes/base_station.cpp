@@ -8,6 +8,7 @@
 #include <quad_grasp_msgs/GripperCommand.h>
 #include <quad_grasp_msgs/GripperState.h>
 #include <quad_grasp_msgs/TrackingReference.h>
+#include <quad_grasp_msgs/TrajectoryPoint.h>
 #include <ros/ros.h>
 
 #include <optional>
@@ -37,8 +38,11 @@ int main(int argc, char** argv) {
   pnh.param("max_start_distance", max_start_distance, max_start_distance);
   pnh.param("mocap_timeout", mocap_timeout, mocap_timeout);
   pnh.param("reference_lead", reference_lead, reference_lead);
-  double payload_mass = 0.0;
+  double payload_mass = 0.0, closure_gain_scale = 1.0;
   pnh.param("payload_mass", payload_mass, payload_mass);
+  pnh.param("closure_gain_scale", closure_gain_scale, closure_gain_scale);
+  double closure_soft_lead = 0.0;
+  pnh.param("closure_soft_lead", closure_soft_lead, closure_soft_lead);
   if (!(rate > 0) || !(alpha > 0 && alpha <= 1) || !(beta > 0 && beta < 2) || mocap_latency < 0) {
     ROS_FATAL("base_station: need ~rate > 0, ~velocity_filter_alpha in (0, 1], ~velocity_filter_beta in (0, 2)");
     return 1;
@@ -52,7 +56,7 @@ int main(int argc, char** argv) {
   double last_mocap_arrival = -1.0;
   std::optional<qgp::FlatOutput> hold;
   qsc::ReferenceTrajectory trajectory;
-  double trajectory_start = 0.0, grasp_time = 0.0;
+  double trajectory_start = 0.0, grasp_time = 0.0, grasp_duration = 0.0;
   bool grasp_pending = false, holding = false;
   uint32_t sequence = 0;
   double last_thrust = vehicle.mass * vehicle.gravity;
@@ -119,6 +123,7 @@ int main(int argc, char** argv) {
         trajectory = candidate;
         trajectory_start = m->header.stamp.isZero() ? ros::Time::now().toSec() : m->header.stamp.toSec();
         grasp_time = m->grasp_time;
+        grasp_duration = m->grasp_duration;
         grasp_pending = m->grasp_duration > 0.0;
         // The gripper command goes out at the grasp instant (sim time), not at the next control tick.
         const double delay = trajectory_start + grasp_time - ros::Time::now().toSec();
@@ -156,6 +161,10 @@ int main(int argc, char** argv) {
       t_rel = now - trajectory_start + reference_lead;
       ref = trajectory.at(t_rel, &active, &phase);  // before its start: its first point, held
     }
+    // Softer position loop around the closure (see BaseStationController::setPositionGainScale).
+    const bool near_closure = active && grasp_duration > 0.0 && t_rel >= grasp_time - closure_soft_lead &&
+                              t_rel <= grasp_time + grasp_duration;
+    controller.setPositionGainScale(near_closure ? closure_gain_scale : 1.0);
     qsc::MocapState state;
     state.position = estimator.position();
     state.velocity = estimator.predictedVelocity();
