@@ -1,6 +1,6 @@
 // plan_grasp CLI: plans a scenario file (DESIGN.md section 3) without a ROS master.
 //   rosrun quad_grasp_planner plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json]
-//          [--vehicle vehicle.yaml] [--budget seconds]
+//          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons]
 // A bare name is looked up in quad_bringup/scenarios/<name>.yaml. Exit status 0 only when every
 // grasp of the scenario was planned.
 #include <ros/package.h>
@@ -19,7 +19,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds]\n");
+               "[--budget seconds] [--margin newtons]\n");
   return 2;
 }
 
@@ -32,7 +32,7 @@ std::string bringupPath(const std::string& relative) {
 
 int main(int argc, char** argv) {
   std::string scenario, out, vehicle_path;
-  double budget = 1.0;
+  double budget = 1.0, margin = 0.0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       out = argv[++i];
@@ -40,6 +40,8 @@ int main(int argc, char** argv) {
       vehicle_path = argv[++i];
     } else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) {
       budget = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) {
+      margin = std::atof(argv[++i]);
     } else if (argv[i][0] == '-' || !scenario.empty()) {
       return usage();
     } else {
@@ -61,6 +63,14 @@ int main(int argc, char** argv) {
   std::vector<qgp::ScenarioGrasp> grasps;
   if (!qgp::loadScenarioYaml(scenario, &grasps, &why)) {
     std::fprintf(stderr, "plan_grasp: scenario: %s\n", why.c_str());
+    return 1;
+  }
+  // As plan_grasp_server's ~rotor_force_margin: planned forces stay this far inside the limits.
+  vehicle.min_rotor_force += margin;
+  vehicle.max_rotor_force -= margin;
+  if (margin < 0.0 || !vehicle.isValid()) {
+    std::fprintf(stderr, "plan_grasp: --margin %.3f N leaves no usable rotor range: %s\n", margin,
+                 vehicle.validate().c_str());
     return 1;
   }
   qgp::PlannerOptions options;
