@@ -207,7 +207,7 @@ class ClosureSearch {
     p.zeta = x[0];
     p.xi = x[1];
     p.duration = x[2];
-    p.xi_rate = cls_ == ClosureClass::kVertical ? x[3] : 0.0;
+    p.xi_rate = cls_ == ClosureClass::kVertical && x.size() > 3 ? x[3] : 0.0;
     return p;
   }
 
