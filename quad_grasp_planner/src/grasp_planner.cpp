@@ -527,7 +527,23 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
       std::sort(seeded[c].begin(), seeded[c].end(),
                 [](const Evaluation& a, const Evaluation& b) { return a.penalised < b.penalised; });
     }
-    // Explore: a quick model-based local run (BOBYQA) from the best seeds of every class/direction.
+    // The thesis' own method, one local run from the guess, comes first: global is never worse than
+    // local for the same request, even when the budget stops the exploration.
+    if (req.guess.duration > 0.0 && !problem.outOfTime()) {
+      for (size_t c = 0; c < candidates.size(); ++c) {
+        if (candidates[c].first != req.guess.closure_class ||
+            (candidates[c].first == ClosureClass::kHorizontal &&
+             candidates[c].second != (req.guess.direction >= 0 ? 1 : -1))) {
+          continue;
+        }
+        ClosureParams from = req.guess;
+        from.duration = std::max(from.duration, t_g_min);
+        std::string s;
+        searches[c].optimise(from, options_, &s);
+        if (s == "time budget") stop = s;
+      }
+    }
+    // Explore: a local run from the best seeds of every class/direction.
     for (int run = 0; run < options_.global_local_runs && !problem.outOfTime(); ++run) {
       for (size_t c = 0; c < candidates.size() && !problem.outOfTime(); ++c) {
         if (run >= static_cast<int>(seeded[c].size())) continue;
@@ -546,22 +562,6 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
         }
         std::string s;
         searches[c].optimise(b, options_, &s);
-        if (s == "time budget") stop = s;
-      }
-    }
-    // The thesis' own method, one local run from the guess, is part of the search: global is never
-    // worse than local for the same request.
-    if (req.guess.duration > 0.0 && !problem.outOfTime()) {
-      for (size_t c = 0; c < candidates.size(); ++c) {
-        if (candidates[c].first != req.guess.closure_class ||
-            (candidates[c].first == ClosureClass::kHorizontal &&
-             candidates[c].second != (req.guess.direction >= 0 ? 1 : -1))) {
-          continue;
-        }
-        ClosureParams from = req.guess;
-        from.duration = std::max(from.duration, t_g_min);
-        std::string s;
-        searches[c].optimise(from, options_, &s);
         if (s == "time budget") stop = s;
       }
     }

@@ -81,7 +81,9 @@ TEST(GraspPlanner, FixedModeReproducesTheGivenClosure) {
 
 TEST(GraspPlanner, LocalAndGlobalPlansAreFeasibleAndGlobalIsNoWorse) {
   const VehicleParams v;
-  const GraspPlanner planner(v);
+  PlannerOptions options;
+  options.time_budget = 1e9;  // a loaded machine must not change what is compared
+  const GraspPlanner planner(v, options);
   for (double speed : {0.0, 1.0}) {
     const PlanResult local = planner.plan(thesisRequest(speed, "local"));
     expectPlanIsPhysical(v, local);
