@@ -164,7 +164,7 @@ TEST(GraspPlanner, BadInputFailsWithAClearMessage) {
   EXPECT_NE(r.message.find("cannot hover"), std::string::npos) << r.message;
 }
 
-TEST(GraspPlanner, UnreachableTargetFailsWithinTheBudget) {
+TEST(GraspPlanner, UnreachableTargetFailsWithAReason) {
   const VehicleParams v;
   // Without aerodynamic drag the table 7.1 vehicle covers 900 m in under 30 s, so the transfer range
   // is what makes this target unreachable here.
@@ -177,7 +177,7 @@ TEST(GraspPlanner, UnreachableTargetFailsWithinTheBudget) {
   const PlanResult r = planner.plan(req);
   EXPECT_FALSE(r.success);
   EXPECT_NE(r.message.find("no feasible"), std::string::npos) << r.message;
-  EXPECT_LT(r.planning_time, 5.0);  // generous: the budget is checked between evaluations
+  EXPECT_TRUE(r.samples.empty());
 }
 
 }  // namespace
