@@ -8,6 +8,7 @@
   <arg name="initial_position" default="[0.0, 4.0, 3.0]" doc="hover start [m]"/>
   <arg name="initial_yaw" default="-2.35619" doc="[rad]"/>
   <arg name="duration" default="0" doc="stop after this sim time [s]; 0 = run until shut down"/>
+  <arg name="clock_rate" default="1000.0" doc="/clock rate [Hz] (the physics rate by default)"/>
   <arg name="link_latency" default="0.010"/>
   <arg name="link_jitter" default="0.002"/>
   <arg name="link_drop_probability" default="0.01"/>
@@ -27,6 +28,7 @@
       <rosparam param="initial_position" subst_value="true">$(arg initial_position)</rosparam>
       <param name="initial_yaw" value="$(arg initial_yaw)"/>
       <param name="duration" value="$(arg duration)"/>
+      <param name="clock_rate" value="$(arg clock_rate)"/>
       <remap from="target/odom" to="/target/odom"/>
     </node>
     <node if="$(arg link)" machine="$(arg machine)" name="radio_link" pkg="quad_sim_ode" type="radio_link" output="screen">

@@ -50,32 +50,40 @@ int main(int argc, char** argv) {
   std::printf("  SimWorld (physics + mocap + IMU + gripper): %6.0f steps/s  = %6.0fx real time at 1 kHz\n", full,
               full / 1000);
   if (!node) return 0;
-  const std::string command = "roslaunch quad_bringup sim_benchmark.launch duration:=" + std::to_string(duration) + " 2>&1";
-  std::printf("  node in lockstep with hover_responder (%s) ...\n", command.c_str());
-  std::fflush(stdout);
-  FILE* pipe = popen(command.c_str(), "r");
-  if (pipe == nullptr) {
-    std::printf("  could not run roslaunch\n");
-    return 1;
+  // Twice: /clock at the physics rate (the default) and at 200 Hz. Every sim-time node receives every
+  // /clock message, and at 1 kHz that traffic competes with the lockstep exchange.
+  for (const char* clock_rate : {"1000", "200"}) {
+    const std::string command = "roslaunch quad_bringup sim_benchmark.launch duration:=" + std::to_string(duration) +
+                                " clock_rate:=" + clock_rate + " 2>&1";
+    std::printf("  node in lockstep with hover_responder, /clock at %s Hz ...\n", clock_rate);
+    std::fflush(stdout);
+    FILE* pipe = popen(command.c_str(), "r");
+    if (pipe == nullptr) {
+      std::printf("  could not run roslaunch\n");
+      return 1;
+    }
+    char line[1024];
+    double rtf = -1.0, wall = -1.0, sim = -1.0;
+    long misses = -1;
+    while (std::fgets(line, sizeof(line), pipe) != nullptr) {
+      const char* p = std::strstr(line, "quad_sim: stopped at t = ");
+      if (p != nullptr) {
+        std::sscanf(p, "quad_sim: stopped at t = %lf s after %lf s wall (real-time factor %lf), %ld", &sim, &wall,
+                    &rtf, &misses);
+      }
+    }
+    pclose(pipe);
+    if (rtf < 0.0) {
+      std::printf("  the node run did not report (is a roscore port free? see logs/ros)\n");
+      return 1;
+    }
+    const double exchanges = sim * 500.0;  // one IMU sample -> rotor command exchange every 2 ms
+    const double physics_wall = sim * 1000.0 / core;
+    std::printf("  lockstep real-time factor:              %10.2f  (%.1f s simulated in %.2f s wall, %ld misses)\n",
+                rtf, sim, wall, misses);
+    std::printf("  bound: %.0f us of wall time per IMU -> rotor-command exchange (physics %.1f us of it): the\n"
+                "  publish/answer round trip between two roscpp processes and the /clock traffic set the factor\n",
+                1e6 * (wall - physics_wall) / exchanges, 1e6 * physics_wall / exchanges);
   }
-  char line[1024];
-  double rtf = -1.0, wall = -1.0, sim = -1.0;
-  long misses = -1;
-  while (std::fgets(line, sizeof(line), pipe) != nullptr) {
-    const char* p = std::strstr(line, "quad_sim: stopped at t = ");
-    if (p != nullptr) std::sscanf(p, "quad_sim: stopped at t = %lf s after %lf s wall (real-time factor %lf), %ld", &sim, &wall, &rtf, &misses);
-  }
-  pclose(pipe);
-  if (rtf < 0.0) {
-    std::printf("  the node run did not report (is a roscore port free? see logs/ros)\n");
-    return 1;
-  }
-  const double exchanges = sim * 500.0;  // one IMU sample -> rotor command exchange every 2 ms
-  const double physics_wall = sim * 1000.0 / core;
-  std::printf("  lockstep real-time factor:              %10.2f  (%.1f s simulated in %.2f s wall, %ld misses)\n", rtf,
-              sim, wall, misses);
-  std::printf("  bound: %.0f us of wall time per IMU -> rotor-command exchange (physics %.1f us of it): the\n"
-              "  publish/answer round trip between two roscpp processes sets the factor, not the ODE\n",
-              1e6 * (wall - physics_wall) / exchanges, 1e6 * physics_wall / exchanges);
   return 0;
 }
