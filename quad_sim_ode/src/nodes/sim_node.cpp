@@ -177,6 +177,7 @@ int main(int argc, char** argv) {
            lockstep ? ", lockstep" : "", params.seed);
   rosgraph_msgs::Clock clock;
   clock_pub.publish(clock);
+  int last_state = -1;  // gripper state last published
   const ros::WallTime wall_start = ros::WallTime::now();
   for (long k = 1; ros::ok(); ++k) {
     queue->callAvailable();
@@ -203,7 +204,6 @@ int main(int argc, char** argv) {
       tf_broadcaster.sendTransform(
           transform(t, world_frame, target_frame, world.targetPosition(), Eigen::Quaterniond::Identity()));
     }
-    static int last_state = -1;
     if (gripper_changed || k % gripper_every == 0 || static_cast<int>(world.gripper().state()) != last_state) {
       quad_grasp_msgs::GripperState g;
       g.header.stamp = ros::Time(t);
