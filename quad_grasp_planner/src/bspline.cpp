@@ -110,6 +110,17 @@ Eigen::MatrixXd BSpline::evaluate(double t, int max_order) const {
   return ders * control_points_.middleRows(span - degree_, degree_ + 1);
 }
 
+Eigen::MatrixXd BSpline::boundaryMatrix(int k) const {
+  const int n = static_cast<int>(control_points_.rows());
+  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(2 * k, n);
+  for (int side = 0; side < 2; ++side) {
+    int span = 0;
+    const BasisTable ders = basisDerivatives(side == 0 ? startTime() : endTime(), k - 1, &span);
+    a.block(side * k, span - degree_, k, degree_ + 1) = ders;
+  }
+  return a;
+}
+
 bool BSpline::interpolateBoundary(int degree, double t0, double t1, const Eigen::MatrixXd& start,
                                   const Eigen::MatrixXd& end, BSpline* out, std::string* why) {
   const int k = static_cast<int>(start.rows());
@@ -124,16 +135,10 @@ bool BSpline::interpolateBoundary(int degree, double t0, double t1, const Eigen:
   if (degree > kMaxDegree) return fail("degree above BSpline::kMaxDegree");
   if (k > degree) return fail("more boundary derivatives than the degree allows");
   if (n < degree + 1) return fail("too few control points for the degree");
-  BSpline shape(degree, clampedUniformKnots(degree, n, t0, t1),
-                Eigen::MatrixXd::Zero(n, start.cols()));
-  Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+  const BSpline shape(degree, clampedUniformKnots(degree, n, t0, t1), Eigen::MatrixXd::Zero(n, start.cols()));
+  const Eigen::MatrixXd a = shape.boundaryMatrix(k);
   Eigen::MatrixXd b(n, start.cols());
-  for (int side = 0; side < 2; ++side) {
-    int span = 0;
-    const BasisTable ders = shape.basisDerivatives(side == 0 ? t0 : t1, k - 1, &span);
-    a.block(side * k, span - degree, k, degree + 1) = ders;
-    b.middleRows(side * k, k) = side == 0 ? start : end;
-  }
+  b << start, end;
   const Eigen::FullPivLU<Eigen::MatrixXd> lu(a);
   if (!lu.isInvertible()) return fail("singular interpolation system");
   *out = BSpline(degree, shape.knots(), lu.solve(b));

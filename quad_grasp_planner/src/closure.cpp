@@ -74,8 +74,6 @@ XiState rk4Step(const VerticalCircleOde& ode, const XiState& x, double h) {
   return out;
 }
 
-std::string formatReason(const std::ostringstream& s) { return s.str(); }
-
 }  // namespace
 
 const char* toString(ClosureClass c) {
@@ -108,7 +106,7 @@ std::string ClosureTrajectory::create(const VehicleParams& vehicle, const Closur
   }
   if (!(p.duration > 0.0)) {
     why << "closure duration T_g = " << p.duration << " s must be > 0";
-    return formatReason(why);
+    return why.str();
   }
   const double alpha = vehicle.gripper_azimuth, beta = vehicle.gripper_zenith;
   vehicle_ = vehicle;
@@ -121,7 +119,7 @@ std::string ClosureTrajectory::create(const VehicleParams& vehicle, const Closur
   if (p.closure_class == ClosureClass::kHorizontal) {
     if (p.direction != 1 && p.direction != -1) {
       why << "horizontal closure direction = " << p.direction << " must be +1 or -1";
-      return formatReason(why);
+      return why.str();
     }
     double lower = 0.0, upper = 0.0;
     horizontalXiInterval(beta, &lower, &upper);
@@ -129,7 +127,7 @@ std::string ClosureTrajectory::create(const VehicleParams& vehicle, const Closur
     if (!hovering && !(p.xi > lower && p.xi <= upper)) {
       why << "horizontal closure: xi_g = " << p.xi << " rad is outside the admissible interval ("
           << lower << ", " << upper << "] for gripper zenith beta = " << beta << " rad (eq. 6.10)";
-      return formatReason(why);
+      return why.str();
     }
     if (!hovering) {
       const double omega_sq =
@@ -141,7 +139,7 @@ std::string ClosureTrajectory::create(const VehicleParams& vehicle, const Closur
     if (std::abs(std::cos(beta)) < 1e-9) {
       why << "vertical closure undefined for gripper zenith beta = " << beta
           << " rad: cos(beta) = 0 makes ODE 6.12 singular";
-      return formatReason(why);
+      return why.str();
     }
     R_R_B_ = rotY(beta - M_PI) * rotZ(M_PI - alpha);
     // Integrate (6.12) once on a uniform grid (evaluate() refines with one RK4 step) and check that
@@ -164,7 +162,7 @@ std::string ClosureTrajectory::create(const VehicleParams& vehicle, const Closur
             << " rad/s): thrust stays positive only for about " << std::max(0, i - 1) * grid_step_
             << " s < T_g = " << p.duration << " s (eq. 6.11)";
         xi_grid_.clear();
-        return formatReason(why);
+        return why.str();
       }
     }
   }
@@ -187,7 +185,7 @@ std::string ClosureTrajectory::create(const VehicleParams& vehicle, const Closur
     const FlatMapStatus status = flatToState(vehicle, evaluate(tau), &state);
     if (status != FlatMapStatus::kOk) {
       why << "closure passes a flat-map singularity at tau = " << tau << " s: " << toString(status);
-      return formatReason(why);
+      return why.str();
     }
     min_force_ = std::min(min_force_, state.rotor_forces.minCoeff());
     max_force_ = std::max(max_force_, state.rotor_forces.maxCoeff());

@@ -81,11 +81,10 @@ struct Evaluation {
 class CompoundProblem {
  public:
   CompoundProblem(const VehicleParams& vehicle, const PlannerOptions& options,
-                  const PlanRequest& request, double min_grasp_duration, Clock::time_point start)
+                  const PlanRequest& request, Clock::time_point start)
       : vehicle_(vehicle),
         options_(options),
         request_(request),
-        min_grasp_duration_(min_grasp_duration),
         start_(start) {}
 
   bool outOfTime() const { return elapsed(start_) > options_.time_budget; }
@@ -167,7 +166,6 @@ class CompoundProblem {
   const VehicleParams& vehicle_;
   const PlannerOptions& options_;
   const PlanRequest& request_;
-  double min_grasp_duration_;
   Clock::time_point start_;
   int evaluations_ = 0;
   double warm_approach_ = 0.0;
@@ -487,7 +485,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   const double t_g_min = req.min_grasp_duration > 0.0 ? req.min_grasp_duration : vehicle_.min_grasp_duration;
   result.sample_period = req.sample_period > 0.0 ? req.sample_period : 0.01;
 
-  CompoundProblem problem(vehicle_, options_, req, t_g_min, start);
+  CompoundProblem problem(vehicle_, options_, req, start);
   std::string stop = "done";
   Evaluation chosen;
   if (mode == PlanMode::kFixed) {

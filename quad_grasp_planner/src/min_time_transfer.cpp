@@ -354,16 +354,17 @@ MinTimeTransferResult thesisMinTimeTransfer(const VehicleParams& vehicle, const 
   opt.set_upper_bounds(options.max_duration);
   opt.set_xtol_abs(options.tolerance);
   opt.set_maxeval(300);
+  struct Objective {
+    Context* context;
+    decltype(g) violation;
+  } objective{&context, g};
   opt.set_min_objective(
       [](const std::vector<double>& x, std::vector<double>&, void* data) {
-        auto* c = static_cast<Context*>(data);
-        const double T = x[0];
-        ++*c->evaluations;
-        if (!(T > 0.0) || !c->trial->create(*c->start, *c->end, T)) return HUGE_VAL;
-        const double v = denseTransferViolation(*c->vehicle, *c->trial, c->dt).value;
-        return v * v;
+        auto* o = static_cast<Objective*>(data);
+        const double v = o->violation(o->context, x[0]);
+        return v * v;  // eq. 7.2 squared
       },
-      &context);
+      &objective);
   std::vector<double> x = {std::clamp((end.position - start.position).norm() / 1.0, std::max(0.5, options.min_duration),
                                       options.max_duration)};
   double f = 0.0;

@@ -22,20 +22,8 @@ struct NormalisedShape {
     constexpr int kNy = TransferTrajectory::kYawControlPoints;
     position = BSpline(kP, BSpline::clampedUniformKnots(kP, kNp, 0.0, 1.0), Eigen::MatrixXd::Zero(kNp, 1));
     yaw = BSpline(kY, BSpline::clampedUniformKnots(kY, kNy, 0.0, 1.0), Eigen::MatrixXd::Zero(kNy, 1));
-    position_inverse = boundaryMatrix(position, kNp / 2).inverse();
-    yaw_inverse = boundaryMatrix(yaw, kNy / 2).inverse();
-  }
-
-  // Rows: derivatives 0..k-1 at s = 0, then at s = 1 (section 6.5).
-  static Eigen::MatrixXd boundaryMatrix(const BSpline& shape, int k) {
-    const int n = static_cast<int>(shape.controlPoints().rows());
-    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
-    for (int side = 0; side < 2; ++side) {
-      int span = 0;
-      const BSpline::BasisTable ders = shape.basisDerivatives(side, k - 1, &span);
-      a.block(side * k, span - shape.degree(), k, shape.degree() + 1) = ders;
-    }
-    return a;
+    position_inverse = position.boundaryMatrix(kNp / 2).inverse();
+    yaw_inverse = yaw.boundaryMatrix(kNy / 2).inverse();
   }
 };
 

@@ -80,17 +80,20 @@ void QuadrotorSim::detachPayload() {
   updateMassProperties();
 }
 
-void QuadrotorSim::wrench(double* thrust, Eigen::Vector3d* torque_B) const {
+void QuadrotorSim::wrenchOf(const double* forces, double* thrust, Eigen::Vector3d* torque_B) const {
   const double l = params_.arm_length, c = params_.drag_to_thrust;
   const Eigen::Vector3d hubs[4] = {{l, 0, 0}, {0, l, 0}, {-l, 0, 0}, {0, -l, 0}};
   const double spin[4] = {1.0, -1.0, 1.0, -1.0};
   *thrust = 0.0;
   torque_B->setZero();
   for (int i = 0; i < 4; ++i) {
-    const double f = state_.rotor_forces(i);
-    *thrust += f;
-    *torque_B += hubs[i].cross(f * Eigen::Vector3d::UnitZ()) + spin[i] * c * f * Eigen::Vector3d::UnitZ();
+    *thrust += forces[i];
+    *torque_B += hubs[i].cross(forces[i] * Eigen::Vector3d::UnitZ()) + spin[i] * c * forces[i] * Eigen::Vector3d::UnitZ();
   }
+}
+
+void QuadrotorSim::wrench(double* thrust, Eigen::Vector3d* torque_B) const {
+  wrenchOf(state_.rotor_forces.data(), thrust, torque_B);
 }
 
 Eigen::Vector3d QuadrotorSim::gripperPosition() const {
@@ -131,16 +134,9 @@ void QuadrotorSim::derivative(const OdeState& x, OdeState& dxdt, double /*t*/) c
   const Eigen::Quaterniond q(x[6], x[7], x[8], x[9]);
   const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
   const Eigen::Vector3d w(x[10], x[11], x[12]);
-  const double l = params_.arm_length, c = params_.drag_to_thrust;
-  const Eigen::Vector3d hubs[4] = {{l, 0, 0}, {0, l, 0}, {-l, 0, 0}, {0, -l, 0}};
-  const double spin[4] = {1.0, -1.0, 1.0, -1.0};
   double thrust = 0.0;
-  Eigen::Vector3d torque_origin = Eigen::Vector3d::Zero();
-  for (int i = 0; i < 4; ++i) {
-    const double f = x[13 + i];
-    thrust += f;
-    torque_origin += hubs[i].cross(f * Eigen::Vector3d::UnitZ()) + spin[i] * c * f * Eigen::Vector3d::UnitZ();
-  }
+  Eigen::Vector3d torque_origin;
+  wrenchOf(&x[13], &thrust, &torque_origin);
   const double total = totalMass();
   const Eigen::Vector3d thrust_B = thrust * Eigen::Vector3d::UnitZ();
   const Eigen::Vector3d w_dot =

@@ -87,7 +87,7 @@ class Recorder {
 
 struct Truth {
   std::mutex mutex;
-  std::vector<quad_bringup::TimedPoint> body, target;
+  std::vector<quad_bringup::TimedPoint> body;
   std::vector<Eigen::Quaterniond> attitude;
   bool holding = false;
   bool have_odom = false;
@@ -198,11 +198,7 @@ int main(int argc, char** argv) {
     truth.attitude.push_back(Eigen::Quaterniond(o.w, o.x, o.y, o.z));
     truth.have_odom = true;
   });
-  bag.record<nav_msgs::Odometry>(nh, "/target/odom", [&](const nav_msgs::Odometry& m) {
-    std::lock_guard<std::mutex> lock(truth.mutex);
-    const auto& p = m.pose.pose.position;
-    truth.target.push_back({m.header.stamp.toSec(), Eigen::Vector3d(p.x, p.y, p.z)});
-  });
+  bag.record<nav_msgs::Odometry>(nh, "/target/odom");
   bag.record<quad_grasp_msgs::GripperState>(nh, "/quad/gripper/state", [&](const quad_grasp_msgs::GripperState& m) {
     std::lock_guard<std::mutex> lock(truth.mutex);
     truth.holding = m.holding;

@@ -31,6 +31,10 @@ class BSpline {
   static bool interpolateBoundary(int degree, double t0, double t1, const Eigen::MatrixXd& start,
                                   const Eigen::MatrixXd& end, BSpline* out, std::string* why);
 
+  // The interpolation matrix of section 6.5: rows are the derivatives 0..k-1 of every basis function
+  // at the start of the domain, then at its end (square when the spline has 2k control points).
+  Eigen::MatrixXd boundaryMatrix(int k) const;
+
   // Index of the knot span containing t (t clamped to the domain; t1 belongs to the last span).
   int findSpan(double t) const;
   // Derivatives of order 0..max_order of the degree+1 basis functions that are non-zero on the

@@ -79,6 +79,8 @@ class QuadrotorSim {
   void derivative(const OdeState& x, OdeState& dxdt, double t) const;
 
  private:
+  // Thrust and torque about O_B of the given rotor forces, from the hub geometry and spin directions.
+  void wrenchOf(const double* forces, double* thrust, Eigen::Vector3d* torque_B) const;
   OdeState pack() const;
   void unpack(const OdeState& x);
   void updateMassProperties();
