@@ -4,20 +4,20 @@ kp: [7.0, 7.0, 9.0]        # K_p, world x y z [N/m]
 kv: [4.0, 4.0, 5.0]        # K_v [N s/m]
 ki: [0.0, 0.0, 0.0]        # K_i [N/(m s)]; 0 disables the integral term
 integral_limit: 1.0        # |K_i int e_p| per axis [N]
-kr: [0.6, 0.6, 0.12]       # K_R, body x y z [N m/rad]
-kw: [0.09, 0.09, 0.04]     # K_omega [N m s/rad]
+kr: [2.0, 2.0, 0.12]
+kw: [0.17, 0.17, 0.04]
 max_tilt: 1.2              # limit on the angle of the desired force from vertical [rad]
 min_thrust_ratio: 0.3      # floor of u1 / (m g): keeps attitude authority
 max_yaw_error: 0.3         # clamp of the yaw part of e_R [rad]: yaw authority (k_M/k_F = 3.5 mm) is small
 
 # base_station
 rate: 100.0                # control and command rate [Hz]
-mocap_latency: 0.008       # predicted away from the motion-capture poses [s]
 velocity_filter_alpha: 0.3 # alpha-beta velocity estimator with the known acceleration (position gain)
 velocity_filter_beta: 0.03 #   (velocity gain)
 max_start_distance: 0.5    # refuse trajectories starting farther from the vehicle [m]
 mocap_timeout: 0.1         # stop commanding (onboard failsafe takes over) after this without poses [s]
-reference_lead: 0.011      # evaluate the reference this far ahead: the radio link's mean delay [s]
+reference_lead: 0.011      # state and reference are predicted to now + this: the radio link's mean delay [s]
+                           # (pose stamps are capture instants, so the capture latency needs no parameter)
 closure_gain_scale: 0.2    # K_p, K_v scale during the closure: with the gripper 1 m from the body, corrective
                            # tilts swing it the wrong way first, so the closure is flown on feed-forward mostly
 closure_soft_lead: 0.0     # start the softer loop this long before t_g [s]
@@ -25,7 +25,8 @@ closure_soft_lead: 0.0     # start the softer loop this long before t_g [s]
 # onboard_attitude
 command_timeout: 0.1       # failsafe after this without commands [s]
 failsafe_thrust_ratio: 0.95  # failsafe thrust / (m g): a gentle descent
-motor_time_constant: 0.02  # rotor lag compensated by a lead term [s] (0 = off)
+motor_time_constant: 0.02  # rotor lag compensated by a lead-lag term [s] (0 = off)
+motor_lead_filter: 0.005   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.005
 accel_correction_gain: 0.5 # attitude estimate for the failsafe, toward the accelerometer [rad/s]
 payload_mass: 0.02         # mass of a held target [kg] (the simulator's gripper/target_mass): its weight and
                            # gravity moment are fed forward while the gripper reports holding

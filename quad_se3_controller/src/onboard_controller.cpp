@@ -32,13 +32,16 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
     torque_offset_ = c.cross(command.thrust * Eigen::Vector3d::UnitZ());
   }
   attitude_error_ = (command.attitude_torque_B - torque_offset_).cwiseQuotient(kr_);
-  // Bring e_R from the measurement to now with the gyro samples in between (rectangle rule).
+  // e_R compares the attitude measured at `measurement_time` with the reference for the instant the
+  // command takes effect (the base station evaluates it one mean link delay ahead), i.e. for now. Only
+  // the attitude is old: bring it to now with the gyro samples in between (rectangle rule). Adding the
+  // reference's own motion here as well would put the reference ahead by the whole latency.
   for (size_t i = 0; i < gyro_history_.size(); ++i) {
     const double t = gyro_history_[i].first;
     const double next = i + 1 < gyro_history_.size() ? gyro_history_[i + 1].first : now;
     if (next <= measurement_time || t >= now) continue;
     const double span = std::min(next, now) - std::max(t, measurement_time);
-    if (span > 0.0) attitude_error_ += (command.omega_ref_B - gyro_history_[i].second) * span;
+    if (span > 0.0) attitude_error_ -= gyro_history_[i].second * span;
   }
   if (measured_attitude.coeffs().allFinite() && measured_attitude.norm() > 0.5) {
     estimator_.reset(measured_attitude);
@@ -85,20 +88,23 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
   const Allocation a = allocate(vehicle_, thrust, tau);
   out.saturated = a.saturated;
   out.forces = a.forces;
-  // Lead for the first-order motor lag: command F + tau_m dF/dt so that the rotors produce F.
-  // The lead is scaled down as a whole where it would leave [F_min, F_max]: clipping single rotors
-  // would bias the wrench (the yaw torque first, the rotors near F_min being the ones that make it).
-  if (params_.motor_time_constant > 0.0 && have_previous_ && dt > 1e-6) {
-    const Eigen::Vector4d lead = params_.motor_time_constant * (a.forces - previous_forces_) / dt;
+  // Lead-lag for the first-order motor lag: F_cmd = F_f + (tau / tau_f)(F - F_f), F_f = F low-passed by tau_f,
+  // is (tau s + 1)/(tau_f s + 1) F, so the rotors follow F with the lag tau_f. The lead part is scaled down as
+  // a whole where it would leave [F_min, F_max]: clipping single rotors would bias the wrench (the yaw torque
+  // first, the rotors near F_min being the ones that make it).
+  if (params_.motor_time_constant > 0.0) {
+    if (!have_filtered_) filtered_forces_ = a.forces;
+    have_filtered_ = true;
+    const double tau_f = std::max(params_.motor_lead_filter, 1e-4);
+    const Eigen::Vector4d lead = (params_.motor_time_constant / tau_f - 1.0) * (a.forces - filtered_forces_);
     double scale = 1.0;
     for (int i = 0; i < 4; ++i) {
       if (lead(i) > 1e-12) scale = std::min(scale, (vehicle_.max_rotor_force - a.forces(i)) / lead(i));
       if (lead(i) < -1e-12) scale = std::min(scale, (vehicle_.min_rotor_force - a.forces(i)) / lead(i));
     }
     out.forces = a.forces + std::clamp(scale, 0.0, 1.0) * lead;
+    filtered_forces_ += (1.0 - std::exp(-dt / tau_f)) * (a.forces - filtered_forces_);
   }
-  previous_forces_ = a.forces;
-  have_previous_ = true;
   out.mode = mode_;
   return out;
 }

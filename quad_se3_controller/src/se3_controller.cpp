@@ -179,8 +179,7 @@ Allocation allocate(const VehicleParams& v, double thrust, const Eigen::Vector3d
   return a;
 }
 
-VelocityEstimator::VelocityEstimator(double alpha, double beta, double latency)
-    : alpha_(alpha), beta_(beta), latency_(latency) {}
+VelocityEstimator::VelocityEstimator(double alpha, double beta) : alpha_(alpha), beta_(beta) {}
 
 void VelocityEstimator::reset() {
   initialised_ = false;

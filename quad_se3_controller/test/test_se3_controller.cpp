@@ -1,10 +1,11 @@
 // SE(3) controller core: hover, attitude error properties, split = unsplit, allocation priorities,
-// velocity estimation.
+// velocity estimation, the onboard loop's latency handling.
 #include <gtest/gtest.h>
 
 #include <random>
 
 #include "quad_grasp_planner/geometry.h"
+#include "quad_se3_controller/onboard_controller.h"
 #include "quad_se3_controller/se3_controller.h"
 
 namespace quad_se3_controller {
@@ -146,7 +147,7 @@ TEST(Allocation, SaturationKeepsThrustAndRollPitchAndGivesUpYawFirst) {
 }
 
 TEST(VelocityEstimator, ConvergesToTheTrueVelocityAndFiltersNoise) {
-  VelocityEstimator est(0.3, 0.03, 0.008);
+  VelocityEstimator est(0.3, 0.03);
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0.0, 0.001);
   const Eigen::Vector3d v(1.0, -0.5, 0.2);
@@ -162,12 +163,43 @@ TEST(VelocityEstimator, ConvergesToTheTrueVelocityAndFiltersNoise) {
   }
   const double rms = std::sqrt(sq / n);
   EXPECT_LT(rms, 0.1);  // raw differences of 1 mm noise at 200 Hz would give ~0.5 m/s
-  // Latency prediction: the position is extrapolated to the present.
-  EXPECT_NEAR((est.position() - v * (est.stamp() + 0.008)).norm(), 0.0, 3e-3);
+  // Latency prediction: the state is extrapolated to the instant asked for.
+  EXPECT_NEAR((est.positionAt(est.stamp() + 0.02) - v * (est.stamp() + 0.02)).norm(), 0.0, 3e-3);
+  EXPECT_NEAR((est.velocityAt(est.stamp() + 0.02) - v).norm(), 0.0, 0.1);
   // Out-of-order stamps are ignored.
   const Eigen::Vector3d before = est.velocity();
   est.update(1.0, Eigen::Vector3d(100, 100, 100));
   EXPECT_TRUE(est.velocity().isApprox(before));
+}
+
+TEST(OnboardController, LatencyCompensationBringsOnlyTheMeasuredAttitudeToThePresent) {
+  // The vehicle tracks a reference that turns at a constant rate, exactly: the true e_R is zero at
+  // every instant. The command was computed from a pose measured `latency` ago and from the reference
+  // for the instant it arrives, so it carries e_R = w * latency. Once the onboard loop has brought the
+  // measured attitude to the present with its gyro, e_R (hence K_R e_R) must be zero again.
+  const VehicleParams v;
+  ControllerGains gains;
+  OnboardParams params;
+  params.motor_time_constant = 0.0;
+  OnboardController onboard(v, gains, params);
+  const Eigen::Vector3d w(0.4, -0.3, 0.5);  // body rates [rad/s]
+  const double latency = 0.02, dt = 0.002;
+  double t = 0.0;
+  for (; t < 0.1; t += dt) onboard.update(t, w, Eigen::Vector3d(0, 0, v.gravity));
+  const Eigen::Matrix3d R_measured = Eigen::Matrix3d::Identity();
+  const Eigen::Matrix3d R_reference = Eigen::AngleAxisd(w.norm() * latency, w.normalized()).toRotationMatrix();
+  AttitudeCommand cmd;
+  cmd.thrust = v.mass * v.gravity;
+  cmd.R_W_Bd = R_reference;
+  cmd.omega_ref_B = w;
+  cmd.attitude_torque_B = gains.kr.cwiseProduct(attitudeError(R_measured, R_reference));
+  ASSERT_GT(cmd.attitude_torque_B.norm(), 1e-3);
+  onboard.commandReceived(t, cmd, Eigen::Quaterniond(R_measured), t - latency);
+  // Zero attitude error and zero rate error: the torque is the feed-forward (gyroscopic) term alone.
+  const OnboardOutput out = onboard.update(t, w, Eigen::Vector3d(0, 0, v.gravity));
+  const Eigen::Vector3d expected = w.cross(v.inertia * w);
+  const Eigen::Vector4d f = v.rotorForcesFromWrench(cmd.thrust, expected);
+  EXPECT_LT((out.forces - f).norm(), 0.02 * gains.kr.x() * latency) << out.forces.transpose() << " vs " << f.transpose();
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, Seeded, ::testing::Values(1u, 2u, 3u, 4u, 5u));

@@ -16,7 +16,10 @@ namespace quad_se3_controller {
 struct OnboardParams {
   double command_timeout = 0.1;        // command age that triggers the failsafe [s]
   double failsafe_thrust_ratio = 0.95;  // failsafe thrust / (m g): a gentle descent
-  double motor_time_constant = 0.02;   // lag compensated by a lead F + tau dF/dt [s]; 0 = off
+  double motor_time_constant = 0.02;   // rotor lag tau compensated by a lead-lag (tau s + 1)/(tau_f s + 1) [s]; 0 = off
+  double motor_lead_filter = 0.005;    // tau_f [s]: the rotors then respond with this lag instead of tau. The
+                                       // compensator amplifies command steps by tau / tau_f (a pure lead, tau_f -> 0,
+                                       // turns every 100 Hz command step into a spike at a rotor limit)
   double accel_correction_gain = 0.5;  // attitude estimator, toward the accelerometer [rad/s]
 };
 
@@ -56,8 +59,8 @@ class OnboardController {
   double command_time_ = -1.0;
   double last_update_ = -1.0;
   AttitudeEstimator estimator_;
-  Eigen::Vector4d previous_forces_ = Eigen::Vector4d::Zero();
-  bool have_previous_ = false;
+  Eigen::Vector4d filtered_forces_ = Eigen::Vector4d::Zero();  // lead-lag state: allocation low-passed by tau_f
+  bool have_filtered_ = false;
   Eigen::Vector3d attitude_error_ = Eigen::Vector3d::Zero();  // e_R propagated to the present
   Eigen::Vector3d kr_ = Eigen::Vector3d::Zero();             // K_R of the current command
   Eigen::Vector3d torque_offset_ = Eigen::Vector3d::Zero();  // payload moment term of the command

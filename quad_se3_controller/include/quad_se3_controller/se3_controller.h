@@ -28,8 +28,8 @@ struct ControllerGains {
   Eigen::Vector3d kv = Eigen::Vector3d(4.0, 4.0, 5.0);   // K_v [N s/m]
   Eigen::Vector3d ki = Eigen::Vector3d::Zero();          // K_i [N/(m s)]; 0 disables the integral
   double integral_limit = 1.0;                           // |K_i int e_p| per axis [N]
-  Eigen::Vector3d kr = Eigen::Vector3d(0.6, 0.6, 0.12);  // K_R, body axes [N m/rad]
-  Eigen::Vector3d kw = Eigen::Vector3d(0.09, 0.09, 0.04);  // K_omega [N m s/rad]
+  Eigen::Vector3d kr = Eigen::Vector3d(2.0, 2.0, 0.12);  // K_R, body axes [N m/rad]
+  Eigen::Vector3d kw = Eigen::Vector3d(0.17, 0.17, 0.04);  // K_omega [N m s/rad]
   double max_tilt = 1.2;                                 // limit on the angle of f_d from vertical [rad]
   double min_thrust_ratio = 0.3;                         // floor of u1 / (m g), keeps torque authority
   double max_yaw_error = 0.3;  // clamp of the z component of e_R: yaw authority (k_M/k_F = 3.5 mm) is small [rad]
@@ -128,28 +128,32 @@ Allocation allocate(const VehicleParams& vehicle, double thrust, const Eigen::Ve
 
 // Velocity from motion-capture positions: an alpha-beta filter whose prediction uses the known
 // acceleration (the commanded thrust along the measured z_B minus gravity), so that small gains
-// suffice and the estimate is neither noisy nor late; its output is predicted forward by the capture
-// latency. Its only state is explicit and resettable.
+// suffice and the estimate is neither noisy nor late. Its output can be predicted to any instant (the
+// capture latency, the age of the last pose and the link delay all vary, so the caller says when).
+// Its only state is explicit and resettable.
 class VelocityEstimator {
  public:
-  // alpha, beta: filter gains in (0, 1], (0, 2); latency [s] compensated by prediction.
-  VelocityEstimator(double alpha = 0.3, double beta = 0.03, double latency = 0.0);
+  // alpha, beta: filter gains in (0, 1], (0, 2).
+  explicit VelocityEstimator(double alpha = 0.3, double beta = 0.03);
   void reset();
   // A measurement taken at `stamp` [s], with the acceleration acting since the previous one [m/s^2].
   // Out-of-order or repeated stamps are ignored.
   void update(double stamp, const Eigen::Vector3d& position,
               const Eigen::Vector3d& acceleration = Eigen::Vector3d::Zero());
   bool initialised() const { return initialised_; }
+  // Filtered state at the last measurement's stamp.
   Eigen::Vector3d velocity() const { return velocity_; }
-  // Position predicted at stamp + latency.
-  Eigen::Vector3d position() const {
-    return position_ + velocity_ * latency_ + 0.5 * acceleration_ * latency_ * latency_;
+  Eigen::Vector3d position() const { return position_; }
+  // State predicted to `time` [s] with the last known acceleration.
+  Eigen::Vector3d positionAt(double time) const {
+    const double h = time - stamp_;
+    return position_ + velocity_ * h + 0.5 * acceleration_ * h * h;
   }
-  Eigen::Vector3d predictedVelocity() const { return velocity_ + acceleration_ * latency_; }
+  Eigen::Vector3d velocityAt(double time) const { return velocity_ + acceleration_ * (time - stamp_); }
   double stamp() const { return stamp_; }
 
  private:
-  double alpha_, beta_, latency_;
+  double alpha_, beta_;
   bool initialised_ = false;
   double stamp_ = 0.0;
   Eigen::Vector3d position_ = Eigen::Vector3d::Zero();

@@ -29,10 +29,9 @@ int main(int argc, char** argv) {
     ROS_FATAL("base_station: %s", why.c_str());
     return 1;
   }
-  double rate = 100.0, mocap_latency = 0.008, alpha = 0.3, beta = 0.03, max_start_distance = 0.5;
+  double rate = 100.0, alpha = 0.3, beta = 0.03, max_start_distance = 0.5;
   double mocap_timeout = 0.1, reference_lead = 0.0;
   pnh.param("rate", rate, rate);
-  pnh.param("mocap_latency", mocap_latency, mocap_latency);
   pnh.param("velocity_filter_alpha", alpha, alpha);
   pnh.param("velocity_filter_beta", beta, beta);
   pnh.param("max_start_distance", max_start_distance, max_start_distance);
@@ -43,15 +42,15 @@ int main(int argc, char** argv) {
   pnh.param("closure_gain_scale", closure_gain_scale, closure_gain_scale);
   double closure_soft_lead = 0.0;
   pnh.param("closure_soft_lead", closure_soft_lead, closure_soft_lead);
-  if (!(rate > 0) || !(alpha > 0 && alpha <= 1) || !(beta > 0 && beta < 2) || mocap_latency < 0) {
+  if (!(rate > 0) || !(alpha > 0 && alpha <= 1) || !(beta > 0 && beta < 2)) {
     ROS_FATAL("base_station: need ~rate > 0, ~velocity_filter_alpha in (0, 1], ~velocity_filter_beta in (0, 2)");
     return 1;
   }
 
   qsc::BaseStationController controller(vehicle, gains);
-  // The state is predicted to the instant the command takes effect: the capture latency plus the link
-  // delay, the same instant the reference is evaluated at.
-  qsc::VelocityEstimator estimator(alpha, beta, mocap_latency + reference_lead);
+  // The state is predicted to the instant the command takes effect (now + the link's mean delay), the
+  // same instant the reference is evaluated at. Pose stamps must be capture instants (the simulator's are).
+  qsc::VelocityEstimator estimator(alpha, beta);
   Eigen::Quaterniond attitude = Eigen::Quaterniond::Identity();
   double last_mocap_arrival = -1.0;
   std::optional<qgp::FlatOutput> hold;
@@ -166,8 +165,8 @@ int main(int argc, char** argv) {
                               t_rel <= grasp_time + grasp_duration;
     controller.setPositionGainScale(near_closure ? closure_gain_scale : 1.0);
     qsc::MocapState state;
-    state.position = estimator.position();
-    state.velocity = estimator.predictedVelocity();
+    state.position = estimator.positionAt(now + reference_lead);
+    state.velocity = estimator.velocityAt(now + reference_lead);
     state.R_W_B = attitude.toRotationMatrix();
     qsc::TrackingErrors errors;
     const qsc::AttitudeCommand cmd =
@@ -194,8 +193,8 @@ int main(int argc, char** argv) {
     r.attitude_error = qgp::toVector3Msg(errors.attitude);
     ref_pub.publish(r);
   });
-  ROS_INFO("base_station: %.0f Hz, mocap latency compensation %.1f ms, waiting for motion capture", rate,
-           1e3 * mocap_latency);
+  ROS_INFO("base_station: %.0f Hz, state and reference predicted %.1f ms ahead of now, waiting for motion capture",
+           rate, 1e3 * reference_lead);
   ros::spin();
   return 0;
 }

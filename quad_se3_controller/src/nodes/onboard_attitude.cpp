@@ -28,11 +28,12 @@ int main(int argc, char** argv) {
   pnh.param("command_timeout", params.command_timeout, params.command_timeout);
   pnh.param("failsafe_thrust_ratio", params.failsafe_thrust_ratio, params.failsafe_thrust_ratio);
   pnh.param("motor_time_constant", params.motor_time_constant, params.motor_time_constant);
+  pnh.param("motor_lead_filter", params.motor_lead_filter, params.motor_lead_filter);
   pnh.param("accel_correction_gain", params.accel_correction_gain, params.accel_correction_gain);
   if (!(params.command_timeout > 0) || !(params.failsafe_thrust_ratio > 0 && params.failsafe_thrust_ratio < 1.5) ||
-      params.motor_time_constant < 0) {
+      params.motor_time_constant < 0 || !(params.motor_lead_filter > 0)) {
     ROS_FATAL("onboard_attitude: need ~command_timeout > 0, ~failsafe_thrust_ratio in (0, 1.5), "
-              "~motor_time_constant >= 0");
+              "~motor_time_constant >= 0, ~motor_lead_filter > 0");
     return 1;
   }
   qsc::OnboardController controller(vehicle, gains, params);
@@ -92,8 +93,8 @@ int main(int argc, char** argv) {
         last_mode = out.mode;
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  ROS_INFO("onboard_attitude: command timeout %.0f ms, motor lag compensation %.0f ms", 1e3 * params.command_timeout,
-           1e3 * params.motor_time_constant);
+  ROS_INFO("onboard_attitude: command timeout %.0f ms, motor lag compensation %.0f ms -> %.0f ms",
+           1e3 * params.command_timeout, 1e3 * params.motor_time_constant, 1e3 * params.motor_lead_filter);
   ros::spin();
   return 0;
 }
