@@ -144,6 +144,7 @@ TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
   req.target_position = Eigen::Vector3d(0, 0, 0.478);
   req.target_velocity = Eigen::Vector3d(0, GetParam(), 0);
   req.mode = "global";
+  req.depart_payload_mass = 0.02;  // the departure is planned for the vehicle holding the target
   const qgp::PlanResult plan = qgp::GraspPlanner(v).plan(req);
   ASSERT_TRUE(plan.success) << plan.message;
 
@@ -176,11 +177,12 @@ TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
           max_grasp_error = std::max(max_grasp_error, (q.gripperPosition() - ref.target_position).norm());
         }
       }, 0.02, plan.graspTime() + plan.grasp_duration);
-  // Yaw is the weak axis: k_M/k_F = 3.5 mm gives about 0.026 N m at hover, and the held payload's
-  // products of inertia couple the departure's roll/pitch accelerations into yaw. Recorded, and
-  // bounded loosely (it must not run away).
+  // Yaw is the weak axis (k_M/k_F = 3.5 mm gives about 0.026 N m at hover), and the held payload's
+  // products of inertia couple roll/pitch accelerations into it: a departure planned for the empty
+  // vehicle saturated yaw (in the pipeline's pick-and-place it ran off by 2 rad). Planned for the loaded
+  // vehicle, it holds.
   RecordProperty("max_yaw_error_rad", std::to_string(max_yaw_error));
-  EXPECT_LT(max_yaw_error, 0.6) << "yaw error with the 20 g payload held after the closure [rad]";
+  EXPECT_LT(max_yaw_error, 0.05) << "yaw error with the 20 g payload held after the closure [rad]";
   RecordProperty("max_grasp_error_mm", std::to_string(1e3 * max_grasp_error));
   EXPECT_LT(max_grasp_error, 0.005) << "gripper-to-target distance during the closure [m]";
   EXPECT_LT(std::sqrt(sq / n), 0.02) << "RMS position tracking error [m]";

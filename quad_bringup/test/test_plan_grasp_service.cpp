@@ -106,6 +106,12 @@ TEST_F(PlanGraspService, InvalidRequestsAreRefusedWithAReason) {
   srv.request.guess.closure_class = "helical";
   srv.request.guess.duration = 0.1;
   expectRefused(srv, "unknown guess.closure_class 'helical'");
+  srv = thesisRequest();
+  srv.request.depart_payload_mass = std::numeric_limits<double>::infinity();
+  expectRefused(srv, "depart_payload_mass = inf kg must be finite");
+  srv = thesisRequest();
+  srv.request.approach_payload_mass = 5.0;  // (0.75 + 5) g > 4 F_max
+  expectRefused(srv, "cannot hover");
   // Still serving afterwards.
   srv = thesisRequest();
   srv.request.mode = "fixed";

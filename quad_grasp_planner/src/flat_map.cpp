@@ -119,8 +119,10 @@ FlatMapStatus flatToState(const VehicleParams& vehicle, const FlatOutput& f, Veh
                f.yaw_rate * kd.c2_dot - w.z() * kd.n_dot) /
               k.n;
 
-  // Euler's equation with the full inertia (eq. 2.8) and the allocation.
-  const Eigen::Vector3d tau = vehicle.inertia * w_dot + w.cross(vehicle.inertia * w);
+  // Euler's equation with the full inertia (eq. 2.8) about the centre of mass, plus the thrust's moment
+  // about it when a payload has moved it off O_B, and the allocation.
+  const Eigen::Vector3d tau = vehicle.inertia * w_dot + w.cross(vehicle.inertia * w) +
+                              vehicle.com_offset.cross(u1 * Eigen::Vector3d::UnitZ());
 
   out->position = f.position;
   out->velocity = f.velocity;
@@ -166,7 +168,8 @@ FlatMapStatus stateToFlat(const VehicleParams& vehicle, const InverseFlatInput& 
 
   if (in.has_torque) {
     const Eigen::Vector3d w_dot =
-        vehicle.inertia.ldlt().solve(in.torque_B - w.cross(vehicle.inertia * w));
+        vehicle.inertia.ldlt().solve(in.torque_B - vehicle.com_offset.cross(in.thrust * Eigen::Vector3d::UnitZ()) -
+                                     w.cross(vehicle.inertia * w));
     const YawTermRates kd = yawTermRates(k, w, f.yaw_rate);
     f.yaw_acceleration = (w_dot.z() * k.n + w.z() * kd.n_dot - w_dot.y() * k.c1 -
                           w.y() * kd.c1_dot - f.yaw_rate * kd.c2_dot) /

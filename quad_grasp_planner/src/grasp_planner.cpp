@@ -12,6 +12,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <tuple>
 #include <nlopt.hpp>
 #include <sstream>
 
@@ -80,9 +81,12 @@ struct Evaluation {
 
 class CompoundProblem {
  public:
+  // The approach (and the closure) is flown with request.approach_payload_mass held, the departure
+  // with request.depart_payload_mass.
   CompoundProblem(const VehicleParams& vehicle, const PlannerOptions& options,
                   const PlanRequest& request, Clock::time_point start)
-      : vehicle_(vehicle),
+      : vehicle_(vehicle.withPayload(request.approach_payload_mass)),
+        depart_vehicle_(vehicle.withPayload(request.depart_payload_mass)),
         options_(options),
         request_(request),
         start_(start) {}
@@ -115,11 +119,11 @@ class CompoundProblem {
     final_state.yaw = unwrapNear(final_state.yaw, grasp_end.yaw);
     if (options_.thesis_reference) {
       e.approach = thesisMinTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer);
-      e.depart = thesisMinTimeTransfer(vehicle_, grasp_end, final_state, options_.transfer);
+      e.depart = thesisMinTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer);
     } else {
       e.approach = minTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer,
                                    warm ? warm_approach_ : 0.0);
-      e.depart = minTimeTransfer(vehicle_, grasp_end, final_state, options_.transfer,
+      e.depart = minTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer,
                                  warm ? warm_depart_ : 0.0);
     }
     e.cost = e.approach.duration + p.duration + e.depart.duration;
@@ -163,7 +167,8 @@ class CompoundProblem {
     if (!e.feasible) last_failure_ = e.why;
   }
 
-  const VehicleParams& vehicle_;
+  const VehicleParams vehicle_;         // approach and closure
+  const VehicleParams depart_vehicle_;  // departure
   const PlannerOptions& options_;
   const PlanRequest& request_;
   Clock::time_point start_;
@@ -384,6 +389,8 @@ bool parsePlanMode(const std::string& name, PlanMode* out) {
 TrajectorySample PlanResult::evaluate(const VehicleParams& vehicle, double t) const {
   TrajectorySample s;
   t = std::clamp(t, 0.0, totalDuration());
+  const VehicleParams flown =
+      vehicle.withPayload(t <= approach_duration + grasp_duration ? approach_payload_mass : depart_payload_mass);
   s.time = t;
   const double t_g = approach_duration, t_f = approach_duration + grasp_duration;
   if (t < t_g) {
@@ -396,7 +403,7 @@ TrajectorySample PlanResult::evaluate(const VehicleParams& vehicle, double t) co
     s.phase = Phase::kDepart;
     s.flat = depart.evaluate(t - t_f);
   }
-  flatToState(vehicle, s.flat, &s.state);
+  flatToState(flown, s.flat, &s.state);
   s.state.position = s.flat.position;
   s.state.velocity = s.flat.velocity;
   s.gripper_position = s.state.position + s.state.R_W_B * vehicle.gripperOffsetBody();
@@ -437,11 +444,24 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
       << "duration " << options_.max_grasp_duration << " s (<= 0 means the vehicle default)";
     return s.str();
   }
+  for (const auto& [name, m] : {std::pair<const char*, double>{"approach_payload_mass", req.approach_payload_mass},
+                                {"depart_payload_mass", req.depart_payload_mass}}) {
+    if (!std::isfinite(m) || m < 0.0) {
+      s << name << " = " << m << " kg must be finite and >= 0";
+      return s.str();
+    }
+    const std::string loaded = vehicle_.withPayload(m).validate();
+    if (!loaded.empty()) {
+      s << "with " << name << " = " << m << " kg held: " << loaded;
+      return s.str();
+    }
+  }
   // Boundary states must be flyable: thrust direction defined and rotor forces within limits.
-  for (const auto& [name, b] : {std::pair<const char*, const FlatBoundary*>{"initial", &req.initial},
-                                {"final", &req.final}}) {
+  for (const auto& [name, b, m] :
+       {std::tuple<const char*, const FlatBoundary*, double>{"initial", &req.initial, req.approach_payload_mass},
+        {"final", &req.final, req.depart_payload_mass}}) {
     VehicleState state;
-    const FlatMapStatus status = flatToState(vehicle_, b->toFlatOutput(), &state);
+    const FlatMapStatus status = flatToState(vehicle_.withPayload(m), b->toFlatOutput(), &state);
     if (status != FlatMapStatus::kOk) {
       s << name << " state is singular for the flat map: " << toString(status);
       return s.str();
@@ -484,6 +504,10 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   parsePlanMode(req.mode, &mode);
   const double t_g_min = req.min_grasp_duration > 0.0 ? req.min_grasp_duration : vehicle_.min_grasp_duration;
   result.sample_period = req.sample_period > 0.0 ? req.sample_period : 0.01;
+  result.approach_payload_mass = req.approach_payload_mass;
+  result.depart_payload_mass = req.depart_payload_mass;
+  const VehicleParams approach_vehicle = vehicle_.withPayload(req.approach_payload_mass);
+  const VehicleParams depart_vehicle = vehicle_.withPayload(req.depart_payload_mass);
 
   CompoundProblem problem(vehicle_, options_, req, start);
   std::string stop = "done";
@@ -588,9 +612,9 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   {
     FlatBoundary final_state = req.final;
     final_state.yaw = unwrapNear(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
-    chosen.approach = repairTransfer(vehicle_, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)),
+    chosen.approach = repairTransfer(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)),
                                      options_.transfer, chosen.approach, options_.verify_dt);
-    chosen.depart = repairTransfer(vehicle_, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
+    chosen.depart = repairTransfer(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
                                    final_state, options_.transfer, chosen.depart, options_.verify_dt);
     if (!chosen.approach.feasible || !chosen.depart.feasible) {
       result.message = "no feasible plan: the best closure's transfers fail the dense rotor-limit check";
@@ -609,11 +633,11 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   result.grasp_start = chosen.closure.evaluate(0.0);
   result.grasp_end = chosen.closure.evaluate(chosen.params.duration);
   // Independent dense check of the whole plan at verify_dt.
-  result.max_violation = std::max(denseTransferViolation(vehicle_, result.approach, options_.verify_dt).value,
-                                  denseTransferViolation(vehicle_, result.depart, options_.verify_dt).value);
+  result.max_violation = std::max(denseTransferViolation(approach_vehicle, result.approach, options_.verify_dt).value,
+                                  denseTransferViolation(depart_vehicle, result.depart, options_.verify_dt).value);
   for (double tau = 0.0; tau <= result.grasp_duration + 1e-12; tau += options_.verify_dt) {
     VehicleState state;
-    if (flatToState(vehicle_, result.closure_trajectory.evaluate(tau), &state) != FlatMapStatus::kOk) {
+    if (flatToState(approach_vehicle, result.closure_trajectory.evaluate(tau), &state) != FlatMapStatus::kOk) {
       result.max_violation = std::max(result.max_violation, kSingularViolation);
       continue;
     }

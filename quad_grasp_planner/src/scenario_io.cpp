@@ -163,6 +163,11 @@ bool loadScenarioYaml(const std::string& path, std::vector<ScenarioGrasp>* grasp
   return false;
 }
 
+void setPayload(double payload_mass, ScenarioGrasp* grasp) {
+  grasp->request.approach_payload_mass = grasp->place ? payload_mass : 0.0;
+  grasp->request.depart_payload_mass = grasp->place ? 0.0 : payload_mass;
+}
+
 FlatBoundary planEndState(const PlanResult& plan) {
   return FlatBoundary::fromFlatOutput(plan.depart.evaluate(plan.depart_duration));
 }

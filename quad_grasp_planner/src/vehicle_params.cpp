@@ -34,6 +34,7 @@ std::string VehicleParams::validate() const {
     if (!std::isfinite(s.value)) return describe(s.name, s.value, "must be finite");
   }
   if (!inertia.allFinite()) return "inertia has a non-finite entry";
+  if (!com_offset.allFinite()) return "com_offset has a non-finite entry";
   if (mass <= 0.0) return describe("mass", mass, "must be > 0 kg");
   if (arm_length <= 0.0) return describe("arm_length", arm_length, "must be > 0 m");
   if (drag_to_thrust <= 0.0) return describe("drag_to_thrust", drag_to_thrust, "must be > 0 m");
@@ -73,6 +74,19 @@ Eigen::Vector3d VehicleParams::gripperOffsetBody() const {
   return gripper_radius * Eigen::Vector3d(std::sin(gripper_zenith) * std::cos(gripper_azimuth),
                                           std::sin(gripper_zenith) * std::sin(gripper_azimuth),
                                           std::cos(gripper_zenith));
+}
+
+VehicleParams VehicleParams::withPayload(double payload_mass) const {
+  if (!(payload_mass > 0.0)) return *this;
+  const auto point = [](double m, const Eigen::Vector3d& r) {
+    return Eigen::Matrix3d(m * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose()));
+  };
+  VehicleParams loaded = *this;
+  const Eigen::Vector3d r_g = gripperOffsetBody();
+  loaded.mass = mass + payload_mass;
+  loaded.com_offset = (mass * com_offset + payload_mass * r_g) / loaded.mass;
+  loaded.inertia = inertia + point(mass, com_offset - loaded.com_offset) + point(payload_mass, r_g - loaded.com_offset);
+  return loaded;
 }
 
 Eigen::Matrix4d VehicleParams::allocationMatrix() const {

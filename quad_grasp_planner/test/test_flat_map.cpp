@@ -169,6 +169,39 @@ TEST(FlatMap, HoverGivesWeightThrustZeroTorqueEqualForces) {
   }
 }
 
+TEST(FlatMap, HoverWithAPayloadHoldsTheThrustMomentAboutTheShiftedCentreOfMass) {
+  const VehicleParams loaded = VehicleParams().withPayload(0.05);
+  FlatOutput f;
+  f.position = Eigen::Vector3d(0, 0, 2);
+  f.yaw = 0.3;
+  VehicleState s;
+  ASSERT_EQ(flatToState(loaded, f, &s), FlatMapStatus::kOk);
+  EXPECT_NEAR(s.thrust, loaded.mass * loaded.gravity, 1e-12);
+  // Moment of the rotor forces about the centre of mass, from the rotor geometry: zero at hover.
+  const double l = loaded.arm_length;
+  const Eigen::Vector3d rotors[4] = {{l, 0, 0}, {0, l, 0}, {-l, 0, 0}, {0, -l, 0}};
+  Eigen::Vector3d moment = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 4; ++i) {
+    moment += (rotors[i] - loaded.com_offset).cross(s.rotor_forces(i) * Eigen::Vector3d::UnitZ());
+  }
+  moment.z() += loaded.drag_to_thrust * (s.rotor_forces(0) - s.rotor_forces(1) + s.rotor_forces(2) - s.rotor_forces(3));
+  EXPECT_LT(moment.norm(), 1e-12) << moment.transpose();
+  // The rotors on the gripper's side carry more (gripper at azimuth pi/4: rotors 1 and 2).
+  EXPECT_GT(s.rotor_forces(0), s.rotor_forces(2));
+  EXPECT_GT(s.rotor_forces(1), s.rotor_forces(3));
+  // The inverse map reads the same hover back.
+  InverseFlatInput in;
+  in.position = f.position;
+  in.R_W_B = s.R_W_B;
+  in.thrust = s.thrust;
+  in.has_torque = true;
+  in.torque_B = s.torque_B;
+  FlatOutput back;
+  ASSERT_EQ(stateToFlat(loaded, in, &back), FlatMapStatus::kOk);
+  EXPECT_LT(back.snap.norm(), 1e-9);
+  EXPECT_NEAR(back.yaw_acceleration, 0.0, 1e-9);
+}
+
 TEST(FlatMap, ConstantYawRateHoverSpinsAboutZ) {
   const VehicleParams v;
   FlatOutput f;

@@ -164,6 +164,48 @@ TEST(GraspPlanner, BadInputFailsWithAClearMessage) {
   EXPECT_NE(r.message.find("cannot hover"), std::string::npos) << r.message;
 }
 
+TEST(GraspPlanner, EachPhaseIsPlannedForTheVehicleThatFliesIt) {
+  const VehicleParams v;
+  const GraspPlanner planner(v);
+  const double m_p = 0.02;
+  for (const bool pick : {true, false}) {
+    PlanRequest req = thesisRequest(0.5, "global");
+    (pick ? req.depart_payload_mass : req.approach_payload_mass) = m_p;
+    const PlanResult plan = planner.plan(req);
+    SCOPED_TRACE(pick ? "pick" : "place");
+    expectPlanIsPhysical(v, plan);
+    // Independently: every phase at 1 ms with the vehicle that flies it (the payload is held from the
+    // end of a pick's closure, and until the end of a place's).
+    const double t_f = plan.graspTime() + plan.grasp_duration;
+    for (double t = 0.0; t <= plan.totalDuration(); t += 1e-3) {
+      const bool loaded = pick ? t > t_f : t <= t_f;
+      VehicleState s;
+      ASSERT_EQ(flatToState(v.withPayload(loaded ? m_p : 0.0), plan.evaluate(v, t).flat, &s), FlatMapStatus::kOk);
+      EXPECT_GE(s.rotor_forces.minCoeff(), v.min_rotor_force - 1e-6) << "t = " << t;
+      EXPECT_LE(s.rotor_forces.maxCoeff(), v.max_rotor_force + 1e-6) << "t = " << t;
+    }
+  }
+  // Why it matters: the departure planned for the empty vehicle asks the loaded one for forces
+  // outside the limits (its products of inertia and its centre of mass 2.6 cm off O_B).
+  const PlanResult empty = planner.plan(thesisRequest(0.5, "global"));
+  ASSERT_TRUE(empty.success) << empty.message;
+  double worst = -1e9;
+  for (double t = empty.graspTime() + empty.grasp_duration + 1e-3; t <= empty.totalDuration(); t += 1e-3) {
+    VehicleState s;
+    ASSERT_EQ(flatToState(v.withPayload(m_p), empty.evaluate(v, t).flat, &s), FlatMapStatus::kOk);
+    worst = std::max({worst, v.min_rotor_force - s.rotor_forces.minCoeff(), s.rotor_forces.maxCoeff() - v.max_rotor_force});
+  }
+  EXPECT_GT(worst, 0.1) << "the empty vehicle's departure flown with the payload [N beyond a limit]";
+  // Bad payloads.
+  PlanRequest req = thesisRequest(0.0, "global");
+  req.depart_payload_mass = -0.1;
+  EXPECT_NE(planner.plan(req).message.find("depart_payload_mass = -0.1 kg must be finite and >= 0"), std::string::npos);
+  req.depart_payload_mass = 5.0;
+  const PlanResult heavy = planner.plan(req);
+  EXPECT_FALSE(heavy.success);
+  EXPECT_NE(heavy.message.find("cannot hover"), std::string::npos) << heavy.message;
+}
+
 TEST(GraspPlanner, UnreachableTargetFailsWithAReason) {
   const VehicleParams v;
   // Without aerodynamic drag the table 7.1 vehicle covers 900 m in under 30 s, so the transfer range

@@ -34,6 +34,28 @@ TEST(VehicleParams, ValidationNamesTheProblem) {
   EXPECT_NE(v.validate().find("arm_length"), std::string::npos) << v.validate();
 }
 
+TEST(VehicleParams, WithPayloadIsTheCompositeRigidBody) {
+  const VehicleParams v;
+  EXPECT_TRUE(v.withPayload(0.0).inertia.isApprox(v.inertia, 0.0));
+  EXPECT_EQ(v.withPayload(0.0).com_offset, Eigen::Vector3d::Zero());
+  const double m_p = 0.05;
+  const VehicleParams loaded = v.withPayload(m_p);
+  EXPECT_EQ(loaded.validate(), "");
+  EXPECT_NEAR(loaded.mass, v.mass + m_p, 1e-15);
+  // First moment: M c = m 0 + m_p r_G.
+  EXPECT_LT((loaded.mass * loaded.com_offset - m_p * v.gripperOffsetBody()).norm(), 1e-15);
+  // Second moment about O_B two ways: J + m_p (|r|^2 I - r r^T) directly, and J_c shifted back from c.
+  const auto point = [](double m, const Eigen::Vector3d& r) {
+    return Eigen::Matrix3d(m * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose()));
+  };
+  const Eigen::Matrix3d about_origin = v.inertia + point(m_p, v.gripperOffsetBody());
+  EXPECT_LT((loaded.inertia + point(loaded.mass, loaded.com_offset) - about_origin).norm(), 1e-15);
+  // The products of inertia a metre-long arm brings: 5 g m^2 at the table 7.1 gripper.
+  EXPECT_GT(std::abs(loaded.inertia(0, 2)), 1e-3);
+  // A payload the rotors cannot lift is an invalid vehicle, with the reason.
+  EXPECT_NE(v.withPayload(4.0).validate().find("cannot hover"), std::string::npos);
+}
+
 class AllocationTest : public ::testing::TestWithParam<unsigned> {};
 
 TEST_P(AllocationTest, RoundTripsBothWays) {

@@ -21,15 +21,18 @@ OnboardController::OnboardController(const VehicleParams& vehicle, const Control
 
 void OnboardController::commandReceived(double now, const AttitudeCommand& command,
                                         const Eigen::Quaterniond& measured_attitude, double measurement_time) {
+  // A payload picked up or released steps the wrench (its moment about the shifted centre of mass):
+  // the physics needs that step as it is, so the lead-lag restarts instead of amplifying it.
+  if (command.payload_mass != command_.payload_mass) have_filtered_ = false;
   command_ = command;
   command_time_ = now;
   // The command carries K_R e_R plus, with a payload, the thrust moment about the shifted centre of mass.
   kr_ = gains_.kr;
   torque_offset_.setZero();
   if (command.payload_mass > 0.0) {
-    Eigen::Vector3d c;
-    kr_ = scaledForInertia(gains_, vehicle_.inertia, compositeInertia(vehicle_, command.payload_mass, &c)).kr;
-    torque_offset_ = c.cross(command.thrust * Eigen::Vector3d::UnitZ());
+    const VehicleParams loaded = vehicle_.withPayload(command.payload_mass);
+    kr_ = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia).kr;
+    torque_offset_ = loaded.com_offset.cross(command.thrust * Eigen::Vector3d::UnitZ());
   }
   attitude_error_ = (command.attitude_torque_B - torque_offset_).cwiseQuotient(kr_);
   // e_R compares the attitude measured at `measurement_time` with the reference for the instant the
@@ -96,7 +99,11 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
     if (!have_filtered_) filtered_forces_ = a.forces;
     have_filtered_ = true;
     const double tau_f = std::max(params_.motor_lead_filter, 1e-4);
-    const Eigen::Vector4d lead = (params_.motor_time_constant / tau_f - 1.0) * (a.forces - filtered_forces_);
+    // Thrust and roll/pitch only: the yaw loop is far slower than the rotors, and its allocation gain
+    // 1 / (4 k_M/k_F) = 71 N per N m would turn every small step of the yaw torque into a rotor limit.
+    const Eigen::Vector4d step = vehicle_.wrenchFromRotorForces(a.forces - filtered_forces_);
+    const Eigen::Vector4d lead = (params_.motor_time_constant / tau_f - 1.0) *
+                                 vehicle_.rotorForcesFromWrench(step(0), Eigen::Vector3d(step(1), step(2), 0.0));
     double scale = 1.0;
     for (int i = 0; i < 4; ++i) {
       if (lead(i) > 1e-12) scale = std::min(scale, (vehicle_.max_rotor_force - a.forces(i)) / lead(i));

@@ -27,16 +27,6 @@ std::string ControllerGains::validate() const {
   return "";
 }
 
-Eigen::Matrix3d compositeInertia(const VehicleParams& v, double payload_mass, Eigen::Vector3d* com_B) {
-  const auto point = [](double m, const Eigen::Vector3d& r) {
-    return Eigen::Matrix3d(m * (r.squaredNorm() * Eigen::Matrix3d::Identity() - r * r.transpose()));
-  };
-  const Eigen::Vector3d r_g = v.gripperOffsetBody();
-  const Eigen::Vector3d c = payload_mass * r_g / (v.mass + payload_mass);
-  if (com_B != nullptr) *com_B = c;
-  return v.inertia + point(v.mass, -c) + point(payload_mass, r_g - c);
-}
-
 ControllerGains scaledForInertia(const ControllerGains& gains, const Eigen::Matrix3d& nominal,
                                  const Eigen::Matrix3d& actual) {
   ControllerGains g = gains;
@@ -114,9 +104,10 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   e.attitude = attitudeError(s.R_W_B, d.R_W_B);
   cmd.payload_mass = payload_mass_;
   if (payload_mass_ > 0.0) {
-    Eigen::Vector3d c;
-    const ControllerGains scaled = scaledForInertia(gains_, vehicle_.inertia, compositeInertia(vehicle_, payload_mass_, &c));
-    cmd.attitude_torque_B = scaled.kr.cwiseProduct(clampYawError(e.attitude, gains_)) + c.cross(cmd.thrust * e3);
+    const VehicleParams loaded = vehicle_.withPayload(payload_mass_);
+    const ControllerGains scaled = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia);
+    cmd.attitude_torque_B =
+        scaled.kr.cwiseProduct(clampYawError(e.attitude, gains_)) + loaded.com_offset.cross(cmd.thrust * e3);
   } else {
     cmd.attitude_torque_B = gains_.kr.cwiseProduct(clampYawError(e.attitude, gains_));
   }
@@ -129,8 +120,7 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
 
 Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGains& gains,
                               const AttitudeCommand& cmd, const Eigen::Vector3d& w) {
-  const Eigen::Matrix3d J = cmd.payload_mass > 0.0 ? compositeInertia(vehicle, cmd.payload_mass, nullptr)
-                                                   : vehicle.inertia;
+  const Eigen::Matrix3d J = vehicle.withPayload(cmd.payload_mass).inertia;
   const Eigen::Vector3d kw =
       cmd.payload_mass > 0.0 ? scaledForInertia(gains, vehicle.inertia, J).kw : gains.kw;
   return cmd.attitude_torque_B + kw.cwiseProduct(cmd.omega_ref_B - w) + w.cross(J * w) +

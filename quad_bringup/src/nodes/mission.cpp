@@ -89,6 +89,7 @@ struct Truth {
   std::mutex mutex;
   std::vector<quad_bringup::TimedPoint> body;
   std::vector<Eigen::Quaterniond> attitude;
+  std::vector<std::pair<double, bool>> rotor_at_limit;  // (stamp, a commanded force at F_min or F_max)
   bool holding = false;
   bool have_odom = false;
   bool controller_ready = false;
@@ -172,12 +173,15 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "mission");
   ros::NodeHandle nh, pnh("~");
   std::string scenario_file, bag_path, why;
-  double start_delay = 0.5, settle_time = 2.0, wait_timeout = 60.0;
+  double start_delay = 0.5, settle_time = 2.0, wait_timeout = 60.0, payload_mass = 0.0;
   pnh.param("scenario_file", scenario_file, scenario_file);
   pnh.param("bag", bag_path, bag_path);
   pnh.param("start_delay", start_delay, start_delay);
   pnh.param("settle_time", settle_time, settle_time);
   pnh.param("wait_timeout", wait_timeout, wait_timeout);
+  // The controller's payload model (controller.yaml payload_mass): picks are planned to depart with it,
+  // places to arrive with it.
+  pnh.param("payload_mass", payload_mass, payload_mass);
   std::vector<qgp::ScenarioGrasp> grasps;
   qgp::VehicleParams vehicle;
   if (!qgp::loadScenarioYaml(scenario_file, &grasps, &why) || !qgp::loadVehicleParams(nh, &vehicle, &why)) {
@@ -210,7 +214,14 @@ int main(int argc, char** argv) {
   bag.record<sensor_msgs::Imu>(nh, "/quad/imu");
   bag.record<quad_grasp_msgs::AttitudeCommand>(nh, "/quad/attitude_cmd");
   bag.record<quad_grasp_msgs::AttitudeCommand>(nh, "/quad/onboard/attitude_cmd");
-  bag.record<quad_grasp_msgs::RotorCommand>(nh, "/quad/rotor_cmd");
+  bag.record<quad_grasp_msgs::RotorCommand>(nh, "/quad/rotor_cmd", [&](const quad_grasp_msgs::RotorCommand& m) {
+    bool at_limit = false;
+    for (double f : m.forces) {
+      at_limit = at_limit || f <= vehicle.min_rotor_force + 1e-6 || f >= vehicle.max_rotor_force - 1e-6;
+    }
+    std::lock_guard<std::mutex> lock(truth.mutex);
+    truth.rotor_at_limit.emplace_back(m.header.stamp.toSec(), at_limit);
+  });
   bag.record<quad_grasp_msgs::GripperCommand>(nh, "/quad/gripper/command");
   bag.record<quad_grasp_msgs::OnboardStatus>(nh, "/quad/onboard/status");
   bag.record<quad_grasp_msgs::GraspTrajectory>(nh, "/quad/trajectory");
@@ -235,7 +246,8 @@ int main(int argc, char** argv) {
   bool all_ok = true;
   qgp::FlatBoundary previous_final;
   for (size_t i = 0; i < grasps.size() && ros::ok(); ++i) {
-    const qgp::ScenarioGrasp& g = grasps[i];
+    qgp::ScenarioGrasp& g = grasps[i];
+    qgp::setPayload(payload_mass, &g);
     quad_grasp_msgs::PlanGrasp srv;
     auto& req = srv.request;
     req.initial = qgp::toFlatStateMsg(g.chained ? previous_final : g.request.initial);
@@ -247,6 +259,8 @@ int main(int argc, char** argv) {
     req.guess = qgp::toMsg(g.request.guess);
     req.min_grasp_duration = g.request.min_grasp_duration;
     req.sample_period = g.request.sample_period;
+    req.approach_payload_mass = g.request.approach_payload_mass;
+    req.depart_payload_mass = g.request.depart_payload_mass;
     quad_grasp_msgs::MissionResult result;
     result.grasp = i + 1;
     result.grasps = grasps.size();
@@ -295,6 +309,13 @@ int main(int argc, char** argv) {
       }
       body = truth.body;
       result.holding = truth.holding;
+      // Each command holds until the next one.
+      const auto& r = truth.rotor_at_limit;
+      for (size_t k = 0; k + 1 < r.size(); ++k) {
+        if (r[k].second && r[k].first >= t0 && r[k].first <= t0 + traj.duration) {
+          result.saturated_time += r[k + 1].first - r[k].first;
+        }
+      }
     }
     result.max_closure_error = quad_bringup::maxErrorInWindow(gripper, target, t0 + t_g, t0 + t_end);
     std::vector<Eigen::Vector3d> flown, reference;
@@ -312,10 +333,11 @@ int main(int argc, char** argv) {
     char line[512];
     std::snprintf(line, sizeof(line),
                   "grasp %zu/%zu [%s]: %s (%s), max closure error %.1f mm, RMS tracking %.1f mm, final hover error "
-                  "%.1f mm, total %.3f s (t_g %.3f s, %s closure), planning %.1f ms",
+                  "%.1f mm, rotors at a limit %.3f s, total %.3f s (t_g %.3f s, %s closure), planning %.1f ms",
                   i + 1, grasps.size(), g.place ? "place" : "pick", result.success ? "SUCCESS" : "FAILED",
                   result.holding ? "holding" : "not holding", 1e3 * result.max_closure_error,
-                  1e3 * result.rms_tracking_error, 1e3 * result.final_hover_error, traj.duration, t_g,
+                  1e3 * result.rms_tracking_error, 1e3 * result.final_hover_error, result.saturated_time,
+                  traj.duration, t_g,
                   srv.response.closure.closure_class.c_str(), 1e3 * result.planning_time);
     result.message = line;
     result.header.stamp = ros::Time::now();

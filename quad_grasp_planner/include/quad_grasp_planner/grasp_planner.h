@@ -49,6 +49,11 @@ struct PlanRequest {
   ClosureParams guess;                 // local / fixed
   double min_grasp_duration = 0.0;     // <= 0: vehicle default [s]
   double sample_period = 0.0;          // <= 0: 0.01 s
+  // Mass held at the gripper [kg] before and after the closure: a pick has 0 / m_p, a place m_p / 0.
+  // Each phase is planned for the vehicle that flies it (VehicleParams::withPayload); the closure
+  // with the approach's load (a pick's target is held only once the gripper has closed).
+  double approach_payload_mass = 0.0;
+  double depart_payload_mass = 0.0;
 };
 
 enum class Phase { kApproach = 0, kGrasp = 1, kDepart = 2 };
@@ -80,9 +85,12 @@ struct PlanResult {
   int evaluations = 0;         // compound objective evaluations
   double max_violation = 0.0;  // worst rotor-limit violation of the plan, dense check [N]
   double sample_period = 0.01;
+  double approach_payload_mass = 0.0;  // as requested [kg]: approach and closure
+  double depart_payload_mass = 0.0;    // [kg]: departure
   std::vector<TrajectorySample> samples;  // the trajectory at sample_period, last point at the end
 
-  // The compound trajectory at any t in [0, totalDuration()].
+  // The compound trajectory at any t in [0, totalDuration()]; `vehicle` is the empty vehicle, each
+  // phase's state (thrust, torques, rotor forces) is that of the vehicle with the phase's payload.
   TrajectorySample evaluate(const VehicleParams& vehicle, double t) const;
 };
 

@@ -22,6 +22,10 @@ struct ScenarioGrasp {
   bool place = false;  // `action: place`: open the gripper at the meeting point (default: pick)
 };
 
+// The payload of a pick-and-place sequence: a pick departs holding `payload_mass` [kg], a place
+// approaches (and opens) holding it.
+void setPayload(double payload_mass, ScenarioGrasp* grasp);
+
 // Reads a scenario: either the fields of one grasp at the top level, or a list `grasps:` of them
 // (the first must give `initial`). Angles in rad, positions in m (DESIGN.md section 3).
 bool loadScenarioYaml(const std::string& path, std::vector<ScenarioGrasp>* grasps, std::string* why);

@@ -24,6 +24,10 @@ struct VehicleParams {
   double gripper_radius = 1.0;               // rho = |B r_G| [m]
   double min_grasp_duration = 0.1;           // T_g,min: time the gripper needs to close [s]
   double gravity = 9.81;                     // g [m/s^2], acting along -z_W
+  // B c: centre of mass relative to the body origin O_B (the rotor plane's centre), body frame [m].
+  // Zero for the empty vehicle; a held payload shifts it (withPayload). The rotors then also have to
+  // hold the thrust's moment about the centre of mass, c x u1 z_B, and `inertia` is about that centre.
+  Eigen::Vector3d com_offset = Eigen::Vector3d::Zero();
 
   // Empty when the parameters describe a vehicle that can fly; otherwise names the first problem
   // (which parameter, which value, which bound).
@@ -32,6 +36,13 @@ struct VehicleParams {
 
   // B r_G = rho (sin(beta) cos(alpha), sin(beta) sin(alpha), cos(beta)) [m], body frame.
   Eigen::Vector3d gripperOffsetBody() const;
+
+  // The vehicle holding a point mass [kg] at the gripper centre: total mass, inertia about the shifted
+  // centre of mass (parallel-axis theorem for both bodies) and com_offset. <= 0 returns *this. The
+  // planner keeps O_B as the flat output of the loaded vehicle and uses this model for the rotor forces
+  // its trajectory needs: an approximation by the CoM's offset, |c| = m_p rho / (m + m_p) (2.6 cm for
+  // 20 g), which the controller's payload model tracks out.
+  VehicleParams withPayload(double payload_mass) const;
 
   // Allocation: (u1, u2, u3, u4) = A (F1, F2, F3, F4) with
   //   u1 = F1+F2+F3+F4, u2 = l(F2-F4), u3 = l(F3-F1), u4 = c(F1-F2+F3-F4).

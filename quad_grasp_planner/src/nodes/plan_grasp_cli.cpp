@@ -1,6 +1,6 @@
 // plan_grasp CLI: plans a scenario file (DESIGN.md section 3) without a ROS master.
 //   rosrun quad_grasp_planner plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json]
-//          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons]
+//          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg]
 // A bare name is looked up in quad_bringup/scenarios/<name>.yaml. Exit status 0 only when every
 // grasp of the scenario was planned.
 #include <ros/package.h>
@@ -19,7 +19,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg]\n");
   return 2;
 }
 
@@ -32,7 +32,7 @@ std::string bringupPath(const std::string& relative) {
 
 int main(int argc, char** argv) {
   std::string scenario, out, vehicle_path;
-  double budget = 1.0, margin = 0.0;
+  double budget = 1.0, margin = 0.0, payload = 0.0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       out = argv[++i];
@@ -42,6 +42,8 @@ int main(int argc, char** argv) {
       budget = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) {
       margin = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--payload") && i + 1 < argc) {
+      payload = std::atof(argv[++i]);
     } else if (argv[i][0] == '-' || !scenario.empty()) {
       return usage();
     } else {
@@ -78,6 +80,7 @@ int main(int argc, char** argv) {
   const qgp::GraspPlanner planner(vehicle, options);
   qgp::FlatBoundary previous_end;
   for (size_t i = 0; i < grasps.size(); ++i) {
+    qgp::setPayload(payload, &grasps[i]);
     qgp::PlanRequest req = grasps[i].request;
     if (grasps[i].chained) req.initial = previous_end;
     const qgp::PlanResult plan = planner.plan(req);

@@ -86,6 +86,8 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
   r->mode = msg.mode;
   r->min_grasp_duration = msg.min_grasp_duration;
   r->sample_period = msg.sample_period;
+  r->approach_payload_mass = msg.approach_payload_mass;
+  r->depart_payload_mass = msg.depart_payload_mass;
   // A global request may leave the guess empty (all zeros): then it has no guess to refine.
   const bool empty_guess = msg.guess.closure_class.empty() && msg.guess.duration == 0.0 &&
                            msg.guess.zeta == 0.0 && msg.guess.xi == 0.0 && msg.guess.xi_rate == 0.0;

@@ -63,10 +63,8 @@ struct TrackingErrors {
   bool flat_map_singular = false;
 };
 
-// A payload of mass m_p held at the gripper centre r_G: the composite centre of mass c = m_p r_G / M
-// (body frame, from O_B) and the composite inertia about c, J_c = J + m (|c|^2 I - c c^T) +
-// m_p (|r_G - c|^2 I - (r_G - c)(r_G - c)^T).
-Eigen::Matrix3d compositeInertia(const VehicleParams& vehicle, double payload_mass, Eigen::Vector3d* com_B);
+// A payload held at the gripper centre is modelled by VehicleParams::withPayload: centre of mass
+// c = m_p r_G / M (body frame, from O_B) and the composite inertia about c.
 
 // The attitude gains scaled per axis by J_c / J, so that the loop keeps its bandwidth with a payload.
 ControllerGains scaledForInertia(const ControllerGains& gains, const Eigen::Matrix3d& nominal,

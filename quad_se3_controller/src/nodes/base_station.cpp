@@ -3,6 +3,7 @@
 // on receipt), holds its final point afterwards, closes the gripper at the start of the GRASP phase
 // (opens it instead when already holding: a place). Refuses trajectories with non-finite values or a
 // start farther than ~max_start_distance from the vehicle. Publishes `reference` (TrackingReference).
+#include <algorithm>
 #include <geometry_msgs/PoseStamped.h>
 #include <quad_grasp_msgs/GraspTrajectory.h>
 #include <quad_grasp_msgs/GripperCommand.h>
@@ -160,10 +161,17 @@ int main(int argc, char** argv) {
       t_rel = now - trajectory_start + reference_lead;
       ref = trajectory.at(t_rel, &active, &phase);  // before its start: its first point, held
     }
-    // Softer position loop around the closure (see BaseStationController::setPositionGainScale).
-    const bool near_closure = active && grasp_duration > 0.0 && t_rel >= grasp_time - closure_soft_lead &&
-                              t_rel <= grasp_time + grasp_duration;
-    controller.setPositionGainScale(near_closure ? closure_gain_scale : 1.0);
+    // Softer position loop around the closure (see BaseStationController::setPositionGainScale), reached
+    // by a smooth ramp over closure_soft_lead before t_g: a step in the feedback would tilt the vehicle,
+    // and swing the gripper, just as the closure starts.
+    double gain_scale = 1.0;
+    if (active && grasp_duration > 0.0 && t_rel <= grasp_time + grasp_duration) {
+      const double s = closure_soft_lead > 0.0
+                           ? std::clamp((t_rel - grasp_time + closure_soft_lead) / closure_soft_lead, 0.0, 1.0)
+                           : (t_rel >= grasp_time ? 1.0 : 0.0);
+      gain_scale = 1.0 + (closure_gain_scale - 1.0) * s * s * (3.0 - 2.0 * s);
+    }
+    controller.setPositionGainScale(gain_scale);
     qsc::MocapState state;
     state.position = estimator.positionAt(now + reference_lead);
     state.velocity = estimator.velocityAt(now + reference_lead);
