@@ -10,5 +10,8 @@
     <arg name="link" value="false"/>
     <arg name="clock_rate" value="$(arg clock_rate)"/>
   </include>
-  <node ns="quad" name="hover_responder" pkg="quad_sim_ode" type="hover_responder"/>
+  <arg name="responder_sim_time" default="false" doc="the trivial responder needs no clock; true makes it a /clock subscriber as well"/>
+  <node ns="quad" name="hover_responder" pkg="quad_sim_ode" type="hover_responder">
+    <remap unless="$(arg responder_sim_time)" from="/use_sim_time" to="/quad/hover_responder/no_sim_time"/>
+  </node>
 </launch>

@@ -50,12 +50,20 @@ int main(int argc, char** argv) {
   std::printf("  SimWorld (physics + mocap + IMU + gripper): %6.0f steps/s  = %6.0fx real time at 1 kHz\n", full,
               full / 1000);
   if (!node) return 0;
-  // Twice: /clock at the physics rate (the default) and at 200 Hz. Every sim-time node receives every
-  // /clock message, and at 1 kHz that traffic competes with the lockstep exchange.
-  for (const char* clock_rate : {"1000", "200"}) {
+  // Twice, /clock at the physics rate (1 kHz) both times: with the trivial responder as a wall-time node
+  // (it needs no clock: it answers with the IMU sample's stamp) and as a sim-time node, which receives
+  // every /clock tick. The difference is what each sim-time node costs the lockstep exchange; rosout,
+  // started by roslaunch, is one in both runs.
+  struct Run {
+    const char* label;
+    const char* args;
+  };
+  for (const Run& run : {Run{"responder on wall time", "responder_sim_time:=false"},
+                         Run{"responder on sim time (a /clock subscriber)", "responder_sim_time:=true"}}) {
     const std::string command = "roslaunch quad_bringup sim_benchmark.launch duration:=" + std::to_string(duration) +
-                                " clock_rate:=" + clock_rate + " 2>&1";
-    std::printf("  node in lockstep with hover_responder, /clock at %s Hz ...\n", clock_rate);
+                                " " + run.args + " 2>&1";
+    std::printf("  node in lockstep with hover_responder in another process, %s, /clock at 1 kHz ...\n",
+                run.label);
     std::fflush(stdout);
     FILE* pipe = popen(command.c_str(), "r");
     if (pipe == nullptr) {
@@ -82,7 +90,8 @@ int main(int argc, char** argv) {
     std::printf("  lockstep real-time factor:              %10.2f  (%.1f s simulated in %.2f s wall, %ld misses)\n",
                 rtf, sim, wall, misses);
     std::printf("  bound: %.0f us of wall time per IMU -> rotor-command exchange (physics %.1f us of it): the\n"
-                "  publish/answer round trip between two roscpp processes and the /clock traffic set the factor\n",
+                "  publish/answer round trip between two roscpp processes (two socket writes, four thread wake-ups)\n"
+                "  and the /clock ticks every sim-time process has to receive set the factor\n",
                 1e6 * (wall - physics_wall) / exchanges, 1e6 * physics_wall / exchanges);
   }
   return 0;

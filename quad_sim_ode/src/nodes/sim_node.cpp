@@ -54,7 +54,14 @@ geometry_msgs::TransformStamped transform(double stamp, const std::string& paren
 }  // namespace
 
 int main(int argc, char** argv) {
-  ros::init(argc, argv, "quad_sim");
+  // The clock source is not a sim-time client of itself: with /use_sim_time set, roscpp would subscribe
+  // this node to the /clock it publishes and wake a thread for every tick. Remapping the parameter's
+  // name for this node alone keeps it on wall time (it stamps everything with the simulation's time).
+  std::vector<char*> args(argv, argv + argc);
+  std::string own_clock = "/use_sim_time:=/quad_sim_clock_source_runs_on_wall_time";
+  args.push_back(own_clock.data());
+  int args_count = static_cast<int>(args.size());
+  ros::init(args_count, args.data(), "quad_sim");
   ros::NodeHandle nh, pnh("~");
   qs::SimWorldParams params;
   std::string why;
@@ -177,6 +184,18 @@ int main(int argc, char** argv) {
            lockstep ? ", lockstep" : "", params.seed);
   rosgraph_msgs::Clock clock;
   clock_pub.publish(clock);
+  if (lockstep) {
+    // Lockstep needs its partner: start stepping once a rotor-command publisher and an IMU subscriber
+    // are connected, rather than spending a bounded wait on every IMU sample before they are.
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
+    while (ros::ok() && (rotor_sub.getNumPublishers() == 0 || imu_pub.getNumSubscribers() == 0) &&
+           ros::WallTime::now() < give_up) {
+      queue->callAvailable(ros::WallDuration(0.01));
+    }
+    if (rotor_sub.getNumPublishers() == 0) {
+      ROS_WARN("quad_sim: lockstep: no rotor-command publisher after 30 s; stepping anyway");
+    }
+  }
   int last_state = -1;  // gripper state last published
   const ros::WallTime wall_start = ros::WallTime::now();
   for (long k = 1; ros::ok(); ++k) {
