@@ -72,8 +72,12 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
     if (out.command_age <= params_.command_timeout) {
       mode_ = OnboardMode::kTracking;
       thrust = command_.thrust;
-      attitude_error_ += (command_.omega_ref_B - w) * dt;  // held between packets
+      // Between packets the reference keeps turning: its rate is extrapolated with the command's angular
+      // acceleration (held, it would drift e_R by omega_dot dt^2 / 2 until the next packet re-syncs it, a
+      // step that a dropped packet doubles).
       AttitudeCommand present = command_;
+      present.omega_ref_B = command_.omega_ref_B + command_.omega_dot_ref_B * out.command_age;
+      attitude_error_ += (present.omega_ref_B - w) * dt;
       attitude_error_ = clampYawError(attitude_error_, gains_);
       present.attitude_torque_B = kr_.cwiseProduct(attitude_error_) + torque_offset_;
       tau = onboardTorque(vehicle_, gains_, present, w);
