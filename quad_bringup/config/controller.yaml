@@ -26,7 +26,7 @@ closure_soft_lead: 0.2     # the gains ramp down (smoothstep) over this time bef
 command_timeout: 0.1       # failsafe after this without commands [s]
 failsafe_thrust_ratio: 0.95  # failsafe thrust / (m g): a gentle descent
 motor_time_constant: 0.02  # rotor lag compensated by a lead-lag term [s] (0 = off)
-motor_lead_filter: 0.005   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.005
+motor_lead_filter: 0.006   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.006
 accel_correction_gain: 0.5 # attitude estimate for the failsafe, toward the accelerometer [rad/s]
 payload_mass: 0.02         # mass of a held target [kg] (the simulator's gripper/target_mass): its weight and
                            # gravity moment are fed forward while the gripper reports holding

@@ -17,7 +17,7 @@ struct OnboardParams {
   double command_timeout = 0.1;        // command age that triggers the failsafe [s]
   double failsafe_thrust_ratio = 0.95;  // failsafe thrust / (m g): a gentle descent
   double motor_time_constant = 0.02;   // rotor lag tau compensated by a lead-lag (tau s + 1)/(tau_f s + 1) [s]; 0 = off
-  double motor_lead_filter = 0.005;    // tau_f [s]: the rotors then respond with this lag instead of tau. The
+  double motor_lead_filter = 0.006;    // tau_f [s]: the rotors then respond with this lag instead of tau. The
                                        // compensator amplifies command steps by tau / tau_f (a pure lead, tau_f -> 0,
                                        // turns every 100 Hz command step into a spike at a rotor limit)
   double accel_correction_gain = 0.5;  // attitude estimator, toward the accelerometer [rad/s]
