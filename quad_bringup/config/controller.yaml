@@ -20,6 +20,8 @@ reference_lead: 0.011      # state and reference are predicted to now + this: th
                            # (pose stamps are capture instants, so the capture latency needs no parameter)
 closure_gain_scale: 0.2    # K_p, K_v scale during the closure: with the gripper 1 m from the body, corrective
                            # tilts swing it the wrong way first, so the closure is flown on feed-forward mostly
+snap_smoothing: 0.02       # the reference's snap and yaw acceleration are central differences over +-this [s]:
+                           # the transfers' snap steps at spline knots become ramps (0 = off)
 closure_soft_lead: 0.2     # the gains ramp down (smoothstep) over this time before t_g [s]; 0 = a step at t_g
 
 # onboard_attitude

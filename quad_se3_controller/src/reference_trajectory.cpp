@@ -64,4 +64,13 @@ FlatOutput ReferenceTrajectory::at(double t, bool* active, int* phase) const {
   return f;
 }
 
+FlatOutput ReferenceTrajectory::atSmoothed(double t, double h, bool* active, int* phase) const {
+  FlatOutput f = at(t, active, phase);
+  if (!(h > 0.0) || samples_.empty()) return f;
+  const FlatOutput before = at(t - h), after = at(t + h);
+  f.snap = (after.jerk - before.jerk) / (2.0 * h);
+  f.yaw_acceleration = (after.yaw_rate - before.yaw_rate) / (2.0 * h);
+  return f;
+}
+
 }  // namespace quad_se3_controller

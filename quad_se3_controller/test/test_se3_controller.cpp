@@ -6,6 +6,7 @@
 
 #include "quad_grasp_planner/geometry.h"
 #include "quad_se3_controller/onboard_controller.h"
+#include "quad_se3_controller/reference_trajectory.h"
 #include "quad_se3_controller/se3_controller.h"
 
 namespace quad_se3_controller {
@@ -200,6 +201,33 @@ TEST(OnboardController, LatencyCompensationBringsOnlyTheMeasuredAttitudeToThePre
   const Eigen::Vector3d expected = w.cross(v.inertia * w);
   const Eigen::Vector4d f = v.rotorForcesFromWrench(cmd.thrust, expected);
   EXPECT_LT((out.forces - f).norm(), 0.02 * gains.kr.x() * latency) << out.forces.transpose() << " vs " << f.transpose();
+}
+
+TEST(ReferenceTrajectory, SmoothedSnapIsExactWhereConstantAndRampsAcrossAStep) {
+  // x(t) = s(t) t^4 / 24 with snap s = 1 before t = 1 and 3 after, jerk continuous: sampled at 1 ms.
+  std::vector<ReferenceSample> samples;
+  for (int i = 0; i <= 2000; ++i) {
+    const double t = 1e-3 * i;
+    ReferenceSample r;
+    r.time = t;
+    const double d = std::max(0.0, t - 1.0);
+    r.flat.jerk = Eigen::Vector3d(t + 2.0 * d, 0, 0);
+    r.flat.snap = Eigen::Vector3d(t < 1.0 ? 1.0 : 3.0, 0, 0);
+    r.flat.yaw_rate = 0.5 * t;
+    r.flat.yaw_acceleration = 0.5;
+    samples.push_back(r);
+  }
+  ReferenceTrajectory reference;
+  ASSERT_EQ(reference.set(samples), "");
+  const double h = 0.02;
+  EXPECT_NEAR(reference.atSmoothed(0.5, h).snap.x(), 1.0, 1e-9);
+  EXPECT_NEAR(reference.atSmoothed(1.5, h).snap.x(), 3.0, 1e-9);
+  EXPECT_NEAR(reference.atSmoothed(1.0, h).snap.x(), 2.0, 1e-9);        // the mean at the step
+  EXPECT_NEAR(reference.atSmoothed(1.0 + h / 2, h).snap.x(), 2.5, 1e-9);  // a linear ramp over 2 h
+  EXPECT_NEAR(reference.atSmoothed(0.5, h).yaw_acceleration, 0.5, 1e-9);
+  // Everything else is at(t)'s.
+  EXPECT_EQ(reference.atSmoothed(1.3, h).jerk, reference.at(1.3).jerk);
+  EXPECT_EQ(reference.atSmoothed(1.3, 0.0).snap, reference.at(1.3).snap);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, Seeded, ::testing::Values(1u, 2u, 3u, 4u, 5u));

@@ -25,6 +25,12 @@ class ReferenceTrajectory {
   // Reference at time t; *active is false outside [0, duration] (a held point).
   quad_grasp_planner::FlatOutput at(double t, bool* active = nullptr, int* phase = nullptr) const;
   const ReferenceSample& front() const { return samples_.front(); }
+  // As at(t), with snap and yaw acceleration replaced by central differences of jerk and yaw rate over
+  // [t - h, t + h]. The planner's transfer splines have continuous jerk but snap that steps at their
+  // knots, and with it the planned torques and rotor forces; the motor-lag compensation cannot follow a
+  // step without touching a rotor limit. The difference is exact where snap is constant and turns each
+  // step into a ramp of 2 h. h <= 0: at(t).
+  quad_grasp_planner::FlatOutput atSmoothed(double t, double h, bool* active = nullptr, int* phase = nullptr) const;
 
   // A point held still: the given position and yaw, zero derivatives.
   static quad_grasp_planner::FlatOutput hold(const Eigen::Vector3d& position, double yaw);

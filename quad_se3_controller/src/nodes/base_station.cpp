@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   pnh.param("closure_gain_scale", closure_gain_scale, closure_gain_scale);
   double closure_soft_lead = 0.0;
   pnh.param("closure_soft_lead", closure_soft_lead, closure_soft_lead);
+  double snap_smoothing = 0.0;
+  pnh.param("snap_smoothing", snap_smoothing, snap_smoothing);
   if (!(rate > 0) || !(alpha > 0 && alpha <= 1) || !(beta > 0 && beta < 2)) {
     ROS_FATAL("base_station: need ~rate > 0, ~velocity_filter_alpha in (0, 1], ~velocity_filter_beta in (0, 2)");
     return 1;
@@ -159,7 +161,7 @@ int main(int argc, char** argv) {
     double t_rel = 0.0;
     if (!trajectory.empty()) {
       t_rel = now - trajectory_start + reference_lead;
-      ref = trajectory.at(t_rel, &active, &phase);  // before its start: its first point, held
+      ref = trajectory.atSmoothed(t_rel, snap_smoothing, &active, &phase);  // before its start: its first point, held
     }
     // Softer position loop around the closure (see BaseStationController::setPositionGainScale), reached
     // by a smooth ramp over closure_soft_lead before t_g: a step in the feedback would tilt the vehicle,
