@@ -4,8 +4,8 @@ kp: [7.0, 7.0, 9.0]        # K_p, world x y z [N/m]
 kv: [4.0, 4.0, 5.0]        # K_v [N s/m]
 ki: [0.0, 0.0, 0.0]        # K_i [N/(m s)]; 0 disables the integral term
 integral_limit: 1.0        # |K_i int e_p| per axis [N]
-kr: [2.0, 2.0, 0.12]
-kw: [0.17, 0.17, 0.04]
+kr: [2.0, 2.0, 0.12]       # K_R, body x y z [N m/rad]: roll/pitch about 14 rad/s with the table 7.1 inertia
+kw: [0.17, 0.17, 0.04]     # K_omega [N m s/rad]
 max_tilt: 1.2              # limit on the angle of the desired force from vertical [rad]
 min_thrust_ratio: 0.3      # floor of u1 / (m g): keeps attitude authority
 max_yaw_error: 0.3         # clamp of the yaw part of e_R [rad]: yaw authority (k_M/k_F = 3.5 mm) is small
@@ -20,9 +20,9 @@ reference_lead: 0.011      # state and reference are predicted to now + this: th
                            # (pose stamps are capture instants, so the capture latency needs no parameter)
 closure_gain_scale: 0.2    # K_p, K_v scale during the closure: with the gripper 1 m from the body, corrective
                            # tilts swing it the wrong way first, so the closure is flown on feed-forward mostly
+closure_soft_lead: 0.2     # the gains ramp down (smoothstep) over this time before t_g [s]; 0 = a step at t_g
 snap_smoothing: 0.02       # the reference's snap and yaw acceleration are central differences over +-this [s]:
                            # the transfers' snap steps at spline knots become ramps (0 = off)
-closure_soft_lead: 0.2     # the gains ramp down (smoothstep) over this time before t_g [s]; 0 = a step at t_g
 
 # onboard_attitude
 command_timeout: 0.1       # failsafe after this without commands [s]
@@ -31,4 +31,5 @@ motor_time_constant: 0.02  # rotor lag compensated by a lead-lag term [s] (0 = o
 motor_lead_filter: 0.006   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.006
 accel_correction_gain: 0.5 # attitude estimate for the failsafe, toward the accelerometer [rad/s]
 payload_mass: 0.02         # mass of a held target [kg] (the simulator's gripper/target_mass): its weight and
-                           # gravity moment are fed forward while the gripper reports holding
+                           # gravity moment are fed forward while the gripper reports holding, and the
+                           # mission plans the loaded legs (pick departures, place approaches) for it
