@@ -81,12 +81,12 @@ struct Evaluation {
 
 class CompoundProblem {
  public:
-  // The approach (and the closure) is flown with request.approach_payload_mass held, the departure
-  // with request.depart_payload_mass.
-  CompoundProblem(const VehicleParams& vehicle, const PlannerOptions& options,
-                  const PlanRequest& request, Clock::time_point start)
-      : vehicle_(vehicle.withPayload(request.approach_payload_mass)),
-        depart_vehicle_(vehicle.withPayload(request.depart_payload_mass)),
+  // approach_vehicle flies the approach and the closure, depart_vehicle the departure (each with the
+  // payload it holds then).
+  CompoundProblem(const VehicleParams& approach_vehicle, const VehicleParams& depart_vehicle,
+                  const PlannerOptions& options, const PlanRequest& request, Clock::time_point start)
+      : vehicle_(approach_vehicle),
+        depart_vehicle_(depart_vehicle),
         options_(options),
         request_(request),
         start_(start) {}
@@ -509,7 +509,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   const VehicleParams approach_vehicle = vehicle_.withPayload(req.approach_payload_mass);
   const VehicleParams depart_vehicle = vehicle_.withPayload(req.depart_payload_mass);
 
-  CompoundProblem problem(vehicle_, options_, req, start);
+  CompoundProblem problem(approach_vehicle, depart_vehicle, options_, req, start);
   std::string stop = "done";
   Evaluation chosen;
   if (mode == PlanMode::kFixed) {
