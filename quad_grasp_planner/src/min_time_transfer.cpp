@@ -3,8 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
-#include <mutex>
 #include <nlopt.hpp>
 #include <sstream>
 #include <vector>
@@ -45,21 +43,6 @@ bool goldenSection(double a, double b, int iterations, F f, Stop stop, double* s
   return false;
 }
 
-// Normalised sample grid: uniform points plus the left limits at the three interior knots.
-const std::vector<TransferTrajectory::BasisSample>& sampleGrid(int samples) {
-  static std::mutex mutex;
-  static std::map<int, std::vector<TransferTrajectory::BasisSample>> grids;
-  std::lock_guard<std::mutex> lock(mutex);
-  auto it = grids.find(samples);
-  if (it == grids.end()) {
-    std::vector<TransferTrajectory::BasisSample> grid;
-    for (int i = 0; i <= samples; ++i) grid.push_back(TransferTrajectory::basisSample(double(i) / samples));
-    for (double knot : {0.25, 0.5, 0.75}) grid.push_back(TransferTrajectory::basisSample(knot - 1e-12));
-    it = grids.emplace(samples, std::move(grid)).first;
-  }
-  return it->second;
-}
-
 struct PointViolation {
   double value;
   double min_force;
@@ -80,7 +63,10 @@ PointViolation pointViolation(const VehicleParams& v, const FlatOutput& flat) {
 RotorViolation transferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                  const MinTimeTransferOptions& options) {
   const int n = 4 * std::max(2, options.samples / 4);  // a multiple of 4: the knots are samples
-  const auto& grid = sampleGrid(n);
+  // Normalised sample grid: n + 1 uniform points, then the left limits at the three interior knots.
+  std::vector<double> grid(n + 4);
+  for (int i = 0; i <= n; ++i) grid[i] = double(i) / n;
+  for (int k = 1; k <= 3; ++k) grid[n + k] = 0.25 * k - 1e-12;
   std::vector<double> values(grid.size());
   RotorViolation worst;
   worst.value = -std::numeric_limits<double>::infinity();
@@ -95,16 +81,16 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
     }
   };
   for (size_t i = 0; i < grid.size(); ++i) {
-    const PointViolation p = pointViolation(v, transfer.evaluate(grid[i]));
+    const PointViolation p = pointViolation(v, transfer.evaluateNormalised(grid[i]));
     values[i] = p.value;
-    account(p, grid[i].s);
+    account(p, grid[i]);
   }
   if (worst.value >= kSingularViolation) return worst;
   // Refine, knot span by knot span (forces may jump at the knots), every local maximum of the samples
   // that comes close to the limit: safeguarded parabolic steps inside its bracket, or golden-section
   // search when the maximum sits at a span end. A peak between samples cannot hide from this.
   const auto f = [&](double x) {
-    const PointViolation p = pointViolation(v, transfer.evaluate(TransferTrajectory::basisSample(x)));
+    const PointViolation p = pointViolation(v, transfer.evaluateNormalised(x));
     account(p, x);
     return p.value;
   };

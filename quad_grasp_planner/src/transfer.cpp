@@ -9,21 +9,42 @@
 namespace quad_grasp_planner {
 namespace {
 
-// The normalised (s in [0, 1]) splines and the inverses of their boundary-interpolation matrices.
+// The normalised (s in [0, 1]) splines, the inverses of their boundary-interpolation matrices, and per
+// knot span the map from boundary data to Taylor coefficients at the span's start.
 struct NormalisedShape {
+  static constexpr int kP = TransferTrajectory::kPositionDegree, kY = TransferTrajectory::kYawDegree;
+  static constexpr int kNp = TransferTrajectory::kPositionControlPoints;
+  static constexpr int kNy = TransferTrajectory::kYawControlPoints;
   BSpline position;
   BSpline yaw;
-  Eigen::Matrix<double, 8, 8> position_inverse;
+  Eigen::Matrix<double, kNp, kNp> position_inverse;
   Eigen::Matrix4d yaw_inverse;
+  std::array<Eigen::Matrix<double, kP + 1, kNp>, TransferTrajectory::kPositionSpans> position_taylor;
+  std::array<Eigen::Matrix<double, kY + 1, kNy>, TransferTrajectory::kYawSpans> yaw_taylor;
 
   NormalisedShape() {
-    constexpr int kP = TransferTrajectory::kPositionDegree, kY = TransferTrajectory::kYawDegree;
-    constexpr int kNp = TransferTrajectory::kPositionControlPoints;
-    constexpr int kNy = TransferTrajectory::kYawControlPoints;
     position = BSpline(kP, BSpline::clampedUniformKnots(kP, kNp, 0.0, 1.0), Eigen::MatrixXd::Zero(kNp, 1));
     yaw = BSpline(kY, BSpline::clampedUniformKnots(kY, kNy, 0.0, 1.0), Eigen::MatrixXd::Zero(kNy, 1));
     position_inverse = position.boundaryMatrix(kNp / 2).inverse();
     yaw_inverse = yaw.boundaryMatrix(kNy / 2).inverse();
+    taylorMaps<kP>(position, position_inverse, &position_taylor);
+    taylorMaps<kY>(yaw, yaw_inverse, &yaw_taylor);
+  }
+
+  // Row i of map k: the i-th s-derivative at the start of span k (from its right) divided by i!, as a
+  // linear function of the boundary data (through the control points, control = inverse * data).
+  template <int kDegree, int kN, size_t kSpans>
+  static void taylorMaps(const BSpline& spline, const Eigen::Matrix<double, kN, kN>& inverse,
+                         std::array<Eigen::Matrix<double, kDegree + 1, kN>, kSpans>* maps) {
+    for (size_t k = 0; k < kSpans; ++k) {
+      int span = 0;
+      const BSpline::BasisTable d = spline.basisDerivatives(double(k) / kSpans, kDegree, &span);
+      double factorial = 1.0;
+      for (int i = 0; i <= kDegree; ++i) {
+        if (i > 0) factorial *= i;
+        (*maps)[k].row(i) = (d.row(i).head(kDegree + 1) / factorial) * inverse.middleRows(span - kDegree, kDegree + 1);
+      }
+    }
   }
 };
 
@@ -61,14 +82,6 @@ FlatOutput FlatBoundary::toFlatOutput() const {
   return f;
 }
 
-TransferTrajectory::BasisSample TransferTrajectory::basisSample(double s) {
-  BasisSample b;
-  b.s = std::clamp(s, 0.0, 1.0);
-  b.position_basis = shape().position.basisDerivatives(b.s, 4, &b.position_span);
-  b.yaw_basis = shape().yaw.basisDerivatives(b.s, 2, &b.yaw_span);
-  return b;
-}
-
 bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end,
                                 double duration, std::string* why) {
   if (!(duration > 0.0) || !std::isfinite(duration)) {
@@ -90,31 +103,38 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
   b.row(5) = T * end.velocity.transpose();
   b.row(6) = T2 * end.acceleration.transpose();
   b.row(7) = T3 * end.jerk.transpose();
-  position_control_ = shape().position_inverse * b;
-  yaw_control_ = shape().yaw_inverse * Eigen::Vector4d(start.yaw, T * start.yaw_rate, end.yaw, T * end.yaw_rate);
+  const Eigen::Vector4d y(start.yaw, T * start.yaw_rate, end.yaw, T * end.yaw_rate);
+  const NormalisedShape& n = shape();
+  position_control_ = n.position_inverse * b;
+  for (int k = 0; k < kPositionSpans; ++k) position_taylor_[k] = n.position_taylor[k] * b;
+  for (int k = 0; k < kYawSpans; ++k) yaw_taylor_[k] = n.yaw_taylor[k] * y;
   duration_ = duration;
   return true;
 }
 
-FlatOutput TransferTrajectory::evaluate(const BasisSample& b) const {
-  const Eigen::Matrix<double, 5, 3> d =
-      b.position_basis * position_control_.middleRows<5>(b.position_span - kPositionDegree);
-  const Eigen::Vector3d y = b.yaw_basis * yaw_control_.segment<3>(b.yaw_span - kYawDegree);
-  const double inv = 1.0 / duration_;
-  FlatOutput f;
-  f.position = d.row(0).transpose();
-  f.velocity = d.row(1).transpose() * inv;
-  f.acceleration = d.row(2).transpose() * (inv * inv);
-  f.jerk = d.row(3).transpose() * (inv * inv * inv);
-  f.snap = d.row(4).transpose() * (inv * inv * inv * inv);
-  f.yaw = y(0);
-  f.yaw_rate = y(1) * inv;
-  f.yaw_acceleration = y(2) * inv * inv;
+FlatOutput TransferTrajectory::evaluateNormalised(double s) const {
+  s = std::clamp(s, 0.0, 1.0);
+  const int k = std::min(kPositionSpans - 1, static_cast<int>(s * kPositionSpans));
+  const double u = s - double(k) / kPositionSpans;
+  const Eigen::Matrix<double, 5, 3>& c = position_taylor_[k];
+  const int j = std::min(kYawSpans - 1, static_cast<int>(s * kYawSpans));
+  const double v = s - double(j) / kYawSpans;
+  const Eigen::Vector3d& a = yaw_taylor_[j];
+  const double inv = 1.0 / duration_, inv2 = inv * inv;
+  FlatOutput f;  // Horner in u for each derivative of sum_i c_i u^i
+  f.position = (c.row(0) + u * (c.row(1) + u * (c.row(2) + u * (c.row(3) + u * c.row(4))))).transpose();
+  f.velocity = (c.row(1) + u * (2.0 * c.row(2) + u * (3.0 * c.row(3) + u * 4.0 * c.row(4)))).transpose() * inv;
+  f.acceleration = (2.0 * c.row(2) + u * (6.0 * c.row(3) + u * 12.0 * c.row(4))).transpose() * inv2;
+  f.jerk = (6.0 * c.row(3) + u * 24.0 * c.row(4)).transpose() * (inv2 * inv);
+  f.snap = (24.0 * c.row(4)).transpose() * (inv2 * inv2);
+  f.yaw = a(0) + v * (a(1) + v * a(2));
+  f.yaw_rate = (a(1) + 2.0 * v * a(2)) * inv;
+  f.yaw_acceleration = 2.0 * a(2) * inv2;
   return f;
 }
 
 FlatOutput TransferTrajectory::evaluate(double t) const {
-  return evaluate(basisSample(duration_ > 0.0 ? t / duration_ : 0.0));
+  return evaluateNormalised(duration_ > 0.0 ? t / duration_ : 0.0);
 }
 
 std::array<double, 3> TransferTrajectory::interiorKnotTimes() const {

@@ -141,6 +141,51 @@ TEST_P(BSplineTest, NormalisedTransferEqualsTheDirectInterpolationInTime) {
   }
 }
 
+TEST_P(BSplineTest, TransferTaylorSpansEqualTheBasisRecursion) {
+  // evaluate() uses per-span Taylor coefficients; the Cox-de Boor recursion on the same control
+  // points must give every derivative, on both sides of each interior knot.
+  testing::Random rng(GetParam());
+  FlatBoundary a, b;
+  a.position = rng.vector(3.0);
+  a.velocity = rng.vector(1.0);
+  a.acceleration = rng.vector(2.0);
+  a.jerk = rng.vector(3.0);
+  a.yaw = rng.uniform(-3, 3);
+  a.yaw_rate = rng.uniform(-1, 1);
+  b.position = rng.vector(3.0);
+  b.velocity = rng.vector(1.0);
+  b.yaw = rng.uniform(-3, 3);
+  b.yaw_rate = rng.uniform(-1, 1);
+  const double T = rng.uniform(0.5, 5.0);
+  TransferTrajectory tr;
+  ASSERT_TRUE(tr.create(a, b, T));
+  const BSpline spline = tr.positionSpline();
+  std::vector<double> times = {0.0, T};  // and points off the knots (at a knot snap takes either side)
+  for (int i = 0; i < 40; ++i) times.push_back(T * (i + 0.37) / 40.0);
+  for (double knot : tr.interiorKnotTimes()) {
+    times.push_back(knot - 1e-9 * T);
+    times.push_back(knot + 1e-9 * T);
+  }
+  for (double t : times) {
+    const FlatOutput f = tr.evaluate(t);
+    const Eigen::MatrixXd d = spline.evaluate(t, 4);
+    const Eigen::Vector3d ours[] = {f.position, f.velocity, f.acceleration, f.jerk, f.snap};
+    for (int k = 0; k <= 4; ++k) {
+      EXPECT_LT((ours[k] - d.row(k).transpose()).norm(), 1e-8 * (1.0 + ours[k].norm()))
+          << "order " << k << " at t = " << t;
+    }
+    // Yaw: rate and acceleration are the derivatives of yaw and rate (central differences away
+    // from the yaw knot at T / 2, where the acceleration jumps).
+    const double h = 1e-5 * T;
+    if (t > h && t < T - h && std::abs(t - 0.5 * T) > 2 * h) {
+      const FlatOutput l = tr.evaluate(t - h), r = tr.evaluate(t + h);
+      EXPECT_NEAR(f.yaw_rate, (r.yaw - l.yaw) / (2 * h), 1e-6 * (1.0 + std::abs(f.yaw_rate)));
+      EXPECT_NEAR(f.yaw_acceleration, (r.yaw_rate - l.yaw_rate) / (2 * h),
+                  1e-5 * (1.0 + std::abs(f.yaw_acceleration)));
+    }
+  }
+}
+
 TEST(Transfer, RejectsBadInput) {
   TransferTrajectory tr;
   FlatBoundary a, b;

@@ -30,23 +30,17 @@ struct FlatBoundary {
 
 // The splines are built on normalised time s = t / T in [0, 1], where the interpolation matrices are
 // constant (inverted once): a derivative of order k at t is the s-derivative divided by T^k (property
-// 6). Changing T only rescales the boundary data, so evaluating many durations is cheap.
+// 6). Changing T only rescales the boundary data, so evaluating many durations is cheap. create()
+// also converts each knot span to its Taylor coefficients (power basis), so an evaluation is a few
+// Horner steps, with no basis-function recursion.
 class TransferTrajectory {
  public:
   static constexpr int kPositionDegree = 4;
   static constexpr int kPositionControlPoints = 8;
+  static constexpr int kPositionSpans = kPositionControlPoints - kPositionDegree;  // 4, uniform in s
   static constexpr int kYawDegree = 2;
   static constexpr int kYawControlPoints = 4;
-
-  // Basis functions and their s-derivatives at one normalised time, for repeated evaluation.
-  struct BasisSample {
-    double s = 0.0;
-    int position_span = 0;
-    Eigen::Matrix<double, 5, 5> position_basis;  // (order 0..4) x (5 non-zero basis functions)
-    int yaw_span = 0;
-    Eigen::Matrix3d yaw_basis;  // (order 0..2) x (3 non-zero basis functions)
-  };
-  static BasisSample basisSample(double s);
+  static constexpr int kYawSpans = kYawControlPoints - kYawDegree;  // 2, uniform in s
 
   TransferTrajectory() = default;
 
@@ -56,8 +50,9 @@ class TransferTrajectory {
 
   // Flat outputs at time t in [0, duration] (t is clamped into the interval).
   FlatOutput evaluate(double t) const;
-  // Flat outputs at t = sample.s * duration.
-  FlatOutput evaluate(const BasisSample& sample) const;
+  // Flat outputs at t = s * duration, s in [0, 1] (clamped). At an interior knot the span to its right
+  // is used; s = knot - 1e-12 gives the left limit of snap and yaw acceleration, which jump there.
+  FlatOutput evaluateNormalised(double s) const;
 
   double duration() const { return duration_; }
   // Interior knots of the position spline (where snap, hence torque, may jump) [s].
@@ -68,7 +63,9 @@ class TransferTrajectory {
  private:
   double duration_ = 0.0;
   Eigen::Matrix<double, kPositionControlPoints, 3> position_control_;  // in s
-  Eigen::Vector4d yaw_control_ = Eigen::Vector4d::Zero();              // in s
+  // Per span k, the coefficients of (s - k / spans)^0..degree, one column per axis (row i: order i).
+  std::array<Eigen::Matrix<double, kPositionDegree + 1, 3>, kPositionSpans> position_taylor_;
+  std::array<Eigen::Vector3d, kYawSpans> yaw_taylor_;
 };
 
 }  // namespace quad_grasp_planner
