@@ -155,8 +155,9 @@ int main(int argc, char** argv) {
           st.total.push_back(r.totalDuration());
           if (k == 0) totals[s.name + "|" + key] = r.totalDuration();
           if (verbose && k == 0) {
-            std::printf("  %-24s %-28s total %7.3f s  plan %8.2f ms  %s\n", s.name.c_str(), key.c_str(),
-                        r.totalDuration(), 1e3 * r.planning_time, toString(r.closure.closure_class));
+            std::printf("  %-24s %-28s total %7.3f s  plan %8.2f ms  %5d evaluations  %s\n", s.name.c_str(),
+                        key.c_str(), r.totalDuration(), 1e3 * r.planning_time, r.evaluations,
+                        toString(r.closure.closure_class));
           }
         }
       }

@@ -30,9 +30,9 @@ struct YawTerms {
   double y_b_dot_x_c, z_b_dot_x_c;
 };
 
-YawTerms yawTerms(const Eigen::Matrix3d& R, double yaw) {
-  const Eigen::Vector3d x_c(std::cos(yaw), std::sin(yaw), 0.0);
-  const Eigen::Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
+YawTerms yawTerms(const Eigen::Matrix3d& R, double cos_yaw, double sin_yaw) {
+  const Eigen::Vector3d x_c(cos_yaw, sin_yaw, 0.0);
+  const Eigen::Vector3d y_c(-sin_yaw, cos_yaw, 0.0);
   return {R.col(1).dot(y_c), y_c.dot(R.col(2)), R.col(0).dot(x_c), R.col(1).dot(x_c),
           R.col(2).dot(x_c)};
 }
@@ -85,7 +85,8 @@ FlatMapStatus flatToState(const VehicleParams& vehicle, const FlatOutput& f, Veh
 
   // Attitude (eq. 4.2-4.4).
   const Eigen::Vector3d z_b = t / t_norm;
-  const Eigen::Vector3d y_c(-std::sin(f.yaw), std::cos(f.yaw), 0.0);
+  const double cos_yaw = std::cos(f.yaw), sin_yaw = std::sin(f.yaw);
+  const Eigen::Vector3d y_c(-sin_yaw, cos_yaw, 0.0);
   const Eigen::Vector3d x_tilde = y_c.cross(z_b);
   const double n = x_tilde.norm();
   if (!(n > kMinCosRoll)) return FlatMapStatus::kRollSingular;
@@ -93,7 +94,7 @@ FlatMapStatus flatToState(const VehicleParams& vehicle, const FlatOutput& f, Veh
   R.col(0) = x_tilde / n;
   R.col(2) = z_b;
   R.col(1) = z_b.cross(R.col(0));
-  const YawTerms k = yawTerms(R, f.yaw);
+  const YawTerms k = yawTerms(R, cos_yaw, sin_yaw);
 
   // Thrust and its derivatives (eq. 4.2, 4.4, 4.9).
   const double u1 = m * t_norm;
@@ -162,7 +163,7 @@ FlatMapStatus stateToFlat(const VehicleParams& vehicle, const InverseFlatInput& 
     return std::abs(R(2, 2)) > kMinCosRoll ? FlatMapStatus::kPitchSingular
                                            : FlatMapStatus::kRollSingular;
   }
-  const YawTerms k = yawTerms(R, f.yaw);
+  const YawTerms k = yawTerms(R, std::cos(f.yaw), std::sin(f.yaw));
   if (!(std::abs(k.c2) > kMinCosPitch)) return FlatMapStatus::kPitchSingular;
   f.yaw_rate = (w.z() * k.n - w.y() * k.c1) / k.c2;
 

@@ -61,7 +61,8 @@ PointViolation pointViolation(const VehicleParams& v, const FlatOutput& flat) {
 }  // namespace
 
 RotorViolation transferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
-                                 const MinTimeTransferOptions& options) {
+                                 const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
+  if (peaks != nullptr) peaks->clear();
   const int n = 4 * std::max(2, options.samples / 4);  // a multiple of 4: the knots are samples
   // Normalised sample grid: n + 1 uniform points, then the left limits at the three interior knots.
   std::vector<double> grid(n + 4);
@@ -89,9 +90,15 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
   // Refine, knot span by knot span (forces may jump at the knots), every local maximum of the samples
   // that comes close to the limit: safeguarded parabolic steps inside its bracket, or golden-section
   // search when the maximum sits at a span end. A peak between samples cannot hide from this.
+  ViolationPeak peak;  // the one being refined: its best point so far
+  double peak_value = 0.0;
   const auto f = [&](double x) {
     const PointViolation p = pointViolation(v, transfer.evaluateNormalised(x));
     account(p, x);
+    if (p.value > peak_value) {
+      peak_value = p.value;
+      peak.s = x;
+    }
     return p.value;
   };
   const int per_span = n / 4;
@@ -104,6 +111,15 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
       if (fb < -options.refine_margin) continue;
       if ((i > i0 && value(i - 1) > fb) || (i < i1 && value(i + 1) > fb)) continue;
       const double lo = double(i0) / n, hi = double(i1) / n - (span < 3 ? 1e-12 : 0.0);
+      peak = {i == i1 ? hi : double(i) / n, span};
+      peak_value = fb;
+      struct Record {  // hands the refined peak to the caller however this candidate ends
+        std::vector<ViolationPeak>* out;
+        const ViolationPeak& p;
+        ~Record() {
+          if (out != nullptr) out->push_back(p);
+        }
+      } record{peaks, peak};
       if (i == i0 || i == i1) {
         // Maximum at a span end: the parabola through it and its two inner neighbours tells whether
         // a hump lies between the end and the first neighbour; refine only then.
@@ -143,6 +159,31 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
   return worst;
 }
 
+double trackedTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
+                                const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
+  const double h = 0.5 / (4 * std::max(2, options.samples / 4));  // half the grid spacing
+  double worst = -std::numeric_limits<double>::infinity();
+  for (ViolationPeak& peak : *peaks) {
+    const double lo = 0.25 * peak.span, hi = 0.25 * (peak.span + 1) - (peak.span < 3 ? 1e-12 : 0.0);
+    const auto f = [&](double x) { return pointViolation(v, transfer.evaluateNormalised(x)).value; };
+    double a = std::max(lo, peak.s - h), b = std::clamp(peak.s, lo, hi), c = std::min(hi, peak.s + h);
+    double fa = f(a), fb = f(b), fc = f(c);
+    double best = b, f_best = fb;
+    if (fa > f_best) best = a, f_best = fa;
+    if (fc > f_best) best = c, f_best = fc;
+    // One parabolic step when the peak is still inside the bracket (it moves a little with T).
+    const double den = (b - a) * (fb - fc) - (b - c) * (fb - fa);
+    if (best == b && a < b && b < c && std::abs(den) > 1e-300) {
+      const double x = std::clamp(b - 0.5 * ((b - a) * (b - a) * (fb - fc) - (b - c) * (b - c) * (fb - fa)) / den, a, c);
+      const double fx = f(x);
+      if (fx > f_best) best = x, f_best = fx;
+    }
+    peak.s = best;
+    worst = std::max(worst, f_best);
+  }
+  return worst;
+}
+
 RotorViolation denseTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                       double dt) {
   RotorViolation worst;
@@ -177,10 +218,25 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
     return result;
   }
   TransferTrajectory trial;
-  const auto g = [&](double T) {
+  // g(T) two ways. full: samples and refinement (transferViolation); it records the peaks that decide
+  // g there. tracked: only those peaks, re-found for the new T (a lower bound of full). Once a full
+  // check near the current T has peaks, the walks and the bracketing use tracked values; the answer
+  // is then confirmed by a full check, and searched again without tracking if a peak the tracking did
+  // not see decides it (a hidden peak that rises as T shrinks).
+  std::vector<ViolationPeak> peaks;
+  bool allow_tracking = options.track_peaks, tracking = false;
+  const auto full = [&](double T) {
     ++result.evaluations;
     trial.create(start, end, T);
-    return transferViolation(vehicle, trial, options).value;
+    const double value = transferViolation(vehicle, trial, options, &peaks).value;
+    tracking = allow_tracking && !peaks.empty();
+    return value;
+  };
+  const auto g = [&](double T) {
+    if (!tracking) return full(T);
+    ++result.evaluations;
+    trial.create(start, end, T);
+    return trackedTransferViolation(vehicle, trial, options, &peaks);
   };
   // Shrinks an (infeasible, feasible) bracket down to the tolerance and returns its feasible end:
   // regula falsi with the Illinois modification (g is continuous in T), bisection when g is flat or
@@ -209,65 +265,77 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
     }
     return b;
   };
-  const auto finish = [&](double T) {
+
+  double best_t = t_lo, best_g = std::numeric_limits<double>::infinity();
+  // The smallest feasible T by g from a warm start, or by the scan; -1 when the scan finds none.
+  const auto search = [&](double warm) {
+    // Warm start: walk geometrically from the previous optimum to the nearest feasibility boundary.
+    if (warm >= t_lo && warm <= t_hi) {
+      double step = 0.02;
+      const double g_warm = full(warm);
+      if (g_warm <= 0.0) {
+        double feasible = warm, g_feasible = g_warm;
+        while (feasible > t_lo) {
+          const double next = std::max(t_lo, feasible * (1.0 - step));
+          const double g_next = g(next);
+          if (g_next > 0.0) return bisect(next, g_next, feasible, g_feasible);
+          feasible = next;
+          g_feasible = g_next;
+          step = std::min(0.5, 2.0 * step);
+        }
+        return feasible;
+      }
+      double infeasible = warm, g_infeasible = g_warm;
+      for (int i = 0; i < 6 && infeasible < t_hi; ++i) {
+        const double next = std::min(t_hi, infeasible * (1.0 + step));
+        const double g_next = g(next);
+        if (g_next <= 0.0) return bisect(infeasible, g_infeasible, next, g_next);
+        infeasible = next;
+        g_infeasible = g_next;
+        step *= 2.0;
+      }
+      // Not found nearby: fall through to the full scan.
+    }
+    // Geometric scan of [T_lo, T_hi], every point checked in full.
+    const int n = std::max(4, options.scan_points);
+    const double ratio = std::pow(t_hi / t_lo, 1.0 / (n - 1));
+    std::vector<double> ts(n), gs(n);
+    for (int k = 0; k < n; ++k) {
+      ts[k] = t_lo * std::pow(ratio, k);
+      gs[k] = full(ts[k]);
+      if (gs[k] < best_g) {
+        best_g = gs[k];
+        best_t = ts[k];
+      }
+      if (gs[k] <= 0.0) {
+        // Before accepting the first feasible grid point, probe near-feasible dips below it.
+        for (int j = 1; j + 1 < k; ++j) {
+          if (!(gs[j] <= gs[j - 1] && gs[j] <= gs[j + 1] && gs[j] < options.refine_margin)) continue;
+          double island = 0.0, g_island = 0.0;
+          if (goldenSection(ts[j - 1], ts[j + 1], 16, full, [](double, double v) { return v <= 0.0; }, &island,
+                            &g_island)) {
+            return bisect(ts[j - 1], gs[j - 1], island, g_island);
+          }
+        }
+        return k == 0 ? ts[0] : bisect(ts[k - 1], gs[k - 1], ts[k], gs[k]);
+      }
+    }
+    return -1.0;
+  };
+
+  double T = search(warm_start);
+  double violation = 0.0;
+  if (T > 0.0 && (violation = full(T)) > 0.0) {
+    allow_tracking = tracking = false;
+    T = search(T);
+    if (T > 0.0) violation = full(T);
+  }
+  if (T > 0.0) {
     result.feasible = true;
     result.duration = T;
     result.trajectory.create(start, end, T);
-    result.violation = transferViolation(vehicle, result.trajectory, options).value;
+    result.violation = violation;
     return result;
-  };
-
-  // Warm start: walk geometrically from the previous optimum to the nearest feasibility boundary.
-  if (warm_start >= t_lo && warm_start <= t_hi) {
-    double step = 0.02;
-    const double g_warm = g(warm_start);
-    if (g_warm <= 0.0) {
-      double feasible = warm_start, g_feasible = g_warm;
-      while (feasible > t_lo) {
-        const double next = std::max(t_lo, feasible * (1.0 - step));
-        const double g_next = g(next);
-        if (g_next > 0.0) return finish(bisect(next, g_next, feasible, g_feasible));
-        feasible = next;
-        g_feasible = g_next;
-        step = std::min(0.5, 2.0 * step);
-      }
-      return finish(feasible);
-    }
-    double infeasible = warm_start, g_infeasible = g_warm;
-    for (int i = 0; i < 6 && infeasible < t_hi; ++i) {
-      const double next = std::min(t_hi, infeasible * (1.0 + step));
-      const double g_next = g(next);
-      if (g_next <= 0.0) return finish(bisect(infeasible, g_infeasible, next, g_next));
-      infeasible = next;
-      g_infeasible = g_next;
-      step *= 2.0;
-    }
-    // Not found nearby: fall through to the full scan.
-  }
-
-  // Geometric scan of [T_lo, T_hi].
-  const int n = std::max(4, options.scan_points);
-  const double ratio = std::pow(t_hi / t_lo, 1.0 / (n - 1));
-  std::vector<double> ts(n), gs(n);
-  double best_t = t_lo, best_g = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < n; ++k) {
-    ts[k] = t_lo * std::pow(ratio, k);
-    gs[k] = g(ts[k]);
-    if (gs[k] < best_g) {
-      best_g = gs[k];
-      best_t = ts[k];
-    }
-    if (gs[k] <= 0.0) {
-      // Before accepting the first feasible grid point, probe near-feasible dips below it.
-      for (int j = 1; j + 1 < k; ++j) {
-        if (!(gs[j] <= gs[j - 1] && gs[j] <= gs[j + 1] && gs[j] < options.refine_margin)) continue;
-        double island = 0.0, g_island = 0.0;
-        if (goldenSection(ts[j - 1], ts[j + 1], 16, g, [](double, double v) { return v <= 0.0; }, &island, &g_island)) {
-          return finish(bisect(ts[j - 1], gs[j - 1], island, g_island));
-        }
-      }
-      return finish(k == 0 ? ts[0] : bisect(ts[k - 1], gs[k - 1], ts[k], gs[k]));
-    }
   }
   result.feasible = false;
   result.duration = best_t;

@@ -11,6 +11,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "quad_grasp_planner/transfer.h"
 #include "quad_grasp_planner/vehicle_params.h"
@@ -24,6 +25,7 @@ struct MinTimeTransferOptions {
   double tolerance = 1e-4;     // bracket width at which bisection stops [s]
   int samples = 40;            // uniform samples of g on a transfer (plus knot limits)
   double refine_margin = 0.2;  // local maxima within this of the limit are refined [N]
+  bool track_peaks = true;     // walks and brackets check only the peaks of the last full check
 };
 
 // Worst rotor-limit violation along a transfer [N] (<= 0: feasible) and where it occurs.
@@ -35,9 +37,24 @@ struct RotorViolation {
 };
 constexpr double kSingularViolation = 1e3;  // [N]
 
-// g(T) for one transfer with the sampling and refinement described above.
+// A local maximum of the violation along a transfer that came within refine_margin of the limit.
+struct ViolationPeak {
+  double s = 0.0;  // normalised time t / T of its best point
+  int span = 0;    // knot span (0..3) it lies in: forces may jump at the knots
+};
+
+// g(T) for one transfer with the sampling and refinement described above; `peaks` (optional) gets
+// the refined local maxima.
 RotorViolation transferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
-                                 const MinTimeTransferOptions& options);
+                                 const MinTimeTransferOptions& options,
+                                 std::vector<ViolationPeak>* peaks = nullptr);
+
+// The violation at given peaks only, each re-found within half a grid spacing (3-4 samples a peak)
+// and moved to its new best point: what g(T) becomes for a nearby T while the same peaks decide it.
+// Every value is a sample, so this is a lower bound of the true maximum: > 0 proves infeasibility,
+// <= 0 proves nothing (the search confirms its answer with transferViolation). -inf without peaks.
+double trackedTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
+                                const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks);
 
 // Independent dense check: the violation at every multiple of dt (and both ends), no refinement.
 RotorViolation denseTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
