@@ -1,7 +1,7 @@
 // Planner benchmark: planning time and total maneuver time per mode over the thesis scenarios (7.1
 // fixed and moving target, 7.4 second set of states, hovering and non-hovering guesses) and a seeded
 // set of random scenarios, side by side with the thesis-faithful reference configuration.
-//   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--no-reference]
+//   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -111,13 +111,17 @@ double quantile(std::vector<double> v, double q) {
 int main(int argc, char** argv) {
   int random_count = 20, repeat = 1;
   bool reference = true, verbose = false;
+  std::string only_mode;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--random") && i + 1 < argc) random_count = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--repeat") && i + 1 < argc) repeat = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--no-reference")) reference = false;
+    else if (!std::strcmp(argv[i], "--mode") && i + 1 < argc) only_mode = argv[++i];
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else {
-      std::fprintf(stderr, "usage: planner_benchmark [--random N] [--repeat K] [--no-reference] [--verbose]\n");
+      std::fprintf(stderr,
+                   "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
+                   "[--verbose]\n");
       return 2;
     }
   }
@@ -137,6 +141,7 @@ int main(int argc, char** argv) {
   int global_worse = 0, global_better_than_local = 0, compared = 0;
   for (const Scenario& s : scenarios) {
     for (const char* mode : {"fixed", "local", "global"}) {
+      if (!only_mode.empty() && only_mode != mode) continue;
       for (int pass = 0; pass < (reference ? 2 : 1); ++pass) {
         if (pass == 1 && !std::strcmp(mode, "global")) continue;  // the thesis method is local
         const GraspPlanner& planner = pass == 0 ? ours : reference_planner;

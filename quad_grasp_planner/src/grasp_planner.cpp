@@ -632,9 +632,9 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   result.depart_duration = chosen.depart.duration;
   result.grasp_start = chosen.closure.evaluate(0.0);
   result.grasp_end = chosen.closure.evaluate(chosen.params.duration);
-  // Independent dense check of the whole plan at verify_dt.
-  result.max_violation = std::max(denseTransferViolation(approach_vehicle, result.approach, options_.verify_dt).value,
-                                  denseTransferViolation(depart_vehicle, result.depart, options_.verify_dt).value);
+  // Dense check of the whole plan at verify_dt, independent of the search's sampling: the transfers'
+  // is repairTransfer's, the closure's follows.
+  result.max_violation = std::max(chosen.approach.violation, chosen.depart.violation);
   for (double tau = 0.0; tau <= result.grasp_duration + 1e-12; tau += options_.verify_dt) {
     VehicleState state;
     if (flatToState(approach_vehicle, result.closure_trajectory.evaluate(tau), &state) != FlatMapStatus::kOk) {

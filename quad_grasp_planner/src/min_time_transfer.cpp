@@ -58,6 +58,15 @@ PointViolation pointViolation(const VehicleParams& v, const FlatOutput& flat) {
   return {std::max(hi - v.max_rotor_force, v.min_rotor_force - lo), lo, hi};
 }
 
+// The largest violation over n + 1 uniform samples and the left limits at the interior knots.
+double sampledViolation(const VehicleParams& v, const TransferTrajectory& transfer, int samples) {
+  const int n = 4 * std::max(1, samples / 4);
+  double worst = -std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= n; ++i) worst = std::max(worst, pointViolation(v, transfer.evaluateNormalised(double(i) / n)).value);
+  for (int k = 1; k <= 3; ++k) worst = std::max(worst, pointViolation(v, transfer.evaluateNormalised(0.25 * k - 1e-12)).value);
+  return worst;
+}
+
 }  // namespace
 
 RotorViolation transferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
@@ -296,13 +305,17 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
       }
       // Not found nearby: fall through to the full scan.
     }
-    // Geometric scan of [T_lo, T_hi], every point checked in full.
+    // Geometric scan of [T_lo, T_hi]. A coarse check comes first: it is a lower bound, and most
+    // scan points are far from feasible. Points it finds near the limit are checked in full.
     const int n = std::max(4, options.scan_points);
     const double ratio = std::pow(t_hi / t_lo, 1.0 / (n - 1));
     std::vector<double> ts(n), gs(n);
     for (int k = 0; k < n; ++k) {
       ts[k] = t_lo * std::pow(ratio, k);
-      gs[k] = full(ts[k]);
+      ++result.evaluations;
+      trial.create(start, end, ts[k]);
+      gs[k] = sampledViolation(vehicle, trial, options.scan_samples);
+      if (gs[k] < options.refine_margin) gs[k] = full(ts[k]);
       if (gs[k] < best_g) {
         best_g = gs[k];
         best_t = ts[k];
@@ -324,8 +337,15 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
   };
 
   double T = search(warm_start);
-  double violation = 0.0;
-  if (T > 0.0 && (violation = full(T)) > 0.0) {
+  double violation = T > 0.0 ? full(T) : 0.0;
+  // Tracked values are lower bounds, so the bracket can end a hair short of the boundary the full
+  // check sees (micro-newtons): step up by the tolerance first. Beyond that a peak the tracking did
+  // not see decides: search again without tracking.
+  for (double step = options.tolerance; T > 0.0 && violation > 0.0 && step < 8.0 * options.tolerance; step *= 2.0) {
+    T = std::min(t_hi, T + step);
+    violation = full(T);
+  }
+  if (T > 0.0 && violation > 0.0) {
     allow_tracking = tracking = false;
     T = search(T);
     if (T > 0.0) violation = full(T);
@@ -364,7 +384,11 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
     trial.create(start, end, T);
     return denseTransferViolation(vehicle, trial, dt).value;
   };
-  if (dense(found.duration) <= 0.0) return found;
+  const double at_found = dense(found.duration);
+  if (at_found <= 0.0) {
+    result.violation = at_found;
+    return result;
+  }
   double infeasible = found.duration, step = 0.002, feasible = 0.0;
   while (feasible == 0.0) {
     const double next = infeasible * (1.0 + step);

@@ -22,6 +22,7 @@ struct MinTimeTransferOptions {
   double min_duration = 0.05;  // T_lo [s]
   double max_duration = 30.0;  // T_hi [s]
   int scan_points = 40;        // geometric scan of [T_lo, T_hi]
+  int scan_samples = 8;        // uniform samples of the scan's first, coarse check of each point
   double tolerance = 1e-4;     // bracket width at which bisection stops [s]
   int samples = 40;            // uniform samples of g on a transfer (plus knot limits)
   double refine_margin = 0.2;  // local maxima within this of the limit are refined [N]
@@ -83,6 +84,7 @@ MinTimeTransferResult thesisMinTimeTransfer(const VehicleParams& vehicle, const 
 
 // Makes a found transfer pass the dense check at dt: returns `found` when it does, else the smallest
 // longer duration that does (stepping up from found.duration, then bracketing with the dense check).
+// Either way the result's violation is the dense check's, at its duration.
 // The fast search samples g; a narrow peak between its samples is rare but possible, and this is the
 // guarantee that a returned plan never exceeds the limits at the control rate.
 MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
