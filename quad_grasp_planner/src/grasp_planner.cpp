@@ -152,6 +152,11 @@ class CompoundProblem {
   }
 
   void resetWarmStart() { warm_approach_ = warm_depart_ = 0.0; }
+  // Warm starts from an earlier evaluation's transfers (those it found).
+  void warmStartFrom(const Evaluation& e) {
+    warm_approach_ = e.approach.feasible ? e.approach.duration : 0.0;
+    warm_depart_ = e.depart.feasible ? e.depart.duration : 0.0;
+  }
 
  private:
   // A graded penalty for vertical closures whose thrust does not last T_g (so the optimiser can
@@ -221,11 +226,13 @@ class ClosureSearch {
     return x;
   }
 
-  // Local derivative-free optimisation (Sbplx) from p; returns the best evaluation of the run.
+  // Local derivative-free optimisation (Sbplx) from p; returns the best evaluation of the run. With
+  // `evaluated` (p's own earlier evaluation) its transfers warm-start the first evaluation.
   Evaluation optimise(const ClosureParams& from, const PlannerOptions& options, std::string* stop,
-                      nlopt::algorithm algorithm = nlopt::LN_SBPLX) {
+                      nlopt::algorithm algorithm = nlopt::LN_SBPLX, const Evaluation* evaluated = nullptr) {
     problem_->resetWarmStart();
-    Evaluation run_best = problem_->evaluate(toParams(toVector(from)), false);
+    if (evaluated != nullptr && !options.thesis_reference) problem_->warmStartFrom(*evaluated);
+    Evaluation run_best = problem_->evaluate(toParams(toVector(from)), evaluated != nullptr);
     if (options.thesis_reference) return optimiseThesis(from, options, stop, run_best);
     nlopt::opt opt(algorithm, dimension());
     opt.set_lower_bounds(lower_);
@@ -570,20 +577,21 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
       for (size_t c = 0; c < candidates.size() && !problem.outOfTime(); ++c) {
         if (run >= static_cast<int>(seeded[c].size())) continue;
         std::string s;
-        searches[c].optimise(seeded[c][run].params, options_, &s, options_.explore_algorithm);
+        searches[c].optimise(seeded[c][run].params, options_, &s, options_.explore_algorithm, &seeded[c][run]);
         if (s == "time budget") stop = s;
       }
     }
     // Polish the best closure found with the robust simplex (Sbplx).
     if (options_.polish && problem.best().feasible && !problem.outOfTime()) {
-      const ClosureParams& b = problem.best().params;
+      const Evaluation best = problem.best();
+      const ClosureParams& b = best.params;
       for (size_t c = 0; c < candidates.size(); ++c) {
         if (candidates[c].first != b.closure_class ||
             (b.closure_class == ClosureClass::kHorizontal && candidates[c].second != b.direction)) {
           continue;
         }
         std::string s;
-        searches[c].optimise(b, options_, &s);
+        searches[c].optimise(b, options_, &s, nlopt::LN_SBPLX, &best);
         if (s == "time budget") stop = s;
       }
     }
