@@ -202,7 +202,8 @@ std::array<double, 5> ClosureTrajectory::xiDerivatives(double tau) const {
   tau = std::clamp(tau, 0.0, params_.duration);
   const int i = std::min(static_cast<int>(tau / grid_step_), static_cast<int>(xi_grid_.size()) - 1);
   const VerticalCircleOde ode = verticalOde(vehicle_);
-  const XiState x = rk4Step(ode, xi_grid_[i], tau - i * grid_step_);
+  const double h = tau - i * grid_step_;
+  const XiState x = h > 0.0 ? rk4Step(ode, xi_grid_[i], h) : xi_grid_[i];
   return ode.derivatives(x[0], x[1]);
 }
 
