@@ -138,6 +138,8 @@ int main(int argc, char** argv) {
 
   std::map<std::string, Stats> stats;
   std::map<std::string, double> totals;  // per scenario and mode, for the paired comparison
+  std::map<std::string, double> planning;
+  std::map<std::string, PlanResult> results;  // ours
   int global_worse = 0, global_better_than_local = 0, compared = 0;
   for (const Scenario& s : scenarios) {
     for (const char* mode : {"fixed", "local", "global"}) {
@@ -158,7 +160,11 @@ int main(int argc, char** argv) {
           }
           st.planning.push_back(r.planning_time);
           st.total.push_back(r.totalDuration());
-          if (k == 0) totals[s.name + "|" + key] = r.totalDuration();
+          if (k == 0) {
+            totals[s.name + "|" + key] = r.totalDuration();
+            planning[s.name + "|" + key] = r.planning_time;
+            if (pass == 0) results[s.name + "|" + key] = r;
+          }
           if (verbose && k == 0) {
             std::printf("  %-24s %-28s total %7.3f s  plan %8.2f ms  %5d evaluations  %s\n", s.name.c_str(),
                         key.c_str(), r.totalDuration(), 1e3 * r.planning_time, r.evaluations,
@@ -179,6 +185,9 @@ int main(int argc, char** argv) {
               "table 7.1 vehicle, one thread\n\n", scenarios.size(), 16, random_count, repeat);
   std::printf("%-30s %6s %6s %12s %12s %14s\n", "mode", "plans", "fails", "median [ms]", "p95 [ms]",
               "median T [s]");
+  std::vector<double> finalise;
+  for (const auto& [key, r] : results) finalise.push_back(r.planning_time - r.search_time);
+  std::printf("finalisation (dense check, repair, sampling) of our plans: median %.2f ms\n\n", 1e3 * quantile(finalise, 0.5));
   for (const auto& [key, st] : stats) {
     std::printf("%-30s %6zu %6d %12.2f %12.2f %14.3f\n", key.c_str(), st.planning.size(), st.failures,
                 1e3 * quantile(st.planning, 0.5), 1e3 * quantile(st.planning, 0.95), quantile(st.total, 0.5));
@@ -202,6 +211,26 @@ int main(int argc, char** argv) {
                   quantile(gains, 0.5), gains.empty() ? NAN : *std::min_element(gains.begin(), gains.end()),
                   gains.size());
     }
+    // At equal total maneuver time: how long our local search takes to first hold a plan as short as
+    // the reference's final one (from its anytime profile), plus our own dense check and sampling.
+    std::vector<double> to_target, ratios;
+    for (const Scenario& s : scenarios) {
+      const auto ours_it = results.find(s.name + "|local");
+      const auto ref_total = totals.find(s.name + "|local (thesis reference)");
+      if (ours_it == results.end() || ref_total == totals.end()) continue;
+      const PlanResult& r = ours_it->second;
+      for (const PlanResult::Improvement& step : r.progress) {
+        if (step.total > ref_total->second + 1e-3) continue;
+        const double t = step.time + (r.planning_time - r.search_time);
+        to_target.push_back(t);
+        ratios.push_back(planning[s.name + "|local (thesis reference)"] / t);
+        break;
+      }
+    }
+    std::printf("local, at equal total time: ours reaches the reference's total in %.2f ms (median, with its "
+                "dense check and sampling), %.1fx faster (median of %zu paired ratios, min %.1fx)\n",
+                1e3 * quantile(to_target, 0.5), quantile(ratios, 0.5), ratios.size(),
+                ratios.empty() ? NAN : *std::min_element(ratios.begin(), ratios.end()));
   }
   return 0;
 }

@@ -94,6 +94,7 @@ class CompoundProblem {
   bool outOfTime() const { return elapsed(start_) > options_.time_budget; }
   int evaluations() const { return evaluations_; }
   const Evaluation& best() const { return best_; }
+  const std::vector<PlanResult::Improvement>& progress() const { return progress_; }
   const std::string& lastFailure() const { return last_failure_; }
 
   // Evaluates a closure; warm = use the previous optimum of each transfer as a warm start.
@@ -168,7 +169,10 @@ class CompoundProblem {
   }
 
   void remember(const Evaluation& e) {
-    if (e.feasible && (!best_.feasible || e.cost < best_.cost)) best_ = e;
+    if (e.feasible && (!best_.feasible || e.cost < best_.cost)) {
+      best_ = e;
+      progress_.push_back({elapsed(start_), e.cost});
+    }
     if (!e.feasible) last_failure_ = e.why;
   }
 
@@ -181,6 +185,7 @@ class CompoundProblem {
   double warm_approach_ = 0.0;
   double warm_depart_ = 0.0;
   Evaluation best_;
+  std::vector<PlanResult::Improvement> progress_;
   std::string last_failure_;
 
   friend class ClosureSearch;
@@ -605,6 +610,8 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     chosen = problem.best();
   }
   result.evaluations = problem.evaluations();
+  result.progress = problem.progress();
+  result.search_time = elapsed(start);
   if (!chosen.feasible) {
     std::ostringstream s;
     s << "no feasible " << toString(mode) << " plan";

@@ -389,24 +389,47 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
     result.violation = at_found;
     return result;
   }
-  double infeasible = found.duration, step = 0.002, feasible = 0.0;
+  // What the search missed is nearly always tiny (a peak it placed a hair off, micro- to milli-newtons),
+  // so step up by the tolerance first, doubling; then regula falsi (Illinois) on the dense values.
+  double infeasible = found.duration, g_infeasible = at_found, step = options.tolerance;
+  double feasible = 0.0, g_feasible = 0.0;
   while (feasible == 0.0) {
-    const double next = infeasible * (1.0 + step);
+    const double next = infeasible + step;
     if (next > options.max_duration) {
       result.feasible = false;
       result.message = "no duration passes the dense rotor-limit check below the transfer range's end";
       return result;
     }
-    (dense(next) <= 0.0 ? feasible : infeasible) = next;
+    const double g_next = dense(next);
+    if (g_next <= 0.0) {
+      feasible = next;
+      g_feasible = g_next;
+    } else {
+      infeasible = next;
+      g_infeasible = g_next;
+    }
     step *= 2.0;
   }
-  while (feasible - infeasible > options.tolerance) {
-    const double mid = 0.5 * (infeasible + feasible);
-    (dense(mid) <= 0.0 ? feasible : infeasible) = mid;
+  for (int side = 0, it = 0; it < 60 && feasible - infeasible > options.tolerance; ++it) {
+    double c = infeasible - g_infeasible * (feasible - infeasible) / (g_feasible - g_infeasible);
+    const double guard = 0.25 * options.tolerance;
+    c = std::clamp(c, infeasible + guard, feasible - guard);
+    const double g_c = dense(c);
+    if (g_c <= 0.0) {
+      feasible = c;
+      g_feasible = g_c;
+      if (side == -1) g_infeasible *= 0.5;
+      side = -1;
+    } else {
+      infeasible = c;
+      g_infeasible = g_c;
+      if (side == 1) g_feasible *= 0.5;
+      side = 1;
+    }
   }
   result.duration = feasible;
   result.trajectory.create(start, end, feasible);
-  result.violation = denseTransferViolation(vehicle, result.trajectory, dt).value;
+  result.violation = g_feasible;
   return result;
 }
 

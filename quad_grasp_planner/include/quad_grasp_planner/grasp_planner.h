@@ -82,7 +82,15 @@ struct PlanResult {
   FlatOutput grasp_start;  // flat outputs at t_g
   FlatOutput grasp_end;    // at t_g + T_g
   double planning_time = 0.0;  // wall [s]
+  double search_time = 0.0;    // of which the optimisation, before the dense check and sampling [s]
   int evaluations = 0;         // compound objective evaluations
+  // Anytime profile: each time the search found a better feasible compound plan, when (wall time
+  // since the call) and its total duration T_i + T_g + T_f (before the dense check's repair) [s].
+  struct Improvement {
+    double time;
+    double total;
+  };
+  std::vector<Improvement> progress;
   double max_violation = 0.0;  // worst rotor-limit violation of the plan, dense check [N]
   double sample_period = 0.01;
   double approach_payload_mass = 0.0;  // as requested [kg]: approach and closure
