@@ -185,13 +185,14 @@ int main(int argc, char** argv) {
               "table 7.1 vehicle, one thread\n\n", scenarios.size(), 16, random_count, repeat);
   std::printf("%-30s %6s %6s %12s %12s %14s\n", "mode", "plans", "fails", "median [ms]", "p95 [ms]",
               "median T [s]");
-  std::vector<double> finalise;
-  for (const auto& [key, r] : results) finalise.push_back(r.planning_time - r.search_time);
-  std::printf("finalisation (dense check, repair, sampling) of our plans: median %.2f ms\n\n", 1e3 * quantile(finalise, 0.5));
   for (const auto& [key, st] : stats) {
     std::printf("%-30s %6zu %6d %12.2f %12.2f %14.3f\n", key.c_str(), st.planning.size(), st.failures,
                 1e3 * quantile(st.planning, 0.5), 1e3 * quantile(st.planning, 0.95), quantile(st.total, 0.5));
   }
+  std::vector<double> finalise;
+  for (const auto& [key, r] : results) finalise.push_back(r.planning_time - r.search_time);
+  std::printf("of which our finalisation (dense check at 1 ms, repair, sampling): median %.2f ms\n",
+              1e3 * quantile(finalise, 0.5));
   std::printf("\nglobal vs local (ours), per scenario: %d compared, global better on %d, worse on %d\n",
               compared, global_better_than_local, global_worse);
   if (reference) {
@@ -211,6 +212,24 @@ int main(int argc, char** argv) {
                   quantile(gains, 0.5), gains.empty() ? NAN : *std::min_element(gains.begin(), gains.end()),
                   gains.size());
     }
+    // The thesis' non-hovering guesses, where its local search stalls (sections 7.3-7.4): global against
+    // the reference's local run.
+    int stalled = 0, better = 0;
+    std::vector<double> stall_gains, stall_ratios;
+    for (const Scenario& s : scenarios) {
+      if (!s.thesis_case || s.name.find("moving-") == std::string::npos) continue;
+      const auto g = totals.find(s.name + "|global"), ref = totals.find(s.name + "|local (thesis reference)");
+      if (g == totals.end() || ref == totals.end()) continue;
+      ++stalled;
+      if (g->second < ref->second - 1e-3) ++better;
+      stall_gains.push_back(ref->second - g->second);
+      stall_ratios.push_back(planning[s.name + "|local (thesis reference)"] / planning[s.name + "|global"]);
+    }
+    std::printf("thesis non-hovering guesses: global beats the reference's local search on %d of %d, by %+.3f s "
+                "(median, min %+.3f s), in %.1fx less planning time (median)\n",
+                better, stalled, quantile(stall_gains, 0.5),
+                stall_gains.empty() ? NAN : *std::min_element(stall_gains.begin(), stall_gains.end()),
+                quantile(stall_ratios, 0.5));
     // At equal total maneuver time: how long our local search takes to first hold a plan as short as
     // the reference's final one (from its anytime profile), plus our own dense check and sampling.
     std::vector<double> to_target, ratios;
