@@ -47,6 +47,17 @@ void expectPlanIsPhysical(const VehicleParams& v, const PlanResult& plan) {
     }
   }
   EXPECT_NEAR(plan.samples.back().time, plan.totalDuration(), 1e-12);
+  // The anytime profile: ever shorter plans at later times within the search, the last one the plan
+  // returned (the dense check's repair can only lengthen a transfer, by a few tolerances).
+  ASSERT_FALSE(plan.progress.empty());
+  for (size_t i = 1; i < plan.progress.size(); ++i) {
+    EXPECT_GE(plan.progress[i].time, plan.progress[i - 1].time);
+    EXPECT_LT(plan.progress[i].total, plan.progress[i - 1].total);
+  }
+  EXPECT_LE(plan.progress.back().time, plan.search_time);
+  EXPECT_LE(plan.search_time, plan.planning_time);
+  EXPECT_GE(plan.totalDuration(), plan.progress.back().total - 1e-12);
+  EXPECT_LT(plan.totalDuration(), plan.progress.back().total + 0.01);
   // C^3 position and C^1 yaw across both junctions.
   for (double junction : {t_g, t_end}) {
     const double eps = 1e-9;

@@ -61,6 +61,42 @@ TEST_P(MinTimeTransferTest, NonHoverBoundariesAndWarmStart) {
   EXPECT_LT(warm.evaluations, r.evaluations);
 }
 
+TEST_P(MinTimeTransferTest, TrackedPeaksAreALowerBoundAndTheSearchAgreesWithoutThem) {
+  testing::Random rng(GetParam());
+  const VehicleParams v;
+  MinTimeTransferOptions options;
+  FlatBoundary a = hoverAt(rng.vector(4.0), rng.uniform(-3, 3));
+  FlatBoundary b = hoverAt(rng.vector(4.0), rng.uniform(-3, 3));
+  b.velocity = rng.vector(1.0);
+  b.acceleration = rng.vector(1.0);
+  const MinTimeTransferResult tracked = minTimeTransfer(v, a, b, options);
+  ASSERT_TRUE(tracked.feasible) << tracked.message;
+  // The peaks of the full check at T, tracked at nearby durations, never exceed the true maximum there
+  // (a full check on a 100x finer grid stands in for it: a dense check in time would miss the left
+  // limits at the knots, where forces jump): every tracked value is a sample of the violation.
+  MinTimeTransferOptions fine_options = options;
+  fine_options.samples = 100 * options.samples;
+  TransferTrajectory tr;
+  ASSERT_TRUE(tr.create(a, b, tracked.duration));
+  std::vector<ViolationPeak> peaks;
+  const double at_t = transferViolation(v, tr, options, &peaks).value;
+  ASSERT_FALSE(peaks.empty());
+  for (double scale : {0.97, 0.99, 1.0, 1.01, 1.03}) {
+    std::vector<ViolationPeak> moving = peaks;
+    ASSERT_TRUE(tr.create(a, b, scale * tracked.duration));
+    const double fine = transferViolation(v, tr, fine_options).value;
+    const double lower = trackedTransferViolation(v, tr, options, &moving);
+    EXPECT_LE(lower, fine + 1e-7) << "scale " << scale;
+    if (scale == 1.0) EXPECT_GE(lower, at_t - 1e-12);  // re-found at least where the full check put them
+  }
+  // Without tracking every check is full: the same boundary to the tolerance, with more samples.
+  options.track_peaks = false;
+  const MinTimeTransferResult untracked = minTimeTransfer(v, a, b, options);
+  ASSERT_TRUE(untracked.feasible);
+  EXPECT_NEAR(tracked.duration, untracked.duration, 4 * options.tolerance);
+  EXPECT_LE(tracked.violation, 0.0);
+}
+
 TEST(MinTimeTransfer, RepairMakesATooShortTransferPassTheDenseCheck) {
   const VehicleParams v;
   const MinTimeTransferOptions options;
@@ -76,6 +112,15 @@ TEST(MinTimeTransfer, RepairMakesATooShortTransferPassTheDenseCheck) {
   EXPECT_LE(denseTransferViolation(v, repaired.trajectory, 1e-3).value, 0.0);
   EXPECT_GT(repaired.duration, short_one.duration);
   EXPECT_LT(repaired.duration, 1.01 * good.duration);
+  // Its violation is the dense check's at its duration, and a tolerance shorter fails that check.
+  EXPECT_DOUBLE_EQ(repaired.violation, denseTransferViolation(v, repaired.trajectory, 1e-3).value);
+  TransferTrajectory shorter;
+  ASSERT_TRUE(shorter.create(a, b, repaired.duration - options.tolerance));
+  EXPECT_GT(denseTransferViolation(v, shorter, 1e-3).value, 0.0);
+  // A transfer that already passes comes back unchanged, with the dense violation.
+  const MinTimeTransferResult unchanged = repairTransfer(v, a, b, options, good, 1e-3);
+  EXPECT_EQ(unchanged.duration, good.duration);
+  EXPECT_DOUBLE_EQ(unchanged.violation, denseTransferViolation(v, good.trajectory, 1e-3).value);
 }
 
 TEST(MinTimeTransfer, InfeasibleRequestsSayWhy) {
