@@ -3,9 +3,10 @@
 // For a closure class and direction the objective is T_i(x) + T_g + T_f(x), where T_i and T_f are the
 // minimum feasible transfer durations (Alg. 2, min_time_transfer.h) to and from the closure given by
 // x = (zeta_g, xi_g, T_g[, xi_dot_g]). Infeasible points (closure rotor limits, no feasible transfer)
-// get a graded penalty, and the derivative-free NLopt Sbplx minimises it. `global` evaluates a seeded
-// grid of closures for every class and direction, then optimises locally from the best seeds of each;
-// `local` runs one optimisation from the guess (the thesis' method); `fixed` only minimises T_i, T_f.
+// get a graded penalty, and the derivative-free NLopt Sbplx minimises it. `global` first runs the
+// local optimisation from the guess, then evaluates a seeded grid of closures for every class and
+// direction and optimises locally from the best seeds of each; `local` runs one optimisation from the
+// guess (the thesis' method); `fixed` only minimises T_i, T_f. Every phase stops at the time budget.
 #include "quad_grasp_planner/grasp_planner.h"
 
 #include <algorithm>
@@ -550,20 +551,12 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     }
     if (any || req.closure_class == "vertical") candidates.push_back({ClosureClass::kVertical, 1});
     std::vector<ClosureSearch> searches;
-    std::vector<std::vector<Evaluation>> seeded(candidates.size());
-    for (size_t c = 0; c < candidates.size(); ++c) {
-      searches.emplace_back(&problem, vehicle_, options_, candidates[c].first, candidates[c].second, t_g_min);
-      // Seeds chain warm starts: neighbouring closures have similar transfer durations.
-      problem.resetWarmStart();
-      for (const ClosureParams& p : searches[c].seeds(vehicle_, t_g_min)) {
-        seeded[c].push_back(problem.evaluate(p, options_.warm_start_seeds));
-      }
-      std::sort(seeded[c].begin(), seeded[c].end(),
-                [](const Evaluation& a, const Evaluation& b) { return a.penalised < b.penalised; });
+    for (const auto& [cls, direction] : candidates) {
+      searches.emplace_back(&problem, vehicle_, options_, cls, direction, t_g_min);
     }
     // The thesis' own method, one local run from the guess, comes first: global is never worse than
     // local for the same request, even when the budget stops the exploration.
-    if (req.guess.duration > 0.0 && !problem.outOfTime()) {
+    if (req.guess.duration > 0.0) {
       for (size_t c = 0; c < candidates.size(); ++c) {
         if (candidates[c].first != req.guess.closure_class ||
             (candidates[c].first == ClosureClass::kHorizontal &&
@@ -576,6 +569,21 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
         searches[c].optimise(from, options_, &s);
         if (s == "time budget") stop = s;
       }
+    }
+    // Seed closures spread over every class/direction; the seeds chain warm starts (neighbouring
+    // closures have similar transfer durations).
+    std::vector<std::vector<Evaluation>> seeded(candidates.size());
+    for (size_t c = 0; c < candidates.size(); ++c) {
+      problem.resetWarmStart();
+      for (const ClosureParams& p : searches[c].seeds(vehicle_, t_g_min)) {
+        if (problem.outOfTime()) {
+          stop = "time budget";
+          break;
+        }
+        seeded[c].push_back(problem.evaluate(p, options_.warm_start_seeds));
+      }
+      std::sort(seeded[c].begin(), seeded[c].end(),
+                [](const Evaluation& a, const Evaluation& b) { return a.penalised < b.penalised; });
     }
     // Explore: a local run from the best seeds of every class/direction.
     for (int run = 0; run < options_.global_local_runs && !problem.outOfTime(); ++run) {
@@ -616,7 +624,8 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     std::ostringstream s;
     s << "no feasible " << toString(mode) << " plan";
     if (mode == PlanMode::kFixed) s << " for the given closure";
-    s << ": " << (chosen.why.empty() ? problem.lastFailure() : chosen.why);
+    const std::string why = chosen.why.empty() ? problem.lastFailure() : chosen.why;
+    s << ": " << (why.empty() ? "no closure evaluated" : why);
     if (stop == "time budget") s << " (stopped by the " << options_.time_budget << " s planning budget)";
     result.message = s.str();
     result.planning_time = elapsed(start);

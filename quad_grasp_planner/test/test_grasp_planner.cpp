@@ -217,6 +217,24 @@ TEST(GraspPlanner, EachPhaseIsPlannedForTheVehicleThatFliesIt) {
   EXPECT_NE(heavy.message.find("cannot hover"), std::string::npos) << heavy.message;
 }
 
+TEST(GraspPlanner, TheBudgetStopsEveryPhaseOfTheGlobalSearch) {
+  // A budget that has run out before the search starts: the guess' first evaluation is all that
+  // happens (seeds and runs check the budget), and the answer says the budget stopped it.
+  const VehicleParams v;
+  PlannerOptions options;
+  options.time_budget = 1e-9;
+  const GraspPlanner planner(v, options);
+  PlanRequest req = thesisRequest(0.0, "global");
+  const PlanResult r = planner.plan(req);
+  EXPECT_LE(r.evaluations, 2) << r.message;
+  if (r.success) {
+    expectPlanIsPhysical(v, r);
+    EXPECT_NE(r.message.find("time budget"), std::string::npos) << r.message;
+  } else {
+    EXPECT_NE(r.message.find("planning budget"), std::string::npos) << r.message;
+  }
+}
+
 TEST(GraspPlanner, UnreachableTargetFailsWithAReason) {
   const VehicleParams v;
   // Without aerodynamic drag the table 7.1 vehicle covers 900 m in under 30 s, so the transfer range
