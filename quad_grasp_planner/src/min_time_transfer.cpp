@@ -58,6 +58,36 @@ PointViolation pointViolation(const VehicleParams& v, const FlatOutput& flat) {
   return {std::max(hi - v.max_rotor_force, v.min_rotor_force - lo), lo, hi};
 }
 
+// Shrinks an (infeasible a, feasible b) bracket of g down to `tolerance` and returns its feasible end
+// (and g there through *g_end): regula falsi with the Illinois modification (g is continuous in T),
+// bisection when g is flat or saturated by a singularity.
+template <typename G>
+double shrinkBracket(double a, double fa, double b, double fb, double tolerance, G g, double* g_end = nullptr) {
+  int side = 0;
+  for (int it = 0; it < 60 && b - a > tolerance; ++it) {
+    double c = 0.5 * (a + b);
+    if (fa < kSingularViolation && fb < kSingularViolation && fa - fb > 1e-12) {
+      c = b - fb * (b - a) / (fb - fa);
+      const double guard = 0.5 * tolerance;
+      c = std::clamp(c, a + guard, b - guard);
+    }
+    const double fc = g(c);
+    if (fc <= 0.0) {
+      b = c;
+      fb = fc;
+      if (side == -1) fa *= 0.5;
+      side = -1;
+    } else {
+      a = c;
+      fa = fc;
+      if (side == 1) fb *= 0.5;
+      side = 1;
+    }
+  }
+  if (g_end != nullptr) *g_end = fb;
+  return b;
+}
+
 // The largest violation over n + 1 uniform samples and the left limits at the interior knots.
 double sampledViolation(const VehicleParams& v, const TransferTrajectory& transfer, int samples) {
   const int n = 4 * std::max(1, samples / 4);
@@ -247,32 +277,8 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
     trial.create(start, end, T);
     return trackedTransferViolation(vehicle, trial, options, &peaks);
   };
-  // Shrinks an (infeasible, feasible) bracket down to the tolerance and returns its feasible end:
-  // regula falsi with the Illinois modification (g is continuous in T), bisection when g is flat or
-  // saturated by a singularity.
   const auto bisect = [&](double a, double fa, double b, double fb) {
-    int side = 0;
-    for (int it = 0; it < 60 && b - a > options.tolerance; ++it) {
-      double c = 0.5 * (a + b);
-      if (fa < kSingularViolation && fb < kSingularViolation && fa - fb > 1e-12) {
-        c = b - fb * (b - a) / (fb - fa);
-        const double guard = 0.5 * options.tolerance;
-        c = std::clamp(c, a + guard, b - guard);
-      }
-      const double fc = g(c);
-      if (fc <= 0.0) {
-        b = c;
-        fb = fc;
-        if (side == -1) fa *= 0.5;
-        side = -1;
-      } else {
-        a = c;
-        fa = fc;
-        if (side == 1) fb *= 0.5;
-        side = 1;
-      }
-    }
-    return b;
+    return shrinkBracket(a, fa, b, fb, options.tolerance, g);
   };
 
   double best_t = t_lo, best_g = std::numeric_limits<double>::infinity();
@@ -390,7 +396,7 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
     return result;
   }
   // What the search missed is nearly always tiny (a peak it placed a hair off, micro- to milli-newtons),
-  // so step up by the tolerance first, doubling; then regula falsi (Illinois) on the dense values.
+  // so step up by the tolerance first, doubling; then shrink the bracket on the dense values.
   double infeasible = found.duration, g_infeasible = at_found, step = options.tolerance;
   double feasible = 0.0, g_feasible = 0.0;
   while (feasible == 0.0) {
@@ -410,23 +416,7 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
     }
     step *= 2.0;
   }
-  for (int side = 0, it = 0; it < 60 && feasible - infeasible > options.tolerance; ++it) {
-    double c = infeasible - g_infeasible * (feasible - infeasible) / (g_feasible - g_infeasible);
-    const double guard = 0.25 * options.tolerance;
-    c = std::clamp(c, infeasible + guard, feasible - guard);
-    const double g_c = dense(c);
-    if (g_c <= 0.0) {
-      feasible = c;
-      g_feasible = g_c;
-      if (side == -1) g_infeasible *= 0.5;
-      side = -1;
-    } else {
-      infeasible = c;
-      g_infeasible = g_c;
-      if (side == 1) g_feasible *= 0.5;
-      side = 1;
-    }
-  }
+  feasible = shrinkBracket(infeasible, g_infeasible, feasible, g_feasible, options.tolerance, dense, &g_feasible);
   result.duration = feasible;
   result.trajectory.create(start, end, feasible);
   result.violation = g_feasible;

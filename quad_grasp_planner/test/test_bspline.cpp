@@ -78,21 +78,22 @@ TEST_P(BSplineTest, InterpolatesBoundaryDerivativesAndScalesInTime) {
   }
 }
 
-TEST_P(BSplineTest, TransferInterpolatesAllFlatBoundaryConditions) {
-  testing::Random rng(GetParam());
-  FlatBoundary a, b;
-  a.position = rng.vector(5.0);
-  a.velocity = rng.vector(2.0);
-  a.acceleration = rng.vector(3.0);
-  a.jerk = rng.vector(5.0);
-  a.yaw = rng.uniform(-3, 3);
-  a.yaw_rate = rng.uniform(-1, 1);
-  b.position = rng.vector(5.0);
-  b.velocity = rng.vector(2.0);
-  b.acceleration = rng.vector(3.0);
-  b.jerk = rng.vector(5.0);
+// Boundary conditions with every derivative drawn from [-scale, scale] times 5, 2, 3, 5 (position to
+// jerk), yaw in [-3, 3] rad and yaw rate in [-1, 1] rad/s.
+FlatBoundary randomBoundary(testing::Random& rng, double scale) {
+  FlatBoundary b;
+  b.position = rng.vector(5.0 * scale);
+  b.velocity = rng.vector(2.0 * scale);
+  b.acceleration = rng.vector(3.0 * scale);
+  b.jerk = rng.vector(5.0 * scale);
   b.yaw = rng.uniform(-3, 3);
   b.yaw_rate = rng.uniform(-1, 1);
+  return b;
+}
+
+TEST_P(BSplineTest, TransferInterpolatesAllFlatBoundaryConditions) {
+  testing::Random rng(GetParam());
+  const FlatBoundary a = randomBoundary(rng, 1.0), b = randomBoundary(rng, 1.0);
   TransferTrajectory tr;
   const double T = rng.uniform(0.5, 6.0);
   std::string why;
@@ -145,17 +146,7 @@ TEST_P(BSplineTest, TransferTaylorSpansEqualTheBasisRecursion) {
   // evaluate() uses per-span Taylor coefficients; the Cox-de Boor recursion on the same control
   // points must give every derivative, on both sides of each interior knot.
   testing::Random rng(GetParam());
-  FlatBoundary a, b;
-  a.position = rng.vector(3.0);
-  a.velocity = rng.vector(1.0);
-  a.acceleration = rng.vector(2.0);
-  a.jerk = rng.vector(3.0);
-  a.yaw = rng.uniform(-3, 3);
-  a.yaw_rate = rng.uniform(-1, 1);
-  b.position = rng.vector(3.0);
-  b.velocity = rng.vector(1.0);
-  b.yaw = rng.uniform(-3, 3);
-  b.yaw_rate = rng.uniform(-1, 1);
+  const FlatBoundary a = randomBoundary(rng, 0.6), b = randomBoundary(rng, 0.6);
   const double T = rng.uniform(0.5, 5.0);
   TransferTrajectory tr;
   ASSERT_TRUE(tr.create(a, b, T));
