@@ -29,10 +29,10 @@ struct PlannerOptions {
   int local_max_evaluations = 300;   // per local optimisation
   double local_xtol = 1e-3;          // relative parameter tolerance of the local optimiser
   double local_ftol = 1e-3;          // absolute total-time tolerance of the local optimiser [s]
-  int global_local_runs = 1;         // local optimisations from the best seeds, per class/direction
+  int global_local_runs = 2;         // local optimisations from the best seeds, per class/direction
   bool warm_start_seeds = true;      // global: chain transfer warm starts through the seed grid
   nlopt::algorithm explore_algorithm = nlopt::LN_SBPLX;  // global: local runs from the seeds
-  bool polish = false;               // global: one more Sbplx run from the best closure found
+  bool polish = true;                // global: one more Sbplx run from the best closure found
   double verify_dt = 1e-3;           // independent dense check of the final plan [s]
   // Thesis-faithful configuration (benchmark reference): Nelder-Mead on T with 10 ms sampling and
   // SLSQP with finite-difference gradients, no warm starts.
