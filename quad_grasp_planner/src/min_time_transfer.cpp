@@ -363,6 +363,8 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
     result.violation = violation;
     return result;
   }
+  // The scan's least violation may be a coarse lower bound: report the full check's.
+  if (best_g >= options.refine_margin && best_g < kSingularViolation) best_g = full(best_t);
   result.feasible = false;
   result.duration = best_t;
   result.violation = best_g;

@@ -87,7 +87,9 @@ TEST_P(MinTimeTransferTest, TrackedPeaksAreALowerBoundAndTheSearchAgreesWithoutT
     const double fine = transferViolation(v, tr, fine_options).value;
     const double lower = trackedTransferViolation(v, tr, options, &moving);
     EXPECT_LE(lower, fine + 1e-7) << "scale " << scale;
-    if (scale == 1.0) EXPECT_GE(lower, at_t - 1e-12);  // re-found at least where the full check put them
+    if (scale == 1.0) {
+      EXPECT_GE(lower, at_t - 1e-12);  // re-found at least where the full check put them
+    }
   }
   // Without tracking every check is full: the same boundary to the tolerance, with more samples.
   options.track_peaks = false;
@@ -132,6 +134,11 @@ TEST(MinTimeTransfer, InfeasibleRequestsSayWhy) {
   EXPECT_FALSE(r.feasible);
   EXPECT_GT(r.violation, 0.0);
   EXPECT_NE(r.message.find("no feasible transfer duration in [0.05, 0.5] s"), std::string::npos) << r.message;
+  // The least violation it reports is the full check's at the duration it reports, not the scan's
+  // coarse lower bound.
+  TransferTrajectory at;
+  ASSERT_TRUE(at.create(hoverAt(Eigen::Vector3d::Zero(), 0), hoverAt(Eigen::Vector3d(40, 0, 0), 0), r.duration));
+  EXPECT_DOUBLE_EQ(r.violation, transferViolation(v, at, options).value);
 }
 
 INSTANTIATE_TEST_SUITE_P(Seeds, MinTimeTransferTest, ::testing::ValuesIn(testing::seeds()));
