@@ -193,8 +193,10 @@ int main(int argc, char** argv) {
   for (const auto& [key, r] : results) finalise.push_back(r.planning_time - r.search_time);
   std::printf("of which our finalisation (dense check at 1 ms, repair, sampling): median %.2f ms\n",
               1e3 * quantile(finalise, 0.5));
-  std::printf("\nglobal vs local (ours), per scenario: %d compared, global better on %d, worse on %d\n",
-              compared, global_better_than_local, global_worse);
+  if (compared > 0) {
+    std::printf("\nglobal vs local (ours), per scenario: %d compared, global better on %d, worse on %d\n",
+                compared, global_better_than_local, global_worse);
+  }
   if (reference) {
     for (const char* mode : {"fixed", "local"}) {
       std::vector<double> speedups, gains;
@@ -204,6 +206,7 @@ int main(int argc, char** argv) {
         if (a == totals.end() || b == totals.end()) continue;
         gains.push_back(b->second - a->second);
       }
+      if (gains.empty()) continue;
       const Stats& ours_stats = stats[mode];
       const Stats& ref_stats = stats[std::string(mode) + " (thesis reference)"];
       std::printf("%s: median planning-time speed-up over the thesis reference %.1fx; total time "
@@ -225,11 +228,22 @@ int main(int argc, char** argv) {
       stall_gains.push_back(ref->second - g->second);
       stall_ratios.push_back(planning[s.name + "|local (thesis reference)"] / planning[s.name + "|global"]);
     }
-    std::printf("thesis non-hovering guesses: global beats the reference's local search on %d of %d, by %+.3f s "
+    if (stalled > 0) std::printf("thesis non-hovering guesses: global beats the reference's local search on %d of %d, by %+.3f s "
                 "(median, min %+.3f s), in %.1fx less planning time (median)\n",
                 better, stalled, quantile(stall_gains, 0.5),
                 stall_gains.empty() ? NAN : *std::min_element(stall_gains.begin(), stall_gains.end()),
                 quantile(stall_ratios, 0.5));
+    int global_vs_ref = 0, global_worse_than_ref = 0;
+    for (const Scenario& s : scenarios) {
+      const auto g = totals.find(s.name + "|global"), ref = totals.find(s.name + "|local (thesis reference)");
+      if (g == totals.end() || ref == totals.end()) continue;
+      ++global_vs_ref;
+      if (g->second > ref->second + 1e-3) ++global_worse_than_ref;
+    }
+    if (global_vs_ref > 0) {
+      std::printf("global vs the reference's local search, per scenario: %d compared, worse on %d\n", global_vs_ref,
+                  global_worse_than_ref);
+    }
     // At equal total maneuver time: how long our local search takes to first hold a plan as short as
     // the reference's final one (from its anytime profile), plus our own dense check and sampling.
     std::vector<double> to_target, ratios;
@@ -246,7 +260,7 @@ int main(int argc, char** argv) {
         break;
       }
     }
-    std::printf("local, at equal total time: ours reaches the reference's total in %.2f ms (median, with its "
+    if (!ratios.empty()) std::printf("local, at equal total time: ours reaches the reference's total in %.2f ms (median, with its "
                 "dense check and sampling), %.1fx faster (median of %zu paired ratios, min %.1fx)\n",
                 1e3 * quantile(to_target, 0.5), quantile(ratios, 0.5), ratios.size(),
                 ratios.empty() ? NAN : *std::min_element(ratios.begin(), ratios.end()));

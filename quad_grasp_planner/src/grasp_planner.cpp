@@ -308,9 +308,11 @@ class ClosureSearch {
       auto* fn = static_cast<Function*>(data);
       const double f0 = fn->f(fn->context, x, fn->constraint);
       if (!grad.empty()) {
+        const ClosureSearch& search = *fn->context->self;
         for (size_t i = 0; i < x.size(); ++i) {
           std::vector<double> xh = x;
-          const double h = 1e-6 * std::max(1.0, std::abs(x[i]));
+          double h = 1e-6 * std::max(1.0, std::abs(x[i]));
+          if (x[i] + h > search.upper_[i]) h = -h;  // stay inside the bounds, as fmincon's differences do
           xh[i] += h;
           grad[i] = (fn->f(fn->context, xh, fn->constraint) - f0) / h;
         }

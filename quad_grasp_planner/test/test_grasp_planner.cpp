@@ -30,7 +30,9 @@ PlanRequest thesisRequest(double target_speed, const std::string& mode) {
   return r;
 }
 
-void expectPlanIsPhysical(const VehicleParams& v, const PlanResult& plan) {
+// repair_allowance: how much the final dense check may lengthen the plan the search found [s] (ours
+// only misses the dense check by a hair; the thesis reference checks on a 10 ms grid).
+void expectPlanIsPhysical(const VehicleParams& v, const PlanResult& plan, double repair_allowance = 0.01) {
   ASSERT_TRUE(plan.success) << plan.message;
   EXPECT_LE(plan.max_violation, 1e-6);
   ASSERT_FALSE(plan.samples.empty());
@@ -48,7 +50,7 @@ void expectPlanIsPhysical(const VehicleParams& v, const PlanResult& plan) {
   }
   EXPECT_NEAR(plan.samples.back().time, plan.totalDuration(), 1e-12);
   // The anytime profile: ever shorter plans at later times within the search, the last one the plan
-  // returned (the dense check's repair can only lengthen a transfer, by a few tolerances).
+  // returned (the dense check's repair can only lengthen a transfer).
   ASSERT_FALSE(plan.progress.empty());
   for (size_t i = 1; i < plan.progress.size(); ++i) {
     EXPECT_GE(plan.progress[i].time, plan.progress[i - 1].time);
@@ -57,7 +59,7 @@ void expectPlanIsPhysical(const VehicleParams& v, const PlanResult& plan) {
   EXPECT_LE(plan.progress.back().time, plan.search_time);
   EXPECT_LE(plan.search_time, plan.planning_time);
   EXPECT_GE(plan.totalDuration(), plan.progress.back().total - 1e-12);
-  EXPECT_LT(plan.totalDuration(), plan.progress.back().total + 0.01);
+  EXPECT_LT(plan.totalDuration(), plan.progress.back().total + repair_allowance);
   // C^3 position and C^1 yaw across both junctions.
   for (double junction : {t_g, t_end}) {
     const double eps = 1e-9;
@@ -103,6 +105,22 @@ TEST(GraspPlanner, LocalAndGlobalPlansAreFeasibleAndGlobalIsNoWorse) {
     EXPECT_LE(global.totalDuration(), local.totalDuration() + 1e-3)
         << "speed " << speed << ": global " << global.message << " / local " << local.message;
     // The target moves toward the final position: the plan is shorter (thesis 7.2).
+  }
+}
+
+TEST(GraspPlanner, TheThesisReferenceConfigurationPlansAndOurLocalSearchIsNoWorse) {
+  // The benchmark's reference (Nelder-Mead transfers on a 10 ms grid, SLSQP with finite differences)
+  // must produce a real plan, or its ratios mean nothing.
+  const VehicleParams v;
+  PlannerOptions options;
+  options.time_budget = 1e9;
+  PlannerOptions thesis = options;
+  thesis.thesis_reference = true;
+  for (double speed : {0.0, 1.0}) {
+    const PlanResult reference = GraspPlanner(v, thesis).plan(thesisRequest(speed, "local"));
+    expectPlanIsPhysical(v, reference, 0.05);
+    const PlanResult ours = GraspPlanner(v, options).plan(thesisRequest(speed, "local"));
+    EXPECT_LE(ours.totalDuration(), reference.totalDuration() + 1e-3) << "speed " << speed;
   }
 }
 
