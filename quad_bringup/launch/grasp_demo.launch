@@ -31,8 +31,6 @@
   <node name="mission" pkg="quad_bringup" type="mission" output="screen" required="$(arg mission_required)">
     <param name="scenario_file" value="$(arg scenario_file)"/>
     <param name="bag" value="$(arg bag)"/>
-    <!-- payload_mass: the model the controller uses is the one the planner plans the loaded legs with -->
-    <rosparam file="$(find quad_bringup)/config/controller.yaml" command="load"/>
   </node>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find quad_bringup)/config/grasp.rviz"/>

@@ -179,9 +179,11 @@ int main(int argc, char** argv) {
   pnh.param("start_delay", start_delay, start_delay);
   pnh.param("settle_time", settle_time, settle_time);
   pnh.param("wait_timeout", wait_timeout, wait_timeout);
-  // The controller's payload model (controller.yaml payload_mass): picks are planned to depart with it,
-  // places to arrive with it.
-  pnh.param("payload_mass", payload_mass, payload_mass);
+  // The controller's payload model: picks are planned to depart with it, places to arrive with it.
+  // ~payload_mass when set, else the base station's own parameter (one source: controller.yaml).
+  std::string controller_ns = "/quad/base_station";
+  pnh.param("controller_ns", controller_ns, controller_ns);
+  if (!pnh.getParam("payload_mass", payload_mass)) nh.param(controller_ns + "/payload_mass", payload_mass, payload_mass);
   std::vector<qgp::ScenarioGrasp> grasps;
   qgp::VehicleParams vehicle;
   if (!qgp::loadScenarioYaml(scenario_file, &grasps, &why) || !qgp::loadVehicleParams(nh, &vehicle, &why)) {
@@ -240,7 +242,7 @@ int main(int argc, char** argv) {
       !waitFor([&] { return truth.have_odom && truth.controller_ready; }, wait_timeout, "the simulator and controller")) {
     return 1;
   }
-  ROS_INFO("mission: %zu grasp(s) from %s%s%s", grasps.size(), scenario_file.c_str(),
+  ROS_INFO("mission: %zu grasp(s) from %s, payload %.3f kg%s%s", grasps.size(), scenario_file.c_str(), payload_mass,
            bag_path.empty() ? "" : ", recording ", bag_path.c_str());
 
   bool all_ok = true;
