@@ -113,10 +113,11 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
 }
 
 FlatOutput TransferTrajectory::evaluateNormalised(double s) const {
+  static_assert(kPositionDegree == 4 && kYawDegree == 2, "the Horner steps below are written out for these degrees");
   s = std::clamp(s, 0.0, 1.0);
   const int k = std::min(kPositionSpans - 1, static_cast<int>(s * kPositionSpans));
   const double u = s - double(k) / kPositionSpans;
-  const Eigen::Matrix<double, 5, 3>& c = position_taylor_[k];
+  const Eigen::Matrix<double, kPositionDegree + 1, 3>& c = position_taylor_[k];
   const int j = std::min(kYawSpans - 1, static_cast<int>(s * kYawSpans));
   const double v = s - double(j) / kYawSpans;
   const Eigen::Vector3d& a = yaw_taylor_[j];
