@@ -253,6 +253,53 @@ TEST(GraspPlanner, TheBudgetStopsEveryPhaseOfTheGlobalSearch) {
   }
 }
 
+class GraspPlannerRandomTest : public ::testing::TestWithParam<unsigned> {};
+
+TEST_P(GraspPlannerRandomTest, AnyRequestGivesAPhysicalPlanOrAReason) {
+  // Moving boundary states, random targets and guesses of either class, admissible or not: every
+  // answer is a plan within the limits or a failure that says why; never NaN, never a crash.
+  testing::Random rng(GetParam());
+  const VehicleParams v;
+  PlannerOptions options;
+  options.time_budget = 1e9;
+  const GraspPlanner planner(v, options);
+  for (int k = 0; k < 4; ++k) {
+    PlanRequest req;
+    req.initial.position = Eigen::Vector3d(0, 4, 3) + rng.vector(1.5);
+    req.initial.velocity = rng.vector(0.5);
+    req.initial.acceleration = rng.vector(0.5);
+    req.initial.yaw = rng.uniform(-3, 3);
+    req.initial.yaw_rate = rng.uniform(-0.3, 0.3);
+    req.final.position = Eigen::Vector3d(0, -4, 3) + rng.vector(1.5);
+    req.final.velocity = rng.vector(0.5);
+    req.final.yaw = rng.uniform(-3, 3);
+    req.target_position = Eigen::Vector3d(0, 0, 0.5) + rng.vector(0.5);
+    req.target_velocity = rng.vector(0.8);
+    req.target_velocity.z() = 0.0;
+    req.guess.closure_class = rng.uniform(0, 1) < 0.5 ? ClosureClass::kHorizontal : ClosureClass::kVertical;
+    req.guess.zeta = rng.uniform(-M_PI, M_PI);
+    req.guess.xi = rng.uniform(0.0, M_PI);
+    req.guess.xi_rate = rng.uniform(-1, 1);
+    req.guess.duration = rng.uniform(0.1, 0.5);
+    req.guess.direction = rng.uniform(0, 1) < 0.5 ? 1 : -1;
+    for (const char* mode : {"fixed", "local"}) {
+      req.mode = mode;
+      const PlanResult r = planner.plan(req);
+      if (r.success) {
+        expectPlanIsPhysical(v, r);
+        for (const TrajectorySample& s : r.samples) {
+          ASSERT_TRUE(s.flat.position.allFinite() && s.state.rotor_forces.allFinite()) << mode << " t = " << s.time;
+        }
+      } else {
+        EXPECT_FALSE(r.message.empty()) << mode;
+        EXPECT_TRUE(r.samples.empty()) << mode;
+      }
+    }
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Seeds, GraspPlannerRandomTest, ::testing::ValuesIn(testing::seeds()));
+
 TEST(GraspPlanner, UnreachableTargetFailsWithAReason) {
   const VehicleParams v;
   // Without aerodynamic drag the table 7.1 vehicle covers 900 m in under 30 s, so the transfer range
