@@ -58,6 +58,14 @@ PointViolation pointViolation(const VehicleParams& v, const FlatOutput& flat) {
   return {std::max(hi - v.max_rotor_force, v.min_rotor_force - lo), lo, hi};
 }
 
+// The four knot spans of a transfer in normalised time: span k is [k / 4, spanEnd(k)], where spanEnd is
+// the left limit at its right knot (snap, hence torque and rotor forces, jump at the interior knots).
+constexpr int kSpans = TransferTrajectory::kPositionSpans;
+// Uniform samples of a full check: a multiple of the span count, so the knots are samples.
+int gridSize(const MinTimeTransferOptions& options) { return kSpans * std::max(2, options.samples / kSpans); }
+double spanStart(int span) { return double(span) / kSpans; }
+double spanEnd(int span) { return double(span + 1) / kSpans - (span + 1 < kSpans ? 1e-12 : 0.0); }
+
 // Shrinks an (infeasible a, feasible b) bracket of g down to `tolerance` and returns its feasible end
 // (and g there through *g_end): regula falsi with the Illinois modification (g is continuous in T),
 // bisection when g is flat or saturated by a singularity.
@@ -90,10 +98,10 @@ double shrinkBracket(double a, double fa, double b, double fb, double tolerance,
 
 // The largest violation over n + 1 uniform samples and the left limits at the interior knots.
 double sampledViolation(const VehicleParams& v, const TransferTrajectory& transfer, int samples) {
-  const int n = 4 * std::max(1, samples / 4);
+  const int n = kSpans * std::max(1, samples / kSpans);
   double worst = -std::numeric_limits<double>::infinity();
   for (int i = 0; i <= n; ++i) worst = std::max(worst, pointViolation(v, transfer.evaluateNormalised(double(i) / n)).value);
-  for (int k = 1; k <= 3; ++k) worst = std::max(worst, pointViolation(v, transfer.evaluateNormalised(0.25 * k - 1e-12)).value);
+  for (int k = 0; k + 1 < kSpans; ++k) worst = std::max(worst, pointViolation(v, transfer.evaluateNormalised(spanEnd(k))).value);
   return worst;
 }
 
@@ -102,11 +110,11 @@ double sampledViolation(const VehicleParams& v, const TransferTrajectory& transf
 RotorViolation transferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                  const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
   if (peaks != nullptr) peaks->clear();
-  const int n = 4 * std::max(2, options.samples / 4);  // a multiple of 4: the knots are samples
+  const int n = gridSize(options);
   // Normalised sample grid: n + 1 uniform points, then the left limits at the three interior knots.
-  std::vector<double> grid(n + 4);
+  std::vector<double> grid(n + kSpans);
   for (int i = 0; i <= n; ++i) grid[i] = double(i) / n;
-  for (int k = 1; k <= 3; ++k) grid[n + k] = 0.25 * k - 1e-12;
+  for (int k = 0; k + 1 < kSpans; ++k) grid[n + 1 + k] = spanEnd(k);
   std::vector<double> values(grid.size());
   RotorViolation worst;
   worst.value = -std::numeric_limits<double>::infinity();
@@ -140,16 +148,16 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
     }
     return p.value;
   };
-  const int per_span = n / 4;
-  for (int span = 0; span < 4; ++span) {
+  const int per_span = n / kSpans;
+  for (int span = 0; span < kSpans; ++span) {
     const int i0 = span * per_span, i1 = (span + 1) * per_span;
     // Value at index i within this span: the left limit at the span's right knot.
-    const auto value = [&](int i) { return (i == i1 && span < 3) ? values[n + 1 + span] : values[i]; };
+    const auto value = [&](int i) { return (i == i1 && span + 1 < kSpans) ? values[n + 1 + span] : values[i]; };
     for (int i = i0; i <= i1; ++i) {
       double fb = value(i);
       if (fb < -options.refine_margin) continue;
       if ((i > i0 && value(i - 1) > fb) || (i < i1 && value(i + 1) > fb)) continue;
-      const double lo = double(i0) / n, hi = double(i1) / n - (span < 3 ? 1e-12 : 0.0);
+      const double lo = spanStart(span), hi = spanEnd(span);
       peak = {i == i1 ? hi : double(i) / n, span};
       peak_value = fb;
       struct Record {  // hands the refined peak to the caller however this candidate ends
@@ -200,10 +208,10 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
 
 double trackedTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                 const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
-  const double h = 0.5 / (4 * std::max(2, options.samples / 4));  // half the grid spacing
+  const double h = 0.5 / gridSize(options);  // half the grid spacing
   double worst = -std::numeric_limits<double>::infinity();
   for (ViolationPeak& peak : *peaks) {
-    const double lo = 0.25 * peak.span, hi = 0.25 * (peak.span + 1) - (peak.span < 3 ? 1e-12 : 0.0);
+    const double lo = spanStart(peak.span), hi = spanEnd(peak.span);
     const auto f = [&](double x) { return pointViolation(v, transfer.evaluateNormalised(x)).value; };
     double a = std::max(lo, peak.s - h), b = std::clamp(peak.s, lo, hi), c = std::min(hi, peak.s + h);
     double fa = f(a), fb = f(b), fc = f(c);

@@ -19,6 +19,21 @@ VehicleState stateAt(const VehicleParams& v, const PolynomialFlatTrajectory& tra
   return s;
 }
 
+// Everything the inverse map can be given, read off a forward map's state (torque included).
+InverseFlatInput inverseInputFrom(const VehicleState& s) {
+  InverseFlatInput in;
+  in.position = s.position;
+  in.velocity = s.velocity;
+  in.R_W_B = s.R_W_B;
+  in.omega_B = s.omega_B;
+  in.thrust = s.thrust;
+  in.thrust_rate = s.thrust_rate;
+  in.thrust_acceleration = s.thrust_acceleration;
+  in.has_torque = true;
+  in.torque_B = s.torque_B;
+  return in;
+}
+
 class FlatMapTest : public ::testing::TestWithParam<unsigned> {};
 
 TEST_P(FlatMapTest, AttitudeIsARotationWithTheRequestedYawAndThrustAxis) {
@@ -104,16 +119,7 @@ TEST_P(FlatMapTest, InverseMapRoundTripsNonHoverStates) {
   for (double t = 0.0; t <= 1.0; t += 0.1) {
     const FlatOutput f = traj.at(t);
     const VehicleState s = stateAt(v, traj, t);
-    InverseFlatInput in;
-    in.position = s.position;
-    in.velocity = s.velocity;
-    in.R_W_B = s.R_W_B;
-    in.omega_B = s.omega_B;
-    in.thrust = s.thrust;
-    in.thrust_rate = s.thrust_rate;
-    in.thrust_acceleration = s.thrust_acceleration;
-    in.has_torque = true;
-    in.torque_B = s.torque_B;
+    const InverseFlatInput in = inverseInputFrom(s);
     FlatOutput back;
     ASSERT_EQ(stateToFlat(v, in, &back), FlatMapStatus::kOk);
     EXPECT_TRUE(back.position.isApprox(f.position, 1e-12));
@@ -190,12 +196,7 @@ TEST(FlatMap, HoverWithAPayloadHoldsTheThrustMomentAboutTheShiftedCentreOfMass) 
   EXPECT_GT(s.rotor_forces(0), s.rotor_forces(2));
   EXPECT_GT(s.rotor_forces(1), s.rotor_forces(3));
   // The inverse map reads the same hover back.
-  InverseFlatInput in;
-  in.position = f.position;
-  in.R_W_B = s.R_W_B;
-  in.thrust = s.thrust;
-  in.has_torque = true;
-  in.torque_B = s.torque_B;
+  const InverseFlatInput in = inverseInputFrom(s);
   FlatOutput back;
   ASSERT_EQ(stateToFlat(loaded, in, &back), FlatMapStatus::kOk);
   EXPECT_LT(back.snap.norm(), 1e-9);
