@@ -5,7 +5,7 @@
 #   ./catkin_ws_setup.sh              install what is missing, build
 #   ./catkin_ws_setup.sh --test       ... then run every unit test and rostest; last line "N passed, N failed"
 #   ./catkin_ws_setup.sh --demo [roslaunch args]   ... then run the default moving-target grasp, headless
-#   options: --with-rviz (also install RViz), --skip-apt, --debug (Debug build), -j N, -h
+#   options: --with-rviz (also install RViz and Xvfb for headless snapshots), --skip-apt, --debug (Debug build), -j N, -h
 #
 # Idempotent: apt is skipped when every package is present, and the build is incremental.
 # Nothing needs to be sourced in the caller's shell; ROS logs go to ./logs (ROS_HOME).
@@ -56,8 +56,12 @@ PACKAGES=(
   libeigen3-dev libnlopt-cxx-dev libboost-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev
   # bag inspection and plots
   python3-numpy python3-matplotlib python3-yaml
+  # roslaunch's machine:= (remote launch over ssh) needs paramiko, only a Recommends of roslaunch
+  python3-paramiko
 )
-[ "$WITH_RVIZ" = 1 ] && PACKAGES+=(rviz)
+# RViz, and what rviz_snapshot needs to render a bag headless: a virtual X server, software OpenGL,
+# Pillow's X screen grab
+[ "$WITH_RVIZ" = 1 ] && PACKAGES+=(rviz xvfb libgl1-mesa-dri python3-pil)
 
 missing_packages() {
   local p

@@ -19,12 +19,18 @@ catkin_package(
 add_library(quad_bringup_core src/grasp_metrics.cpp)
 target_include_directories(quad_bringup_core PUBLIC include ${EIGEN3_INCLUDE_DIRS})
 
+# ---- the mission's ROS side: its bag recorder (latched topics recorded as latched) and RViz markers
+add_library(quad_bringup_ros src/bag_recorder.cpp src/rviz_markers.cpp)
+target_include_directories(quad_bringup_ros PUBLIC include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
+target_link_libraries(quad_bringup_ros quad_bringup_core ${catkin_LIBRARIES})
+add_dependencies(quad_bringup_ros ${catkin_EXPORTED_TARGETS})
+
 add_executable(mission src/nodes/mission.cpp)
 target_include_directories(mission PRIVATE include ${catkin_INCLUDE_DIRS})
-target_link_libraries(mission quad_bringup_core ${catkin_LIBRARIES})
+target_link_libraries(mission quad_bringup_ros ${catkin_LIBRARIES})
 add_dependencies(mission ${catkin_EXPORTED_TARGETS})
 
-catkin_install_python(PROGRAMS scripts/inspect_grasp DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/inspect_grasp scripts/rviz_snapshot DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 

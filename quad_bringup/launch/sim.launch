@@ -13,6 +13,7 @@
   <arg name="link_jitter" default="0.002"/>
   <arg name="link_drop_probability" default="0.01"/>
   <arg name="link" default="true" doc="start the radio link emulator"/>
+  <arg name="scenario_param" default="" doc="parameter holding the scenario whose initial state the vehicle starts in (the mission loads it at /scenario); the simulator waits for it; empty = initial_position/initial_yaw"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -29,6 +30,7 @@
       <param name="initial_yaw" value="$(arg initial_yaw)"/>
       <param name="duration" value="$(arg duration)"/>
       <param name="clock_rate" value="$(arg clock_rate)"/>
+      <param name="scenario_param" value="$(arg scenario_param)"/>
       <remap from="target/odom" to="/target/odom"/>
     </node>
     <node if="$(arg link)" machine="$(arg machine)" name="radio_link" pkg="quad_sim_ode" type="radio_link" output="screen">

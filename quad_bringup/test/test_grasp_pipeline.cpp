@@ -1,11 +1,26 @@
 // rostest client of the full pipeline: waits for the mission's results and asserts, per grasp, that it
 // held (pick) or released (place) the target, the ground-truth gripper-to-target error during the
 // closure, the RMS tracking error and the final hover error, against the thresholds in ~parameters.
+// Then, on the bag the mission recorded: inspect_grasp reads and plots it; `rosbag play` re-latches
+// its latched topics for a subscriber that comes late; rviz_snapshot renders it (where RViz is installed
+// and ~rviz_snapshot_dir is set).
 #include <gtest/gtest.h>
+#include <nav_msgs/Odometry.h>
+#include <nav_msgs/Path.h>
+#include <quad_grasp_msgs/GraspTrajectory.h>
 #include <quad_grasp_msgs/MissionResult.h>
-#include <ros/ros.h>
-
+#include <quad_grasp_msgs/PlanGrasp.h>
 #include <ros/package.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
+#include <tf2_msgs/TFMessage.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <algorithm>
+#include <atomic>
+#include <csignal>
+#include <functional>
 
 #include <cstdlib>
 #include <fstream>
@@ -90,6 +105,118 @@ TEST(GraspPipeline, TheRecordedBagIsReadAndPlottedByInspectGrasp) {
     char magic[4] = {0, 0, 0, 0};
     f.read(magic, 4);
     EXPECT_EQ(std::string(magic + 1, 3), "PNG") << png;
+  }
+}
+
+// Waits on `condition` (polled) for at most `wall_timeout` seconds.
+bool waitUntil(const std::function<bool()>& condition, double wall_timeout) {
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wall_timeout);
+  while (!condition()) {
+    if (ros::WallTime::now() > give_up) return false;
+    ros::WallDuration(0.02).sleep();
+  }
+  return true;
+}
+
+// Bag time of the last message on `topic`; 0 when there is none.
+double lastBagTime(const std::string& path, const std::string& topic) {
+  rosbag::Bag bag(path, rosbag::bagmode::Read);
+  double last = 0.0;
+  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(topic))) last = m.getTime().toSec();
+  return last;
+}
+
+TEST(GraspPipeline, TheBagReplaysItsLatchedTopicsToALateSubscriber) {
+  // The README's replay: `rosbag play` first, RViz (or any tool) after it. The plan, the markers, the
+  // trajectory and /tf_static are published once each, early in the bag; the late subscriber only gets
+  // them if the bag recorded them as latched. Played under /replay: the live pipeline keeps running.
+  ros::NodeHandle nh, pnh("~");
+  std::string bag;
+  int grasps = 1;
+  pnh.param("bag", bag, bag);
+  pnh.param("grasps", grasps, grasps);
+  ASSERT_FALSE(bag.empty()) << "~bag not set";
+  double latest_latched = 0.0;
+  for (const char* topic : {"/mission/markers", "/mission/plan", "/quad/trajectory", "/tf_static"}) {
+    latest_latched = std::max(latest_latched, lastBagTime(bag, topic));
+  }
+  ASSERT_GT(latest_latched, 0.0) << "no latched topic in " << bag;
+  std::atomic<double> replayed{0.0};
+  ros::Subscriber clock_of_replay = nh.subscribe<nav_msgs::Odometry>(
+      "/replay/quad/ground_truth/odom", 10, [&](const nav_msgs::Odometry::ConstPtr& m) { replayed = m->header.stamp.toSec(); });
+  const std::string pidfile = bag + ".replay.pid";
+  const std::string play = "setsid rosbag play -q -p /replay " + bag + " > " + bag + ".replay.log 2>&1 < /dev/null & echo $! > " + pidfile;
+  ASSERT_EQ(std::system(play.c_str()), 0) << play;
+  const auto stopReplay = [&] {
+    std::ifstream f(pidfile);
+    int pid = 0;
+    if (f >> pid && pid > 0) ::kill(-pid, SIGINT);  // the whole session: the rosbag wrapper and its player
+  };
+  // Late: subscribe once the replay has moved 1 s past the last latched message.
+  const bool past = waitUntil([&] { return replayed > latest_latched + 1.0; }, 60.0);
+  if (!past) stopReplay();
+  ASSERT_TRUE(past) << "the replay did not pass bag time " << latest_latched + 1.0 << " (reached " << replayed << ")";
+  std::mutex mutex;
+  visualization_msgs::MarkerArray markers;
+  tf2_msgs::TFMessage tf_static;
+  std::atomic<int> got_markers{0}, got_tf_static{0}, got_trajectory{0}, got_plan{0}, got_flown{0};
+  auto s1 = nh.subscribe<visualization_msgs::MarkerArray>("/replay/mission/markers", 1, [&](const auto& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    markers = *m;
+    ++got_markers;
+  });
+  auto s2 = nh.subscribe<tf2_msgs::TFMessage>("/replay/tf_static", 1, [&](const auto& m) {
+    std::lock_guard<std::mutex> lock(mutex);
+    tf_static = *m;
+    ++got_tf_static;
+  });
+  auto s3 = nh.subscribe<quad_grasp_msgs::GraspTrajectory>("/replay/quad/trajectory", 1, [&](const auto&) { ++got_trajectory; });
+  auto s4 = nh.subscribe<quad_grasp_msgs::PlanGraspResponse>("/replay/mission/plan", 1, [&](const auto&) { ++got_plan; });
+  auto s5 = nh.subscribe<nav_msgs::Path>("/replay/mission/flown_path", 1, [&](const auto&) { ++got_flown; });
+  waitUntil([&] { return got_markers && got_tf_static && got_trajectory && got_plan && got_flown; }, 10.0);
+  stopReplay();
+  EXPECT_GT(got_markers, 0) << "/mission/markers did not reach a late subscriber";
+  EXPECT_GT(got_tf_static, 0) << "/tf_static did not reach a late subscriber";
+  EXPECT_GT(got_trajectory, 0) << "/quad/trajectory did not reach a late subscriber";
+  EXPECT_GT(got_plan, 0) << "/mission/plan did not reach a late subscriber";
+  EXPECT_GT(got_flown, 0) << "/mission/flown_path did not reach a late subscriber";
+  std::lock_guard<std::mutex> lock(mutex);
+  // The one latched marker message holds every grasp's plan and the vehicle and target models.
+  int paths = 0, vehicle = 0, target = 0;
+  for (const auto& m : markers.markers) {
+    paths += m.ns == "planned_path";
+    vehicle += m.ns == "vehicle" && m.frame_locked;
+    target += m.ns == "target" && m.frame_locked;
+  }
+  EXPECT_EQ(paths, grasps) << "planned paths in the late subscriber's marker array";
+  EXPECT_GT(vehicle, 0) << "vehicle model markers (frame-locked)";
+  EXPECT_EQ(target, 1) << "target model marker (frame-locked)";
+  bool gripper_frame = false;
+  for (const auto& t : tf_static.transforms) gripper_frame |= t.child_frame_id == "quad/gripper";
+  EXPECT_TRUE(gripper_frame) << "/tf_static holds quad/base_link -> quad/gripper";
+}
+
+TEST(GraspPipeline, RvizRendersTheReplayedBag) {
+  ros::NodeHandle pnh("~");
+  std::string bag, out;
+  int grasps = 1;
+  pnh.param("bag", bag, bag);
+  pnh.param("grasps", grasps, grasps);
+  if (!pnh.getParam("rviz_snapshot_dir", out) || out.empty()) GTEST_SKIP() << "~rviz_snapshot_dir not set for this scenario";
+  if (std::system("command -v rviz > /dev/null && command -v Xvfb > /dev/null") != 0) {
+    GTEST_SKIP() << "RViz or Xvfb is not installed (./catkin_ws_setup.sh --with-rviz): snapshot not rendered";
+  }
+  const std::string pkg = ros::package::getPath("quad_bringup");
+  const std::string command = "/usr/bin/python3 " + pkg + "/scripts/rviz_snapshot " + bag + " --out " + out + " > " + out +
+                              ".txt 2>&1 && /usr/bin/python3 " + pkg + "/test/check_snapshot.py " + out + "/*_rviz.png >> " +
+                              out + ".txt 2>&1";
+  const int status = std::system(command.c_str());
+  std::ifstream report(out + ".txt");
+  const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(status, 0) << text;
+  for (int k = 1; k <= grasps; ++k) {
+    std::ifstream png(out + "/grasp_" + std::to_string(k) + "_rviz.png");
+    EXPECT_TRUE(png.good()) << "snapshot of grasp " << k << "\n" << text;
   }
 }
 

@@ -25,6 +25,11 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   // the physics needs that step as it is, so the lead-lag restarts instead of amplifying it.
   if (command.payload_mass != command_.payload_mass) have_filtered_ = false;
   command_ = command;
+  // A command cannot arrive before the motion-capture instant it was computed from. Before the first
+  // IMU sample the loop's own clock is unknown (the node passes 0), and on a host that sees the IMU
+  // stream later than the first packets a command stamped against 0 would already be seconds old:
+  // a false FAILSAFE at start-up.
+  now = std::max(now, measurement_time);
   command_time_ = now;
   // The command carries K_R e_R plus, with a payload, the thrust moment about the shifted centre of mass.
   kr_ = gains_.kr;

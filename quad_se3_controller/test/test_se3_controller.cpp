@@ -203,6 +203,24 @@ TEST(OnboardController, LatencyCompensationBringsOnlyTheMeasuredAttitudeToThePre
   EXPECT_LT((out.forces - f).norm(), 0.02 * gains.kr.x() * latency) << out.forces.transpose() << " vs " << f.transpose();
 }
 
+TEST(OnboardController, ACommandBeforeTheFirstImuSampleIsNotStale) {
+  // Split across hosts, the first packets can beat the first IMU sample: the node then knows no time
+  // yet and reports the receipt at 0. The command was computed from a pose measured at 5 s, so when the
+  // IMU stream starts 10 ms later the loop tracks it instead of entering the failsafe.
+  const VehicleParams v;
+  OnboardController onboard(v, ControllerGains(), OnboardParams());
+  AttitudeCommand cmd;
+  cmd.thrust = v.mass * v.gravity;
+  const double measured_at = 5.0;
+  onboard.commandReceived(0.0, cmd, Eigen::Quaterniond::Identity(), measured_at);
+  const OnboardOutput out = onboard.update(measured_at + 0.01, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+  EXPECT_EQ(out.mode, OnboardMode::kTracking) << "command age " << out.command_age << " s";
+  EXPECT_NEAR(out.command_age, 0.01, 1e-9);
+  // And a link that then stays silent still ends in the failsafe after the timeout.
+  const OnboardOutput later = onboard.update(measured_at + 0.5, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+  EXPECT_EQ(later.mode, OnboardMode::kFailsafe);
+}
+
 TEST(ReferenceTrajectory, SmoothedSnapIsExactWhereConstantAndRampsAcrossAStep) {
   // x(t) = s(t) t^4 / 24 with snap s = 1 before t = 1 and 3 after, jerk continuous: sampled at 1 ms.
   std::vector<ReferenceSample> samples;

@@ -17,7 +17,6 @@
 #include <quad_grasp_msgs/SetTarget.h>
 #include <quad_grasp_msgs/TrackingReference.h>
 #include <ros/ros.h>
-#include <rosbag/bag.h>
 #include <sensor_msgs/Imu.h>
 #include <tf2_msgs/TFMessage.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -26,7 +25,9 @@
 #include <memory>
 #include <mutex>
 
+#include "quad_bringup/bag_recorder.h"
 #include "quad_bringup/grasp_metrics.h"
+#include "quad_bringup/rviz_markers.h"
 #include "quad_grasp_planner/ros_conversions.h"
 #include "quad_grasp_planner/scenario_io.h"
 #include "quad_se3_controller/ros_conversions.h"
@@ -35,55 +36,6 @@ namespace qgp = quad_grasp_planner;
 namespace qsc = quad_se3_controller;
 
 namespace {
-
-class Recorder {
- public:
-  explicit Recorder(const std::string& path) {
-    if (!path.empty()) {
-      bag_.open(path, rosbag::bagmode::Write);
-      open_ = true;
-    }
-  }
-  ~Recorder() { close(); }
-  template <class M>
-  void write(const std::string& topic, const ros::Time& stamp, const M& msg) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (!open_) return;
-    try {
-      bag_.write(topic, stamp.isZero() ? ros::TIME_MIN : stamp, msg);
-    } catch (const rosbag::BagException& e) {
-      ROS_ERROR_THROTTLE(1.0, "mission: bag write on %s failed: %s", topic.c_str(), e.what());
-    }
-  }
-  template <class M>
-  void record(ros::NodeHandle& nh, const std::string& topic, std::function<void(const M&)> also = nullptr) {
-    subscribers_.push_back(nh.subscribe<M>(
-        topic, 2000,
-        [this, topic, also](const typename M::ConstPtr& m) {
-          write(topic, ros::Time::now(), *m);
-          if (also) also(*m);
-        },
-        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay()));
-  }
-  void close() {
-    for (ros::Subscriber& s : subscribers_) s.shutdown();  // waits for callbacks in flight: not under the lock
-    std::lock_guard<std::mutex> lock(mutex_);
-    if (open_) {
-      try {
-        bag_.close();
-      } catch (const rosbag::BagException& e) {
-        ROS_ERROR("mission: closing the bag failed: %s", e.what());
-      }
-    }
-    open_ = false;
-  }
-
- private:
-  rosbag::Bag bag_;
-  bool open_ = false;
-  std::mutex mutex_;
-  std::vector<ros::Subscriber> subscribers_;
-};
 
 struct Truth {
   std::mutex mutex;
@@ -105,66 +57,6 @@ bool waitFor(const std::function<bool()>& condition, double wall_timeout, const 
     ros::WallDuration(0.01).sleep();
   }
   return ros::ok();
-}
-
-// RViz markers of a plan: the planned path, the gripper's arc during the closure, the full closure
-// circle at the meeting instant, the planned target path and the meeting point.
-visualization_msgs::MarkerArray planMarkers(const quad_grasp_msgs::PlanGrasp::Response& plan, int grasp,
-                                            double rho) {
-  visualization_msgs::MarkerArray out;
-  const auto line = [&](int id, const std::string& ns, float r, float g, float b, double width) {
-    visualization_msgs::Marker m;
-    m.header.frame_id = "world";
-    m.ns = ns;
-    m.id = 10 * grasp + id;
-    m.type = visualization_msgs::Marker::LINE_STRIP;
-    m.action = visualization_msgs::Marker::ADD;
-    m.pose.orientation.w = 1.0;
-    m.scale.x = width;
-    m.color.r = r;
-    m.color.g = g;
-    m.color.b = b;
-    m.color.a = 1.0;
-    return m;
-  };
-  visualization_msgs::Marker path = line(0, "planned_path", 0.1, 0.4, 1.0, 0.02);
-  visualization_msgs::Marker arc = line(1, "closure_arc", 1.0, 0.5, 0.0, 0.03);
-  visualization_msgs::Marker target_path = line(2, "target_path", 0.8, 0.1, 0.1, 0.01);
-  for (const auto& p : plan.trajectory.points) {
-    path.points.push_back(p.position);
-    target_path.points.push_back(p.target_position);
-    if (p.phase == quad_grasp_msgs::TrajectoryPoint::PHASE_GRASP) arc.points.push_back(p.gripper_position);
-  }
-  // The circle the centre of mass describes about the target (thesis 6.1 / 6.2), at t_g.
-  visualization_msgs::Marker circle = line(3, "closure_circle", 0.2, 0.9, 0.2, 0.01);
-  const auto& c = plan.closure;
-  geometry_msgs::Point meeting;
-  for (const auto& p : plan.trajectory.points) {
-    if (p.phase == quad_grasp_msgs::TrajectoryPoint::PHASE_GRASP) {
-      meeting = p.target_position;
-      break;
-    }
-  }
-  for (int k = 0; k <= 72; ++k) {
-    const double a = 2.0 * M_PI * k / 72.0;
-    Eigen::Vector3d r;
-    if (c.closure_class == "horizontal") {
-      r = Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(rho * std::sin(c.xi), 0.0, rho * std::cos(c.xi));
-    } else {
-      r = Eigen::AngleAxisd(c.zeta, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(rho * std::sin(a), 0.0, rho * std::cos(a));
-    }
-    geometry_msgs::Point q;
-    q.x = meeting.x + r.x();
-    q.y = meeting.y + r.y();
-    q.z = meeting.z + r.z();
-    circle.points.push_back(q);
-  }
-  visualization_msgs::Marker sphere = line(4, "meeting_point", 1.0, 0.0, 0.0, 0.08);
-  sphere.type = visualization_msgs::Marker::SPHERE;
-  sphere.pose.position = meeting;
-  sphere.scale.y = sphere.scale.z = 0.08;
-  out.markers = {path, arc, target_path, circle, sphere};
-  return out;
 }
 
 }  // namespace
@@ -193,7 +85,7 @@ int main(int argc, char** argv) {
   ros::AsyncSpinner spinner(2);
   spinner.start();
 
-  Recorder bag(bag_path);
+  quad_bringup::BagRecorder bag(bag_path);
   Truth truth;
   const Eigen::Vector3d r_g_b = vehicle.gripperOffsetBody();
   bag.record<nav_msgs::Odometry>(nh, "/quad/ground_truth/odom", [&](const nav_msgs::Odometry& m) {
@@ -233,6 +125,33 @@ int main(int argc, char** argv) {
   ros::Publisher traj_pub = nh.advertise<quad_grasp_msgs::GraspTrajectory>("/quad/trajectory", 1, true);
   ros::Publisher result_pub = nh.advertise<quad_grasp_msgs::MissionResult>("/mission/result", 10, true);
   ros::Publisher marker_pub = nh.advertise<visualization_msgs::MarkerArray>("/mission/markers", 10, true);
+  ros::Publisher flown_pub = nh.advertise<nav_msgs::Path>("/mission/flown_path", 1, true);
+  ros::Publisher flown_gripper_pub = nh.advertise<nav_msgs::Path>("/mission/flown_gripper_path", 1, true);
+  // RViz: the vehicle and target models (frame-locked to tf) and, below, every plan so far, in one
+  // latched array (a latched topic keeps only its last message).
+  visualization_msgs::MarkerArray markers = quad_bringup::vehicleMarkers(vehicle, "quad/base_link", "target");
+  const auto publishMarkers = [&] {
+    marker_pub.publish(markers);
+    bag.writeLatched("/mission/markers", ros::Time::now(), markers);
+  };
+  // The flown paths of body and gripper (ground truth), 5 Hz of sim time, 20 Hz samples.
+  ros::Timer flown_timer = nh.createTimer(ros::Duration(0.2), [&](const ros::TimerEvent&) {
+    std::vector<quad_bringup::TimedPoint> body, gripper;
+    {
+      std::lock_guard<std::mutex> lock(truth.mutex);
+      body = truth.body;
+      for (size_t k = 0; k < truth.body.size(); ++k) {
+        gripper.push_back({truth.body[k].t, truth.body[k].value + truth.attitude[k] * r_g_b});
+      }
+    }
+    if (body.empty()) return;
+    const nav_msgs::Path flown = quad_bringup::pathMsg(body, 0.05, "world");
+    const nav_msgs::Path flown_gripper = quad_bringup::pathMsg(gripper, 0.05, "world");
+    flown_pub.publish(flown);
+    flown_gripper_pub.publish(flown_gripper);
+    bag.writeLatched("/mission/flown_path", ros::Time::now(), flown);
+    bag.writeLatched("/mission/flown_gripper_path", ros::Time::now(), flown_gripper);
+  });
   ros::ServiceClient planner = nh.serviceClient<quad_grasp_msgs::PlanGrasp>("/plan_grasp");
   ros::ServiceClient set_target = nh.serviceClient<quad_grasp_msgs::SetTarget>("/quad/sim/set_target");
 
@@ -244,6 +163,7 @@ int main(int argc, char** argv) {
   }
   ROS_INFO("mission: %zu grasp(s) from %s, payload %.3f kg%s%s", grasps.size(), scenario_file.c_str(), payload_mass,
            bag_path.empty() ? "" : ", recording ", bag_path.c_str());
+  publishMarkers();
 
   bool all_ok = true;
   qgp::FlatBoundary previous_final;
@@ -276,10 +196,10 @@ int main(int argc, char** argv) {
       all_ok = false;
       break;
     }
-    bag.write("/mission/plan", ros::Time::now(), srv.response);
-    const visualization_msgs::MarkerArray markers = planMarkers(srv.response, static_cast<int>(i), vehicle.gripper_radius);
-    marker_pub.publish(markers);
-    bag.write("/mission/markers", ros::Time::now(), markers);
+    bag.writeLatched("/mission/plan", ros::Time::now(), srv.response);
+    const auto plan_markers = quad_bringup::planMarkers(srv.response, static_cast<int>(i), vehicle.gripper_radius);
+    markers.markers.insert(markers.markers.end(), plan_markers.markers.begin(), plan_markers.markers.end());
+    publishMarkers();
     quad_grasp_msgs::GraspTrajectory traj = srv.response.trajectory;
     const double t0 = ros::Time::now().toSec() + start_delay;
     traj.header.stamp = ros::Time(t0);
@@ -344,12 +264,13 @@ int main(int argc, char** argv) {
     result.message = line;
     result.header.stamp = ros::Time::now();
     result_pub.publish(result);
-    bag.write("/mission/result", ros::Time::now(), result);
+    bag.writeLatched("/mission/result", ros::Time::now(), result);
     std::printf("%s\n", line);
     std::fflush(stdout);
     all_ok = all_ok && result.success;
     previous_final = g.request.final;
   }
+  flown_timer.stop();
   bag.close();
   if (!bag_path.empty()) std::printf("mission: bag written to %s\n", bag_path.c_str());
   std::printf("mission: %s\n", all_ok ? "all grasps succeeded" : "FAILED");

@@ -91,6 +91,15 @@ int main(int argc, char** argv) {
   std::string scenario_param;
   pnh.param("scenario_param", scenario_param, scenario_param);
   if (!scenario_param.empty()) {
+    // Split across hosts, the base-station host's launch loads the scenario: wait for it to arrive.
+    double scenario_wait = 120.0;
+    pnh.param("scenario_wait", scenario_wait, scenario_wait);
+    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(scenario_wait);
+    if (!nh.hasParam(scenario_param)) {
+      ROS_INFO("quad_sim: waiting up to %.0f s for the scenario at %s (the mission's launch loads it)", scenario_wait,
+               scenario_param.c_str());
+    }
+    while (ros::ok() && !nh.hasParam(scenario_param) && ros::WallTime::now() < give_up) ros::WallDuration(0.1).sleep();
     XmlRpc::XmlRpcValue scenario;
     if (!nh.getParam(scenario_param, scenario) || scenario.getType() != XmlRpc::XmlRpcValue::TypeStruct) {
       ROS_FATAL("quad_sim: no scenario map at %s", scenario_param.c_str());

@@ -1,0 +1,83 @@
+// The mission's bag recorder. Records what it subscribes to with each publisher's own connection
+// header (as `rosbag record` does), so a latched publisher (/tf_static, /quad/trajectory) is recorded as
+// latched, and writes the mission's own messages (plan, markers, result) under a latched header of this
+// node. `rosbag play` then re-latches them: an RViz or a tool started after the replay reached them
+// still receives them.
+#pragma once
+
+#include <ros/message_traits.h>
+#include <ros/ros.h>
+#include <rosbag/bag.h>
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+namespace quad_bringup {
+
+// The connection header a latched publisher of M in this node would send.
+template <class M>
+boost::shared_ptr<ros::M_string> latchedConnectionHeader() {
+  auto header = boost::make_shared<ros::M_string>();
+  (*header)["callerid"] = ros::this_node::getName();
+  (*header)["latching"] = "1";
+  (*header)["type"] = ros::message_traits::datatype<M>();
+  (*header)["md5sum"] = ros::message_traits::md5sum<M>();
+  (*header)["message_definition"] = ros::message_traits::definition<M>();
+  return header;
+}
+
+class BagRecorder {
+ public:
+  // An empty path records nothing (every call is then a no-op).
+  explicit BagRecorder(const std::string& path);
+  ~BagRecorder() { close(); }
+  BagRecorder(const BagRecorder&) = delete;
+  BagRecorder& operator=(const BagRecorder&) = delete;
+
+  // Subscribes to `topic` and records every message at its receipt (sim) time with its publisher's
+  // connection header; `also` (optional) sees each message too.
+  template <class M>
+  void record(ros::NodeHandle& nh, const std::string& topic, std::function<void(const M&)> also = nullptr) {
+    ros::SubscribeOptions options;
+    options.template initByFullCallbackType<const ros::MessageEvent<M const>&>(
+        topic, 2000, [this, topic, also](const ros::MessageEvent<M const>& event) {
+          write(topic, ros::Time::now(), *event.getConstMessage(), event.getConnectionHeaderPtr());
+          if (also) also(*event.getConstMessage());
+        });
+    options.transport_hints = ros::TransportHints().tcpNoDelay();
+    subscribers_.push_back(nh.subscribe(options));
+  }
+
+  // Records a message this node publishes latched (a replay re-latches it).
+  template <class M>
+  void writeLatched(const std::string& topic, const ros::Time& stamp, const M& msg) {
+    write(topic, stamp, msg, latchedConnectionHeader<M>());
+  }
+
+  // Stops the subscriptions (waiting for callbacks in flight) and closes the bag; idempotent.
+  void close();
+
+ private:
+  template <class M>
+  void write(const std::string& topic, const ros::Time& stamp, const M& msg,
+             const boost::shared_ptr<ros::M_string>& header) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!open_) return;
+    try {
+      bag_.write(topic, stamp.isZero() ? ros::TIME_MIN : stamp, msg, header);
+    } catch (const rosbag::BagException& e) {
+      ROS_ERROR_THROTTLE(1.0, "mission: bag write on %s failed: %s", topic.c_str(), e.what());
+    }
+  }
+
+  rosbag::Bag bag_;
+  bool open_ = false;
+  std::mutex mutex_;
+  std::vector<ros::Subscriber> subscribers_;
+};
+
+}  // namespace quad_bringup

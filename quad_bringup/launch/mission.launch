@@ -1,0 +1,19 @@
+<!-- The mission on the base-station host: loads the scenario onto the master (/scenario, where the
+     simulator reads its initial state: sim.launch scenario_param:=/scenario) and flies it: plans,
+     sends the trajectory, measures, records the bag, prints one line per grasp. -->
+<launch>
+  <arg name="scenario" default="default" doc="name in quad_bringup/scenarios/ or a YAML path"/>
+  <arg name="bag" default="$(optenv ROS_HOME /tmp)/grasp_demo.bag" doc="bag the mission records"/>
+  <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
+  <arg name="machine" default="localhost"/>
+  <arg name="scenario_file" value="$(eval arg('scenario') if arg('scenario').endswith('.yaml') else find('quad_bringup') + '/scenarios/' + arg('scenario') + '.yaml')"/>
+  <machine name="localhost" address="127.0.0.1" default="true"/>
+
+  <param name="/use_sim_time" value="true"/>
+  <rosparam file="$(arg scenario_file)" command="load" ns="/scenario"/>
+  <node machine="$(arg machine)" name="mission" pkg="quad_bringup" type="mission" output="screen"
+        required="$(arg mission_required)">
+    <param name="scenario_file" value="$(arg scenario_file)"/>
+    <param name="bag" value="$(arg bag)"/>
+  </node>
+</launch>
