@@ -43,6 +43,12 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_closed_loop ${quad_grasp_planner_LIBRARIES} ${quad_se3_controller_LIBRARIES}
     ${quad_sim_ode_LIBRARIES} gtest_main)
 
+  # The README's split across three hosts, in network namespaces (root only; skipped elsewhere).
+  catkin_add_gtest(test_split_hosts test/test_split_hosts.cpp)
+  target_link_libraries(test_split_hosts gtest_main)
+  target_compile_definitions(test_split_hosts PRIVATE
+    SPLIT_HOSTS_SCRIPT="${CMAKE_CURRENT_SOURCE_DIR}/scripts/split_hosts_demo")
+
   # rostests: the whole suite, headless, with real nodes and a real master
   add_rostest_gtest(test_plan_grasp_service test/plan_grasp_service.test test/test_plan_grasp_service.cpp)
   target_include_directories(test_plan_grasp_service PRIVATE ${catkin_INCLUDE_DIRS})
