@@ -9,6 +9,7 @@
 #include <nav_msgs/Path.h>
 #include <quad_grasp_msgs/GraspTrajectory.h>
 #include <quad_grasp_msgs/MissionResult.h>
+#include <quad_grasp_msgs/OnboardStatus.h>
 #include <quad_grasp_msgs/PlanGrasp.h>
 #include <ros/package.h>
 #include <ros/ros.h>
@@ -124,6 +125,28 @@ double lastBagTime(const std::string& path, const std::string& topic) {
   double last = 0.0;
   for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(topic))) last = m.getTime().toSec();
   return last;
+}
+
+TEST(GraspPipeline, TheOnboardLoopNeverEnteredItsFailsafe) {
+  // A nominal flight, start-up included: the onboard status (latched, sent on every mode change) never
+  // says FAILSAFE in the bag.
+  ros::NodeHandle pnh("~");
+  std::string bag;
+  pnh.param("bag", bag, bag);
+  ASSERT_FALSE(bag.empty()) << "~bag not set";
+  rosbag::Bag b(bag, rosbag::bagmode::Read);
+  int tracking = 0, failsafe = 0;
+  double first_failsafe = -1.0;
+  for (const rosbag::MessageInstance& m : rosbag::View(b, rosbag::TopicQuery("/quad/onboard/status"))) {
+    const auto status = m.instantiate<quad_grasp_msgs::OnboardStatus>();
+    if (!status) continue;
+    tracking += status->mode == quad_grasp_msgs::OnboardStatus::MODE_TRACKING;
+    if (status->mode == quad_grasp_msgs::OnboardStatus::MODE_FAILSAFE) {
+      if (failsafe++ == 0) first_failsafe = status->header.stamp.toSec();
+    }
+  }
+  EXPECT_GT(tracking, 0) << "no TRACKING status in " << bag;
+  EXPECT_EQ(failsafe, 0) << "FAILSAFE statuses in " << bag << ", the first at t = " << first_failsafe << " s";
 }
 
 TEST(GraspPipeline, TheBagReplaysItsLatchedTopicsToALateSubscriber) {
