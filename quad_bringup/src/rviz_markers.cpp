@@ -3,8 +3,12 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
+#include "quad_grasp_planner/ros_conversions.h"
+
 namespace quad_bringup {
 namespace {
+
+using quad_grasp_planner::toPointMsg;
 
 visualization_msgs::Marker marker(const std::string& frame, const std::string& ns, int id, int type, float r,
                                   float g, float b, float a = 1.0f) {
@@ -21,14 +25,6 @@ visualization_msgs::Marker marker(const std::string& frame, const std::string& n
   m.color.b = b;
   m.color.a = a;
   return m;
-}
-
-geometry_msgs::Point point(const Eigen::Vector3d& v) {
-  geometry_msgs::Point p;
-  p.x = v.x();
-  p.y = v.y();
-  p.z = v.z();
-  return p;
 }
 
 }  // namespace
@@ -67,7 +63,7 @@ visualization_msgs::MarkerArray planMarkers(const quad_grasp_msgs::PlanGrasp::Re
     } else {
       r = Eigen::AngleAxisd(c.zeta, Eigen::Vector3d::UnitZ()) * Eigen::Vector3d(rho * std::sin(a), 0.0, rho * std::cos(a));
     }
-    circle.points.push_back(point(Eigen::Vector3d(meeting.x, meeting.y, meeting.z) + r));
+    circle.points.push_back(toPointMsg(Eigen::Vector3d(meeting.x, meeting.y, meeting.z) + r));
   }
   Marker sphere = marker("world", "meeting_point", 10 * grasp + 4, Marker::SPHERE, 1.0, 0.0, 0.0, 0.8);
   sphere.pose.position = meeting;
@@ -93,8 +89,8 @@ visualization_msgs::MarkerArray vehicleMarkers(const quad_grasp_planner::Vehicle
   Marker arms = marker(body_frame, "vehicle", 1, Marker::LINE_LIST, 0.15, 0.15, 0.15);
   arms.scale.x = 0.025;
   for (const Eigen::Vector3d& tip : {Eigen::Vector3d(l, 0, 0), Eigen::Vector3d(0, l, 0)}) {
-    arms.points.push_back(point(tip));
-    arms.points.push_back(point(-tip));
+    arms.points.push_back(toPointMsg(tip));
+    arms.points.push_back(toPointMsg(-tip));
   }
   add(arms);
   // Rotor i at +x, +y, -x, -y (DESIGN.md section 2); rotor 1 (front) in red.
@@ -102,7 +98,7 @@ visualization_msgs::MarkerArray vehicleMarkers(const quad_grasp_planner::Vehicle
   for (int i = 0; i < 4; ++i) {
     Marker disc = marker(body_frame, "vehicle", 2 + i, Marker::CYLINDER, i == 0 ? 0.9 : 0.6, i == 0 ? 0.2 : 0.6,
                          i == 0 ? 0.2 : 0.65, 0.6);
-    disc.pose.position = point(rotors[i]);
+    disc.pose.position = toPointMsg(rotors[i]);
     disc.scale.x = disc.scale.y = 0.22;
     disc.scale.z = 0.01;
     add(disc);
@@ -111,10 +107,10 @@ visualization_msgs::MarkerArray vehicleMarkers(const quad_grasp_planner::Vehicle
   const Eigen::Vector3d r_g = vehicle.gripperOffsetBody();
   Marker arm = marker(body_frame, "gripper", 0, Marker::LINE_LIST, 0.85, 0.75, 0.2);
   arm.scale.x = 0.02;
-  arm.points = {point(Eigen::Vector3d::Zero()), point(r_g)};
+  arm.points = {toPointMsg(Eigen::Vector3d::Zero()), toPointMsg(r_g)};
   add(arm);
   Marker claw = marker(body_frame, "gripper", 1, Marker::SPHERE, 0.95, 0.8, 0.1);
-  claw.pose.position = point(r_g);
+  claw.pose.position = toPointMsg(r_g);
   claw.scale.x = claw.scale.y = claw.scale.z = 0.07;
   add(claw);
   Marker object = marker(target_frame, "target", 0, Marker::CUBE, 0.9, 0.3, 0.1);
@@ -133,7 +129,7 @@ nav_msgs::Path pathMsg(const std::vector<TimedPoint>& samples, double spacing, c
     geometry_msgs::PoseStamped pose;
     pose.header.frame_id = frame;
     pose.header.stamp.fromSec(samples[k].t);
-    pose.pose.position = point(samples[k].value);
+    pose.pose.position = toPointMsg(samples[k].value);
     pose.pose.orientation.w = 1.0;
     path.poses.push_back(pose);
   }
