@@ -30,6 +30,19 @@
 
 namespace {
 
+// The recorded bag (~bag) and the number of grasps the scenario flies (~grasps), as the .test file sets them.
+struct RecordedMission {
+  std::string bag;
+  int grasps = 1;
+};
+RecordedMission recordedMission() {
+  ros::NodeHandle pnh("~");
+  RecordedMission m;
+  pnh.param("bag", m.bag, m.bag);
+  pnh.param("grasps", m.grasps, m.grasps);
+  return m;
+}
+
 TEST(GraspPipeline, EveryGraspHoldsWithinTheErrorBounds) {
   ros::NodeHandle nh, pnh("~");
   int grasps = 1;
@@ -79,13 +92,10 @@ TEST(GraspPipeline, EveryGraspHoldsWithinTheErrorBounds) {
 }
 
 TEST(GraspPipeline, TheRecordedBagIsReadAndPlottedByInspectGrasp) {
-  ros::NodeHandle pnh("~");
-  std::string bag, plots;
-  int grasps = 1;
-  pnh.param("bag", bag, bag);
-  pnh.param("plots_dir", plots, plots);
-  pnh.param("grasps", grasps, grasps);
+  const auto [bag, grasps] = recordedMission();
   ASSERT_FALSE(bag.empty()) << "~bag not set";
+  std::string plots;
+  ros::NodeHandle("~").param("plots_dir", plots, plots);
   const std::string tool = ros::package::getPath("quad_bringup") + "/scripts/inspect_grasp";
   const std::string command = "/usr/bin/python3 " + tool + " " + bag + " --plots " + plots + " > " + plots + ".txt 2>&1";
   // The mission closes the bag right after its last result: retry until it is readable.
@@ -130,9 +140,7 @@ double lastBagTime(const std::string& path, const std::string& topic) {
 TEST(GraspPipeline, TheOnboardLoopNeverEnteredItsFailsafe) {
   // A nominal flight, start-up included: the onboard status (latched, sent on every mode change) never
   // says FAILSAFE in the bag.
-  ros::NodeHandle pnh("~");
-  std::string bag;
-  pnh.param("bag", bag, bag);
+  const std::string bag = recordedMission().bag;
   ASSERT_FALSE(bag.empty()) << "~bag not set";
   rosbag::Bag b(bag, rosbag::bagmode::Read);
   int tracking = 0, failsafe = 0;
@@ -153,11 +161,8 @@ TEST(GraspPipeline, TheBagReplaysItsLatchedTopicsToALateSubscriber) {
   // The README's replay: `rosbag play` first, RViz (or any tool) after it. The plan, the markers, the
   // trajectory and /tf_static are published once each, early in the bag; the late subscriber only gets
   // them if the bag recorded them as latched. Played under /replay: the live pipeline keeps running.
-  ros::NodeHandle nh, pnh("~");
-  std::string bag;
-  int grasps = 1;
-  pnh.param("bag", bag, bag);
-  pnh.param("grasps", grasps, grasps);
+  ros::NodeHandle nh;
+  const auto [bag, grasps] = recordedMission();
   ASSERT_FALSE(bag.empty()) << "~bag not set";
   double latest_latched = 0.0;
   for (const char* topic : {"/mission/markers", "/mission/plan", "/quad/trajectory", "/tf_static"}) {
@@ -220,12 +225,9 @@ TEST(GraspPipeline, TheBagReplaysItsLatchedTopicsToALateSubscriber) {
 }
 
 TEST(GraspPipeline, RvizRendersTheReplayedBag) {
-  ros::NodeHandle pnh("~");
-  std::string bag, out;
-  int grasps = 1;
-  pnh.param("bag", bag, bag);
-  pnh.param("grasps", grasps, grasps);
-  if (!pnh.getParam("rviz_snapshot_dir", out) || out.empty()) GTEST_SKIP() << "~rviz_snapshot_dir not set for this scenario";
+  const auto [bag, grasps] = recordedMission();
+  std::string out;
+  if (!ros::NodeHandle("~").getParam("rviz_snapshot_dir", out) || out.empty()) GTEST_SKIP() << "~rviz_snapshot_dir not set for this scenario";
   if (std::system("command -v rviz > /dev/null && command -v Xvfb > /dev/null") != 0) {
     GTEST_SKIP() << "RViz or Xvfb is not installed (./catkin_ws_setup.sh --with-rviz): snapshot not rendered";
   }
