@@ -16,7 +16,8 @@ catkin_package(
 )
 
 # ---- ROS-free core (reuses the planner's geometry and flat map)
-add_library(quad_se3_controller_core src/se3_controller.cpp src/onboard_controller.cpp src/reference_trajectory.cpp)
+add_library(quad_se3_controller_core src/se3_controller.cpp src/onboard_controller.cpp src/reference_trajectory.cpp
+  src/base_station.cpp)
 target_include_directories(quad_se3_controller_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${quad_grasp_planner_INCLUDE_DIRS})
 target_link_libraries(quad_se3_controller_core ${quad_grasp_planner_LIBRARIES})
 
@@ -33,4 +34,6 @@ endforeach()
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_controller_core test/test_se3_controller.cpp)
   target_link_libraries(test_controller_core quad_se3_controller_core gtest_main)
+  catkin_add_gtest(test_base_station test/test_base_station.cpp)
+  target_link_libraries(test_base_station quad_se3_controller_core gtest_main)
 endif()

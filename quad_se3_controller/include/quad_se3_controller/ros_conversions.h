@@ -7,6 +7,7 @@
 
 #include <string>
 
+#include "quad_se3_controller/base_station.h"
 #include "quad_se3_controller/onboard_controller.h"
 #include "quad_se3_controller/reference_trajectory.h"
 #include "quad_se3_controller/se3_controller.h"
@@ -22,5 +23,9 @@ std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajec
 // Gains from the private namespace (quad_bringup/config/controller.yaml); keys missing keep the
 // defaults of ControllerGains, malformed ones fail with their name.
 bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* why);
+
+// The base station's parameters from its private namespace: a missing key keeps the documented default
+// of BaseStationParams; a key of the wrong type or an invalid value fails with its name.
+bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params, std::string* why);
 
 }  // namespace quad_se3_controller

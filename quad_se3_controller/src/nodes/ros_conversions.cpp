@@ -97,4 +97,34 @@ bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* 
   return true;
 }
 
+bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params, std::string* why) {
+  BaseStationParams p = *params;
+  const struct {
+    const char* name;
+    double* value;
+  } keys[] = {{"rate", &p.rate},
+              {"velocity_filter_alpha", &p.velocity_filter_alpha},
+              {"velocity_filter_beta", &p.velocity_filter_beta},
+              {"max_start_distance", &p.max_start_distance},
+              {"mocap_timeout", &p.mocap_timeout},
+              {"reference_lead", &p.reference_lead},
+              {"payload_mass", &p.payload_mass},
+              {"closure_gain_scale", &p.closure_gain_scale},
+              {"closure_soft_lead", &p.closure_soft_lead},
+              {"snap_smoothing", &p.snap_smoothing}};
+  for (const auto& k : keys) {
+    if (pnh.hasParam(k.name) && !pnh.getParam(k.name, *k.value)) {
+      *why = pnh.resolveName(k.name) + " must be a number";
+      return false;
+    }
+  }
+  const std::string invalid = p.validate();
+  if (!invalid.empty()) {
+    *why = "base station: " + invalid;
+    return false;
+  }
+  *params = p;
+  return true;
+}
+
 }  // namespace quad_se3_controller

@@ -1,0 +1,100 @@
+// The base station as an application (thesis ch. 9), ROS-free: everything the base_station node decides.
+// It holds hover where it first sees the vehicle until a trajectory is accepted, tracks it from its
+// start instant, holds its final point afterwards, times the gripper (close at the start of the GRASP
+// phase, or open when already holding: a place), softens the position loop around the closure, and
+// stops commanding when motion capture goes stale so that the onboard failsafe takes over. Time is sim
+// time [s] throughout; the node only converts messages and publishes.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "quad_grasp_planner/grasp_planner.h"
+#include "quad_se3_controller/reference_trajectory.h"
+#include "quad_se3_controller/se3_controller.h"
+
+namespace quad_se3_controller {
+
+struct BaseStationParams {
+  double rate = 100.0;                 // control and command rate [Hz]
+  double velocity_filter_alpha = 0.3;  // alpha-beta filter of the mocap position, (0, 1]
+  double velocity_filter_beta = 0.03;  // (0, 2)
+  double max_start_distance = 0.5;     // a trajectory starting farther from the vehicle is refused [m]
+  double mocap_timeout = 0.1;          // no pose for this long: stop commanding [s]
+  double reference_lead = 0.0;         // state and reference are predicted this far ahead (link delay) [s]
+  double payload_mass = 0.0;           // modelled while the gripper reports holding [kg]
+  double closure_gain_scale = 1.0;     // position-loop scale during the closure, [0, 1]
+  double closure_soft_lead = 0.0;      // ramp to that scale over this time before t_g [s]; 0 = a step
+  double snap_smoothing = 0.0;         // reference snap as central differences of jerk over +-h [s]
+
+  // Empty when usable, else which parameter and what it must be.
+  std::string validate() const;
+};
+
+// The position-loop scale at trajectory time t: 1 outside the closure, `scale` inside it, reached by a
+// smoothstep over `soft_lead` before t_g (a step in the feedback would tilt the vehicle, and swing the
+// gripper, just as the closure starts).
+double closureGainScale(double t, double grasp_time, double grasp_duration, double soft_lead, double scale);
+
+enum class GripperAction { kClose, kOpen };
+
+struct BaseStationOutput {
+  AttitudeCommand command;
+  Eigen::Quaterniond measured_attitude = Eigen::Quaterniond::Identity();  // of the pose it is computed from
+  double measurement_stamp = 0.0;  // capture instant of that pose [s]
+  uint32_t sequence = 0;
+  quad_grasp_planner::TrajectorySample reference;  // time = trajectory time (0 when holding)
+  bool active = false;                             // a trajectory is being tracked
+  TrackingErrors errors;
+};
+
+class BaseStation {
+ public:
+  // Parameters must validate() (the node checks); the vehicle and gains are the controller's beliefs.
+  BaseStation(const VehicleParams& vehicle, const ControllerGains& gains, const BaseStationParams& params);
+
+  // A motion-capture pose captured at `stamp`, received at `now`. False (and ignored) when non-finite.
+  bool mocapReceived(double now, double stamp, const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude);
+  // The held hover point, set by the first pose.
+  const std::optional<quad_grasp_planner::FlatOutput>& hold() const { return hold_; }
+
+  // The gripper reports holding or not; true when that changed (the payload model follows it).
+  bool gripperStateReceived(bool holding);
+  double payloadModel() const { return controller_.payloadMass(); }
+
+  // A trajectory starting at `start` [s] (<= 0: now). "" when accepted; else why it was refused (the
+  // current plan stays).
+  std::string trajectoryReceived(double now, double start, const ReferenceTrajectory& trajectory, double grasp_time,
+                                 double grasp_duration);
+  double trajectoryStart() const { return trajectory_start_; }
+  // When the pending gripper action is due [s], if one is.
+  std::optional<double> gripperActionTime() const;
+  // The pending gripper action once `now` has reached its instant (it is then no longer pending).
+  std::optional<GripperAction> takeGripperAction(double now);
+
+  // One control tick. Nothing before the first pose, nor while the last pose is older than
+  // mocap_timeout (stale() then says so).
+  std::optional<BaseStationOutput> update(double now);
+  bool stale() const { return stale_; }
+  double mocapAge(double now) const { return now - last_mocap_arrival_; }
+
+ private:
+  VehicleParams vehicle_;
+  BaseStationParams params_;
+  BaseStationController controller_;
+  VelocityEstimator estimator_;
+  Eigen::Quaterniond attitude_ = Eigen::Quaterniond::Identity();
+  double last_mocap_arrival_ = -1.0;
+  std::optional<quad_grasp_planner::FlatOutput> hold_;
+  ReferenceTrajectory trajectory_;
+  double trajectory_start_ = 0.0, grasp_time_ = 0.0, grasp_duration_ = 0.0;
+  bool grasp_pending_ = false, holding_ = false, stale_ = false;
+  uint32_t sequence_ = 0;
+  double last_thrust_ = 0.0;
+  double last_update_ = -1.0;
+};
+
+}  // namespace quad_se3_controller

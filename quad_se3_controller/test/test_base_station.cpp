@@ -1,0 +1,155 @@
+// BaseStation (the base_station node's decisions), driven through sim time without a master:
+// hover where it first sees the vehicle, trajectory acceptance, the grasp instant, the closure gain
+// schedule, stale motion capture.
+#include <gtest/gtest.h>
+
+#include "quad_se3_controller/base_station.h"
+
+namespace quad_se3_controller {
+namespace {
+
+const Eigen::Quaterniond kLevel = Eigen::Quaterniond::Identity();
+
+// A straight line from `from` along +x at 1 m/s for `duration` s, sampled at 10 ms.
+ReferenceTrajectory line(const Eigen::Vector3d& from, double duration) {
+  std::vector<ReferenceSample> samples;
+  for (int k = 0; k * 0.01 <= duration + 1e-12; ++k) {
+    ReferenceSample s;
+    s.time = 0.01 * k;
+    s.flat.position = from + Eigen::Vector3d(s.time, 0, 0);
+    s.flat.velocity = Eigen::Vector3d(1, 0, 0);
+    samples.push_back(s);
+  }
+  ReferenceTrajectory t;
+  EXPECT_EQ(t.set(samples), "");
+  return t;
+}
+
+BaseStationParams params() {
+  BaseStationParams p;
+  p.payload_mass = 0.02;
+  p.closure_gain_scale = 0.4;
+  p.closure_soft_lead = 0.2;
+  return p;
+}
+
+TEST(BaseStation, CommandsNothingBeforeTheFirstPoseThenHoldsHoverThere) {
+  const VehicleParams v;
+  BaseStation station(v, ControllerGains(), params());
+  EXPECT_FALSE(station.update(1.0));
+  EXPECT_EQ(station.trajectoryReceived(1.0, 0.0, line(Eigen::Vector3d::Zero(), 1.0), 0.5, 0.1), "no motion-capture pose yet");
+  const Eigen::Vector3d p(1, 2, 3);
+  const Eigen::Quaterniond yawed(Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()));
+  double last_stamp = 0.0;
+  for (int k = 0; k < 200; ++k) {
+    last_stamp = 1.0 + 0.005 * k;
+    ASSERT_TRUE(station.mocapReceived(last_stamp + 0.002, last_stamp, p, yawed));
+  }
+  ASSERT_TRUE(station.hold());
+  EXPECT_TRUE(station.hold()->position.isApprox(p));
+  EXPECT_NEAR(station.hold()->yaw, 0.7, 1e-12);
+  const auto out = station.update(2.0);
+  ASSERT_TRUE(out);
+  EXPECT_FALSE(out->active);
+  EXPECT_NEAR(out->command.thrust, v.mass * v.gravity, 1e-6) << "hover at the held point needs m g";
+  EXPECT_LT(out->errors.position.norm(), 1e-9);
+  EXPECT_DOUBLE_EQ(out->measurement_stamp, last_stamp) << "the last pose's capture stamp";
+  EXPECT_EQ(station.update(2.01)->sequence, out->sequence + 1);
+}
+
+TEST(BaseStation, IgnoresNonFinitePoses) {
+  BaseStation station(VehicleParams(), ControllerGains(), params());
+  EXPECT_FALSE(station.mocapReceived(1.0, 1.0, Eigen::Vector3d(NAN, 0, 0), kLevel));
+  EXPECT_FALSE(station.mocapReceived(1.0, 1.0, Eigen::Vector3d::Zero(), Eigen::Quaterniond(0, 0, 0, 0)));
+  EXPECT_FALSE(station.hold());
+  EXPECT_FALSE(station.update(1.0));
+}
+
+TEST(BaseStation, StopsCommandingWhenMotionCaptureGoesStale) {
+  BaseStationParams p = params();
+  p.mocap_timeout = 0.1;
+  BaseStation station(VehicleParams(), ControllerGains(), p);
+  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
+  EXPECT_TRUE(station.update(1.05));
+  EXPECT_FALSE(station.stale());
+  EXPECT_FALSE(station.update(1.15)) << "the onboard failsafe must take over";
+  EXPECT_TRUE(station.stale());
+  station.mocapReceived(1.2, 1.2, Eigen::Vector3d(0, 0, 1), kLevel);
+  EXPECT_TRUE(station.update(1.21));
+  EXPECT_FALSE(station.stale());
+}
+
+TEST(BaseStation, RefusesATrajectoryStartingAwayFromTheVehicleAndKeepsHolding) {
+  BaseStation station(VehicleParams(), ControllerGains(), params());
+  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
+  const std::string why = station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(1, 0, 1), 1.0), 0.5, 0.1);
+  EXPECT_NE(why.find("starts 1.0"), std::string::npos) << why;
+  EXPECT_NE(why.find("limit 0.5"), std::string::npos) << why;
+  EXPECT_FALSE(station.gripperActionTime());
+  EXPECT_FALSE(station.update(2.5)->active);
+  EXPECT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0.2, 0, 1), 1.0), 0.5, 0.1), "");
+}
+
+TEST(BaseStation, TracksFromTheStartInstantAndClosesTheGripperAtTheGraspInstant) {
+  BaseStationParams p = params();
+  p.mocap_timeout = 10.0;
+  BaseStation station(VehicleParams(), ControllerGains(), p);
+  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
+  ASSERT_EQ(station.trajectoryReceived(1.0, 3.0, line(Eigen::Vector3d(0, 0, 1), 2.0), 0.8, 0.2), "");
+  ASSERT_TRUE(station.gripperActionTime());
+  EXPECT_DOUBLE_EQ(*station.gripperActionTime(), 3.8);
+  EXPECT_FALSE(station.update(2.9)->active) << "before its start the trajectory's first point is held";
+  const auto during = station.update(3.5);
+  EXPECT_TRUE(during->active);
+  EXPECT_NEAR(during->reference.time, 0.5, 1e-12);
+  EXPECT_NEAR(during->reference.flat.position.x(), 0.5, 1e-9);
+  EXPECT_FALSE(station.takeGripperAction(3.79));
+  EXPECT_EQ(station.takeGripperAction(3.8), GripperAction::kClose);
+  EXPECT_FALSE(station.takeGripperAction(3.9)) << "once";
+  // Holding, the next trajectory's grasp instant opens the gripper (a place), and the payload is modelled.
+  EXPECT_TRUE(station.gripperStateReceived(true));
+  EXPECT_FALSE(station.gripperStateReceived(true));
+  EXPECT_DOUBLE_EQ(station.payloadModel(), 0.02);
+  for (int k = 0; k <= 100; ++k) station.mocapReceived(5.0 + 0.01 * k, 5.0 + 0.01 * k, Eigen::Vector3d(2, 0, 1), kLevel);
+  ASSERT_EQ(station.trajectoryReceived(6.0, 0.0, line(Eigen::Vector3d(2, 0, 1), 1.0), 0.5, 0.1), "");
+  EXPECT_DOUBLE_EQ(*station.gripperActionTime(), 6.5) << "a zero start means: on receipt";
+  EXPECT_EQ(station.takeGripperAction(6.6), GripperAction::kOpen);
+  EXPECT_TRUE(station.gripperStateReceived(false));
+  EXPECT_DOUBLE_EQ(station.payloadModel(), 0.0);
+}
+
+TEST(BaseStation, ClosureGainScaleRampsSmoothlyToTheClosureScaleAndBack) {
+  const double t_g = 2.0, T_g = 0.3, lead = 0.2, scale = 0.4;
+  EXPECT_DOUBLE_EQ(closureGainScale(1.0, t_g, T_g, lead, scale), 1.0);
+  EXPECT_DOUBLE_EQ(closureGainScale(t_g - lead, t_g, T_g, lead, scale), 1.0);
+  EXPECT_NEAR(closureGainScale(t_g - lead / 2, t_g, T_g, lead, scale), 1.0 + (scale - 1.0) * 0.5, 1e-12);
+  EXPECT_DOUBLE_EQ(closureGainScale(t_g, t_g, T_g, lead, scale), scale);
+  EXPECT_DOUBLE_EQ(closureGainScale(t_g + T_g, t_g, T_g, lead, scale), scale);
+  EXPECT_DOUBLE_EQ(closureGainScale(t_g + T_g + 0.01, t_g, T_g, lead, scale), 1.0);
+  EXPECT_DOUBLE_EQ(closureGainScale(t_g - 0.01, t_g, T_g, 0.0, scale), 1.0) << "no lead: a step at t_g";
+  EXPECT_DOUBLE_EQ(closureGainScale(t_g, t_g, T_g, 0.0, scale), scale);
+  EXPECT_DOUBLE_EQ(closureGainScale(t_g, t_g, 0.0, lead, scale), 1.0) << "no closure, no softening";
+  // Monotone over the ramp.
+  double last = 1.0;
+  for (double t = t_g - lead; t <= t_g; t += 0.01) {
+    const double s = closureGainScale(t, t_g, T_g, lead, scale);
+    EXPECT_LE(s, last + 1e-12);
+    last = s;
+  }
+}
+
+TEST(BaseStationParams, ValidateNamesTheBadParameter) {
+  EXPECT_EQ(BaseStationParams().validate(), "");
+  BaseStationParams p;
+  p.rate = 0.0;
+  EXPECT_NE(p.validate().find("rate"), std::string::npos);
+  p = BaseStationParams();
+  p.closure_gain_scale = 1.5;
+  EXPECT_NE(p.validate().find("closure_gain_scale"), std::string::npos);
+  p = BaseStationParams();
+  p.velocity_filter_beta = 2.0;
+  EXPECT_NE(p.validate().find("velocity_filter_beta"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace quad_se3_controller
