@@ -17,15 +17,18 @@ endif()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES quad_grasp_planner_core quad_grasp_planner_io quad_grasp_planner_ros
+  LIBRARIES quad_grasp_planner_model quad_grasp_planner_model_ros quad_grasp_planner_core quad_grasp_planner_io
+    quad_grasp_planner_ros
   CATKIN_DEPENDS roscpp roslib quad_grasp_msgs
   DEPENDS EIGEN3 Boost
 )
 
-# ---- ROS-free core: vehicle model, flat maps, B-splines, transfers, closures
+# ---- ROS-free vehicle model and flat map (Eigen only): what the controller needs of the planner
+add_library(quad_grasp_planner_model src/vehicle_params.cpp src/flat_map.cpp)
+target_include_directories(quad_grasp_planner_model PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+
+# ---- ROS-free planner core: B-splines, transfers, closures, the min-time search (NLopt)
 add_library(quad_grasp_planner_core
-  src/vehicle_params.cpp
-  src/flat_map.cpp
   src/bspline.cpp
   src/transfer.cpp
   src/closure.cpp
@@ -33,7 +36,7 @@ add_library(quad_grasp_planner_core
   src/grasp_planner.cpp
 )
 target_include_directories(quad_grasp_planner_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
-target_link_libraries(quad_grasp_planner_core PUBLIC ${NLOPT_TARGET})
+target_link_libraries(quad_grasp_planner_core PUBLIC quad_grasp_planner_model ${NLOPT_TARGET})
 
 # ---- scenario / vehicle YAML and trajectory export (ROS-free, yaml-cpp)
 find_package(PkgConfig REQUIRED)
@@ -42,10 +45,15 @@ add_library(quad_grasp_planner_io src/scenario_io.cpp)
 target_include_directories(quad_grasp_planner_io PUBLIC include ${YAML_CPP_INCLUDE_DIRS})
 target_link_libraries(quad_grasp_planner_io PUBLIC quad_grasp_planner_core ${YAML_CPP_LIBRARIES})
 
-# ---- ROS layer: conversions, the service node and the CLI
+# ---- ROS layer: conversions (those of the vehicle model alone in a library of their own), the service
+# node and the CLI
+add_library(quad_grasp_planner_model_ros src/nodes/model_conversions.cpp)
+target_include_directories(quad_grasp_planner_model_ros PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(quad_grasp_planner_model_ros PUBLIC quad_grasp_planner_model ${catkin_LIBRARIES})
+add_dependencies(quad_grasp_planner_model_ros ${catkin_EXPORTED_TARGETS})
 add_library(quad_grasp_planner_ros src/nodes/ros_conversions.cpp)
 target_include_directories(quad_grasp_planner_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(quad_grasp_planner_ros PUBLIC quad_grasp_planner_core ${catkin_LIBRARIES})
+target_link_libraries(quad_grasp_planner_ros PUBLIC quad_grasp_planner_model_ros quad_grasp_planner_core ${catkin_LIBRARIES})
 add_dependencies(quad_grasp_planner_ros ${catkin_EXPORTED_TARGETS})
 
 add_executable(plan_grasp_server src/nodes/plan_grasp_server.cpp)
@@ -59,7 +67,8 @@ target_link_libraries(plan_grasp quad_grasp_planner_io ${catkin_LIBRARIES})
 add_executable(planner_benchmark benchmark/planner_benchmark.cpp)
 target_link_libraries(planner_benchmark quad_grasp_planner_core)
 
-install(TARGETS quad_grasp_planner_core quad_grasp_planner_io quad_grasp_planner_ros
+install(TARGETS quad_grasp_planner_model quad_grasp_planner_model_ros quad_grasp_planner_core quad_grasp_planner_io
+  quad_grasp_planner_ros
   plan_grasp_server plan_grasp planner_benchmark
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

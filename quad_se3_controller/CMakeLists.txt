@@ -5,8 +5,21 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp geometry_msgs sensor_msgs quad_grasp_msgs quad_grasp_planner)
+find_package(catkin REQUIRED COMPONENTS roscpp geometry_msgs sensor_msgs quad_grasp_msgs)
+find_package(quad_grasp_planner REQUIRED)
 find_package(Eigen3 REQUIRED)
+# Of the planner's libraries the controller links the vehicle model and flat map, and their ROS
+# conversions: no planner and no NLopt on the vehicle (test_onboard_links checks the binary with ldd).
+foreach(lib ${quad_grasp_planner_LIBRARIES})
+  if(lib MATCHES "quad_grasp_planner_model(\\.so)?$")
+    set(PLANNER_MODEL_LIBRARY ${lib})
+  elseif(lib MATCHES "quad_grasp_planner_model_ros(\\.so)?$")
+    set(PLANNER_MODEL_ROS_LIBRARY ${lib})
+  endif()
+endforeach()
+if(NOT PLANNER_MODEL_LIBRARY OR NOT PLANNER_MODEL_ROS_LIBRARY)
+  message(FATAL_ERROR "quad_grasp_planner exports no quad_grasp_planner_model(_ros) library: ${quad_grasp_planner_LIBRARIES}")
+endif()
 
 catkin_package(
   INCLUDE_DIRS include
@@ -19,12 +32,12 @@ catkin_package(
 add_library(quad_se3_controller_core src/se3_controller.cpp src/onboard_controller.cpp src/reference_trajectory.cpp
   src/base_station.cpp)
 target_include_directories(quad_se3_controller_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${quad_grasp_planner_INCLUDE_DIRS})
-target_link_libraries(quad_se3_controller_core ${quad_grasp_planner_LIBRARIES})
+target_link_libraries(quad_se3_controller_core PUBLIC ${PLANNER_MODEL_LIBRARY})
 
 # ---- nodes
 add_library(quad_se3_controller_ros src/nodes/ros_conversions.cpp)
 target_include_directories(quad_se3_controller_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(quad_se3_controller_ros PUBLIC quad_se3_controller_core ${catkin_LIBRARIES})
+target_link_libraries(quad_se3_controller_ros PUBLIC quad_se3_controller_core ${PLANNER_MODEL_ROS_LIBRARY} ${catkin_LIBRARIES})
 add_dependencies(quad_se3_controller_ros ${catkin_EXPORTED_TARGETS})
 foreach(node base_station onboard_attitude)
   add_executable(${node} src/nodes/${node}.cpp)
@@ -36,4 +49,10 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_controller_core quad_se3_controller_core gtest_main)
   catkin_add_gtest(test_base_station test/test_base_station.cpp)
   target_link_libraries(test_base_station quad_se3_controller_core gtest_main)
+  # The vehicle side carries no planner: neither node links NLopt.
+  catkin_add_gtest(test_onboard_links test/test_onboard_links.cpp)
+  target_link_libraries(test_onboard_links gtest_main)
+  target_compile_definitions(test_onboard_links PRIVATE ONBOARD_BINARY="$<TARGET_FILE:onboard_attitude>"
+    BASE_STATION_BINARY="$<TARGET_FILE:base_station>")
+  add_dependencies(test_onboard_links onboard_attitude base_station)
 endif()
