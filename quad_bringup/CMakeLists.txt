@@ -36,6 +36,11 @@ install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DES
 
 if(CATKIN_ENABLE_TESTING)
   find_package(rostest REQUIRED)
+  # The shipped vehicle and scenario files load through the planner's io library, and every scenario plans.
+  catkin_add_gtest(test_shipped_files test/test_shipped_files.cpp)
+  target_include_directories(test_shipped_files PRIVATE ${catkin_INCLUDE_DIRS})
+  target_link_libraries(test_shipped_files ${catkin_LIBRARIES} gtest_main)
+  target_compile_definitions(test_shipped_files PRIVATE QUAD_BRINGUP_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   catkin_add_gtest(test_bringup_core test/test_grasp_metrics.cpp)
   target_link_libraries(test_bringup_core quad_bringup_core gtest_main)
   catkin_add_gtest(test_closed_loop test/test_closed_loop.cpp)

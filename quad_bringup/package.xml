@@ -23,6 +23,18 @@
   <depend>rosgraph_msgs</depend>
   <depend>eigen</depend>
   <exec_depend>roslaunch</exec_depend>
+  <!-- inspect_grasp and rviz_snapshot -->
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
+  <exec_depend>python3-pil</exec_depend>
+  <!-- machine:= launches over ssh -->
+  <exec_depend>python3-paramiko</exec_depend>
+  <!-- rviz:=true, rviz_snapshot and its test (optional: installed by catkin_ws_setup.sh with-rviz; the test
+       skips without them); split_hosts_demo needs iproute2 and root -->
+  <exec_depend>rviz</exec_depend>
+  <test_depend>xvfb</test_depend>
+  <test_depend>iproute2</test_depend>
   <test_depend>gtest</test_depend>
   <test_depend>rostest</test_depend>
 </package>

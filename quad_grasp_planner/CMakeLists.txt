@@ -84,9 +84,6 @@ if(CATKIN_ENABLE_TESTING)
     test/test_closure.cpp
     test/test_min_time_transfer.cpp
     test/test_grasp_planner.cpp
-    test/test_scenario_io.cpp
   )
   target_link_libraries(test_planner_core quad_grasp_planner_io gtest_main)
-  target_compile_definitions(test_planner_core PRIVATE
-    QUAD_BRINGUP_DIR="${CMAKE_CURRENT_SOURCE_DIR}/../quad_bringup")
 endif()

@@ -16,5 +16,6 @@
   <depend>quad_grasp_msgs</depend>
   <depend>eigen</depend>
   <depend>boost</depend>
+  <depend>nlopt</depend>
   <test_depend>gtest</test_depend>
 </package>

@@ -1,4 +1,5 @@
-// Scenario and vehicle files: the shipped files load, and every shipped scenario plans.
+// quad_bringup's shipped files through the planner's io library: the vehicle file is table 7.1, every
+// scenario loads, and every shipped scenario plans.
 #include <gtest/gtest.h>
 
 #include <cstdio>
