@@ -17,11 +17,11 @@ catkin_package(
 )
 
 # ---- ROS-free core: Newton-Euler dynamics integrated with boost::numeric::odeint
-add_library(quad_sim_ode_core src/quadrotor_sim.cpp src/sensors.cpp src/sim_world.cpp)
+add_library(quad_sim_ode_core src/quadrotor_sim.cpp src/sensors.cpp src/sim_world.cpp src/sim_runner.cpp)
 target_include_directories(quad_sim_ode_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 
 # ---- nodes
-add_library(quad_sim_ode_ros src/nodes/ros_conversions.cpp)
+add_library(quad_sim_ode_ros src/nodes/ros_conversions.cpp src/nodes/sim_topics.cpp)
 target_include_directories(quad_sim_ode_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(quad_sim_ode_ros PUBLIC quad_sim_ode_core ${catkin_LIBRARIES})
 add_dependencies(quad_sim_ode_ros ${catkin_EXPORTED_TARGETS})
@@ -37,4 +37,6 @@ set_target_properties(radio_link_node PROPERTIES OUTPUT_NAME radio_link)
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_sim_core test/test_sim_core.cpp)
   target_link_libraries(test_sim_core quad_sim_ode_core gtest_main)
+  catkin_add_gtest(test_sim_runner test/test_sim_runner.cpp)
+  target_link_libraries(test_sim_runner quad_sim_ode_core gtest_main)
 endif()

@@ -8,6 +8,7 @@
 
 #include <string>
 
+#include "quad_sim_ode/sim_runner.h"
 #include "quad_sim_ode/sim_world.h"
 
 namespace quad_sim_ode {
@@ -22,5 +23,11 @@ nav_msgs::Odometry toOdometryMsg(double stamp, const Eigen::Vector3d& position, 
 // simulator's own parameters from the private namespace (defaults documented in the README).
 bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimWorldParams* params,
                         std::string* why);
+
+// The node's stepping parameters from the private namespace (defaults: SimRunnerParams). With
+// ~scenario_param set, the initial state comes from that scenario (its first grasp's `initial`), which
+// it waits for up to ~scenario_wait [wall s] (split across hosts, the base-station host loads it).
+bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimRunnerParams* params,
+                         std::string* why);
 
 }  // namespace quad_sim_ode

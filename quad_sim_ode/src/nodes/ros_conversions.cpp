@@ -1,5 +1,8 @@
 #include "quad_sim_ode/ros_conversions.h"
 
+#include <XmlRpcException.h>
+#include <ros/ros.h>
+
 #include <cmath>
 #include <vector>
 
@@ -127,6 +130,90 @@ bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, S
   }
   if (!(p.mocap.rate > 0.0) || !(p.imu.rate > 0.0) || p.mocap.latency < 0.0 || p.imu.latency < 0.0) {
     *why = "sensor rates must be > 0 and latencies >= 0";
+    return false;
+  }
+  *out = p;
+  return true;
+}
+
+namespace {
+
+// A list of 3 numbers at `name`, if set; false (with why) when set but not such a list.
+bool vectorParam(const ros::NodeHandle& pnh, const std::string& name, Eigen::Vector3d* value, std::string* why) {
+  if (!pnh.hasParam(name)) return true;
+  std::vector<double> v;
+  if (!pnh.getParam(name, v) || v.size() != 3) {
+    *why = pnh.resolveName(name) + " must be a list of 3 numbers";
+    return false;
+  }
+  *value = Eigen::Vector3d(v[0], v[1], v[2]);
+  return true;
+}
+
+// The initial state of a scenario map (DESIGN.md section 3) at `param`: its first grasp's `initial`.
+bool scenarioInitialState(const ros::NodeHandle& nh, const std::string& param, double wait, Eigen::Vector3d* position,
+                          double* yaw, std::string* why) {
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wait);
+  if (!nh.hasParam(param)) {
+    ROS_INFO("quad_sim: waiting up to %.0f s for the scenario at %s (the mission's launch loads it)", wait, param.c_str());
+  }
+  while (ros::ok() && !nh.hasParam(param) && ros::WallTime::now() < give_up) ros::WallDuration(0.1).sleep();
+  XmlRpc::XmlRpcValue scenario;
+  if (!nh.getParam(param, scenario) || scenario.getType() != XmlRpc::XmlRpcValue::TypeStruct) {
+    *why = "no scenario map at " + param;
+    return false;
+  }
+  try {
+    XmlRpc::XmlRpcValue entry = scenario.hasMember("grasps") ? scenario["grasps"][0] : scenario;
+    XmlRpc::XmlRpcValue& p = entry["initial"]["position"];
+    const auto number = [](XmlRpc::XmlRpcValue& v) {
+      return v.getType() == XmlRpc::XmlRpcValue::TypeInt ? double(int(v)) : double(v);
+    };
+    *position = Eigen::Vector3d(number(p[0]), number(p[1]), number(p[2]));
+    if (entry["initial"].hasMember("yaw")) *yaw = number(entry["initial"]["yaw"]);
+  } catch (const XmlRpc::XmlRpcException& e) {
+    *why = "scenario at " + param + " has no usable initial position/yaw: " + e.getMessage();
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimRunnerParams* out,
+                         std::string* why) {
+  SimRunnerParams p = *out;
+  const struct {
+    const char* name;
+    double* value;
+  } scalars[] = {{"physics_rate", &p.physics_rate},   {"real_time_factor", &p.real_time_factor},
+                 {"lockstep_timeout", &p.lockstep_timeout}, {"duration", &p.duration},
+                 {"odom_rate", &p.odom_rate},           {"gripper_state_rate", &p.gripper_state_rate},
+                 {"clock_rate", &p.clock_rate},         {"initial_yaw", &p.initial_yaw}};
+  for (const auto& s : scalars) {
+    if (pnh.hasParam(s.name) && !pnh.getParam(s.name, *s.value)) {
+      *why = pnh.resolveName(s.name) + " must be a number";
+      return false;
+    }
+  }
+  if ((pnh.hasParam("lockstep") && !pnh.getParam("lockstep", p.lockstep)) ||
+      !vectorParam(pnh, "initial_position", &p.initial_position, why) ||
+      !vectorParam(pnh, "target/position", &p.target_position, why) ||
+      !vectorParam(pnh, "target/velocity", &p.target_velocity, why)) {
+    if (why->empty()) *why = pnh.resolveName("lockstep") + " must be a boolean";
+    return false;
+  }
+  std::string scenario_param;
+  double scenario_wait = 120.0;
+  pnh.param("scenario_param", scenario_param, scenario_param);
+  pnh.param("scenario_wait", scenario_wait, scenario_wait);
+  if (!scenario_param.empty() &&
+      !scenarioInitialState(nh, scenario_param, scenario_wait, &p.initial_position, &p.initial_yaw, why)) {
+    return false;
+  }
+  const std::string invalid = p.validate();
+  if (!invalid.empty()) {
+    *why = invalid;
     return false;
   }
   *out = p;
