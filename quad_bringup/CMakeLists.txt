@@ -15,12 +15,13 @@ catkin_package(
   DEPENDS EIGEN3
 )
 
-# ---- ROS-free core: grasp metrics used by the bag tools and the integration tests
-add_library(quad_bringup_core src/grasp_metrics.cpp)
-target_include_directories(quad_bringup_core PUBLIC include ${EIGEN3_INCLUDE_DIRS})
+# ---- ROS-free core: grasp metrics (the bag tools and the integration tests use them) and the Mission
+add_library(quad_bringup_core src/grasp_metrics.cpp src/mission.cpp)
+target_include_directories(quad_bringup_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
+target_link_libraries(quad_bringup_core PUBLIC ${quad_grasp_planner_LIBRARIES} ${quad_se3_controller_LIBRARIES})
 
 # ---- the mission's ROS side: its bag recorder (latched topics recorded as latched) and RViz markers
-add_library(quad_bringup_ros src/bag_recorder.cpp src/rviz_markers.cpp)
+add_library(quad_bringup_ros src/bag_recorder.cpp src/rviz_markers.cpp src/mission_ros.cpp src/ros_conversions.cpp)
 target_include_directories(quad_bringup_ros PUBLIC include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
 target_link_libraries(quad_bringup_ros quad_bringup_core ${catkin_LIBRARIES})
 add_dependencies(quad_bringup_ros ${catkin_EXPORTED_TARGETS})
@@ -41,6 +42,8 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(test_shipped_files PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_shipped_files ${catkin_LIBRARIES} gtest_main)
   target_compile_definitions(test_shipped_files PRIVATE QUAD_BRINGUP_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  catkin_add_gtest(test_mission test/test_mission.cpp)
+  target_link_libraries(test_mission quad_bringup_core gtest_main)
   catkin_add_gtest(test_bringup_core test/test_grasp_metrics.cpp)
   target_link_libraries(test_bringup_core quad_bringup_core gtest_main)
   catkin_add_gtest(test_closed_loop test/test_closed_loop.cpp)

@@ -1,0 +1,95 @@
+// The mission as an application, ROS-free: everything the mission node decides and measures. It walks a
+// scenario's grasps in order (a chained grasp starts where the previous one was planned to end; picks
+// depart with the payload, places arrive with it), schedules each flown trajectory, collects ground
+// truth and rotor commands as they arrive, and measures each grasp on it with the definitions of
+// grasp_metrics.h. A metric without data is a failure with a reason, never a sentinel that passes.
+// Time is sim time [s]; the node only calls the services, converts and publishes.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "quad_bringup/grasp_metrics.h"
+#include "quad_grasp_planner/scenario_io.h"
+#include "quad_se3_controller/reference_trajectory.h"
+
+namespace quad_bringup {
+
+struct MissionParams {
+  double start_delay = 0.5;   // the trajectory starts this long after its plan arrives [s]
+  double settle_time = 2.0;   // measured this long after the maneuver's end [s]
+  double payload_mass = 0.0;  // what a pick departs with and a place arrives with [kg]
+  std::string validate() const;
+};
+
+// One flown (or failed) grasp, measured on ground truth: the fields of quad_grasp_msgs/MissionResult.
+struct GraspOutcome {
+  size_t grasp = 0, grasps = 0;  // 1-based index, and how many
+  bool place = false, success = false, holding = false;
+  double max_closure_error = 0.0;   // max |r_G - r_T| during the planned closure [m]
+  double rms_tracking_error = 0.0;  // RMS |r_B - r_planned| over the maneuver [m]
+  double final_hover_error = 0.0;   // |r_B - r_final| after settling [m]
+  double saturated_time = 0.0;      // commanded rotor forces at a limit during the maneuver [s]
+  double total_time = 0.0, planning_time = 0.0;  // [s]
+  std::string message;              // the one-line summary, or why it failed
+};
+
+// What the planner returned for the current grasp, as the mission flies it.
+struct FlownPlan {
+  quad_se3_controller::ReferenceTrajectory body;  // planned flat outputs from t = 0
+  std::vector<TimedPoint> target;                 // planned target position, t from the plan's start [s]
+  double grasp_time = 0.0, grasp_duration = 0.0, duration = 0.0;  // [s]
+  double planning_time = 0.0;                                     // [s]
+  std::string closure_class;
+};
+
+class Mission {
+ public:
+  Mission(std::vector<quad_grasp_planner::ScenarioGrasp> grasps, const quad_grasp_planner::VehicleParams& vehicle,
+          const MissionParams& params);
+
+  size_t grasps() const { return grasps_.size(); }
+  size_t index() const { return index_; }  // 0-based, of the current grasp
+  bool finished() const { return index_ >= grasps_.size() || failed_; }
+  bool allSucceeded() const { return all_ok_ && index_ >= grasps_.size(); }
+  const quad_grasp_planner::ScenarioGrasp& current() const { return grasps_[index_]; }
+  // The current grasp's planning request (a chained grasp starts where the previous plan ended).
+  quad_grasp_planner::PlanRequest request() const;
+
+  // Ground truth (body pose), commanded rotor forces and the gripper as they arrive (any thread).
+  void groundTruth(double t, const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude);
+  void rotorCommand(double t, const Eigen::Vector4d& forces);
+  void gripperState(bool holding);
+  bool haveGroundTruth() const;
+  // The flown paths of the body and of the gripper centre so far.
+  void flownPaths(std::vector<TimedPoint>* body, std::vector<TimedPoint>* gripper) const;
+
+  // The current grasp was planned at `now`: its trajectory starts start_delay later.
+  void planned(double now, FlownPlan plan);
+  double startTime() const { return t0_; }                                    // [s]
+  double measureAt() const { return t0_ + plan_.duration + params_.settle_time; }  // [s]
+  // Measures the flown grasp on the ground truth collected so far and moves to the next one.
+  GraspOutcome finish();
+  // The current grasp could not be planned: the mission ends here.
+  GraspOutcome planningFailed(const std::string& why);
+
+ private:
+  std::vector<quad_grasp_planner::ScenarioGrasp> grasps_;
+  quad_grasp_planner::VehicleParams vehicle_;
+  MissionParams params_;
+  Eigen::Vector3d r_g_b_;
+  size_t index_ = 0;
+  bool failed_ = false, all_ok_ = true;
+  FlownPlan plan_;
+  double t0_ = 0.0;
+  mutable std::mutex mutex_;
+  std::vector<TimedPoint> body_;
+  std::vector<Eigen::Quaterniond> attitude_;
+  std::vector<std::pair<double, bool>> rotor_at_limit_;  // (stamp, a commanded force at F_min or F_max)
+  bool holding_ = false;
+};
+
+}  // namespace quad_bringup

@@ -1,0 +1,42 @@
+// The mission node's ROS side, out of its main(): what it records (and feeds to the Mission), what it
+// shows in RViz, and how it waits. ROS library quad_bringup_ros.
+#pragma once
+
+#include <quad_grasp_msgs/PlanGrasp.h>
+#include <ros/ros.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include <atomic>
+#include <functional>
+
+#include "quad_bringup/bag_recorder.h"
+#include "quad_bringup/mission.h"
+
+namespace quad_bringup {
+
+// Records every topic of the contract (DESIGN.md section 3) in `bag`, feeding ground truth, rotor
+// commands and the gripper state to `mission`; `controller_ready` turns true with the first reference.
+void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, std::atomic<bool>* controller_ready);
+
+// Polls `condition` until it holds, ROS shuts down or `wall_timeout` [s] passes (then logs `what`).
+bool waitFor(const std::function<bool()>& condition, double wall_timeout, const char* what);
+
+// What the mission shows in RViz (config/grasp.rviz), published latched and recorded as latched:
+// /mission/markers (the vehicle and target models, and every plan so far, in one array) and the flown
+// paths /mission/flown_path and /mission/flown_gripper_path.
+class MissionViews {
+ public:
+  MissionViews(ros::NodeHandle& nh, BagRecorder& bag, const quad_grasp_planner::VehicleParams& vehicle);
+  void publishMarkers();
+  // Adds the plan of grasp `index` (0-based) to the markers and publishes them.
+  void addPlan(const quad_grasp_msgs::PlanGrasp::Response& plan, size_t index);
+  void publishFlown(const Mission& mission);
+
+ private:
+  BagRecorder& bag_;
+  double gripper_radius_;
+  visualization_msgs::MarkerArray markers_;
+  ros::Publisher markers_pub_, flown_pub_, flown_gripper_pub_;
+};
+
+}  // namespace quad_bringup

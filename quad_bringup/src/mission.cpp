@@ -1,0 +1,131 @@
+#include "quad_bringup/mission.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace quad_bringup {
+
+namespace qgp = quad_grasp_planner;
+
+std::string MissionParams::validate() const {
+  if (!(start_delay >= 0.0)) return "start_delay must be >= 0 s";
+  if (!(settle_time >= 0.0)) return "settle_time must be >= 0 s";
+  if (!(payload_mass >= 0.0)) return "payload_mass must be >= 0 kg";
+  return "";
+}
+
+Mission::Mission(std::vector<qgp::ScenarioGrasp> grasps, const qgp::VehicleParams& vehicle, const MissionParams& params)
+    : grasps_(std::move(grasps)), vehicle_(vehicle), params_(params), r_g_b_(vehicle.gripperOffsetBody()) {
+  for (qgp::ScenarioGrasp& g : grasps_) qgp::setPayload(params.payload_mass, &g);
+}
+
+qgp::PlanRequest Mission::request() const {
+  qgp::PlanRequest r = current().request;
+  if (current().chained && index_ > 0) r.initial = grasps_[index_ - 1].request.final;
+  return r;
+}
+
+void Mission::groundTruth(double t, const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  body_.push_back({t, position});
+  attitude_.push_back(attitude);
+}
+
+void Mission::rotorCommand(double t, const Eigen::Vector4d& forces) {
+  const bool at_limit = (forces.array() <= vehicle_.min_rotor_force + 1e-6).any() ||
+                        (forces.array() >= vehicle_.max_rotor_force - 1e-6).any();
+  std::lock_guard<std::mutex> lock(mutex_);
+  rotor_at_limit_.emplace_back(t, at_limit);
+}
+
+void Mission::gripperState(bool holding) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  holding_ = holding;
+}
+
+bool Mission::haveGroundTruth() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return !body_.empty();
+}
+
+void Mission::flownPaths(std::vector<TimedPoint>* body, std::vector<TimedPoint>* gripper) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  *body = body_;
+  gripper->clear();
+  for (size_t k = 0; k < body_.size(); ++k) gripper->push_back({body_[k].t, body_[k].value + attitude_[k] * r_g_b_});
+}
+
+void Mission::planned(double now, FlownPlan plan) {
+  plan_ = std::move(plan);
+  t0_ = now + params_.start_delay;
+}
+
+GraspOutcome Mission::planningFailed(const std::string& why) {
+  GraspOutcome o;
+  o.grasp = index_ + 1;
+  o.grasps = grasps_.size();
+  o.place = current().place;
+  o.message = "grasp " + std::to_string(o.grasp) + "/" + std::to_string(o.grasps) + (o.place ? " [place]" : " [pick]") +
+              ": FAILED: planning failed: " + why;
+  failed_ = true;
+  all_ok_ = false;
+  return o;
+}
+
+GraspOutcome Mission::finish() {
+  const qgp::ScenarioGrasp& g = current();
+  GraspOutcome o;
+  o.grasp = index_ + 1;
+  o.grasps = grasps_.size();
+  o.place = g.place;
+  o.total_time = plan_.duration;
+  o.planning_time = plan_.planning_time;
+  const double t_g = t0_ + plan_.grasp_time, t_end = t_g + plan_.grasp_duration, t_done = t0_ + plan_.duration;
+  std::vector<TimedPoint> body, gripper, target;
+  flownPaths(&body, &gripper);
+  // The meeting point moves as planned (the carrier agrees): compare with the planned target.
+  for (const TimedPoint& p : plan_.target) target.push_back({t0_ + p.t, p.value});
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    o.holding = holding_;
+    // Each command holds until the next one.
+    for (size_t k = 0; k + 1 < rotor_at_limit_.size(); ++k) {
+      const auto& [t, at_limit] = rotor_at_limit_[k];
+      if (at_limit && t >= t0_ && t <= t_done) o.saturated_time += rotor_at_limit_[k + 1].first - t;
+    }
+  }
+  std::vector<Eigen::Vector3d> flown, reference;
+  for (const TimedPoint& p : body) {
+    if (p.t < t0_ || p.t > t_done) continue;
+    flown.push_back(p.value);
+    reference.push_back(plan_.body.at(p.t - t0_).position);
+  }
+  o.max_closure_error = maxErrorInWindow(gripper, target, t_g, t_end);
+  o.rms_tracking_error = rmsError(flown, reference);
+  o.final_hover_error = body.empty() ? 0.0 : (body.back().value - g.request.final.position).norm();
+  // No data is no measurement: a grasp whose figures could not be computed has failed, and says why.
+  std::string missing;
+  if (o.max_closure_error < 0.0) missing = "no ground truth during the closure";
+  if (flown.empty()) missing = "no ground truth during the maneuver";
+  if (body.empty() || body.back().t < t_done) missing = "no ground truth after the maneuver";
+  o.success = missing.empty() && (g.place ? !o.holding : o.holding);
+  char line[512];
+  if (missing.empty()) {
+    std::snprintf(line, sizeof(line),
+                  "grasp %zu/%zu [%s]: %s (%s), max closure error %.1f mm, RMS tracking %.1f mm, final hover error "
+                  "%.1f mm, rotors at a limit %.3f s, total %.3f s (t_g %.3f s, %s closure), planning %.1f ms",
+                  o.grasp, o.grasps, g.place ? "place" : "pick", o.success ? "SUCCESS" : "FAILED",
+                  o.holding ? "holding" : "not holding", 1e3 * o.max_closure_error, 1e3 * o.rms_tracking_error,
+                  1e3 * o.final_hover_error, o.saturated_time, plan_.duration, plan_.grasp_time,
+                  plan_.closure_class.c_str(), 1e3 * o.planning_time);
+  } else {
+    std::snprintf(line, sizeof(line), "grasp %zu/%zu [%s]: FAILED (%s), %s", o.grasp, o.grasps,
+                  g.place ? "place" : "pick", o.holding ? "holding" : "not holding", missing.c_str());
+  }
+  o.message = line;
+  all_ok_ = all_ok_ && o.success;
+  ++index_;
+  return o;
+}
+
+}  // namespace quad_bringup
