@@ -31,7 +31,8 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   // a false FAILSAFE at start-up.
   now = std::max(now, measurement_time);
   command_time_ = now;
-  // The command carries K_R e_R plus, with a payload, the thrust moment about the shifted centre of mass.
+  // The command carries e_R itself: the gains applied to it are this loop's own (K_R, scaled to the
+  // loaded inertia with a payload), plus the thrust's moment about the shifted centre of mass.
   kr_ = gains_.kr;
   torque_offset_.setZero();
   if (command.payload_mass > 0.0) {
@@ -39,7 +40,7 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
     kr_ = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia).kr;
     torque_offset_ = loaded.com_offset.cross(command.thrust * Eigen::Vector3d::UnitZ());
   }
-  attitude_error_ = (command.attitude_torque_B - torque_offset_).cwiseQuotient(kr_);
+  attitude_error_ = command.attitude_error_B;
   // e_R compares the attitude measured at `measurement_time` with the reference for the instant the
   // command takes effect (the base station evaluates it one mean link delay ahead), i.e. for now. Only
   // the attitude is old: bring it to now with the gyro samples in between (rectangle rule). Adding the

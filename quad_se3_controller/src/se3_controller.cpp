@@ -103,6 +103,7 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   cmd.R_W_Bd = d.R_W_B;
   e.attitude = attitudeError(s.R_W_B, d.R_W_B);
   cmd.payload_mass = payload_mass_;
+  cmd.attitude_error_B = clampYawError(e.attitude, gains_);
   if (payload_mass_ > 0.0) {
     const VehicleParams loaded = vehicle_.withPayload(payload_mass_);
     const ControllerGains scaled = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia);

@@ -193,7 +193,8 @@ TEST(OnboardController, LatencyCompensationBringsOnlyTheMeasuredAttitudeToThePre
   cmd.thrust = v.mass * v.gravity;
   cmd.R_W_Bd = R_reference;
   cmd.omega_ref_B = w;
-  cmd.attitude_torque_B = gains.kr.cwiseProduct(attitudeError(R_measured, R_reference));
+  cmd.attitude_error_B = attitudeError(R_measured, R_reference);
+  cmd.attitude_torque_B = gains.kr.cwiseProduct(cmd.attitude_error_B);
   ASSERT_GT(cmd.attitude_torque_B.norm(), 1e-3);
   onboard.commandReceived(t, cmd, Eigen::Quaterniond(R_measured), t - latency);
   // Zero attitude error and zero rate error: the torque is the feed-forward (gyroscopic) term alone.
@@ -201,6 +202,36 @@ TEST(OnboardController, LatencyCompensationBringsOnlyTheMeasuredAttitudeToThePre
   const Eigen::Vector3d expected = w.cross(v.inertia * w);
   const Eigen::Vector4d f = v.rotorForcesFromWrench(cmd.thrust, expected);
   EXPECT_LT((out.forces - f).norm(), 0.02 * gains.kr.x() * latency) << out.forces.transpose() << " vs " << f.transpose();
+}
+
+TEST(OnboardController, AppliesItsOwnAttitudeGainNotTheBaseStations) {
+  // Base station and vehicle are tuned independently: the command carries e_R, and the onboard loop
+  // applies its own K_R. Two base stations that differ only in K_R give the same rotor forces onboard;
+  // another onboard K_R gives other forces.
+  const VehicleParams v;
+  ControllerGains base_a, base_b, onboard_gains;
+  base_b.kr *= 3.0;
+  onboard_gains.kr = Eigen::Vector3d(1.5, 1.7, 0.1);
+  MocapState s;
+  s.position = Eigen::Vector3d(0.1, -0.2, 1.0);
+  s.R_W_B = quad_grasp_planner::rotationFromRpy(0.1, -0.05, 0.3);
+  FlatOutput ref;
+  ref.position = Eigen::Vector3d(0, 0, 1);
+  ref.yaw = 0.2;
+  const AttitudeCommand a = BaseStationController(v, base_a).update(s, ref, 0.01);
+  const AttitudeCommand b = BaseStationController(v, base_b).update(s, ref, 0.01);
+  ASSERT_GT((a.attitude_torque_B - b.attitude_torque_B).norm(), 1e-3) << "the base stations' torques differ";
+  OnboardParams params;
+  params.motor_time_constant = 0.0;
+  const Eigen::Quaterniond q(s.R_W_B);
+  const auto forces = [&](const ControllerGains& g, const AttitudeCommand& cmd) {
+    OnboardController onboard(v, g, params);
+    onboard.update(0.998, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    onboard.commandReceived(1.0, cmd, q, 1.0);
+    return onboard.update(1.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity)).forces;
+  };
+  EXPECT_LT((forces(onboard_gains, a) - forces(onboard_gains, b)).norm(), 1e-12);
+  EXPECT_GT((forces(onboard_gains, a) - forces(base_a, a)).norm(), 1e-3);
 }
 
 TEST(OnboardController, ACommandBeforeTheFirstImuSampleIsNotStale) {

@@ -48,7 +48,7 @@ int main(int argc, char** argv) {
       [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& m) {
         Eigen::Quaterniond measured;
         const qsc::AttitudeCommand cmd = qsc::fromMsg(*m, &measured);
-        if (!std::isfinite(cmd.thrust) || !cmd.attitude_torque_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
+        if (!std::isfinite(cmd.thrust) || !cmd.attitude_error_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
             !cmd.omega_dot_ref_B.allFinite()) {
           ROS_WARN_THROTTLE(1.0, "onboard_attitude: ignoring a command with non-finite values");
           return;

@@ -30,6 +30,7 @@ quad_grasp_msgs::AttitudeCommand toMsg(const AttitudeCommand& c, const Eigen::Qu
   m.payload_mass = c.payload_mass;
   m.orientation = toQuaternionMsg(Eigen::Quaterniond(c.R_W_Bd));
   m.attitude_torque = toVector3Msg(c.attitude_torque_B);
+  m.attitude_error = toVector3Msg(c.attitude_error_B);
   m.angular_velocity = toVector3Msg(c.omega_ref_B);
   m.angular_acceleration = toVector3Msg(c.omega_dot_ref_B);
   m.measured_orientation = toQuaternionMsg(measured);
@@ -43,6 +44,7 @@ AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& m, Eigen::Quater
   const Eigen::Quaterniond q = toEigen(m.orientation);
   c.R_W_Bd = q.norm() > 0.5 ? q.normalized().toRotationMatrix() : Eigen::Matrix3d::Identity();
   c.attitude_torque_B = quad_grasp_planner::toEigen(m.attitude_torque);
+  c.attitude_error_B = quad_grasp_planner::toEigen(m.attitude_error);
   c.omega_ref_B = quad_grasp_planner::toEigen(m.angular_velocity);
   c.omega_dot_ref_B = quad_grasp_planner::toEigen(m.angular_acceleration);
   if (measured != nullptr) *measured = toEigen(m.measured_orientation);
