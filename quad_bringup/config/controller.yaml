@@ -27,9 +27,11 @@ snap_smoothing: 0.02       # the reference's snap and yaw acceleration are centr
 # onboard_attitude
 command_timeout: 0.1       # failsafe after this without commands [s]
 failsafe_thrust_ratio: 0.95  # failsafe thrust / (m g): a gentle descent
-motor_time_constant: 0.02  # rotor lag compensated by a lead-lag term [s] (0 = off)
+believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, compensated by a lead-lag [s]
+                           # (0 = off; the simulator's truth is sim.yaml's motor_time_constant)
 motor_lead_filter: 0.006   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.006
 accel_correction_gain: 0.5 # attitude estimate for the failsafe, toward the accelerometer [rad/s]
-payload_mass: 0.02         # mass of a held target [kg] (the simulator's gripper/target_mass): its weight and
+believed_payload_mass: 0.02  # the mass of a held target the controller believes in [kg] (the truth is sim.yaml's
+                           # gripper/target_mass): its weight and
                            # gravity moment are fed forward while the gripper reports holding, and the
                            # mission plans the loaded legs (pick departures, place approaches) for it

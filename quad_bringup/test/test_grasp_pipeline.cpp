@@ -24,7 +24,9 @@
 #include <functional>
 
 #include <cstdlib>
+#include <cctype>
 #include <fstream>
+#include <sstream>
 #include <map>
 #include <mutex>
 
@@ -110,6 +112,34 @@ TEST(GraspPipeline, TheRecordedBagIsReadAndPlottedByInspectGrasp) {
   const std::string text((std::istreambuf_iterator<char>(report)), std::istreambuf_iterator<char>());
   ASSERT_EQ(status, 0) << text;
   EXPECT_NE(text.find("closure max [mm]"), std::string::npos) << text;
+  // One implementation of the figures in effect: inspect_grasp's table agrees with the mission's results
+  // in the same bag, to the table's rounding.
+  std::map<uint32_t, quad_grasp_msgs::MissionResult> results;
+  {
+    rosbag::Bag b(bag, rosbag::bagmode::Read);
+    for (const rosbag::MessageInstance& m : rosbag::View(b, rosbag::TopicQuery("/mission/result"))) {
+      if (const auto r = m.instantiate<quad_grasp_msgs::MissionResult>()) results[r->grasp] = *r;
+    }
+  }
+  ASSERT_EQ(static_cast<int>(results.size()), grasps) << "mission results in " << bag;
+  std::istringstream rows(text);
+  int compared = 0;
+  for (std::string row; std::getline(rows, row);) {
+    std::vector<std::string> cells;
+    for (size_t a = 0, b; a <= row.size(); a = b + 3) {
+      b = row.find(" | ", a);
+      if (b == std::string::npos) b = row.size();
+      cells.push_back(row.substr(a, b - a));
+    }
+    if (cells.size() != 10 || !std::isdigit(static_cast<unsigned char>(cells[0][0]))) continue;
+    const quad_grasp_msgs::MissionResult& r = results[std::stoul(cells[0])];
+    SCOPED_TRACE(row);
+    EXPECT_NEAR(std::stod(cells[2]), 1e3 * r.max_closure_error, 0.051) << "closure max [mm]";
+    EXPECT_NEAR(std::stod(cells[5]), 1e3 * r.rms_tracking_error, 0.051) << "tracking RMS [mm]";
+    EXPECT_NEAR(std::stod(cells[6]), r.saturated_time, 0.00051) << "saturated [s]";
+    ++compared;
+  }
+  EXPECT_EQ(compared, grasps) << text;
   for (int k = 1; k <= grasps; ++k) {
     const std::string png = plots + "/grasp_" + std::to_string(k) + ".png";
     std::ifstream f(png, std::ios::binary);

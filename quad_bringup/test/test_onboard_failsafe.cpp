@@ -6,6 +6,8 @@
 #include <ros/ros.h>
 #include <std_srvs/SetBool.h>
 
+#include "quad_se3_controller/ros_conversions.h"
+
 #include <Eigen/Geometry>
 #include <atomic>
 #include <cmath>
@@ -82,6 +84,17 @@ TEST(OnboardFailsafe, SilentLinkLevelsAndDescendsGently) {
   on.request.data = true;
   ASSERT_TRUE(ros::service::call("/quad/radio_link/set_enabled", on));
   EXPECT_TRUE(waitUntil([&] { return mode() == quad_grasp_msgs::OnboardStatus::MODE_TRACKING; }, 30.0));
+}
+
+TEST(ControllerParameters, TheShippedFileHasNoUnknownKeysAndAMisspelledOneIsReported) {
+  // controller.yaml as the launch file loaded it into the onboard loop's namespace: every key is read.
+  ros::NodeHandle onboard("/quad/onboard_attitude");
+  ASSERT_TRUE(onboard.hasParam("kr")) << "controller.yaml not loaded under /quad/onboard_attitude";
+  EXPECT_TRUE(quad_se3_controller::warnUnknownControllerKeys(onboard, "test").empty());
+  ros::NodeHandle misspelled("/test_misspelled_controller");
+  misspelled.setParam("kp", std::vector<double>{1, 1, 1});
+  misspelled.setParam("k_omega", std::vector<double>{1, 1, 1});
+  EXPECT_EQ(quad_se3_controller::warnUnknownControllerKeys(misspelled, "test"), std::vector<std::string>{"k_omega"});
 }
 
 }  // namespace

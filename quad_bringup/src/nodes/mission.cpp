@@ -5,7 +5,7 @@
 // MissionResult and prints one summary line. Records the bag (every topic of the contract, the plans,
 // RViz markers and flown paths; latched topics as latched). Exits 0 only when every grasp succeeded.
 // Parameters: ~scenario_file, ~bag ("" = none), ~start_delay [s], ~settle_time [s], ~wait_timeout
-// [wall s], ~payload_mass [kg] (unset: <~controller_ns>/payload_mass, the base station's).
+// [wall s], ~payload_mass [kg] (unset: <~controller_ns>/believed_payload_mass, the base station's).
 #include <quad_grasp_msgs/SetTarget.h>
 #include <ros/ros.h>
 
@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   pnh.param("settle_time", params.settle_time, params.settle_time);
   pnh.param("wait_timeout", wait_timeout, wait_timeout);
   pnh.param("controller_ns", controller_ns, controller_ns);
-  if (!pnh.getParam("payload_mass", params.payload_mass)) nh.param(controller_ns + "/payload_mass", params.payload_mass, 0.0);
+  if (!pnh.getParam("payload_mass", params.payload_mass)) nh.param(controller_ns + "/believed_payload_mass", params.payload_mass, 0.0);
   std::vector<qgp::ScenarioGrasp> grasps;
   qgp::VehicleParams vehicle;
   if (!qgp::loadScenarioYaml(scenario_file, &grasps, &why) || !qgp::loadVehicleParams(nh, &vehicle, &why) ||

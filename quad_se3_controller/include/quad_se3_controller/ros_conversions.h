@@ -6,6 +6,7 @@
 #include <ros/node_handle.h>
 
 #include <string>
+#include <vector>
 
 #include "quad_se3_controller/base_station.h"
 #include "quad_se3_controller/onboard_controller.h"
@@ -27,5 +28,10 @@ bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* 
 // The base station's parameters from its private namespace: a missing key keeps the documented default
 // of BaseStationParams; a key of the wrong type or an invalid value fails with its name.
 bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params, std::string* why);
+
+// Private parameters that no part of the controller reads (quad_bringup/config/controller.yaml is loaded
+// into both nodes' namespaces, so either node knows the other's keys): a misspelled gain is reported, not
+// silently replaced by its default. Returns them.
+std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, const char* node);
 
 }  // namespace quad_se3_controller

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
     ROS_FATAL("base_station: %s", why.c_str());
     return 1;
   }
+  qsc::warnUnknownControllerKeys(pnh, "base_station");
   qsc::BaseStation station(vehicle, gains, params);
   ros::Publisher cmd_pub = nh.advertise<quad_grasp_msgs::AttitudeCommand>("attitude_cmd", 10);
   ros::Publisher ref_pub = nh.advertise<quad_grasp_msgs::TrackingReference>("reference", 10);
@@ -49,8 +50,7 @@ int main(int argc, char** argv) {
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   ros::Subscriber gripper_sub = nh.subscribe<quad_grasp_msgs::GripperState>(
       "gripper/state", 10, [&](const quad_grasp_msgs::GripperState::ConstPtr& m) {
-        if (!station.gripperStateReceived(m->holding)) return;
-        ROS_INFO("base_station: gripper %s, payload model %.3f kg", m->holding ? "holding" : "released", station.payloadModel());
+        if (station.gripperStateReceived(m->holding)) ROS_INFO("base_station: gripper %s, payload model %.3f kg", m->holding ? "holding" : "released", station.payloadModel());
       });
 
   // The gripper command goes out at the grasp instant (sim time), not at the next control tick.

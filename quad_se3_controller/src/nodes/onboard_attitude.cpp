@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
   qsc::OnboardParams params;
   pnh.param("command_timeout", params.command_timeout, params.command_timeout);
   pnh.param("failsafe_thrust_ratio", params.failsafe_thrust_ratio, params.failsafe_thrust_ratio);
-  pnh.param("motor_time_constant", params.motor_time_constant, params.motor_time_constant);
+  pnh.param("believed_motor_time_constant", params.motor_time_constant, params.motor_time_constant);
   pnh.param("motor_lead_filter", params.motor_lead_filter, params.motor_lead_filter);
   pnh.param("accel_correction_gain", params.accel_correction_gain, params.accel_correction_gain);
   if (!(params.command_timeout > 0) || !(params.failsafe_thrust_ratio > 0 && params.failsafe_thrust_ratio < 1.5) ||
@@ -36,6 +36,7 @@ int main(int argc, char** argv) {
               "~motor_time_constant >= 0, ~motor_lead_filter > 0");
     return 1;
   }
+  qsc::warnUnknownControllerKeys(pnh, "onboard_attitude");
   qsc::OnboardController controller(vehicle, gains, params);
   ros::Publisher rotor_pub = nh.advertise<quad_grasp_msgs::RotorCommand>("rotor_cmd", 10);
   ros::Publisher status_pub = nh.advertise<quad_grasp_msgs::OnboardStatus>("onboard/status", 10, true);

@@ -1,5 +1,10 @@
 #include "quad_se3_controller/ros_conversions.h"
 
+#include <ros/ros.h>
+
+#include <algorithm>
+#include <set>
+
 #include <vector>
 
 #include "quad_grasp_planner/ros_conversions.h"
@@ -110,7 +115,7 @@ bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params
               {"max_start_distance", &p.max_start_distance},
               {"mocap_timeout", &p.mocap_timeout},
               {"reference_lead", &p.reference_lead},
-              {"payload_mass", &p.payload_mass},
+              {"believed_payload_mass", &p.payload_mass},
               {"closure_gain_scale", &p.closure_gain_scale},
               {"closure_soft_lead", &p.closure_soft_lead},
               {"snap_smoothing", &p.snap_smoothing}};
@@ -127,6 +132,29 @@ bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params
   }
   *params = p;
   return true;
+}
+
+std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, const char* node) {
+  static const std::set<std::string> known = {
+      // gains (both nodes)
+      "kp", "kv", "ki", "kr", "kw", "integral_limit", "max_tilt", "min_thrust_ratio", "max_yaw_error",
+      // base station
+      "rate", "velocity_filter_alpha", "velocity_filter_beta", "max_start_distance", "mocap_timeout", "reference_lead",
+      "believed_payload_mass", "closure_gain_scale", "closure_soft_lead", "snap_smoothing",
+      // onboard
+      "command_timeout", "failsafe_thrust_ratio", "believed_motor_time_constant", "motor_lead_filter",
+      "accel_correction_gain"};
+  std::vector<std::string> names, unknown;
+  ros::param::getParamNames(names);
+  const std::string prefix = pnh.getNamespace() + "/";
+  for (const std::string& name : names) {
+    if (name.compare(0, prefix.size(), prefix) != 0) continue;
+    const std::string key = name.substr(prefix.size(), name.find('/', prefix.size()) - prefix.size());
+    if (known.count(key) || std::find(unknown.begin(), unknown.end(), key) != unknown.end()) continue;
+    unknown.push_back(key);
+    ROS_WARN("%s: unknown parameter %s%s (misspelled? it is ignored)", node, prefix.c_str(), key.c_str());
+  }
+  return unknown;
 }
 
 }  // namespace quad_se3_controller
