@@ -33,6 +33,7 @@ add_library(quad_grasp_planner_core
   src/transfer.cpp
   src/closure.cpp
   src/min_time_transfer.cpp
+  src/plan_validation.cpp
   src/grasp_planner.cpp
 )
 target_include_directories(quad_grasp_planner_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})

@@ -1,0 +1,127 @@
+// Request validation of the planner (GraspPlanner::validate): every field finite and within physical
+// bounds, the boundary states flyable, with a message that names the field, its value and the bound.
+#include <cmath>
+#include <sstream>
+
+#include "quad_grasp_planner/grasp_planner.h"
+
+namespace quad_grasp_planner {
+namespace {
+
+constexpr double kMaxPosition = 1000.0;     // |r| limit on every position [m]
+constexpr double kMaxVelocity = 30.0;       // [m/s]
+constexpr double kMaxAcceleration = 50.0;   // [m/s^2]
+constexpr double kMaxJerk = 500.0;          // [m/s^3]
+constexpr double kMaxYawRate = 20.0;        // [rad/s]
+constexpr double kMaxYaw = 1000.0;          // unwrapped yaw magnitude [rad]
+std::string checkVector(const char* name, const Eigen::Vector3d& v, double limit, const char* unit) {
+  std::ostringstream s;
+  if (!v.allFinite()) {
+    s << name << " is not finite (" << v.transpose() << ")";
+  } else if (v.norm() > limit) {
+    s << name << " has magnitude " << v.norm() << " " << unit << ", above the accepted " << limit << " "
+      << unit;
+  }
+  return s.str();
+}
+
+std::string checkBoundary(const char* which, const FlatBoundary& b) {
+  const std::string w(which);
+  std::string why;
+  if (!(why = checkVector((w + ".position").c_str(), b.position, kMaxPosition, "m")).empty()) return why;
+  if (!(why = checkVector((w + ".velocity").c_str(), b.velocity, kMaxVelocity, "m/s")).empty()) return why;
+  if (!(why = checkVector((w + ".acceleration").c_str(), b.acceleration, kMaxAcceleration, "m/s^2")).empty()) {
+    return why;
+  }
+  if (!(why = checkVector((w + ".jerk").c_str(), b.jerk, kMaxJerk, "m/s^3")).empty()) return why;
+  std::ostringstream s;
+  if (!std::isfinite(b.yaw) || std::abs(b.yaw) > kMaxYaw) {
+    s << w << ".yaw = " << b.yaw << " rad is not a usable yaw";
+  } else if (!std::isfinite(b.yaw_rate) || std::abs(b.yaw_rate) > kMaxYawRate) {
+    s << w << ".yaw_rate = " << b.yaw_rate << " rad/s is outside [-" << kMaxYawRate << ", "
+      << kMaxYawRate << "]";
+  }
+  return s.str();
+}
+
+}  // namespace
+
+std::string GraspPlanner::validate(const PlanRequest& req) const {
+  const std::string vehicle_problem = vehicle_.validate();
+  if (!vehicle_problem.empty()) return "vehicle parameters: " + vehicle_problem;
+  std::string why;
+  if (!(why = checkBoundary("initial", req.initial)).empty()) return why;
+  if (!(why = checkBoundary("final", req.final)).empty()) return why;
+  if (!(why = checkVector("target_position", req.target_position, kMaxPosition, "m")).empty()) return why;
+  if (!(why = checkVector("target_velocity", req.target_velocity, kMaxVelocity, "m/s")).empty()) return why;
+  std::ostringstream s;
+  ClosureClass cls;
+  if (!req.closure_class.empty() && req.closure_class != "auto" &&
+      !parseClosureClass(req.closure_class, &cls)) {
+    s << "unknown closure_class '" << req.closure_class << "' (expected auto, horizontal or vertical)";
+    return s.str();
+  }
+  PlanMode mode;
+  if (!parsePlanMode(req.mode, &mode)) {
+    s << "unknown mode '" << req.mode << "' (expected global, local or fixed)";
+    return s.str();
+  }
+  if (!std::isfinite(req.sample_period) || (req.sample_period > 0.0 && (req.sample_period < 1e-4 ||
+                                                                        req.sample_period > 1.0))) {
+    s << "sample_period = " << req.sample_period << " s is outside [0.0001, 1] s (<= 0 means 0.01 s)";
+    return s.str();
+  }
+  if (!std::isfinite(req.min_grasp_duration) || req.min_grasp_duration > options_.max_grasp_duration) {
+    s << "min_grasp_duration = " << req.min_grasp_duration << " s is above the planner's maximum closure "
+      << "duration " << options_.max_grasp_duration << " s (<= 0 means the vehicle default)";
+    return s.str();
+  }
+  for (const auto& [name, m] : {std::pair<const char*, double>{"approach_payload_mass", req.approach_payload_mass},
+                                {"depart_payload_mass", req.depart_payload_mass}}) {
+    if (!std::isfinite(m) || m < 0.0) {
+      s << name << " = " << m << " kg must be finite and >= 0";
+      return s.str();
+    }
+    const std::string loaded = vehicle_.withPayload(m).validate();
+    if (!loaded.empty()) {
+      s << "with " << name << " = " << m << " kg held: " << loaded;
+      return s.str();
+    }
+  }
+  // Boundary states must be flyable: thrust direction defined and rotor forces within limits.
+  for (const auto& [name, b, m] :
+       {std::tuple<const char*, const FlatBoundary*, double>{"initial", &req.initial, req.approach_payload_mass},
+        {"final", &req.final, req.depart_payload_mass}}) {
+    VehicleState state;
+    const FlatMapStatus status = flatToState(vehicle_.withPayload(m), b->toFlatOutput(), &state);
+    if (status != FlatMapStatus::kOk) {
+      s << name << " state is singular for the flat map: " << toString(status);
+      return s.str();
+    }
+    const double lo = state.rotor_forces.minCoeff(), hi = state.rotor_forces.maxCoeff();
+    if (lo < vehicle_.min_rotor_force - 1e-9 || hi > vehicle_.max_rotor_force + 1e-9) {
+      s << name << " state needs rotor forces in [" << lo << ", " << hi << "] N, outside the limits ["
+        << vehicle_.min_rotor_force << ", " << vehicle_.max_rotor_force << "] N";
+      return s.str();
+    }
+  }
+  if (mode != PlanMode::kGlobal) {
+    const ClosureParams& g = req.guess;
+    if (!std::isfinite(g.zeta) || !std::isfinite(g.xi) || !std::isfinite(g.xi_rate) ||
+        !std::isfinite(g.duration)) {
+      return "guess has a non-finite parameter";
+    }
+    if (!(g.duration > 0.0) || g.duration > options_.max_grasp_duration) {
+      s << "guess.duration = " << g.duration << " s is outside (0, " << options_.max_grasp_duration << "] s";
+      return s.str();
+    }
+    if (!req.closure_class.empty() && req.closure_class != "auto" && cls != g.closure_class) {
+      s << "closure_class '" << req.closure_class << "' contradicts guess.closure_class '"
+        << toString(g.closure_class) << "'";
+      return s.str();
+    }
+  }
+  return "";
+}
+
+}  // namespace quad_grasp_planner
