@@ -13,8 +13,8 @@ quad_grasp_msgs::PlanGrasp::Request toMsg(const qgp::PlanRequest& r) {
   m.final = qgp::toFlatStateMsg(r.final);
   m.target_position = qgp::toPointMsg(r.target_position);
   m.target_velocity = qgp::toVector3Msg(r.target_velocity);
-  m.closure_class = r.closure_class;
-  m.mode = r.mode;
+  m.closure_class = qgp::toString(r.closure_class);
+  m.mode = qgp::toString(r.mode);
   m.guess = qgp::toMsg(r.guess);
   m.min_grasp_duration = r.min_grasp_duration;
   m.sample_period = r.sample_period;

@@ -143,7 +143,7 @@ TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
   req.final.yaw = -0.75 * M_PI;
   req.target_position = Eigen::Vector3d(0, 0, 0.478);
   req.target_velocity = Eigen::Vector3d(0, GetParam(), 0);
-  req.mode = "global";
+  req.mode = qgp::PlanMode::kGlobal;
   req.depart_payload_mass = 0.02;  // the departure is planned for the vehicle holding the target
   const qgp::PlanResult plan = qgp::GraspPlanner(v).plan(req);
   ASSERT_TRUE(plan.success) << plan.message;

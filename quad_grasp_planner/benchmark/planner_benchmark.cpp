@@ -148,7 +148,7 @@ int main(int argc, char** argv) {
         if (pass == 1 && !std::strcmp(mode, "global")) continue;  // the thesis method is local
         const GraspPlanner& planner = pass == 0 ? ours : reference_planner;
         PlanRequest req = s.request;
-        req.mode = mode;
+        parsePlanMode(mode, &req.mode);
         for (int k = 0; k < repeat; ++k) {
           const PlanResult r = planner.plan(req);
           const std::string key = std::string(mode) + (pass == 0 ? "" : " (thesis reference)");

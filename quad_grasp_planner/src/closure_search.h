@@ -58,7 +58,7 @@ class ClosureSearch {
 
   // Local derivative-free optimisation (Sbplx) from p; returns the best evaluation of the run. With
   // `evaluated` (p's own earlier evaluation) its transfers warm-start the first evaluation.
-  Evaluation optimise(const ClosureParams& from, const PlannerOptions& options, std::string* stop,
+  Evaluation optimise(const ClosureParams& from, const PlannerOptions& options, StopReason* stop,
                       nlopt::algorithm algorithm = nlopt::LN_SBPLX, const Evaluation* evaluated = nullptr) {
     problem_->resetWarmStart();
     if (evaluated != nullptr && !options.thesis_reference) problem_->warmStartFrom(*evaluated);
@@ -88,20 +88,21 @@ class ClosureSearch {
     double f = 0.0;
     try {
       const nlopt::result r = opt.optimize(x, f);
-      *stop = r == nlopt::MAXEVAL_REACHED ? "evaluation limit" : "converged";
+      *stop = r == nlopt::MAXEVAL_REACHED ? StopReason::kEvaluationLimit : StopReason::kConverged;
     } catch (const nlopt::forced_stop&) {
-      *stop = "time budget";
+      *stop = StopReason::kTimeBudget;
     } catch (const nlopt::roundoff_limited&) {
-      *stop = "roundoff limited";
+      *stop = StopReason::kRoundoff;
     } catch (const std::exception& ex) {
-      *stop = std::string("optimiser error: ") + ex.what();
+      *stop = StopReason::kOptimiserError;
+      problem_->noteFailure(std::string("optimiser error: ") + ex.what());
     }
     return run_best;
   }
 
   // The thesis' method (section 7): SLSQP on T_i + T_g + T_f with the worst rotor-limit violation as an
   // inequality constraint, gradients by forward differences, from the guess.
-  Evaluation optimiseThesis(const ClosureParams& from, const PlannerOptions& options, std::string* stop,
+  Evaluation optimiseThesis(const ClosureParams& from, const PlannerOptions& options, StopReason* stop,
                             Evaluation run_best) {
     struct Context {
       ClosureSearch* self;
@@ -156,11 +157,12 @@ class ClosureSearch {
     double f = 0.0;
     try {
       opt.optimize(x, f);
-      *stop = "converged";
+      *stop = StopReason::kConverged;
     } catch (const nlopt::forced_stop&) {
-      *stop = "time budget";
+      *stop = StopReason::kTimeBudget;
     } catch (const std::exception& ex) {
-      *stop = std::string("SLSQP stopped: ") + ex.what();
+      *stop = StopReason::kOptimiserError;
+      problem_->noteFailure(std::string("SLSQP stopped: ") + ex.what());
     }
     return run_best;
   }

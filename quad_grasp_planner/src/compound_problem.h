@@ -56,6 +56,7 @@ class CompoundProblem {
   const Evaluation& best() const { return best_; }
   const std::vector<PlanResult::Improvement>& progress() const { return progress_; }
   const std::string& lastFailure() const { return last_failure_; }
+  void noteFailure(const std::string& why) { last_failure_ = why; }
 
   // Evaluates a closure; warm = use the previous optimum of each transfer as a warm start.
   Evaluation evaluate(const ClosureParams& p, bool warm) {

@@ -49,6 +49,40 @@ const char* toString(PlanMode mode) {
   return "unknown";
 }
 
+const char* toString(ClassChoice choice) {
+  switch (choice) {
+    case ClassChoice::kAuto: return "auto";
+    case ClassChoice::kHorizontal: return "horizontal";
+    case ClassChoice::kVertical: return "vertical";
+  }
+  return "unknown";
+}
+
+bool parseClassChoice(const std::string& name, ClassChoice* out) {
+  if (name.empty() || name == "auto") {
+    *out = ClassChoice::kAuto;
+  } else if (name == "horizontal") {
+    *out = ClassChoice::kHorizontal;
+  } else if (name == "vertical") {
+    *out = ClassChoice::kVertical;
+  } else {
+    return false;
+  }
+  return true;
+}
+
+const char* toString(StopReason reason) {
+  switch (reason) {
+    case StopReason::kDone: return "done";
+    case StopReason::kConverged: return "converged";
+    case StopReason::kEvaluationLimit: return "evaluation limit";
+    case StopReason::kTimeBudget: return "time budget";
+    case StopReason::kRoundoff: return "roundoff limited";
+    case StopReason::kOptimiserError: return "optimiser error";
+  }
+  return "unknown";
+}
+
 bool parsePlanMode(const std::string& name, PlanMode* out) {
   if (name.empty() || name == "global") {
     *out = PlanMode::kGlobal;
@@ -98,8 +132,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     result.planning_time = elapsed(start);
     return result;
   }
-  PlanMode mode = PlanMode::kGlobal;
-  parsePlanMode(req.mode, &mode);
+  const PlanMode mode = req.mode;
   const double t_g_min = req.min_grasp_duration > 0.0 ? req.min_grasp_duration : vehicle_.min_grasp_duration;
   result.sample_period = req.sample_period > 0.0 ? req.sample_period : 0.01;
   result.approach_payload_mass = req.approach_payload_mass;
@@ -108,7 +141,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   const VehicleParams depart_vehicle = vehicle_.withPayload(req.depart_payload_mass);
 
   CompoundProblem problem(approach_vehicle, depart_vehicle, options_, req, start);
-  std::string stop = "done";
+  StopReason stop = StopReason::kDone;
   Evaluation chosen;
   if (mode == PlanMode::kFixed) {
     if (req.guess.duration < t_g_min - 1e-12) {
@@ -129,12 +162,12 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     chosen = search.optimise(from, options_, &stop);
   } else {
     std::vector<std::pair<ClosureClass, int>> candidates;
-    const bool any = req.closure_class.empty() || req.closure_class == "auto";
-    if (any || req.closure_class == "horizontal") {
+    const bool any = req.closure_class == ClassChoice::kAuto;
+    if (any || req.closure_class == ClassChoice::kHorizontal) {
       candidates.push_back({ClosureClass::kHorizontal, 1});
       candidates.push_back({ClosureClass::kHorizontal, -1});
     }
-    if (any || req.closure_class == "vertical") candidates.push_back({ClosureClass::kVertical, 1});
+    if (any || req.closure_class == ClassChoice::kVertical) candidates.push_back({ClosureClass::kVertical, 1});
     std::vector<ClosureSearch> searches;
     for (const auto& [cls, direction] : candidates) {
       searches.emplace_back(&problem, vehicle_, options_, cls, direction, t_g_min);
@@ -150,9 +183,9 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
         }
         ClosureParams from = req.guess;
         from.duration = std::max(from.duration, t_g_min);
-        std::string s;
+        StopReason s = StopReason::kDone;
         searches[c].optimise(from, options_, &s);
-        if (s == "time budget") stop = s;
+        if (s == StopReason::kTimeBudget) stop = s;
       }
     }
     // Seed closures spread over every class/direction; the seeds chain warm starts (neighbouring
@@ -162,7 +195,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
       problem.resetWarmStart();
       for (const ClosureParams& p : searches[c].seeds(vehicle_, t_g_min)) {
         if (problem.outOfTime()) {
-          stop = "time budget";
+          stop = StopReason::kTimeBudget;
           break;
         }
         seeded[c].push_back(problem.evaluate(p, options_.warm_start_seeds));
@@ -174,9 +207,9 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     for (int run = 0; run < options_.global_local_runs && !problem.outOfTime(); ++run) {
       for (size_t c = 0; c < candidates.size() && !problem.outOfTime(); ++c) {
         if (run >= static_cast<int>(seeded[c].size())) continue;
-        std::string s;
+        StopReason s = StopReason::kDone;
         searches[c].optimise(seeded[c][run].params, options_, &s, options_.explore_algorithm, &seeded[c][run]);
-        if (s == "time budget") stop = s;
+        if (s == StopReason::kTimeBudget) stop = s;
       }
     }
     // Polish the best closure found with the robust simplex (Sbplx).
@@ -188,9 +221,9 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
             (b.closure_class == ClosureClass::kHorizontal && candidates[c].second != b.direction)) {
           continue;
         }
-        std::string s;
+        StopReason s = StopReason::kDone;
         searches[c].optimise(b, options_, &s, nlopt::LN_SBPLX, &best);
-        if (s == "time budget") stop = s;
+        if (s == StopReason::kTimeBudget) stop = s;
       }
     }
     chosen = problem.best();
@@ -211,7 +244,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     if (mode == PlanMode::kFixed) s << " for the given closure";
     const std::string why = chosen.why.empty() ? problem.lastFailure() : chosen.why;
     s << ": " << (why.empty() ? "no closure evaluated" : why);
-    if (stop == "time budget") s << " (stopped by the " << options_.time_budget << " s planning budget)";
+    if (stop == StopReason::kTimeBudget) s << " (stopped by the " << options_.time_budget << " s planning budget)";
     result.message = s.str();
     result.planning_time = elapsed(start);
     return result;
@@ -262,7 +295,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   }
   s << ", T_i = " << result.approach_duration << " s, T_g = " << result.grasp_duration
     << " s, T_f = " << result.depart_duration << " s, total " << result.totalDuration() << " s, "
-    << result.evaluations << " evaluations (" << stop << ")";
+    << result.evaluations << " evaluations (" << toString(stop) << ")";
   result.message = s.str();
   result.planning_time = elapsed(start);
   return result;

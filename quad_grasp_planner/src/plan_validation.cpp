@@ -55,17 +55,7 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
   if (!(why = checkVector("target_position", req.target_position, kMaxPosition, "m")).empty()) return why;
   if (!(why = checkVector("target_velocity", req.target_velocity, kMaxVelocity, "m/s")).empty()) return why;
   std::ostringstream s;
-  ClosureClass cls;
-  if (!req.closure_class.empty() && req.closure_class != "auto" &&
-      !parseClosureClass(req.closure_class, &cls)) {
-    s << "unknown closure_class '" << req.closure_class << "' (expected auto, horizontal or vertical)";
-    return s.str();
-  }
-  PlanMode mode;
-  if (!parsePlanMode(req.mode, &mode)) {
-    s << "unknown mode '" << req.mode << "' (expected global, local or fixed)";
-    return s.str();
-  }
+  const PlanMode mode = req.mode;
   if (!std::isfinite(req.sample_period) || (req.sample_period > 0.0 && (req.sample_period < 1e-4 ||
                                                                         req.sample_period > 1.0))) {
     s << "sample_period = " << req.sample_period << " s is outside [0.0001, 1] s (<= 0 means 0.01 s)";
@@ -115,8 +105,10 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
       s << "guess.duration = " << g.duration << " s is outside (0, " << options_.max_grasp_duration << "] s";
       return s.str();
     }
-    if (!req.closure_class.empty() && req.closure_class != "auto" && cls != g.closure_class) {
-      s << "closure_class '" << req.closure_class << "' contradicts guess.closure_class '"
+    const bool contradicts = (req.closure_class == ClassChoice::kHorizontal && g.closure_class != ClosureClass::kHorizontal) ||
+                             (req.closure_class == ClassChoice::kVertical && g.closure_class != ClosureClass::kVertical);
+    if (contradicts) {
+      s << "closure_class '" << toString(req.closure_class) << "' contradicts guess.closure_class '"
         << toString(g.closure_class) << "'";
       return s.str();
     }

@@ -78,8 +78,13 @@ ScenarioGrasp grasp(const YAML::Node& node, const std::string& prefix, bool firs
   if (!target) throw ParseError("missing '" + prefix + "target'");
   r.target_position = vector3(target["position"], prefix + "target.position");
   r.target_velocity = vector3Or(target, "velocity", prefix + "target.");
-  r.closure_class = text(node["closure_class"], "auto");
-  r.mode = text(node["mode"], "global");
+  const std::string closure_class = text(node["closure_class"], "auto"), mode = text(node["mode"], "global");
+  if (!parseClassChoice(closure_class, &r.closure_class)) {
+    throw ParseError("'" + prefix + "closure_class' is '" + closure_class + "' (expected auto, horizontal or vertical)");
+  }
+  if (!parsePlanMode(mode, &r.mode)) {
+    throw ParseError("'" + prefix + "mode' is '" + mode + "' (expected global, local or fixed)");
+  }
   r.min_grasp_duration = scalarOr(node, "min_grasp_duration", 0.0, prefix);
   r.sample_period = scalarOr(node, "sample_period", 0.0, prefix);
   const YAML::Node guess = node["guess"];
@@ -93,8 +98,8 @@ ScenarioGrasp grasp(const YAML::Node& node, const std::string& prefix, bool firs
     r.guess.xi_rate = scalarOr(guess, "xi_rate", 0.0, prefix + "guess.");
     r.guess.duration = scalarOr(guess, "duration", 0.1, prefix + "guess.");
     r.guess.direction = static_cast<int>(scalarOr(guess, "direction", 1.0, prefix + "guess."));
-  } else if (r.mode == "local" || r.mode == "fixed") {
-    throw ParseError("mode '" + r.mode + "' needs a '" + prefix + "guess'");
+  } else if (r.mode != PlanMode::kGlobal) {
+    throw ParseError("mode '" + mode + "' needs a '" + prefix + "guess'");
   }
   return g;
 }

@@ -22,7 +22,7 @@ PlanRequest thesisRequest(double target_speed, const std::string& mode) {
   r.final = hoverAt(Eigen::Vector3d(0, -4, 3), -0.75 * M_PI);
   r.target_position = Eigen::Vector3d(0, 0, 0.478);
   r.target_velocity = Eigen::Vector3d(0, target_speed, 0);
-  r.mode = mode;
+  EXPECT_TRUE(parsePlanMode(mode, &r.mode)) << mode;
   r.guess.closure_class = ClosureClass::kHorizontal;
   r.guess.zeta = M_PI_2;
   r.guess.xi = M_PI - 0.75 * M_PI;  // hovering closure
@@ -164,12 +164,14 @@ TEST(GraspPlanner, BadInputFailsWithAClearMessage) {
   req = thesisRequest(0.0, "global");
   req.final.position.x() = 5000.0;
   expectFailure(req, "final.position has magnitude");
-  req = thesisRequest(0.0, "global");
-  req.mode = "fastest";
-  expectFailure(req, "unknown mode 'fastest'");
-  req = thesisRequest(0.0, "global");
-  req.closure_class = "diagonal";
-  expectFailure(req, "unknown closure_class 'diagonal'");
+  // Modes and classes are enums at the API; their strings are parsed once, at the boundaries.
+  PlanMode mode = PlanMode::kFixed;
+  EXPECT_FALSE(parsePlanMode("fastest", &mode));
+  EXPECT_TRUE(parsePlanMode("", &mode) && mode == PlanMode::kGlobal);
+  ClassChoice choice = ClassChoice::kVertical;
+  EXPECT_FALSE(parseClassChoice("diagonal", &choice));
+  EXPECT_TRUE(parseClassChoice("", &choice) && choice == ClassChoice::kAuto);
+  EXPECT_TRUE(parseClassChoice(toString(ClassChoice::kHorizontal), &choice) && choice == ClassChoice::kHorizontal);
   req = thesisRequest(0.0, "global");
   req.sample_period = 5.0;
   expectFailure(req, "sample_period");
@@ -282,17 +284,17 @@ TEST_P(GraspPlannerRandomTest, AnyRequestGivesAPhysicalPlanOrAReason) {
     req.guess.xi_rate = rng.uniform(-1, 1);
     req.guess.duration = rng.uniform(0.1, 0.5);
     req.guess.direction = rng.uniform(0, 1) < 0.5 ? 1 : -1;
-    for (const char* mode : {"fixed", "local"}) {
+    for (const PlanMode mode : {PlanMode::kFixed, PlanMode::kLocal}) {
       req.mode = mode;
       const PlanResult r = planner.plan(req);
       if (r.success) {
         expectPlanIsPhysical(v, r);
         for (const TrajectorySample& s : r.samples) {
-          ASSERT_TRUE(s.flat.position.allFinite() && s.state.rotor_forces.allFinite()) << mode << " t = " << s.time;
+          ASSERT_TRUE(s.flat.position.allFinite() && s.state.rotor_forces.allFinite()) << toString(mode) << " t = " << s.time;
         }
       } else {
-        EXPECT_FALSE(r.message.empty()) << mode;
-        EXPECT_TRUE(r.samples.empty()) << mode;
+        EXPECT_FALSE(r.message.empty()) << toString(mode);
+        EXPECT_TRUE(r.samples.empty()) << toString(mode);
       }
     }
   }

@@ -21,6 +21,17 @@ const char* toString(PlanMode mode);
 // "" and "global" -> kGlobal, "local", "fixed"; false otherwise.
 bool parsePlanMode(const std::string& name, PlanMode* out);
 
+// Which closure classes a request allows (the strings of the PlanGrasp contract are parsed once, at the
+// ROS, CLI and scenario-file boundaries).
+enum class ClassChoice { kAuto, kHorizontal, kVertical };
+const char* toString(ClassChoice choice);
+// "" and "auto" -> kAuto, "horizontal", "vertical"; false otherwise.
+bool parseClassChoice(const std::string& name, ClassChoice* out);
+
+// Why a search stopped.
+enum class StopReason { kDone, kConverged, kEvaluationLimit, kTimeBudget, kRoundoff, kOptimiserError };
+const char* toString(StopReason reason);
+
 struct PlannerOptions {
   double time_budget = 1.0;          // wall-clock budget per plan [s]; best feasible so far wins
   MinTimeTransferOptions transfer;   // Alg. 2 search
@@ -44,8 +55,8 @@ struct PlanRequest {
   FlatBoundary final;
   Eigen::Vector3d target_position = Eigen::Vector3d::Zero();  // at t_g [m]
   Eigen::Vector3d target_velocity = Eigen::Vector3d::Zero();  // [m/s]
-  std::string closure_class = "auto";  // "", "auto", "horizontal", "vertical"
-  std::string mode = "global";         // "", "global", "local", "fixed"
+  ClassChoice closure_class = ClassChoice::kAuto;
+  PlanMode mode = PlanMode::kGlobal;
   ClosureParams guess;                 // local / fixed
   double min_grasp_duration = 0.0;     // <= 0: vehicle default [s]
   double sample_period = 0.0;          // <= 0: 0.01 s

@@ -63,8 +63,14 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
   r->final = fromMsg(msg.final);
   r->target_position = toEigen(msg.target_position);
   r->target_velocity = toEigen(msg.target_velocity);
-  r->closure_class = msg.closure_class;
-  r->mode = msg.mode;
+  if (!parseClassChoice(msg.closure_class, &r->closure_class)) {
+    *why = "unknown closure_class '" + msg.closure_class + "' (expected auto, horizontal or vertical)";
+    return false;
+  }
+  if (!parsePlanMode(msg.mode, &r->mode)) {
+    *why = "unknown mode '" + msg.mode + "' (expected global, local or fixed)";
+    return false;
+  }
   r->min_grasp_duration = msg.min_grasp_duration;
   r->sample_period = msg.sample_period;
   r->approach_payload_mass = msg.approach_payload_mass;
@@ -72,7 +78,7 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
   // A global request may leave the guess empty (all zeros): then it has no guess to refine.
   const bool empty_guess = msg.guess.closure_class.empty() && msg.guess.duration == 0.0 &&
                            msg.guess.zeta == 0.0 && msg.guess.xi == 0.0 && msg.guess.xi_rate == 0.0;
-  if (empty_guess && (msg.mode.empty() || msg.mode == "global")) {
+  if (empty_guess && r->mode == PlanMode::kGlobal) {
     r->guess.duration = 0.0;
     return true;
   }
