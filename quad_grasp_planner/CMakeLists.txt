@@ -32,6 +32,7 @@ add_library(quad_grasp_planner_core
   src/bspline.cpp
   src/transfer.cpp
   src/closure.cpp
+  src/transfer_violation.cpp
   src/min_time_transfer.cpp
   src/plan_validation.cpp
   src/grasp_planner.cpp
