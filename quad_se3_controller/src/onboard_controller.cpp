@@ -19,6 +19,15 @@ OnboardController::OnboardController(const VehicleParams& vehicle, const Control
                                      const OnboardParams& params)
     : vehicle_(vehicle), gains_(gains), params_(params), estimator_(params.accel_correction_gain) {}
 
+std::string OnboardParams::validate() const {
+  if (!(command_timeout > 0.0)) return "command_timeout must be > 0 s";
+  if (!(failsafe_thrust_ratio > 0.0 && failsafe_thrust_ratio < 1.5)) return "failsafe_thrust_ratio must be in (0, 1.5)";
+  if (!(motor_time_constant >= 0.0)) return "believed_motor_time_constant must be >= 0 s";
+  if (!(motor_lead_filter > 0.0)) return "motor_lead_filter must be > 0 s";
+  if (!(accel_correction_gain >= 0.0)) return "accel_correction_gain must be >= 0 rad/s";
+  return "";
+}
+
 void OnboardController::commandReceived(double now, const AttitudeCommand& command,
                                         const Eigen::Quaterniond& measured_attitude, double measurement_time) {
   // A payload picked up or released steps the wrench (its moment about the shifted centre of mass):

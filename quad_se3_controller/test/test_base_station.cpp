@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include "quad_se3_controller/base_station.h"
+#include "quad_se3_controller/onboard_controller.h"
 
 namespace quad_se3_controller {
 namespace {
@@ -149,6 +150,22 @@ TEST(BaseStationParams, ValidateNamesTheBadParameter) {
   p = BaseStationParams();
   p.velocity_filter_beta = 2.0;
   EXPECT_NE(p.validate().find("velocity_filter_beta"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace quad_se3_controller
+
+namespace quad_se3_controller {
+namespace {
+
+TEST(OnboardParams, ValidateNamesTheBadParameter) {
+  EXPECT_EQ(OnboardParams().validate(), "");
+  OnboardParams p;
+  p.command_timeout = 0.0;
+  EXPECT_NE(p.validate().find("command_timeout"), std::string::npos);
+  p = OnboardParams();
+  p.motor_time_constant = -0.01;
+  EXPECT_NE(p.validate().find("believed_motor_time_constant"), std::string::npos);
 }
 
 }  // namespace

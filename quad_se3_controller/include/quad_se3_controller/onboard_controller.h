@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <deque>
+#include <string>
 #include <utility>
 
 #include "quad_se3_controller/se3_controller.h"
@@ -21,6 +22,9 @@ struct OnboardParams {
                                        // compensator amplifies command steps by tau / tau_f (a pure lead, tau_f -> 0,
                                        // turns every 100 Hz command step into a spike at a rotor limit)
   double accel_correction_gain = 0.5;  // attitude estimator, toward the accelerometer [rad/s]
+
+  // Empty when usable, else which parameter and what it must be.
+  std::string validate() const;
 };
 
 enum class OnboardMode { kWaiting = 0, kTracking = 1, kFailsafe = 2 };

@@ -29,6 +29,10 @@ bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* 
 // of BaseStationParams; a key of the wrong type or an invalid value fails with its name.
 bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params, std::string* why);
 
+// The onboard loop's parameters from its private namespace (defaults: OnboardParams); a key of the wrong
+// type or an invalid value fails with its name.
+bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::string* why);
+
 // Private parameters that no part of the controller reads (quad_bringup/config/controller.yaml is loaded
 // into both nodes' namespaces, so either node knows the other's keys): a misspelled gain is reported, not
 // silently replaced by its default. Returns them.

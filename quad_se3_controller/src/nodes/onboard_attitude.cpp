@@ -19,21 +19,11 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh, pnh("~");
   qgp::VehicleParams vehicle;
   qsc::ControllerGains gains;
-  std::string why;
-  if (!qgp::loadVehicleParams(nh, &vehicle, &why) || !qsc::loadGains(pnh, &gains, &why)) {
-    ROS_FATAL("onboard_attitude: %s", why.c_str());
-    return 1;
-  }
   qsc::OnboardParams params;
-  pnh.param("command_timeout", params.command_timeout, params.command_timeout);
-  pnh.param("failsafe_thrust_ratio", params.failsafe_thrust_ratio, params.failsafe_thrust_ratio);
-  pnh.param("believed_motor_time_constant", params.motor_time_constant, params.motor_time_constant);
-  pnh.param("motor_lead_filter", params.motor_lead_filter, params.motor_lead_filter);
-  pnh.param("accel_correction_gain", params.accel_correction_gain, params.accel_correction_gain);
-  if (!(params.command_timeout > 0) || !(params.failsafe_thrust_ratio > 0 && params.failsafe_thrust_ratio < 1.5) ||
-      params.motor_time_constant < 0 || !(params.motor_lead_filter > 0)) {
-    ROS_FATAL("onboard_attitude: need ~command_timeout > 0, ~failsafe_thrust_ratio in (0, 1.5), "
-              "~motor_time_constant >= 0, ~motor_lead_filter > 0");
+  std::string why;
+  if (!qgp::loadVehicleParams(nh, &vehicle, &why) || !qsc::loadGains(pnh, &gains, &why) ||
+      !qsc::loadOnboardParams(pnh, &params, &why)) {
+    ROS_FATAL("onboard_attitude: %s", why.c_str());
     return 1;
   }
   qsc::warnUnknownControllerKeys(pnh, "onboard_attitude");

@@ -134,6 +134,31 @@ bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params
   return true;
 }
 
+bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::string* why) {
+  OnboardParams p = *params;
+  const struct {
+    const char* name;
+    double* value;
+  } keys[] = {{"command_timeout", &p.command_timeout},
+              {"failsafe_thrust_ratio", &p.failsafe_thrust_ratio},
+              {"believed_motor_time_constant", &p.motor_time_constant},
+              {"motor_lead_filter", &p.motor_lead_filter},
+              {"accel_correction_gain", &p.accel_correction_gain}};
+  for (const auto& k : keys) {
+    if (pnh.hasParam(k.name) && !pnh.getParam(k.name, *k.value)) {
+      *why = pnh.resolveName(k.name) + " must be a number";
+      return false;
+    }
+  }
+  const std::string invalid = p.validate();
+  if (!invalid.empty()) {
+    *why = "onboard: " + invalid;
+    return false;
+  }
+  *params = p;
+  return true;
+}
+
 std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, const char* node) {
   static const std::set<std::string> known = {
       // gains (both nodes)
