@@ -3,6 +3,7 @@
 #include <ros/ros.h>
 
 #include <algorithm>
+#include <initializer_list>
 #include <set>
 
 #include <vector>
@@ -10,6 +11,40 @@
 #include "quad_grasp_planner/ros_conversions.h"
 
 namespace quad_se3_controller {
+
+namespace {
+
+struct NumberKey {
+  const char* name;
+  double* value;
+};
+
+// Reads the keys that are set (the others keep their defaults); false, naming the key, for one that is
+// set but not a number.
+bool readNumbers(const ros::NodeHandle& pnh, std::initializer_list<NumberKey> keys, std::string* why) {
+  for (const NumberKey& k : keys) {
+    if (pnh.hasParam(k.name) && !pnh.getParam(k.name, *k.value)) {
+      *why = pnh.resolveName(k.name) + " must be a number";
+      return false;
+    }
+  }
+  return true;
+}
+
+// Takes `candidate` when it validates; else false with `what: <the problem>`.
+template <class P>
+bool accept(const P& candidate, const char* what, P* out, std::string* why) {
+  const std::string invalid = candidate.validate();
+  if (!invalid.empty()) {
+    *why = std::string(what) + ": " + invalid;
+    return false;
+  }
+  *out = candidate;
+  return true;
+}
+
+}  // namespace
+
 
 using quad_grasp_planner::toEigen;
 using quad_grasp_planner::toVector3Msg;
@@ -91,72 +126,42 @@ bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* 
     }
     *v.value = Eigen::Vector3d(x[0], x[1], x[2]);
   }
-  pnh.param("integral_limit", g.integral_limit, g.integral_limit);
-  pnh.param("max_tilt", g.max_tilt, g.max_tilt);
-  pnh.param("min_thrust_ratio", g.min_thrust_ratio, g.min_thrust_ratio);
-  pnh.param("max_yaw_error", g.max_yaw_error, g.max_yaw_error);
-  const std::string invalid = g.validate();
-  if (!invalid.empty()) {
-    *why = "controller gains: " + invalid;
-    return false;
-  }
-  *gains = g;
-  return true;
+  return readNumbers(pnh,
+                     {{"integral_limit", &g.integral_limit},
+                      {"max_tilt", &g.max_tilt},
+                      {"min_thrust_ratio", &g.min_thrust_ratio},
+                      {"max_yaw_error", &g.max_yaw_error}},
+                     why) &&
+         accept(g, "controller gains", gains, why);
 }
 
 bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params, std::string* why) {
   BaseStationParams p = *params;
-  const struct {
-    const char* name;
-    double* value;
-  } keys[] = {{"rate", &p.rate},
-              {"velocity_filter_alpha", &p.velocity_filter_alpha},
-              {"velocity_filter_beta", &p.velocity_filter_beta},
-              {"max_start_distance", &p.max_start_distance},
-              {"mocap_timeout", &p.mocap_timeout},
-              {"reference_lead", &p.reference_lead},
-              {"believed_payload_mass", &p.payload_mass},
-              {"closure_gain_scale", &p.closure_gain_scale},
-              {"closure_soft_lead", &p.closure_soft_lead},
-              {"snap_smoothing", &p.snap_smoothing}};
-  for (const auto& k : keys) {
-    if (pnh.hasParam(k.name) && !pnh.getParam(k.name, *k.value)) {
-      *why = pnh.resolveName(k.name) + " must be a number";
-      return false;
-    }
-  }
-  const std::string invalid = p.validate();
-  if (!invalid.empty()) {
-    *why = "base station: " + invalid;
-    return false;
-  }
-  *params = p;
-  return true;
+  return readNumbers(pnh,
+                     {{"rate", &p.rate},
+                      {"velocity_filter_alpha", &p.velocity_filter_alpha},
+                      {"velocity_filter_beta", &p.velocity_filter_beta},
+                      {"max_start_distance", &p.max_start_distance},
+                      {"mocap_timeout", &p.mocap_timeout},
+                      {"reference_lead", &p.reference_lead},
+                      {"believed_payload_mass", &p.payload_mass},
+                      {"closure_gain_scale", &p.closure_gain_scale},
+                      {"closure_soft_lead", &p.closure_soft_lead},
+                      {"snap_smoothing", &p.snap_smoothing}},
+                     why) &&
+         accept(p, "base station", params, why);
 }
 
 bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::string* why) {
   OnboardParams p = *params;
-  const struct {
-    const char* name;
-    double* value;
-  } keys[] = {{"command_timeout", &p.command_timeout},
-              {"failsafe_thrust_ratio", &p.failsafe_thrust_ratio},
-              {"believed_motor_time_constant", &p.motor_time_constant},
-              {"motor_lead_filter", &p.motor_lead_filter},
-              {"accel_correction_gain", &p.accel_correction_gain}};
-  for (const auto& k : keys) {
-    if (pnh.hasParam(k.name) && !pnh.getParam(k.name, *k.value)) {
-      *why = pnh.resolveName(k.name) + " must be a number";
-      return false;
-    }
-  }
-  const std::string invalid = p.validate();
-  if (!invalid.empty()) {
-    *why = "onboard: " + invalid;
-    return false;
-  }
-  *params = p;
-  return true;
+  return readNumbers(pnh,
+                     {{"command_timeout", &p.command_timeout},
+                      {"failsafe_thrust_ratio", &p.failsafe_thrust_ratio},
+                      {"believed_motor_time_constant", &p.motor_time_constant},
+                      {"motor_lead_filter", &p.motor_lead_filter},
+                      {"accel_correction_gain", &p.accel_correction_gain}},
+                     why) &&
+         accept(p, "onboard", params, why);
 }
 
 std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, const char* node) {
