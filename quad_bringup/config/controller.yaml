@@ -26,7 +26,9 @@ snap_smoothing: 0.02       # the reference's snap and yaw acceleration are centr
 
 # onboard_attitude
 command_timeout: 0.1       # failsafe after this without commands [s]
-failsafe_thrust_ratio: 0.95  # failsafe thrust / (m g): a gentle descent
+failsafe_descent_rate: 0.3 # failsafe: level the vehicle and descend at this vertical speed [m/s] until it rests
+failsafe_velocity_gain: 2.0  # failsafe: vertical acceleration per unit speed error [1/s] (the speed is estimated
+                           # from the last packet's velocity, then the accelerometer)
 believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, compensated by a lead-lag [s]
                            # (0 = off; the simulator's truth is sim.yaml's motor_time_constant)
 motor_lead_filter: 0.006   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.006

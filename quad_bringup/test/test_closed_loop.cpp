@@ -30,10 +30,11 @@ qs::SimParams simFrom(const qgp::VehicleParams& v, double motor_time_constant) {
 }
 
 // Flies `reference(t)` for `duration` s: base station at 100 Hz on the true pose, onboard at 500 Hz on
-// the true rates, physics at 1 kHz. Calls observe(t, sim) after every physics step.
+// the true rates, physics at 1 kHz. Calls observe(t, sim) after every physics step. From link_lost_at
+// on (when >= 0) no command reaches the onboard loop.
 template <typename Reference, typename Observer>
 void fly(const qgp::VehicleParams& v, qs::QuadrotorSim* sim, Reference reference, double duration,
-         Observer observe, double payload_mass = 0.0, double attach_at = -1.0) {
+         Observer observe, double payload_mass = 0.0, double attach_at = -1.0, double link_lost_at = -1.0) {
   const qsc::ControllerGains gains;
   qsc::BaseStationController base(v, gains);
   base.setPayload(attach_at < 0.0 ? payload_mass : 0.0);
@@ -41,6 +42,8 @@ void fly(const qgp::VehicleParams& v, qs::QuadrotorSim* sim, Reference reference
   onboard_params.motor_time_constant = sim->params().motor_time_constant;
   qsc::OnboardController onboard(v, gains, onboard_params);
   qsc::AttitudeCommand cmd;
+  Eigen::Vector3d imu_velocity = sim->state().velocity;
+  double imu_time = 0.0;
   for (int k = 0; k < static_cast<int>(duration * 1000); ++k) {
     const double t = k * 1e-3;
     if (attach_at >= 0.0 && std::abs(t - attach_at) < 5e-4) {
@@ -48,7 +51,7 @@ void fly(const qgp::VehicleParams& v, qs::QuadrotorSim* sim, Reference reference
       base.setPayload(payload_mass);
     }
     const qs::SimState& s = sim->state();
-    if (k % 10 == 0) {
+    if (k % 10 == 0 && (link_lost_at < 0.0 || t < link_lost_at)) {
       qsc::MocapState m;
       m.position = s.position;
       m.velocity = s.velocity;
@@ -57,7 +60,13 @@ void fly(const qgp::VehicleParams& v, qs::QuadrotorSim* sim, Reference reference
       onboard.commandReceived(t, cmd, s.attitude, t);
     }
     if (k % 2 == 0) {
-      const Eigen::Vector3d f = s.attitude.inverse() * (sim->acceleration() + v.gravity * Eigen::Vector3d::UnitZ());
+      // The accelerometer reads the mean specific force since its last sample (as quad_sim's does): a
+      // touchdown's velocity step shows in it.
+      const Eigen::Vector3d mean_acceleration =
+          k > 0 ? ((s.velocity - imu_velocity) / (t - imu_time)).eval() : sim->acceleration();
+      imu_velocity = s.velocity;
+      imu_time = t;
+      const Eigen::Vector3d f = s.attitude.inverse() * (mean_acceleration + v.gravity * Eigen::Vector3d::UnitZ());
       const qsc::OnboardOutput o = onboard.update(t, s.omega_B, f);
       sim->setRotorCommand(o.forces);
     }
@@ -191,5 +200,71 @@ TEST_P(PlannedGrasp, GripperStaysOnTheTargetDuringTheClosure) {
 }
 
 INSTANTIATE_TEST_SUITE_P(TargetSpeeds, PlannedGrasp, ::testing::Values(0.0, 1.0));
+
+// The failsafe lands: the link dies at a given phase of the default grasp (thesis 7.2, held target after
+// the closure); the onboard loop must bring the vertical speed to its 0.3 m/s descent within 1 s of
+// entering the failsafe, stay level, and touch down (on the gripper, the lowest point) at <= 0.5 m/s.
+struct LinkLoss {
+  const char* name;
+  double payload_mass;  // held once the closure ends
+  // 0: at the fastest descent of the approach, 2: early departure (holding). 1, mid-closure, is not yet
+  // met: the gripper is 0.48 m above the ground there, and levelling the tilted vehicle swings it down
+  // faster than 0.5 m/s (0.61 m/s measured); it needs the onboard loop to know its height and climb first.
+  int when;
+};
+
+class FailsafeLanding : public ::testing::TestWithParam<LinkLoss> {};
+
+TEST_P(FailsafeLanding, SettlesOnTheDescentRateLevelAndTouchesDownSoftly) {
+  const qgp::VehicleParams v;
+  qgp::PlanRequest req;
+  req.initial.position = Eigen::Vector3d(0, 4, 3);
+  req.initial.yaw = req.final.yaw = -0.75 * M_PI;
+  req.final.position = Eigen::Vector3d(0, -4, 3);
+  req.target_position = Eigen::Vector3d(0, 0, 0.478);
+  req.target_velocity = Eigen::Vector3d(0, 1, 0);
+  req.depart_payload_mass = GetParam().payload_mass;
+  const qgp::PlanResult plan = qgp::GraspPlanner(v).plan(req);
+  ASSERT_TRUE(plan.success) << plan.message;
+  const double t_g = plan.graspTime(), t_end = t_g + plan.grasp_duration;
+  double lost = 0.0;
+  if (GetParam().when == 0) {
+    double fastest = 0.0;
+    for (double t = 0.0; t < t_g; t += 0.01) {
+      const double vz = plan.evaluate(v, t).flat.velocity.z();
+      if (vz < fastest) fastest = vz, lost = t;
+    }
+    ASSERT_LT(fastest, -0.5) << "the approach descends";
+  } else {
+    lost = GetParam().when == 1 ? t_g + 0.5 * plan.grasp_duration : t_end + 0.3;
+  }
+  qs::QuadrotorSim sim(simFrom(v, 0.02));
+  sim.resetHover(req.initial.position, req.initial.yaw);
+  qsc::OnboardParams defaults;
+  const double failsafe = lost + defaults.command_timeout, setpoint = -defaults.failsafe_descent_rate;
+  double worst_speed_error = 0.0, worst_tilt = 0.0, descent_at_loss = 0.0;
+  fly(v, &sim, [&](double t) { return plan.evaluate(v, t).flat; }, lost + 20.0,
+      [&](double t, const qs::QuadrotorSim& q) {
+        if (q.state().on_ground) return;
+        if (std::abs(t - lost) < 5e-4) descent_at_loss = q.state().velocity.z();
+        const double tilt = std::acos(std::clamp((q.state().attitude * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+        if (t >= failsafe + 0.5) worst_tilt = std::max(worst_tilt, tilt);
+        if (t >= failsafe + 1.0) worst_speed_error = std::max(worst_speed_error, std::abs(q.state().velocity.z() - setpoint));
+      },
+      GetParam().payload_mass, t_end, lost);
+  RecordProperty("vertical_speed_at_loss", std::to_string(descent_at_loss));
+  RecordProperty("touchdown_speed", std::to_string(sim.lastTouchdownSpeed()));
+  ASSERT_GE(sim.touchdowns(), 1) << "it landed within 20 s";
+  EXPECT_TRUE(sim.state().on_ground);
+  EXPECT_LT(worst_speed_error, 0.5) << "|v_z - setpoint| from 1 s after entering the failsafe [m/s] (at the loss: "
+                                    << descent_at_loss << " m/s)";
+  EXPECT_LT(worst_tilt, 0.3) << "tilt from 0.5 s after entering the failsafe [rad]";
+  EXPECT_LE(sim.lastTouchdownSpeed(), 0.5) << "touchdown speed [m/s]";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    DefaultGrasp, FailsafeLanding,
+    ::testing::Values(LinkLoss{"fastest_approach_descent", 0.02, 0}, LinkLoss{"departure_holding", 0.02, 2}),
+    [](const ::testing::TestParamInfo<LinkLoss>& info) { return std::string(info.param.name); });
 
 }  // namespace

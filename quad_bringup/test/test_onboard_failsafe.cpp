@@ -1,4 +1,5 @@
-// rostest: silence the radio link, expect FAILSAFE within the timeout, a level, gentle descent, and
+// rostest: silence the radio link, expect FAILSAFE within the timeout, a level descent at the failsafe's
+// vertical-speed setpoint, and
 // TRACKING again once the link is back.
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
@@ -78,8 +79,7 @@ TEST(OnboardFailsafe, SilentLinkLevelsAndDescendsGently) {
   }
   EXPECT_LT(max_tilt, 0.15) << "the failsafe keeps the vehicle level [rad]";
   EXPECT_LT(z, z0 - 0.05) << "it descends";
-  EXPECT_LT(last_vz, -0.05) << "descending [m/s]";
-  EXPECT_GT(last_vz, -1.5) << "gently (0.95 m g for 2 s: about -1 m/s)";
+  EXPECT_NEAR(last_vz, -0.3, 0.15) << "descending at failsafe_descent_rate, 0.3 m/s [m/s]";
   std_srvs::SetBool on;
   on.request.data = true;
   ASSERT_TRUE(ros::service::call("/quad/radio_link/set_enabled", on));

@@ -10,3 +10,5 @@ geometry_msgs/Quaternion measured_orientation  # q_W_B from motion capture: rese
 float64 payload_mass                           # held payload the command assumes [kg] (composite inertia onboard)
 geometry_msgs/Vector3 attitude_error   # e_R itself (yaw part clamped), body frame [rad]: the onboard loop applies its own K_R,
                                        # so base station and vehicle are tuned independently
+geometry_msgs/Vector3 velocity         # the vehicle's velocity the base station estimated, world [m/s]: the onboard
+                                       # failsafe starts its vertical-speed estimate from the last one

@@ -21,7 +21,8 @@ OnboardController::OnboardController(const VehicleParams& vehicle, const Control
 
 std::string OnboardParams::validate() const {
   if (!(command_timeout > 0.0)) return "command_timeout must be > 0 s";
-  if (!(failsafe_thrust_ratio > 0.0 && failsafe_thrust_ratio < 1.5)) return "failsafe_thrust_ratio must be in (0, 1.5)";
+  if (!(failsafe_descent_rate >= 0.0 && failsafe_descent_rate <= 3.0)) return "failsafe_descent_rate must be in [0, 3] m/s";
+  if (!(failsafe_velocity_gain > 0.0)) return "failsafe_velocity_gain must be > 0 1/s";
   if (!(motor_time_constant >= 0.0)) return "believed_motor_time_constant must be >= 0 s";
   if (!(motor_lead_filter > 0.0)) return "motor_lead_filter must be > 0 s";
   if (!(accel_correction_gain >= 0.0)) return "accel_correction_gain must be >= 0 rad/s";
@@ -44,11 +45,14 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   // loaded inertia with a payload), plus the thrust's moment about the shifted centre of mass.
   kr_ = gains_.kr;
   torque_offset_.setZero();
+  com_offset_.setZero();
   if (command.payload_mass > 0.0) {
     const VehicleParams loaded = vehicle_.withPayload(command.payload_mass);
     kr_ = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia).kr;
-    torque_offset_ = loaded.com_offset.cross(command.thrust * Eigen::Vector3d::UnitZ());
+    com_offset_ = loaded.com_offset;
+    torque_offset_ = com_offset_.cross(command.thrust * Eigen::Vector3d::UnitZ());
   }
+  if (command.velocity_W.allFinite()) vertical_speed_ = command.velocity_W.z();
   attitude_error_ = command.attitude_error_B;
   // e_R compares the attitude measured at `measurement_time` with the reference for the instant the
   // command takes effect (the base station evaluates it one mean link delay ahead), i.e. for now. Only
@@ -74,7 +78,10 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
   const Eigen::Vector3d w = gyro.allFinite() ? gyro : Eigen::Vector3d::Zero();
   gyro_history_.emplace_back(now, w);
   while (!gyro_history_.empty() && gyro_history_.front().first < now - 0.25) gyro_history_.pop_front();
-  estimator_.update(dt, w, specific_force.allFinite() ? specific_force : Eigen::Vector3d::Zero());
+  const Eigen::Vector3d f = specific_force.allFinite() ? specific_force : Eigen::Vector3d::Zero();
+  estimator_.update(dt, w, f);
+  // Vertical speed between packets (and after them): the specific force along the estimated attitude.
+  vertical_speed_ += dt * ((estimator_.attitude() * f).z() - vehicle_.gravity);
   const Eigen::Matrix3d& J = vehicle_.inertia;
   const double hover = vehicle_.mass * vehicle_.gravity;
   double thrust = hover;
@@ -97,14 +104,17 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       present.attitude_torque_B = kr_.cwiseProduct(attitude_error_) + torque_offset_;
       tau = onboardTorque(vehicle_, gains_, present, w);
     } else {
-      // Failsafe: level at the estimated yaw, gentle descent.
+      // Failsafe: level at the estimated yaw, descend at failsafe_descent_rate (vertical speed control on
+      // the estimate, for the vehicle with the payload the last command carried).
       mode_ = OnboardMode::kFailsafe;
       const Eigen::Matrix3d R = estimator_.attitude().toRotationMatrix();
       const double yaw = std::atan2(R(1, 0), R(0, 0));
       const Eigen::Matrix3d R_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      tau = gains_.kr.cwiseProduct(clampYawError(attitudeError(R, R_d), gains_)) - gains_.kw.cwiseProduct(w) +
-            w.cross(J * w);
-      thrust = params_.failsafe_thrust_ratio * hover;
+      const double mass = vehicle_.mass + std::max(0.0, command_.payload_mass);
+      const double a_z = params_.failsafe_velocity_gain * (-params_.failsafe_descent_rate - vertical_speed_);
+      thrust = std::clamp(mass * (vehicle_.gravity + a_z) / std::max(R(2, 2), 0.5), 0.3 * hover, 1.6 * hover);
+      tau = kr_.cwiseProduct(clampYawError(attitudeError(R, R_d), gains_)) - gains_.kw.cwiseProduct(w) +
+            w.cross(J * w) + com_offset_.cross(thrust * Eigen::Vector3d::UnitZ());
     }
   }
   const Allocation a = allocate(vehicle_, thrust, tau);

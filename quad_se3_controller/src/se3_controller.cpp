@@ -104,6 +104,7 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   e.attitude = attitudeError(s.R_W_B, d.R_W_B);
   cmd.payload_mass = payload_mass_;
   cmd.attitude_error_B = clampYawError(e.attitude, gains_);
+  cmd.velocity_W = s.velocity;
   if (payload_mass_ > 0.0) {
     const VehicleParams loaded = vehicle_.withPayload(payload_mass_);
     const ControllerGains scaled = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia);

@@ -58,7 +58,7 @@ void QuadrotorSim::resetHover(const Eigen::Vector3d& position, double yaw) {
   s.position = position;
   s.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
   s.rotor_forces.setConstant(totalMass() * params_.gravity / 4.0);
-  s.on_ground = position.z() <= params_.ground_height;
+  s.on_ground = position.z() + std::min(0.0, params_.gripper_offset.z()) <= params_.ground_height;
   reset(s);
 }
 
@@ -169,20 +169,33 @@ void QuadrotorSim::step(double dt) {
   stepper.do_step([this](const OdeState& s, OdeState& d, double t) { derivative(s, d, t); }, x, time_, dt);
   unpack(x);
   time_ += dt;
-  // Ground plane: the body origin cannot go below it; resting contact holds the vehicle until the
-  // thrust lifts it (inelastic, with friction: no sliding, no tumbling on the ground).
-  if (state_.position.z() <= params_.ground_height) {
+  // Ground plane: neither the body origin nor the gripper centre (the lowest point of the vehicle, 0.7 m
+  // below the origin when level) goes below it. Contact is inelastic, with friction: the vehicle comes to
+  // rest level at its yaw, standing on the lower of the two, until the thrust lifts it. A touchdown is
+  // reported with the vertical speed of the point that touched.
+  const Eigen::Vector3d r_g = state_.attitude * params_.gripper_offset;
+  const bool gripper_lower = r_g.z() < 0.0;
+  const double lowest = gripper_lower ? r_g.z() : 0.0;  // below the origin [m]
+  if (state_.position.z() + lowest <= params_.ground_height) {
+    if (!state_.on_ground) {
+      const Eigen::Vector3d v_point =
+          state_.velocity + (gripper_lower ? state_.attitude * state_.omega_B.cross(params_.gripper_offset)
+                                           : Eigen::Vector3d::Zero());
+      last_touchdown_speed_ = std::max(0.0, -v_point.z());
+      ++touchdowns_;
+    }
     double thrust = 0.0;
     Eigen::Vector3d torque;
     wrench(&thrust, &torque);
     const double lift = thrust * (state_.attitude * Eigen::Vector3d::UnitZ()).z();
-    state_.position.z() = params_.ground_height;
+    state_.position.z() = params_.ground_height - lowest;
     if (state_.velocity.z() <= 0.0 || lift <= totalMass() * params_.gravity) {
       state_.velocity.setZero();
       state_.omega_B.setZero();
       const Eigen::Matrix3d R = state_.attitude.toRotationMatrix();
       const double yaw = std::atan2(R(1, 0), R(0, 0));
       state_.attitude = Eigen::Quaterniond(Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()));
+      state_.position.z() = params_.ground_height - std::min(0.0, params_.gripper_offset.z());
       state_.on_ground = true;
     }
   } else {

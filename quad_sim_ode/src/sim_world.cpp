@@ -9,7 +9,11 @@ SimWorld::SimWorld(const SimWorldParams& params)
       imu_(params.imu, params.seed + 1),
       gripper_(params.gripper) {}
 
-void SimWorld::resetHover(const Eigen::Vector3d& position, double yaw) { quad_.resetHover(position, yaw); }
+void SimWorld::resetHover(const Eigen::Vector3d& position, double yaw) {
+  quad_.resetHover(position, yaw);
+  velocity_change_.setZero();
+  since_sample_ = 0.0;
+}
 
 void SimWorld::setTarget(double time, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
   target_.set(time, position, velocity);
@@ -34,12 +38,22 @@ Eigen::Vector3d SimWorld::targetVelocity() const {
 
 StepOutput SimWorld::step(double dt) {
   StepOutput out;
+  const int touchdowns = quad_.touchdowns();
+  const Eigen::Vector3d velocity_before = quad_.state().velocity;
   quad_.step(dt);
+  velocity_change_ += quad_.state().velocity - velocity_before;
+  since_sample_ += dt;
+  if (quad_.touchdowns() != touchdowns) out.touchdown_speed = quad_.lastTouchdownSpeed();
   const double now = quad_.time();
   mocap_.update(now, quad_.state(), &out.mocap);
   const Eigen::Vector3d specific_force =
-      quad_.state().attitude.inverse() * (quad_.acceleration() + params_.vehicle.gravity * Eigen::Vector3d::UnitZ());
+      quad_.state().attitude.inverse() * (velocity_change_ / since_sample_ + params_.vehicle.gravity * Eigen::Vector3d::UnitZ());
+  const long samples = imu_.samplesTaken();
   imu_.update(now, quad_.state().omega_B, specific_force, &out.imu);
+  if (imu_.samplesTaken() != samples) {
+    velocity_change_.setZero();
+    since_sample_ = 0.0;
+  }
   out.grasped = gripper_.update(now, quad_.gripperPosition(), quad_.gripperVelocity(), targetPosition(),
                                 targetVelocity());
   if (out.grasped) quad_.attachPayload(params_.gripper.target_mass);

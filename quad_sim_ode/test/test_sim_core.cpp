@@ -81,12 +81,18 @@ TEST(QuadrotorSim, MotorStepFollowsTheFirstOrderLag) {
   EXPECT_NEAR(sim.state().rotor_forces.maxCoeff(), p.max_rotor_force, 1e-6);  // e^(-20) of the step left
 }
 
-TEST(QuadrotorSim, GroundStopsAFallingVehicle) {
-  QuadrotorSim sim(instantMotors());
+TEST(QuadrotorSim, GroundStopsAFallingVehicleOnItsLowestPoint) {
+  const SimParams p = instantMotors();
+  QuadrotorSim sim(p);
   sim.resetHover(Eigen::Vector3d(0, 0, 2), 0.3);
   sim.setRotorCommand(Eigen::Vector4d::Zero());
   for (int i = 0; i < 3000; ++i) sim.step(1e-3);
-  EXPECT_NEAR(sim.state().position.z(), 0.0, 1e-12);
+  // The gripper centre, 0.71 m below the body when level, touches first: free fall from its height.
+  const double drop = 2.0 + p.gripper_offset.z();
+  EXPECT_EQ(sim.touchdowns(), 1);
+  EXPECT_NEAR(sim.lastTouchdownSpeed(), std::sqrt(2.0 * p.gravity * drop), 0.02) << "sqrt(2 g h) [m/s]";
+  EXPECT_NEAR(sim.gripperPosition().z(), 0.0, 1e-12) << "standing on the gripper, not sunk into the ground";
+  EXPECT_NEAR(sim.state().position.z(), -p.gripper_offset.z(), 1e-12);
   EXPECT_LT(sim.state().velocity.norm(), 1e-12);
   EXPECT_TRUE(sim.state().on_ground);
   // And full thrust lifts it again.

@@ -1,7 +1,9 @@
 // The onboard attitude loop (thesis ch. 9): runs on every IMU sample, holds the last base-station
 // command between packets, compensates the first-order motor lag, and falls back to a safe behaviour
 // when packets stop: level the vehicle (gyro-propagated attitude from the last packet's measured
-// orientation, slowly corrected by the accelerometer) and descend at a thrust a little below hover.
+// orientation, slowly corrected by the accelerometer) and descend at a controlled vertical speed, estimated
+// from the last packet's velocity and then the accelerometer along the estimated body axes, until it
+// rests on the ground.
 #pragma once
 
 #include <Eigen/Core>
@@ -16,7 +18,8 @@ namespace quad_se3_controller {
 
 struct OnboardParams {
   double command_timeout = 0.1;        // command age that triggers the failsafe [s]
-  double failsafe_thrust_ratio = 0.95;  // failsafe thrust / (m g): a gentle descent
+  double failsafe_descent_rate = 0.3;   // failsafe: vertical speed setpoint, downward [m/s]
+  double failsafe_velocity_gain = 2.0;  // failsafe: vertical acceleration per unit speed error [1/s]
   double motor_time_constant = 0.02;   // rotor lag tau compensated by a lead-lag (tau s + 1)/(tau_f s + 1) [s]; 0 = off
   double motor_lead_filter = 0.006;    // tau_f [s]: the rotors then respond with this lag instead of tau. The
                                        // compensator amplifies command steps by tau / tau_f (a pure lead, tau_f -> 0,
@@ -53,6 +56,7 @@ class OnboardController {
 
   OnboardMode mode() const { return mode_; }
   const Eigen::Quaterniond& attitudeEstimate() const { return estimator_.attitude(); }
+  double verticalSpeedEstimate() const { return vertical_speed_; }
 
  private:
   VehicleParams vehicle_;
@@ -68,6 +72,8 @@ class OnboardController {
   Eigen::Vector3d attitude_error_ = Eigen::Vector3d::Zero();  // e_R propagated to the present
   Eigen::Vector3d kr_ = Eigen::Vector3d::Zero();             // K_R of the current command
   Eigen::Vector3d torque_offset_ = Eigen::Vector3d::Zero();  // payload moment term of the command
+  Eigen::Vector3d com_offset_ = Eigen::Vector3d::Zero();     // of the vehicle with the command's payload [m]
+  double vertical_speed_ = 0.0;  // estimate [m/s], world z: last packet's, then integrated accelerometer
   std::deque<std::pair<double, Eigen::Vector3d>> gyro_history_;  // (stamp, w), the last 0.25 s
 };
 

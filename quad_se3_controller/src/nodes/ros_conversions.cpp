@@ -71,6 +71,7 @@ quad_grasp_msgs::AttitudeCommand toMsg(const AttitudeCommand& c, const Eigen::Qu
   m.orientation = toQuaternionMsg(Eigen::Quaterniond(c.R_W_Bd));
   m.attitude_torque = toVector3Msg(c.attitude_torque_B);
   m.attitude_error = toVector3Msg(c.attitude_error_B);
+  m.velocity = toVector3Msg(c.velocity_W);
   m.angular_velocity = toVector3Msg(c.omega_ref_B);
   m.angular_acceleration = toVector3Msg(c.omega_dot_ref_B);
   m.measured_orientation = toQuaternionMsg(measured);
@@ -85,6 +86,7 @@ AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& m, Eigen::Quater
   c.R_W_Bd = q.norm() > 0.5 ? q.normalized().toRotationMatrix() : Eigen::Matrix3d::Identity();
   c.attitude_torque_B = quad_grasp_planner::toEigen(m.attitude_torque);
   c.attitude_error_B = quad_grasp_planner::toEigen(m.attitude_error);
+  c.velocity_W = quad_grasp_planner::toEigen(m.velocity);
   c.omega_ref_B = quad_grasp_planner::toEigen(m.angular_velocity);
   c.omega_dot_ref_B = quad_grasp_planner::toEigen(m.angular_acceleration);
   if (measured != nullptr) *measured = toEigen(m.measured_orientation);
@@ -156,7 +158,8 @@ bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::s
   OnboardParams p = *params;
   return readNumbers(pnh,
                      {{"command_timeout", &p.command_timeout},
-                      {"failsafe_thrust_ratio", &p.failsafe_thrust_ratio},
+                      {"failsafe_descent_rate", &p.failsafe_descent_rate},
+                      {"failsafe_velocity_gain", &p.failsafe_velocity_gain},
                       {"believed_motor_time_constant", &p.motor_time_constant},
                       {"motor_lead_filter", &p.motor_lead_filter},
                       {"accel_correction_gain", &p.accel_correction_gain}},
@@ -172,7 +175,7 @@ std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, c
       "rate", "velocity_filter_alpha", "velocity_filter_beta", "max_start_distance", "mocap_timeout", "reference_lead",
       "believed_payload_mass", "closure_gain_scale", "closure_soft_lead", "snap_smoothing",
       // onboard
-      "command_timeout", "failsafe_thrust_ratio", "believed_motor_time_constant", "motor_lead_filter",
+      "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "believed_motor_time_constant", "motor_lead_filter",
       "accel_correction_gain"};
   std::vector<std::string> names, unknown;
   ros::param::getParamNames(names);

@@ -70,6 +70,9 @@ class QuadrotorSim {
   Eigen::Vector3d acceleration() const;
   Eigen::Vector3d gripperPosition() const;
   Eigen::Vector3d gripperVelocity() const;
+  // Touchdowns so far, and the downward speed of the contact point at the last one [m/s].
+  int touchdowns() const { return touchdowns_; }
+  double lastTouchdownSpeed() const { return last_touchdown_speed_; }
   // Thrust [N] and body torque about the body origin [N m] from the current rotor forces.
   void wrench(double* thrust, Eigen::Vector3d* torque_B) const;
   double totalMass() const { return params_.mass + payload_mass_; }
@@ -90,6 +93,8 @@ class QuadrotorSim {
   double time_ = 0.0;
   Eigen::Vector4d command_ = Eigen::Vector4d::Zero();
   double payload_mass_ = 0.0;
+  int touchdowns_ = 0;
+  double last_touchdown_speed_ = 0.0;
   // Composite body, body frame: CoM offset from the origin and inertia about that CoM.
   Eigen::Vector3d com_B_ = Eigen::Vector3d::Zero();
   Eigen::Matrix3d inertia_com_ = Eigen::Matrix3d::Identity();

@@ -82,6 +82,8 @@ class ImuSensor {
  public:
   ImuSensor(const ImuParams& params, unsigned seed);
   // Call every physics step with the true body rates and the specific force R^T (a + g e3).
+  // Samples taken so far (one per 1 / rate of sim time).
+  long samplesTaken() const { return next_index_; }
   void update(double now, const Eigen::Vector3d& omega_B, const Eigen::Vector3d& specific_force_B,
               std::vector<ImuSample>* ready);
   const Eigen::Vector3d& gyroBias() const { return gyro_bias_; }

@@ -18,7 +18,9 @@ struct SimFrames {
 
 class SimTopics {
  public:
-  // Advertises /clock, mocap/pose, imu, ground_truth/odom, target/odom, gripper/state (latched) and tf,
+  // Advertises /clock, mocap/pose, imu, ground_truth/odom, target/odom, gripper/state (latched),
+  // sim/touchdown (geometry_msgs/Vector3Stamped, latched: z = the vertical velocity of the point that
+  // touched the ground, at the instant it did [m/s]) and tf,
   // and sends the static body -> gripper transform.
   SimTopics(ros::NodeHandle& nh, const SimFrames& frames, const SimWorldParams& params);
   void publishClock(double t);
@@ -28,7 +30,7 @@ class SimTopics {
  private:
   SimFrames frames_;
   ImuParams imu_params_;
-  ros::Publisher clock_, mocap_, imu_, odom_, target_, gripper_;
+  ros::Publisher clock_, mocap_, imu_, odom_, target_, gripper_, touchdown_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
 };

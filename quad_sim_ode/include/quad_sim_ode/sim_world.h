@@ -2,6 +2,7 @@
 // The simulator node and closed-loop tests drive it step by step.
 #pragma once
 
+#include <optional>
 #include <vector>
 
 #include "quad_sim_ode/quadrotor_sim.h"
@@ -21,6 +22,7 @@ struct StepOutput {
   std::vector<MocapSample> mocap;  // samples released during this step
   std::vector<ImuSample> imu;
   bool grasped = false;  // the grasp succeeded on this step
+  std::optional<double> touchdown_speed;  // the vehicle touched the ground on this step, this fast [m/s]
 };
 
 class SimWorld {
@@ -47,6 +49,11 @@ class SimWorld {
   QuadrotorSim quad_;
   MocapSensor mocap_;
   ImuSensor imu_;
+  // The accelerometer reads the mean specific force since its last sample (as a real one, low-passed
+  // before it is sampled, does): it sees a touchdown's velocity step, which an instantaneous sample
+  // between two physics steps would miss.
+  Eigen::Vector3d velocity_change_ = Eigen::Vector3d::Zero();  // world [m/s]
+  double since_sample_ = 0.0;                                  // [s]
   Gripper gripper_;
   Target target_;
 };

@@ -86,6 +86,7 @@ int main(int argc, char** argv) {
     queue->callAvailable();
     const qs::SimTick tick = sim.step();
     topics.publish(tick, world);
+    if (tick.sensors.touchdown_speed) ROS_INFO("quad_sim: touchdown at t = %.3f s, %.3f m/s", tick.time, *tick.sensors.touchdown_speed);
     if (tick.sensors.grasped) {
       ROS_INFO("quad_sim: grasp succeeded at t = %.3f s (max error while closing %.4f m)", tick.time,
                world.gripper().maxPositionErrorWhileClosing());

@@ -1,5 +1,6 @@
 #include "quad_sim_ode/sim_topics.h"
 
+#include <geometry_msgs/Vector3Stamped.h>
 #include <nav_msgs/Odometry.h>
 #include <quad_grasp_msgs/GripperState.h>
 #include <rosgraph_msgs/Clock.h>
@@ -45,7 +46,8 @@ SimTopics::SimTopics(ros::NodeHandle& nh, const SimFrames& frames, const SimWorl
       imu_(nh.advertise<sensor_msgs::Imu>("imu", 50)),
       odom_(nh.advertise<nav_msgs::Odometry>("ground_truth/odom", 50)),
       target_(nh.advertise<nav_msgs::Odometry>("target/odom", 50)),
-      gripper_(nh.advertise<quad_grasp_msgs::GripperState>("gripper/state", 10, true)) {
+      gripper_(nh.advertise<quad_grasp_msgs::GripperState>("gripper/state", 10, true)),
+      touchdown_(nh.advertise<geometry_msgs::Vector3Stamped>("sim/touchdown", 10, true)) {
   static_tf_.sendTransform(
       transform(0.0, frames.body, frames.gripper, params.vehicle.gripper_offset, Eigen::Quaterniond::Identity()));
 }
@@ -68,6 +70,13 @@ void SimTopics::publish(const SimTick& tick, const SimWorld& world) {
                                   Eigen::Vector3d::Zero(), frames_.world, frames_.target));
     tf_.sendTransform(transform(t, frames_.world, frames_.body, s.position, s.attitude));
     tf_.sendTransform(transform(t, frames_.world, frames_.target, world.targetPosition(), Eigen::Quaterniond::Identity()));
+  }
+  if (tick.sensors.touchdown_speed) {
+    geometry_msgs::Vector3Stamped m;
+    m.header.stamp = ros::Time(t);
+    m.header.frame_id = frames_.world;
+    m.vector.z = -*tick.sensors.touchdown_speed;
+    touchdown_.publish(m);
   }
   if (tick.gripper) {
     quad_grasp_msgs::GripperState g;
