@@ -11,6 +11,7 @@
 
 #include "quad_grasp_planner/closure.h"
 #include "quad_grasp_planner/min_time_transfer.h"
+#include "quad_grasp_planner/trajectory_sample.h"
 #include "quad_grasp_planner/transfer.h"
 #include "quad_grasp_planner/vehicle_params.h"
 
@@ -67,16 +68,6 @@ struct PlanRequest {
   double depart_payload_mass = 0.0;
 };
 
-enum class Phase { kApproach = 0, kGrasp = 1, kDepart = 2 };
-
-struct TrajectorySample {
-  double time = 0.0;  // from the start of the plan [s]
-  Phase phase = Phase::kApproach;
-  FlatOutput flat;
-  VehicleState state;
-  Eigen::Vector3d gripper_position = Eigen::Vector3d::Zero();  // r_G [m]
-  Eigen::Vector3d target_position = Eigen::Vector3d::Zero();   // r_T [m]
-};
 
 struct PlanResult {
   bool success = false;

@@ -12,7 +12,7 @@
 #include <optional>
 #include <string>
 
-#include "quad_grasp_planner/grasp_planner.h"
+#include "quad_grasp_planner/trajectory_sample.h"
 #include "quad_se3_controller/reference_trajectory.h"
 #include "quad_se3_controller/se3_controller.h"
 
