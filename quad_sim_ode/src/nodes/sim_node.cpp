@@ -15,7 +15,7 @@
 
 #include "quad_sim_ode/ros_conversions.h"
 #include "quad_sim_ode/sim_runner.h"
-#include "quad_sim_ode/sim_topics.h"
+#include "sim_topics.h"
 
 namespace qs = quad_sim_ode;
 

@@ -1,4 +1,4 @@
-#include "quad_sim_ode/sim_topics.h"
+#include "sim_topics.h"
 
 #include <geometry_msgs/Vector3Stamped.h>
 #include <nav_msgs/Odometry.h>
