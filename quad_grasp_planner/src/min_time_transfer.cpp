@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlopt.hpp>
 #include <sstream>
 #include <vector>
@@ -13,6 +14,138 @@
 namespace quad_grasp_planner {
 
 using namespace detail;
+
+namespace {
+
+// The search for the smallest T with g(T) <= 0 (g: the largest rotor-limit violation of the transfer of
+// duration T), with its bookkeeping: evaluations, the least violation seen, and peak tracking.
+//
+// g(T) two ways. full: samples and refinement (transferViolation); it records the peaks that decide g
+// there. tracked: only those peaks, re-found for the new T (a lower bound of full). Once a full check
+// near the current T has peaks, the walks and the bracketing use tracked values; the answer is then
+// confirmed by a full check, and searched again without tracking if a peak the tracking did not see
+// decides it (a hidden peak that rises as T shrinks).
+class DurationSearch {
+ public:
+  DurationSearch(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,
+                 const MinTimeTransferOptions& options, MinTimeTransferResult* result)
+      : vehicle_(vehicle), start_(start), end_(end), options_(options), result_(*result),
+        allow_tracking_(options.track_peaks) {}
+
+  double full(double T) {
+    ++result_.evaluations;
+    trial_.create(start_, end_, T);
+    const double value = transferViolation(vehicle_, trial_, options_, &peaks_).value;
+    tracking_ = allow_tracking_ && !peaks_.empty();
+    return value;
+  }
+
+  void stopTracking() { allow_tracking_ = tracking_ = false; }
+
+  // The smallest feasible T by g from a warm start, or by the scan; -1 when the scan finds none.
+  double search(double warm) {
+    double T = -1.0;
+    if (warm >= lo() && warm <= hi() && walkFrom(warm, &T)) return T;
+    return scan();
+  }
+
+  double bestDuration() const { return best_t_; }
+  double bestViolation() const { return best_g_; }
+
+ private:
+  double lo() const { return options_.min_duration; }
+  double hi() const { return options_.max_duration; }
+
+  double g(double T) {
+    if (!tracking_) return full(T);
+    ++result_.evaluations;
+    trial_.create(start_, end_, T);
+    return trackedTransferViolation(vehicle_, trial_, options_, &peaks_);
+  }
+
+  double bisect(double a, double fa, double b, double fb) {
+    return shrinkBracket(a, fa, b, fb, options_.tolerance, [this](double T) { return g(T); });
+  }
+
+  // Walks geometrically from `warm` (the previous optimum) to the nearest feasibility boundary; false
+  // when none is found nearby.
+  bool walkFrom(double warm, double* T) {
+    double step = 0.02;
+    const double g_warm = full(warm);
+    if (g_warm <= 0.0) {
+      double feasible = warm, g_feasible = g_warm;
+      while (feasible > lo()) {
+        const double next = std::max(lo(), feasible * (1.0 - step));
+        const double g_next = g(next);
+        if (g_next > 0.0) {
+          *T = bisect(next, g_next, feasible, g_feasible);
+          return true;
+        }
+        feasible = next;
+        g_feasible = g_next;
+        step = std::min(0.5, 2.0 * step);
+      }
+      *T = feasible;
+      return true;
+    }
+    double infeasible = warm, g_infeasible = g_warm;
+    for (int i = 0; i < 6 && infeasible < hi(); ++i) {
+      const double next = std::min(hi(), infeasible * (1.0 + step));
+      const double g_next = g(next);
+      if (g_next <= 0.0) {
+        *T = bisect(infeasible, g_infeasible, next, g_next);
+        return true;
+      }
+      infeasible = next;
+      g_infeasible = g_next;
+      step *= 2.0;
+    }
+    return false;
+  }
+
+  // Geometric scan of [T_lo, T_hi]. A coarse check comes first: it is a lower bound, and most scan
+  // points are far from feasible. Points it finds near the limit are checked in full.
+  double scan() {
+    const int n = std::max(4, options_.scan_points);
+    const double ratio = std::pow(hi() / lo(), 1.0 / (n - 1));
+    std::vector<double> ts(n), gs(n);
+    for (int k = 0; k < n; ++k) {
+      ts[k] = lo() * std::pow(ratio, k);
+      ++result_.evaluations;
+      trial_.create(start_, end_, ts[k]);
+      gs[k] = sampledViolation(vehicle_, trial_, options_.scan_samples);
+      if (gs[k] < options_.refine_margin) gs[k] = full(ts[k]);
+      if (gs[k] < best_g_) {
+        best_g_ = gs[k];
+        best_t_ = ts[k];
+      }
+      if (gs[k] > 0.0) continue;
+      // Before accepting the first feasible grid point, probe near-feasible dips below it.
+      for (int j = 1; j + 1 < k; ++j) {
+        if (!(gs[j] <= gs[j - 1] && gs[j] <= gs[j + 1] && gs[j] < options_.refine_margin)) continue;
+        double island = 0.0, g_island = 0.0;
+        if (goldenSection(ts[j - 1], ts[j + 1], 16, [this](double T) { return full(T); },
+                          [](double, double v) { return v <= 0.0; }, &island, &g_island)) {
+          return bisect(ts[j - 1], gs[j - 1], island, g_island);
+        }
+      }
+      return k == 0 ? ts[0] : bisect(ts[k - 1], gs[k - 1], ts[k], gs[k]);
+    }
+    return -1.0;
+  }
+
+  const VehicleParams& vehicle_;
+  const FlatBoundary& start_;
+  const FlatBoundary& end_;
+  const MinTimeTransferOptions& options_;
+  MinTimeTransferResult& result_;
+  TransferTrajectory trial_;
+  std::vector<ViolationPeak> peaks_;
+  bool allow_tracking_ = false, tracking_ = false;
+  double best_t_ = options_.min_duration, best_g_ = std::numeric_limits<double>::infinity();
+};
+
+}  // namespace
 
 MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
                                       const FlatBoundary& end, const MinTimeTransferOptions& options,
@@ -27,105 +160,20 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
     result.message = "non-finite transfer boundary condition";
     return result;
   }
-  TransferTrajectory trial;
-  // g(T) two ways. full: samples and refinement (transferViolation); it records the peaks that decide
-  // g there. tracked: only those peaks, re-found for the new T (a lower bound of full). Once a full
-  // check near the current T has peaks, the walks and the bracketing use tracked values; the answer
-  // is then confirmed by a full check, and searched again without tracking if a peak the tracking did
-  // not see decides it (a hidden peak that rises as T shrinks).
-  std::vector<ViolationPeak> peaks;
-  bool allow_tracking = options.track_peaks, tracking = false;
-  const auto full = [&](double T) {
-    ++result.evaluations;
-    trial.create(start, end, T);
-    const double value = transferViolation(vehicle, trial, options, &peaks).value;
-    tracking = allow_tracking && !peaks.empty();
-    return value;
-  };
-  const auto g = [&](double T) {
-    if (!tracking) return full(T);
-    ++result.evaluations;
-    trial.create(start, end, T);
-    return trackedTransferViolation(vehicle, trial, options, &peaks);
-  };
-  const auto bisect = [&](double a, double fa, double b, double fb) {
-    return shrinkBracket(a, fa, b, fb, options.tolerance, g);
-  };
-
-  double best_t = t_lo, best_g = std::numeric_limits<double>::infinity();
-  // The smallest feasible T by g from a warm start, or by the scan; -1 when the scan finds none.
-  const auto search = [&](double warm) {
-    // Warm start: walk geometrically from the previous optimum to the nearest feasibility boundary.
-    if (warm >= t_lo && warm <= t_hi) {
-      double step = 0.02;
-      const double g_warm = full(warm);
-      if (g_warm <= 0.0) {
-        double feasible = warm, g_feasible = g_warm;
-        while (feasible > t_lo) {
-          const double next = std::max(t_lo, feasible * (1.0 - step));
-          const double g_next = g(next);
-          if (g_next > 0.0) return bisect(next, g_next, feasible, g_feasible);
-          feasible = next;
-          g_feasible = g_next;
-          step = std::min(0.5, 2.0 * step);
-        }
-        return feasible;
-      }
-      double infeasible = warm, g_infeasible = g_warm;
-      for (int i = 0; i < 6 && infeasible < t_hi; ++i) {
-        const double next = std::min(t_hi, infeasible * (1.0 + step));
-        const double g_next = g(next);
-        if (g_next <= 0.0) return bisect(infeasible, g_infeasible, next, g_next);
-        infeasible = next;
-        g_infeasible = g_next;
-        step *= 2.0;
-      }
-      // Not found nearby: fall through to the full scan.
-    }
-    // Geometric scan of [T_lo, T_hi]. A coarse check comes first: it is a lower bound, and most
-    // scan points are far from feasible. Points it finds near the limit are checked in full.
-    const int n = std::max(4, options.scan_points);
-    const double ratio = std::pow(t_hi / t_lo, 1.0 / (n - 1));
-    std::vector<double> ts(n), gs(n);
-    for (int k = 0; k < n; ++k) {
-      ts[k] = t_lo * std::pow(ratio, k);
-      ++result.evaluations;
-      trial.create(start, end, ts[k]);
-      gs[k] = sampledViolation(vehicle, trial, options.scan_samples);
-      if (gs[k] < options.refine_margin) gs[k] = full(ts[k]);
-      if (gs[k] < best_g) {
-        best_g = gs[k];
-        best_t = ts[k];
-      }
-      if (gs[k] <= 0.0) {
-        // Before accepting the first feasible grid point, probe near-feasible dips below it.
-        for (int j = 1; j + 1 < k; ++j) {
-          if (!(gs[j] <= gs[j - 1] && gs[j] <= gs[j + 1] && gs[j] < options.refine_margin)) continue;
-          double island = 0.0, g_island = 0.0;
-          if (goldenSection(ts[j - 1], ts[j + 1], 16, full, [](double, double v) { return v <= 0.0; }, &island,
-                            &g_island)) {
-            return bisect(ts[j - 1], gs[j - 1], island, g_island);
-          }
-        }
-        return k == 0 ? ts[0] : bisect(ts[k - 1], gs[k - 1], ts[k], gs[k]);
-      }
-    }
-    return -1.0;
-  };
-
-  double T = search(warm_start);
-  double violation = T > 0.0 ? full(T) : 0.0;
+  DurationSearch search(vehicle, start, end, options, &result);
+  double T = search.search(warm_start);
+  double violation = T > 0.0 ? search.full(T) : 0.0;
   // Tracked values are lower bounds, so the bracket can end a hair short of the boundary the full
   // check sees (micro-newtons): step up by the tolerance first. Beyond that a peak the tracking did
   // not see decides: search again without tracking.
   for (double step = options.tolerance; T > 0.0 && violation > 0.0 && step < 8.0 * options.tolerance; step *= 2.0) {
     T = std::min(t_hi, T + step);
-    violation = full(T);
+    violation = search.full(T);
   }
   if (T > 0.0 && violation > 0.0) {
-    allow_tracking = tracking = false;
-    T = search(T);
-    if (T > 0.0) violation = full(T);
+    search.stopTracking();
+    T = search.search(T);
+    if (T > 0.0) violation = search.full(T);
   }
   if (T > 0.0) {
     result.feasible = true;
@@ -135,7 +183,8 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
     return result;
   }
   // The scan's least violation may be a coarse lower bound: report the full check's.
-  if (best_g >= options.refine_margin && best_g < kSingularViolation) best_g = full(best_t);
+  double best_t = search.bestDuration(), best_g = search.bestViolation();
+  if (best_g >= options.refine_margin && best_g < kSingularViolation) best_g = search.full(best_t);
   result.feasible = false;
   result.duration = best_t;
   result.violation = best_g;
