@@ -8,6 +8,10 @@ add_compile_options(-Wall -Wextra)
 find_package(catkin REQUIRED COMPONENTS roscpp roslib rosbag std_srvs visualization_msgs tf2_msgs rosgraph_msgs nav_msgs sensor_msgs geometry_msgs quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode)
 find_package(Eigen3 REQUIRED)
 
+# Exports QUAD_GRASP_SCENARIO_PATH and QUAD_GRASP_VEHICLE_FILE (this package's scenarios/ and
+# config/vehicle.yaml) to whoever sources the workspace: the planner's CLI finds scenarios by name there.
+catkin_add_env_hooks(50.quad_bringup SHELLS sh DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/env-hooks)
+
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES quad_bringup_core
@@ -41,7 +45,8 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_shipped_files test/test_shipped_files.cpp)
   target_include_directories(test_shipped_files PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_shipped_files ${catkin_LIBRARIES} gtest_main)
-  target_compile_definitions(test_shipped_files PRIVATE QUAD_BRINGUP_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
+  target_compile_definitions(test_shipped_files PRIVATE QUAD_BRINGUP_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
+    PLAN_GRASP_CLI="${CATKIN_DEVEL_PREFIX}/lib/quad_grasp_planner/plan_grasp")
   catkin_add_gtest(test_mission test/test_mission.cpp)
   target_link_libraries(test_mission quad_bringup_core gtest_main)
   catkin_add_gtest(test_bringup_core test/test_grasp_metrics.cpp)
@@ -73,6 +78,15 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/pipeline_thesis_7_2_moving_target.test DEPENDENCIES test_grasp_pipeline)
   add_rostest(test/pipeline_thesis_7_4_moving_target.test DEPENDENCIES test_grasp_pipeline)
   add_rostest(test/pipeline_pick_and_place.test DEPENDENCIES test_grasp_pipeline)
+  # Every shipped YAML through the parameter struct of each node that loads it, on a real master.
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(YAML_CPP REQUIRED yaml-cpp)
+  add_rostest_gtest(test_shipped_params test/shipped_params.test test/test_shipped_params.cpp)
+  target_include_directories(test_shipped_params PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS}
+    ${YAML_CPP_INCLUDE_DIRS})
+  target_link_libraries(test_shipped_params quad_bringup_ros ${quad_sim_ode_LIBRARIES} ${catkin_LIBRARIES}
+    ${YAML_CPP_LIBRARIES})
+  add_dependencies(test_shipped_params ${catkin_EXPORTED_TARGETS})
   add_rostest_gtest(test_sim_hover test/sim_hover.test test/test_sim_hover.cpp)
   target_include_directories(test_sim_hover PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_sim_hover ${catkin_LIBRARIES})

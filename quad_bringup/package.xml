@@ -36,5 +36,6 @@
   <test_depend>xvfb</test_depend>
   <test_depend>iproute2</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>yaml-cpp</test_depend>
   <test_depend>rostest</test_depend>
 </package>

@@ -11,7 +11,6 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
-  <depend>roslib</depend>
   <depend>yaml-cpp</depend>
   <depend>quad_grasp_msgs</depend>
   <depend>eigen</depend>

@@ -6,13 +6,27 @@ set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
 find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros std_srvs)
+find_package(quad_grasp_planner REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(Boost REQUIRED)
+# Of the planner's libraries the simulator's nodes link the vehicle model's ROS conversions
+# (vehicle.yaml is read by one loader) and the parameter helpers: no planner, no NLopt.
+foreach(lib ${quad_grasp_planner_LIBRARIES})
+  if(lib MATCHES "quad_grasp_planner_model(\\.so)?$")
+    set(PLANNER_MODEL_LIBRARY ${lib})
+  elseif(lib MATCHES "quad_grasp_planner_model_ros(\\.so)?$")
+    set(PLANNER_MODEL_ROS_LIBRARY ${lib})
+  endif()
+endforeach()
+if(NOT PLANNER_MODEL_LIBRARY OR NOT PLANNER_MODEL_ROS_LIBRARY)
+  message(FATAL_ERROR "quad_grasp_planner exports no quad_grasp_planner_model(_ros) library: ${quad_grasp_planner_LIBRARIES}")
+endif()
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES quad_sim_ode_core
-  CATKIN_DEPENDS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros std_srvs
+  LIBRARIES quad_sim_ode_core quad_sim_ode_ros
+  CATKIN_DEPENDS roscpp quad_grasp_msgs quad_grasp_planner geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros
+    std_srvs
   DEPENDS EIGEN3 Boost
 )
 
@@ -22,8 +36,9 @@ target_include_directories(quad_sim_ode_core PUBLIC include ${EIGEN3_INCLUDE_DIR
 
 # ---- nodes
 add_library(quad_sim_ode_ros src/nodes/ros_conversions.cpp src/nodes/sim_topics.cpp)
-target_include_directories(quad_sim_ode_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(quad_sim_ode_ros PUBLIC quad_sim_ode_core ${catkin_LIBRARIES})
+target_include_directories(quad_sim_ode_ros PUBLIC include ${catkin_INCLUDE_DIRS} ${quad_grasp_planner_INCLUDE_DIRS})
+target_link_libraries(quad_sim_ode_ros PUBLIC quad_sim_ode_core ${PLANNER_MODEL_ROS_LIBRARY} ${PLANNER_MODEL_LIBRARY}
+  ${catkin_LIBRARIES})
 add_dependencies(quad_sim_ode_ros ${catkin_EXPORTED_TARGETS})
 foreach(node sim_node radio_link_node hover_responder)
   add_executable(${node} src/nodes/${node}.cpp)

@@ -5,10 +5,11 @@
   <arg name="planning_time_budget" default="1.0" doc="planner wall-clock budget per request [s]"/>
   <arg name="controller" default="true" doc="also start the base-station controller"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the limits [N]"/>
+  <arg name="load_vehicle" default="true" doc="load config/vehicle.yaml at /vehicle, where every node finds it (an including launch file that already did passes false)"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
   <param name="/use_sim_time" value="true" if="$(arg controller)"/>
-  <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
+  <rosparam if="$(arg load_vehicle)" file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
 
   <node machine="$(arg machine)" name="plan_grasp_server" pkg="quad_grasp_planner" type="plan_grasp_server"
         output="screen" required="true">
@@ -17,7 +18,6 @@
   </node>
 
   <group ns="quad" if="$(arg controller)">
-    <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
     <node machine="$(arg machine)" name="base_station" pkg="quad_se3_controller" type="base_station"
           output="screen" required="true">
       <rosparam file="$(find quad_bringup)/config/controller.yaml" command="load"/>

@@ -14,6 +14,7 @@
   <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
 
   <param name="/use_sim_time" value="true"/>
+  <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
 
   <include file="$(find quad_bringup)/launch/sim.launch">
     <arg name="seed" value="$(arg seed)"/>
@@ -21,11 +22,15 @@
     <arg name="lockstep" value="$(arg lockstep)"/>
     <arg name="link_drop_probability" value="$(arg link_drop_probability)"/>
     <arg name="scenario_param" value="/scenario"/>
+    <arg name="load_vehicle" value="false"/>
   </include>
   <include file="$(find quad_bringup)/launch/base_station.launch">
     <arg name="planning_time_budget" value="$(arg planning_time_budget)"/>
+    <arg name="load_vehicle" value="false"/>
   </include>
-  <include file="$(find quad_bringup)/launch/onboard.launch"/>
+  <include file="$(find quad_bringup)/launch/onboard.launch">
+    <arg name="load_vehicle" value="false"/>
+  </include>
 
   <include file="$(find quad_bringup)/launch/mission.launch">
     <arg name="scenario" value="$(arg scenario)"/>

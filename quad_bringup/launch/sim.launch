@@ -14,14 +14,14 @@
   <arg name="link_drop_probability" default="0.01"/>
   <arg name="link" default="true" doc="start the radio link emulator"/>
   <arg name="scenario_param" default="" doc="parameter holding the scenario whose initial state the vehicle starts in (the mission loads it at /scenario); the simulator waits for it; empty = initial_position/initial_yaw"/>
+  <arg name="load_vehicle" default="true" doc="load config/vehicle.yaml at /vehicle, where every node finds it (an including launch file that already did passes false)"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
   <param name="/use_sim_time" value="true"/>
-  <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
+  <rosparam if="$(arg load_vehicle)" file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
 
   <group ns="quad">
-    <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
-    <node machine="$(arg machine)" name="sim" pkg="quad_sim_ode" type="quad_sim" output="screen" required="true">
+      <node machine="$(arg machine)" name="sim" pkg="quad_sim_ode" type="quad_sim" output="screen" required="true">
       <rosparam file="$(find quad_bringup)/config/sim.yaml" command="load"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="real_time_factor" value="$(arg real_time_factor)"/>

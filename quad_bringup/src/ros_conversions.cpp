@@ -1,5 +1,6 @@
 #include "quad_bringup/ros_conversions.h"
 
+#include "quad_grasp_planner/param_loading.h"
 #include "quad_grasp_planner/ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
@@ -52,6 +53,52 @@ std::string fromMsg(const quad_grasp_msgs::PlanGrasp::Response& response, FlownP
   plan->planning_time = response.planning_time;
   plan->closure_class = response.closure.closure_class;
   return "";
+}
+
+namespace {
+
+// A string parameter, if set; false (with why) when set to something else.
+bool readString(const ros::NodeHandle& pnh, const char* name, std::string* value, std::string* why) {
+  if (!pnh.hasParam(name) || pnh.getParam(name, *value)) return true;
+  *why = pnh.resolveName(name) + " must be a string";
+  return false;
+}
+
+}  // namespace
+
+bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, MissionNodeParams* params,
+                           std::string* why) {
+  MissionNodeParams p = *params;
+  qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "settle_time", "wait_timeout", "controller_ns",
+                             "payload_mass"},
+                       "mission");
+  if (!readString(pnh, "scenario_file", &p.scenario_file, why) || !readString(pnh, "bag", &p.bag, why) ||
+      !readString(pnh, "controller_ns", &p.controller_ns, why) ||
+      !qgp::readNumbers(pnh,
+                        {{"start_delay", &p.mission.start_delay},
+                         {"settle_time", &p.mission.settle_time},
+                         {"wait_timeout", &p.wait_timeout}},
+                        why)) {
+    return false;
+  }
+  // The payload the vehicle carries is the base station's belief unless the mission is told otherwise.
+  const ros::NodeHandle controller(nh, p.controller_ns);
+  if (!qgp::readNumbers(controller, {{"believed_payload_mass", &p.mission.payload_mass}}, why) ||
+      !qgp::readNumbers(pnh, {{"payload_mass", &p.mission.payload_mass}}, why)) {
+    return false;
+  }
+  if (p.scenario_file.empty()) {
+    *why = pnh.resolveName("scenario_file") + " is not set (a scenario YAML path, DESIGN.md section 3)";
+    return false;
+  }
+  if (!(p.wait_timeout > 0.0)) {
+    *why = pnh.resolveName("wait_timeout") + " must be > 0";
+    return false;
+  }
+  *why = p.mission.validate();
+  if (!why->empty()) return false;
+  *params = p;
+  return true;
 }
 
 }  // namespace quad_bringup

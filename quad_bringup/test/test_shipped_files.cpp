@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
+#include <cstdlib>
+#include <iterator>
 #include <fstream>
 
 #include "quad_grasp_planner/scenario_io.h"
@@ -75,6 +77,33 @@ INSTANTIATE_TEST_SUITE_P(Bringup, ShippedScenario,
                          ::testing::Values("default", "thesis_7_1_fixed_target", "thesis_7_2_moving_target",
                                            "thesis_7_4_fixed_target", "thesis_7_4_moving_target",
                                            "pick_and_place"));
+
+// The planner's CLI finds this package's scenarios and vehicle file by name through the environment
+// hook of quad_bringup (QUAD_GRASP_SCENARIO_PATH, QUAD_GRASP_VEHICLE_FILE), without depending on it.
+TEST(PlanGraspCli, FindsAShippedScenarioByNameThroughTheEnvironmentHook) {
+  const char* path = std::getenv("QUAD_GRASP_SCENARIO_PATH");
+  ASSERT_NE(path, nullptr) << "the workspace's environment lacks quad_bringup's hook";
+  EXPECT_EQ(std::string(path), kBringup + "/scenarios");
+  const std::string csv = ::testing::TempDir() + "/cli_thesis_7_1.csv";
+  std::remove(csv.c_str());
+  const std::string command = std::string(PLAN_GRASP_CLI) + " thesis_7_1_fixed_target --out " + csv + " > " +
+                              ::testing::TempDir() + "/cli.log 2>&1";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  std::ifstream in(csv);
+  std::string line;
+  size_t rows = 0;
+  while (std::getline(in, line)) ++rows;
+  EXPECT_GT(rows, 100u) << "the CLI wrote the plan";
+}
+
+TEST(PlanGraspCli, AnUnknownNameIsAClearError) {
+  const std::string log = ::testing::TempDir() + "/cli_unknown.log";
+  const std::string command = std::string(PLAN_GRASP_CLI) + " no_such_scenario > " + log + " 2>&1";
+  EXPECT_NE(std::system(command.c_str()), 0);
+  std::ifstream in(log);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("no scenario no_such_scenario.yaml in $QUAD_GRASP_SCENARIO_PATH"), std::string::npos) << text;
+}
 
 }  // namespace
 }  // namespace quad_grasp_planner

@@ -1,8 +1,10 @@
-// The mission's types <-> ROS messages (the ROS-facing conversions of quad_bringup).
+// The mission's types <-> ROS messages and parameters (the ROS-facing conversions of quad_bringup).
 #pragma once
 
 #include <quad_grasp_msgs/MissionResult.h>
 #include <quad_grasp_msgs/PlanGrasp.h>
+
+#include <ros/node_handle.h>
 
 #include <string>
 
@@ -14,5 +16,20 @@ quad_grasp_msgs::PlanGrasp::Request toMsg(const quad_grasp_planner::PlanRequest&
 quad_grasp_msgs::MissionResult toMsg(const GraspOutcome& outcome);
 // The plan as the mission flies it; "" or what is wrong with its trajectory.
 std::string fromMsg(const quad_grasp_msgs::PlanGrasp::Response& response, FlownPlan* plan);
+
+// Everything the mission node reads from its private namespace.
+struct MissionNodeParams {
+  MissionParams mission;
+  std::string scenario_file;                          // required
+  std::string bag;                                    // "" = record none
+  std::string controller_ns = "/quad/base_station";   // where believed_payload_mass is read when
+                                                      // ~payload_mass is not set
+  double wait_timeout = 60.0;                         // for /clock, the planner, sim and controller [wall s]
+};
+
+// ~scenario_file, ~bag, ~start_delay, ~settle_time, ~wait_timeout, ~controller_ns, ~payload_mass; unknown
+// keys are warned about. False, with why, for a key of the wrong type or values MissionParams refuses.
+bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, MissionNodeParams* params,
+                           std::string* why);
 
 }  // namespace quad_bringup

@@ -22,23 +22,18 @@ namespace qgm = quad_grasp_msgs;
 int main(int argc, char** argv) {
   ros::init(argc, argv, "mission");
   ros::NodeHandle nh, pnh("~");
-  quad_bringup::MissionParams params;
-  std::string scenario_file, bag_path, controller_ns = "/quad/base_station", why;
-  double wait_timeout = 60.0;
-  pnh.param("scenario_file", scenario_file, scenario_file);
-  pnh.param("bag", bag_path, bag_path);
-  pnh.param("start_delay", params.start_delay, params.start_delay);
-  pnh.param("settle_time", params.settle_time, params.settle_time);
-  pnh.param("wait_timeout", wait_timeout, wait_timeout);
-  pnh.param("controller_ns", controller_ns, controller_ns);
-  if (!pnh.getParam("payload_mass", params.payload_mass)) nh.param(controller_ns + "/believed_payload_mass", params.payload_mass, 0.0);
+  quad_bringup::MissionNodeParams config;
+  std::string why;
   std::vector<qgp::ScenarioGrasp> grasps;
   qgp::VehicleParams vehicle;
-  if (!qgp::loadScenarioYaml(scenario_file, &grasps, &why) || !qgp::loadVehicleParams(nh, &vehicle, &why) ||
-      !(why = params.validate()).empty()) {
+  if (!quad_bringup::loadMissionNodeParams(nh, pnh, &config, &why) ||
+      !qgp::loadScenarioYaml(config.scenario_file, &grasps, &why) || !qgp::loadVehicleParams(nh, &vehicle, &why)) {
     ROS_FATAL("mission: %s", why.c_str());
     return 1;
   }
+  const quad_bringup::MissionParams& params = config.mission;
+  const double wait_timeout = config.wait_timeout;
+  const std::string& bag_path = config.bag;
   quad_bringup::Mission mission(grasps, vehicle, params);
   ros::AsyncSpinner spinner(2);
   spinner.start();
@@ -56,7 +51,7 @@ int main(int argc, char** argv) {
       !quad_bringup::waitFor([&] { return mission.haveGroundTruth() && controller_ready; }, wait_timeout, "the simulator and controller")) {
     return 1;
   }
-  ROS_INFO("mission: %zu grasp(s) from %s, payload %.3f kg%s%s", mission.grasps(), scenario_file.c_str(),
+  ROS_INFO("mission: %zu grasp(s) from %s, payload %.3f kg%s%s", mission.grasps(), config.scenario_file.c_str(),
            params.payload_mass, bag_path.empty() ? "" : ", recording ", bag_path.c_str());
   views.publishMarkers();
   while (!mission.finished() && ros::ok()) {

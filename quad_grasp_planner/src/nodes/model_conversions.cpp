@@ -3,7 +3,8 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#include "quad_grasp_planner/ros_conversions.h"
+#include "quad_grasp_planner/param_loading.h"
+#include "quad_grasp_planner/model_conversions.h"
 
 namespace quad_grasp_planner {
 
@@ -55,7 +56,13 @@ quad_grasp_msgs::TrajectoryPoint toMsg(const TrajectorySample& s) {
 
 bool loadVehicleParams(const ros::NodeHandle& nh, VehicleParams* vehicle, std::string* why) {
   VehicleParams p;
-  const std::string ns = nh.getNamespace() == "/" ? "/vehicle/" : nh.getNamespace() + "/vehicle/";
+  const std::string found = vehicleNamespace(nh);
+  if (found.empty()) {
+    *why = "no vehicle parameters at " + nh.resolveName("vehicle") +
+           " or above it (load quad_bringup/config/vehicle.yaml, e.g. at /vehicle)";
+    return false;
+  }
+  const std::string ns = found + "/";
   const struct {
     const char* name;
     double* value;
@@ -70,13 +77,13 @@ bool loadVehicleParams(const ros::NodeHandle& nh, VehicleParams* vehicle, std::s
                  {"min_grasp_duration", &p.min_grasp_duration},
                  {"gravity", &p.gravity}};
   for (const auto& s : scalars) {
-    if (!nh.getParam("vehicle/" + std::string(s.name), *s.value)) {
+    if (!nh.getParam(ns + s.name, *s.value)) {
       *why = "missing or non-numeric parameter " + ns + s.name + " (load quad_bringup/config/vehicle.yaml)";
       return false;
     }
   }
   std::vector<double> inertia;
-  if (!nh.getParam("vehicle/inertia", inertia) || inertia.size() != 9) {
+  if (!nh.getParam(ns + "inertia", inertia) || inertia.size() != 9) {
     *why = "missing parameter " + ns + "inertia (a list of 9 numbers, row-major, kg m^2)";
     return false;
   }

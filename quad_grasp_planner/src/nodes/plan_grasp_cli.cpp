@@ -1,12 +1,15 @@
 // plan_grasp CLI: plans a scenario file (DESIGN.md section 3) without a ROS master.
 //   rosrun quad_grasp_planner plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json]
 //          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg]
-// A bare name is looked up in quad_bringup/scenarios/<name>.yaml. Exit status 0 only when every
-// grasp of the scenario was planned.
-#include <ros/package.h>
-
+// A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
+// separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
+// scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file
+// of a package it does not depend on. Exit status 0 only when every grasp of the scenario was planned.
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "quad_grasp_planner/grasp_planner.h"
@@ -23,9 +26,15 @@ int usage() {
   return 2;
 }
 
-std::string bringupPath(const std::string& relative) {
-  const std::string root = ros::package::getPath("quad_bringup");
-  return root.empty() ? relative : root + "/" + relative;
+// <dir>/<name>.yaml of the first directory of $QUAD_GRASP_SCENARIO_PATH that has it; "" when none does.
+std::string findScenario(const std::string& name) {
+  const char* path = std::getenv("QUAD_GRASP_SCENARIO_PATH");
+  std::stringstream dirs(path != nullptr ? path : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const std::string candidate = dir + "/" + name + ".yaml";
+    if (!dir.empty() && std::ifstream(candidate).good()) return candidate;
+  }
+  return std::string();
 }
 
 }  // namespace
@@ -52,9 +61,26 @@ int main(int argc, char** argv) {
   }
   if (scenario.empty() || !(budget > 0.0)) return usage();
   if (scenario.find('/') == std::string::npos && scenario.find(".yaml") == std::string::npos) {
-    scenario = bringupPath("scenarios/" + scenario + ".yaml");
+    const std::string found = findScenario(scenario);
+    if (found.empty()) {
+      const char* path = std::getenv("QUAD_GRASP_SCENARIO_PATH");
+      std::fprintf(stderr,
+                   "plan_grasp: no scenario %s.yaml in $QUAD_GRASP_SCENARIO_PATH (%s): pass a path, or source the "
+                   "workspace's devel/setup.bash (quad_bringup exports its scenarios/ there)\n",
+                   scenario.c_str(), path != nullptr ? path : "unset");
+      return 1;
+    }
+    scenario = found;
   }
-  if (vehicle_path.empty()) vehicle_path = bringupPath("config/vehicle.yaml");
+  if (vehicle_path.empty()) {
+    const char* file = std::getenv("QUAD_GRASP_VEHICLE_FILE");
+    if (file == nullptr || *file == '\0') {
+      std::fprintf(stderr, "plan_grasp: no --vehicle file and $QUAD_GRASP_VEHICLE_FILE is unset (source the "
+                   "workspace's devel/setup.bash: quad_bringup exports its config/vehicle.yaml)\n");
+      return 1;
+    }
+    vehicle_path = file;
+  }
 
   std::string why;
   qgp::VehicleParams vehicle;

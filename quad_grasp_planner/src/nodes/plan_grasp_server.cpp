@@ -5,6 +5,7 @@
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
+#include "quad_grasp_planner/param_loading.h"
 #include "quad_grasp_planner/ros_conversions.h"
 
 namespace qgp = quad_grasp_planner;
@@ -19,18 +20,25 @@ int main(int argc, char** argv) {
     return 1;
   }
   qgp::PlannerOptions options;
-  pnh.param("time_budget", options.time_budget, options.time_budget);
-  pnh.param("max_transfer_duration", options.transfer.max_duration, options.transfer.max_duration);
-  pnh.param("max_grasp_duration", options.max_grasp_duration, options.max_grasp_duration);
+  // Leave part of every rotor's range to the controller: a time-optimal plan rides the limits, and a
+  // plan that uses all of them leaves nothing to correct tracking errors with.
+  double margin = 0.0;
+  qgp::warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin"},
+                       "plan_grasp_server");
+  if (!qgp::readNumbers(pnh,
+                        {{"time_budget", &options.time_budget},
+                         {"max_transfer_duration", &options.transfer.max_duration},
+                         {"max_grasp_duration", &options.max_grasp_duration},
+                         {"rotor_force_margin", &margin}},
+                        &why)) {
+    ROS_FATAL("plan_grasp_server: %s", why.c_str());
+    return 1;
+  }
   if (!(options.time_budget > 0.0) || !(options.transfer.max_duration > options.transfer.min_duration) ||
       !(options.max_grasp_duration > 0.0)) {
     ROS_FATAL("plan_grasp_server: ~time_budget, ~max_transfer_duration and ~max_grasp_duration must be > 0");
     return 1;
   }
-  // Leave part of every rotor's range to the controller: a time-optimal plan rides the limits, and a
-  // plan that uses all of them leaves nothing to correct tracking errors with.
-  double margin = 0.0;
-  pnh.param("rotor_force_margin", margin, margin);
   qgp::VehicleParams planning_vehicle = vehicle;
   planning_vehicle.min_rotor_force += margin;
   planning_vehicle.max_rotor_force -= margin;

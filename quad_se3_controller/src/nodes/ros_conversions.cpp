@@ -2,34 +2,19 @@
 
 #include <ros/ros.h>
 
-#include <algorithm>
-#include <initializer_list>
 #include <set>
-
+#include <utility>
 #include <vector>
 
-#include "quad_grasp_planner/ros_conversions.h"
+#include "quad_grasp_planner/param_loading.h"
+#include "quad_grasp_planner/model_conversions.h"
 
 namespace quad_se3_controller {
 
 namespace {
 
-struct NumberKey {
-  const char* name;
-  double* value;
-};
-
-// Reads the keys that are set (the others keep their defaults); false, naming the key, for one that is
-// set but not a number.
-bool readNumbers(const ros::NodeHandle& pnh, std::initializer_list<NumberKey> keys, std::string* why) {
-  for (const NumberKey& k : keys) {
-    if (pnh.hasParam(k.name) && !pnh.getParam(k.name, *k.value)) {
-      *why = pnh.resolveName(k.name) + " must be a number";
-      return false;
-    }
-  }
-  return true;
-}
+using quad_grasp_planner::readNumbers;
+using quad_grasp_planner::readVector3;
 
 // Takes `candidate` when it validates; else false with `what: <the problem>`.
 template <class P>
@@ -115,18 +100,10 @@ std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajec
 
 bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* why) {
   ControllerGains g = *gains;
-  const struct {
-    const char* name;
-    Eigen::Vector3d* value;
-  } vectors[] = {{"kp", &g.kp}, {"kv", &g.kv}, {"ki", &g.ki}, {"kr", &g.kr}, {"kw", &g.kw}};
-  for (const auto& v : vectors) {
-    if (!pnh.hasParam(v.name)) continue;
-    std::vector<double> x;
-    if (!pnh.getParam(v.name, x) || x.size() != 3) {
-      *why = pnh.resolveName(v.name) + " must be a list of 3 numbers";
-      return false;
-    }
-    *v.value = Eigen::Vector3d(x[0], x[1], x[2]);
+  const std::pair<const char*, Eigen::Vector3d*> vectors[] = {
+      {"kp", &g.kp}, {"kv", &g.kv}, {"ki", &g.ki}, {"kr", &g.kr}, {"kw", &g.kw}};
+  for (const auto& [name, value] : vectors) {
+    if (!readVector3(pnh, name, value, why)) return false;
   }
   return readNumbers(pnh,
                      {{"integral_limit", &g.integral_limit},
@@ -177,17 +154,7 @@ std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, c
       // onboard
       "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "believed_motor_time_constant", "motor_lead_filter",
       "accel_correction_gain"};
-  std::vector<std::string> names, unknown;
-  ros::param::getParamNames(names);
-  const std::string prefix = pnh.getNamespace() + "/";
-  for (const std::string& name : names) {
-    if (name.compare(0, prefix.size(), prefix) != 0) continue;
-    const std::string key = name.substr(prefix.size(), name.find('/', prefix.size()) - prefix.size());
-    if (known.count(key) || std::find(unknown.begin(), unknown.end(), key) != unknown.end()) continue;
-    unknown.push_back(key);
-    ROS_WARN("%s: unknown parameter %s%s (misspelled? it is ignored)", node, prefix.c_str(), key.c_str());
-  }
-  return unknown;
+  return quad_grasp_planner::warnUnknownKeys(pnh, known, node);
 }
 
 }  // namespace quad_se3_controller

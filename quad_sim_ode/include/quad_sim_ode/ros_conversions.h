@@ -7,6 +7,7 @@
 #include <sensor_msgs/Imu.h>
 
 #include <string>
+#include <vector>
 
 #include "quad_sim_ode/sim_runner.h"
 #include "quad_sim_ode/sim_world.h"
@@ -19,10 +20,14 @@ nav_msgs::Odometry toOdometryMsg(double stamp, const Eigen::Vector3d& position, 
                                  const Eigen::Vector3d& velocity_W, const Eigen::Vector3d& omega_B,
                                  const std::string& frame_id, const std::string& child_frame_id);
 
-// Vehicle parameters from `vehicle/*` (quad_bringup/config/vehicle.yaml, all required) and the
+// Vehicle parameters from the `vehicle` map (quad_bringup/config/vehicle.yaml, all required; found as
+// quad_grasp_planner::loadVehicleParams finds it) and the
 // simulator's own parameters from the private namespace (defaults documented in the README).
 bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimWorldParams* params,
                         std::string* why);
+
+// The keys under pnh that neither loader (nor the frame names) reads, each warned about once.
+std::vector<std::string> warnUnknownSimKeys(const ros::NodeHandle& pnh);
 
 // The node's stepping parameters from the private namespace (defaults: SimRunnerParams). With
 // ~scenario_param set, the initial state comes from that scenario (its first grasp's `initial`), which

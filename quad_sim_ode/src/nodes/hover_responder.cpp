@@ -4,17 +4,22 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 
+#include <string>
+
+#include "quad_grasp_planner/model_conversions.h"
+
 int main(int argc, char** argv) {
   ros::init(argc, argv, "hover_responder");
   ros::NodeHandle nh;
-  double mass = 0.0, gravity = 0.0;
-  if (!nh.getParam("vehicle/mass", mass) || !nh.getParam("vehicle/gravity", gravity)) {
-    ROS_FATAL("hover_responder: needs vehicle/mass and vehicle/gravity");
+  quad_grasp_planner::VehicleParams vehicle;
+  std::string why;
+  if (!quad_grasp_planner::loadVehicleParams(nh, &vehicle, &why)) {
+    ROS_FATAL("hover_responder: %s", why.c_str());
     return 1;
   }
   ros::Publisher pub = nh.advertise<quad_grasp_msgs::RotorCommand>("rotor_cmd", 10);
   quad_grasp_msgs::RotorCommand cmd;
-  for (double& f : cmd.forces) f = mass * gravity / 4.0;
+  for (double& f : cmd.forces) f = vehicle.mass * vehicle.gravity / 4.0;
   ros::Subscriber sub = nh.subscribe<sensor_msgs::Imu>(
       "imu", 10,
       [&](const sensor_msgs::Imu::ConstPtr& imu) {

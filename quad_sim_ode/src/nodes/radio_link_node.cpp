@@ -6,23 +6,33 @@
 #include <ros/ros.h>
 #include <std_srvs/SetBool.h>
 
+#include <string>
+
+#include "quad_grasp_planner/param_loading.h"
 #include "quad_sim_ode/sensors.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "radio_link");
   ros::NodeHandle nh, pnh("~");
   quad_sim_ode::RadioLinkParams params;
-  pnh.param("latency", params.latency, params.latency);
-  pnh.param("jitter", params.jitter, params.jitter);
-  pnh.param("drop_probability", params.drop_probability, params.drop_probability);
-  pnh.param("max_rate", params.max_rate, params.max_rate);
-  int seed = 0;
-  pnh.param("seed", seed, seed);
-  double update_rate = 1000.0;
-  pnh.param("update_rate", update_rate, update_rate);
-  if (params.latency < 0 || params.jitter < 0 || params.drop_probability < 0 || params.drop_probability > 1 ||
+  double seed = 0.0, update_rate = 1000.0;
+  std::string why;
+  quad_grasp_planner::warnUnknownKeys(pnh, {"latency", "jitter", "drop_probability", "max_rate", "seed", "update_rate"},
+                                      "radio_link");
+  if (!quad_grasp_planner::readNumbers(pnh,
+                                       {{"latency", &params.latency},
+                                        {"jitter", &params.jitter},
+                                        {"drop_probability", &params.drop_probability},
+                                        {"max_rate", &params.max_rate},
+                                        {"seed", &seed},
+                                        {"update_rate", &update_rate}},
+                                       &why)) {
+    ROS_FATAL("radio_link: %s", why.c_str());
+    return 1;
+  }
+  if (seed < 0 || params.latency < 0 || params.jitter < 0 || params.drop_probability < 0 || params.drop_probability > 1 ||
       params.max_rate < 0 || !(update_rate > 0)) {
-    ROS_FATAL("radio_link: latency, jitter, max_rate >= 0, drop_probability in [0, 1], update_rate > 0");
+    ROS_FATAL("radio_link: seed, latency, jitter, max_rate >= 0, drop_probability in [0, 1], update_rate > 0");
     return 1;
   }
   quad_sim_ode::RadioLink<quad_grasp_msgs::AttitudeCommand> link(params, static_cast<unsigned>(seed) + 7);

@@ -6,6 +6,9 @@
 #include <cmath>
 #include <vector>
 
+#include "quad_grasp_planner/param_loading.h"
+#include "quad_grasp_planner/model_conversions.h"
+
 namespace quad_sim_ode {
 namespace {
 
@@ -71,57 +74,50 @@ nav_msgs::Odometry toOdometryMsg(double stamp, const Eigen::Vector3d& p, const E
 
 bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimWorldParams* out,
                         std::string* why) {
+  // The vehicle: the same vehicle.yaml the planner and the controller read. What only the truth knows
+  // (motor lag, drag, the target's mass) is the simulator's own, in sim.yaml.
+  quad_grasp_planner::VehicleParams vehicle;
+  if (!quad_grasp_planner::loadVehicleParams(nh, &vehicle, why)) return false;
   SimWorldParams p;
   SimParams& v = p.vehicle;
-  double alpha = 0.0, beta = 0.0, rho = 0.0;
-  const struct {
-    const char* name;
-    double* value;
-  } required[] = {{"mass", &v.mass},
-                  {"arm_length", &v.arm_length},
-                  {"drag_to_thrust", &v.drag_to_thrust},
-                  {"min_rotor_force", &v.min_rotor_force},
-                  {"max_rotor_force", &v.max_rotor_force},
-                  {"gripper_azimuth", &alpha},
-                  {"gripper_zenith", &beta},
-                  {"gripper_radius", &rho},
-                  {"min_grasp_duration", &p.gripper.closing_time},
-                  {"gravity", &v.gravity}};
-  for (const auto& r : required) {
-    if (!nh.getParam(std::string("vehicle/") + r.name, *r.value)) {
-      *why = std::string("missing or non-numeric parameter vehicle/") + r.name +
-             " (load quad_bringup/config/vehicle.yaml)";
-      return false;
-    }
-  }
-  std::vector<double> inertia;
-  if (!nh.getParam("vehicle/inertia", inertia) || inertia.size() != 9) {
-    *why = "missing parameter vehicle/inertia (9 numbers, row-major)";
+  v.mass = vehicle.mass;
+  v.inertia = vehicle.inertia;
+  v.arm_length = vehicle.arm_length;
+  v.drag_to_thrust = vehicle.drag_to_thrust;
+  v.min_rotor_force = vehicle.min_rotor_force;
+  v.max_rotor_force = vehicle.max_rotor_force;
+  v.gravity = vehicle.gravity;
+  v.gripper_offset = vehicle.gripperOffsetBody();
+  p.gripper.closing_time = vehicle.min_grasp_duration;
+  double seed = 0.0;
+  if (!quad_grasp_planner::readNumbers(
+          pnh,
+          {{"motor_time_constant", &v.motor_time_constant},
+           {"linear_drag", &v.linear_drag},
+           {"ground_height", &v.ground_height},
+           {"mocap/rate", &p.mocap.rate},
+           {"mocap/latency", &p.mocap.latency},
+           {"mocap/position_noise", &p.mocap.position_noise},
+           {"mocap/attitude_noise", &p.mocap.attitude_noise},
+           {"mocap/dropout_probability", &p.mocap.dropout_probability},
+           {"imu/rate", &p.imu.rate},
+           {"imu/latency", &p.imu.latency},
+           {"imu/gyro_noise", &p.imu.gyro_noise},
+           {"imu/gyro_bias_walk", &p.imu.gyro_bias_walk},
+           {"imu/accel_noise", &p.imu.accel_noise},
+           {"imu/accel_bias_walk", &p.imu.accel_bias_walk},
+           {"gripper/closing_time", &p.gripper.closing_time},
+           {"gripper/position_tolerance", &p.gripper.position_tolerance},
+           {"gripper/velocity_tolerance", &p.gripper.velocity_tolerance},
+           {"gripper/target_mass", &p.gripper.target_mass},
+           {"seed", &seed}},
+          why)) {
     return false;
   }
-  for (int i = 0; i < 9; ++i) v.inertia(i / 3, i % 3) = inertia[i];
-  v.gripper_offset = rho * Eigen::Vector3d(std::sin(beta) * std::cos(alpha), std::sin(beta) * std::sin(alpha),
-                                           std::cos(beta));
-  pnh.param("motor_time_constant", v.motor_time_constant, v.motor_time_constant);
-  pnh.param("linear_drag", v.linear_drag, v.linear_drag);
-  pnh.param("ground_height", v.ground_height, v.ground_height);
-  pnh.param("mocap/rate", p.mocap.rate, p.mocap.rate);
-  pnh.param("mocap/latency", p.mocap.latency, p.mocap.latency);
-  pnh.param("mocap/position_noise", p.mocap.position_noise, p.mocap.position_noise);
-  pnh.param("mocap/attitude_noise", p.mocap.attitude_noise, p.mocap.attitude_noise);
-  pnh.param("mocap/dropout_probability", p.mocap.dropout_probability, p.mocap.dropout_probability);
-  pnh.param("imu/rate", p.imu.rate, p.imu.rate);
-  pnh.param("imu/latency", p.imu.latency, p.imu.latency);
-  pnh.param("imu/gyro_noise", p.imu.gyro_noise, p.imu.gyro_noise);
-  pnh.param("imu/gyro_bias_walk", p.imu.gyro_bias_walk, p.imu.gyro_bias_walk);
-  pnh.param("imu/accel_noise", p.imu.accel_noise, p.imu.accel_noise);
-  pnh.param("imu/accel_bias_walk", p.imu.accel_bias_walk, p.imu.accel_bias_walk);
-  pnh.param("gripper/closing_time", p.gripper.closing_time, p.gripper.closing_time);
-  pnh.param("gripper/position_tolerance", p.gripper.position_tolerance, p.gripper.position_tolerance);
-  pnh.param("gripper/velocity_tolerance", p.gripper.velocity_tolerance, p.gripper.velocity_tolerance);
-  pnh.param("gripper/target_mass", p.gripper.target_mass, p.gripper.target_mass);
-  int seed = 0;
-  pnh.param("seed", seed, seed);
+  if (!(seed >= 0.0) || seed != std::floor(seed)) {
+    *why = pnh.resolveName("seed") + " must be an integer >= 0";
+    return false;
+  }
   p.seed = static_cast<unsigned>(seed);
   const std::string invalid = v.validate();
   if (!invalid.empty()) {
@@ -136,19 +132,24 @@ bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, S
   return true;
 }
 
-namespace {
-
-// A list of 3 numbers at `name`, if set; false (with why) when set but not such a list.
-bool vectorParam(const ros::NodeHandle& pnh, const std::string& name, Eigen::Vector3d* value, std::string* why) {
-  if (!pnh.hasParam(name)) return true;
-  std::vector<double> v;
-  if (!pnh.getParam(name, v) || v.size() != 3) {
-    *why = pnh.resolveName(name) + " must be a list of 3 numbers";
-    return false;
-  }
-  *value = Eigen::Vector3d(v[0], v[1], v[2]);
-  return true;
+std::vector<std::string> warnUnknownSimKeys(const ros::NodeHandle& pnh) {
+  return quad_grasp_planner::warnUnknownKeys(
+      pnh,
+      {// SimWorldParams
+       "motor_time_constant", "linear_drag", "ground_height", "mocap/rate", "mocap/latency", "mocap/position_noise",
+       "mocap/attitude_noise", "mocap/dropout_probability", "imu/rate", "imu/latency", "imu/gyro_noise",
+       "imu/gyro_bias_walk", "imu/accel_noise", "imu/accel_bias_walk", "gripper/closing_time",
+       "gripper/position_tolerance", "gripper/velocity_tolerance", "gripper/target_mass", "seed",
+       // SimRunnerParams
+       "physics_rate", "real_time_factor", "lockstep_timeout", "duration", "odom_rate", "gripper_state_rate",
+       "clock_rate", "initial_yaw", "lockstep", "initial_position", "target/position", "target/velocity",
+       "scenario_param", "scenario_wait",
+       // frames
+       "world_frame", "body_frame", "gripper_frame", "target_frame"},
+      "quad_sim");
 }
+
+namespace {
 
 // The initial state of a scenario map (DESIGN.md section 3) at `param`: its first grasp's `initial`.
 bool scenarioInitialState(const ros::NodeHandle& nh, const std::string& param, double wait, Eigen::Vector3d* position,
@@ -183,30 +184,32 @@ bool scenarioInitialState(const ros::NodeHandle& nh, const std::string& param, d
 bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimRunnerParams* out,
                          std::string* why) {
   SimRunnerParams p = *out;
-  const struct {
-    const char* name;
-    double* value;
-  } scalars[] = {{"physics_rate", &p.physics_rate},   {"real_time_factor", &p.real_time_factor},
-                 {"lockstep_timeout", &p.lockstep_timeout}, {"duration", &p.duration},
-                 {"odom_rate", &p.odom_rate},           {"gripper_state_rate", &p.gripper_state_rate},
-                 {"clock_rate", &p.clock_rate},         {"initial_yaw", &p.initial_yaw}};
-  for (const auto& s : scalars) {
-    if (pnh.hasParam(s.name) && !pnh.getParam(s.name, *s.value)) {
-      *why = pnh.resolveName(s.name) + " must be a number";
-      return false;
-    }
+  double scenario_wait = 120.0;
+  if (!quad_grasp_planner::readNumbers(pnh,
+                                       {{"physics_rate", &p.physics_rate},
+                                        {"real_time_factor", &p.real_time_factor},
+                                        {"lockstep_timeout", &p.lockstep_timeout},
+                                        {"duration", &p.duration},
+                                        {"odom_rate", &p.odom_rate},
+                                        {"gripper_state_rate", &p.gripper_state_rate},
+                                        {"clock_rate", &p.clock_rate},
+                                        {"initial_yaw", &p.initial_yaw},
+                                        {"scenario_wait", &scenario_wait}},
+                                       why)) {
+    return false;
   }
   if ((pnh.hasParam("lockstep") && !pnh.getParam("lockstep", p.lockstep)) ||
-      !vectorParam(pnh, "initial_position", &p.initial_position, why) ||
-      !vectorParam(pnh, "target/position", &p.target_position, why) ||
-      !vectorParam(pnh, "target/velocity", &p.target_velocity, why)) {
+      !quad_grasp_planner::readVector3(pnh, "initial_position", &p.initial_position, why) ||
+      !quad_grasp_planner::readVector3(pnh, "target/position", &p.target_position, why) ||
+      !quad_grasp_planner::readVector3(pnh, "target/velocity", &p.target_velocity, why)) {
     if (why->empty()) *why = pnh.resolveName("lockstep") + " must be a boolean";
     return false;
   }
   std::string scenario_param;
-  double scenario_wait = 120.0;
-  pnh.param("scenario_param", scenario_param, scenario_param);
-  pnh.param("scenario_wait", scenario_wait, scenario_wait);
+  if (pnh.hasParam("scenario_param") && !pnh.getParam("scenario_param", scenario_param)) {
+    *why = pnh.resolveName("scenario_param") + " must be a string (a parameter name)";
+    return false;
+  }
   if (!scenario_param.empty() &&
       !scenarioInitialState(nh, scenario_param, scenario_wait, &p.initial_position, &p.initial_yaw, why)) {
     return false;

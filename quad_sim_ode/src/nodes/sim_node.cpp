@@ -29,6 +29,7 @@ int main(int argc, char** argv) {
   int args_count = static_cast<int>(args.size());
   ros::init(args_count, args.data(), "quad_sim");
   ros::NodeHandle nh, pnh("~");
+  qs::warnUnknownSimKeys(pnh);
   qs::SimWorldParams world_params;
   qs::SimRunnerParams params;
   std::string why;
