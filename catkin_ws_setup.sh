@@ -54,6 +54,8 @@ PACKAGES=(
   # numerics and tests
   libroslib-dev
   libeigen3-dev libnlopt-cxx-dev libboost-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev
+  # the optimality benchmark's reference solver (optimality_benchmark and its test; the planner does not link it)
+  coinor-libipopt-dev
   # bag inspection and plots
   python3-numpy python3-matplotlib python3-yaml
   # roslaunch's machine:= (remote launch over ssh) needs paramiko, only a Recommends of roslaunch

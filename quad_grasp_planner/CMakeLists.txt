@@ -65,13 +65,29 @@ add_executable(plan_grasp src/nodes/plan_grasp_cli.cpp)
 target_include_directories(plan_grasp PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(plan_grasp quad_grasp_planner_io ${catkin_LIBRARIES})
 
-# ---- benchmark (plain executable: rosrun quad_grasp_planner planner_benchmark)
+# ---- benchmarks (plain executables: rosrun quad_grasp_planner planner_benchmark | optimality_benchmark)
+add_library(quad_grasp_planner_benchmark_scenarios STATIC benchmark/benchmark_scenarios.cpp)
+target_link_libraries(quad_grasp_planner_benchmark_scenarios PUBLIC quad_grasp_planner_core)
 add_executable(planner_benchmark benchmark/planner_benchmark.cpp)
-target_link_libraries(planner_benchmark quad_grasp_planner_core)
+target_link_libraries(planner_benchmark quad_grasp_planner_benchmark_scenarios)
+
+# The optimality reference: the vehicle's true minimum time by multiple shooting with IPOPT
+# (coinor-libipopt-dev). A benchmark-only dependency: no library or node of the suite links it.
+pkg_check_modules(IPOPT IMPORTED_TARGET ipopt)
+if(IPOPT_FOUND)
+  add_library(quad_grasp_planner_optimality STATIC benchmark/min_time_ocp.cpp)
+  target_include_directories(quad_grasp_planner_optimality PUBLIC benchmark)
+  target_link_libraries(quad_grasp_planner_optimality PUBLIC quad_grasp_planner_model PkgConfig::IPOPT)
+  add_executable(optimality_benchmark benchmark/optimality_benchmark.cpp)
+  target_link_libraries(optimality_benchmark quad_grasp_planner_optimality quad_grasp_planner_benchmark_scenarios)
+  set(OPTIMALITY_TARGETS optimality_benchmark)
+else()
+  message(WARNING "IPOPT (coinor-libipopt-dev) not found: optimality_benchmark and test_optimality are not built")
+endif()
 
 install(TARGETS quad_grasp_planner_model quad_grasp_planner_model_ros quad_grasp_planner_core quad_grasp_planner_io
   quad_grasp_planner_ros
-  plan_grasp_server plan_grasp planner_benchmark
+  plan_grasp_server plan_grasp planner_benchmark ${OPTIMALITY_TARGETS}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
@@ -88,4 +104,8 @@ if(CATKIN_ENABLE_TESTING)
     test/test_grasp_planner.cpp
   )
   target_link_libraries(test_planner_core quad_grasp_planner_io gtest_main)
+  if(IPOPT_FOUND)
+    catkin_add_gtest(test_optimality test/test_optimality.cpp)
+    target_link_libraries(test_optimality quad_grasp_planner_optimality quad_grasp_planner_core gtest_main)
+  endif()
 endif()

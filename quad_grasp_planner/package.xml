@@ -16,5 +16,8 @@
   <depend>eigen</depend>
   <depend>boost</depend>
   <depend>nlopt</depend>
+  <!-- the optimality benchmark's reference solver only (optimality_benchmark, test_optimality) -->
+  <build_depend>coinor-libipopt-dev</build_depend>
+  <test_depend>coinor-libipopt-dev</test_depend>
   <test_depend>gtest</test_depend>
 </package>

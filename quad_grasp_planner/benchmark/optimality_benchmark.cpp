@@ -1,0 +1,221 @@
+// Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
+//   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
+//          [--no-lag] [--max-tilt RAD] [--verbose]
+// Plans the benchmark's scenarios (global mode, the planner's default options and the launch files'
+// 1 N rotor-force margin), then, for each transfer of each plan, solves the minimum-time problem of the
+// full rigid-body model between the same two boundary states (position, velocity, attitude, body rates)
+// with the vehicle's true rotor limits and a tilt limit, by direct multiple shooting with IPOPT
+// (min_time_ocp.h), started from our transfer. The end attitude is reached with our transfer's yaw
+// winding ("as planned") and with the other one (q -> -q: the yaw's total turn 2 pi longer or shorter);
+// "free" is the better. With the motor lag (the simulator's 20 ms), the rotor forces are states,
+// continuous, and start and end at our plan's. Every solution is re-integrated with a 0.1 ms step and
+// counts only when it lands within 1 cm and 0.02 rad of the end state.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "benchmark_scenarios.h"
+#include "min_time_ocp.h"
+#include "quad_grasp_planner/flat_map.h"
+#include "quad_grasp_planner/grasp_planner.h"
+
+using namespace quad_grasp_planner;
+using optimality::BodyState;
+using optimality::OcpGuess;
+using optimality::OcpOptions;
+using optimality::OcpSolution;
+
+namespace {
+
+constexpr double kPlanningMargin = 1.0;       // [N], as base_station.launch's rotor_force_margin
+constexpr double kMotorTimeConstant = 0.02;   // [s], sim.yaml
+
+BodyState stateAt(const VehicleParams& vehicle, const TransferTrajectory& transfer, double t) {
+  VehicleState s;
+  flatToState(vehicle, transfer.evaluate(t), &s);
+  BodyState b;
+  b.position = s.position;
+  b.velocity = s.velocity;
+  b.attitude = Eigen::Quaterniond(s.R_W_B);
+  b.omega_B = s.omega_B;
+  b.rotor_forces = s.rotor_forces;
+  return b;
+}
+
+// Our transfer sampled at the shooting grid: quaternions made continuous along it (so the last one
+// carries the transfer's yaw winding), inputs the rotor forces at each interval's middle.
+OcpGuess guessFrom(const VehicleParams& vehicle, const TransferTrajectory& transfer, int intervals) {
+  OcpGuess guess;
+  guess.duration = transfer.duration();
+  const double h = transfer.duration() / intervals;
+  for (int k = 0; k <= intervals; ++k) {
+    BodyState b = stateAt(vehicle, transfer, k * h);
+    if (k > 0 && b.attitude.coeffs().dot(guess.nodes.back().attitude.coeffs()) < 0.0) {
+      b.attitude.coeffs() = -b.attitude.coeffs();
+    }
+    guess.nodes.push_back(b);
+    if (k < intervals) guess.inputs.push_back(stateAt(vehicle, transfer, (k + 0.5) * h).rotor_forces);
+  }
+  return guess;
+}
+
+double maxTilt(const VehicleParams& vehicle, const TransferTrajectory& transfer) {
+  double tilt = 0.0;
+  for (double t = 0.0; t <= transfer.duration(); t += 1e-3) {
+    tilt = std::max(tilt, optimality::tiltOf(stateAt(vehicle, transfer, t).attitude));
+  }
+  return tilt;
+}
+
+struct Leg {
+  std::string name;
+  double ours = 0.0, ours_tilt = 0.0;
+  OcpSolution planned, other, lagged;
+  double free() const {
+    const bool a = planned.verified(), b = other.verified();
+    if (a && b) return std::min(planned.duration, other.duration);
+    return a ? planned.duration : b ? other.duration : NAN;
+  }
+};
+
+double median(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+const char* mark(const OcpSolution& s) { return s.verified() ? "" : s.converged ? " (unverified)" : " (not converged)"; }
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int random_count = 6, first = 1 << 30;
+  bool all_guesses = false, lag = true, verbose = false;
+  OcpOptions options;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--random") && i + 1 < argc) random_count = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--intervals") && i + 1 < argc) options.intervals = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--max-tilt") && i + 1 < argc) options.max_tilt = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--all-guesses")) all_guesses = true;
+    else if (!std::strcmp(argv[i], "--no-lag")) lag = false;
+    else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
+    else if (!std::strcmp(argv[i], "--exact-hessian")) options.exact_hessian = true;
+    else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu_strategy = argv[++i];
+    else if (!std::strcmp(argv[i], "--max-iter") && i + 1 < argc) options.max_iterations = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
+    else {
+      std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
+                           "[--max-tilt RAD] [--verbose]\n");
+      return 2;
+    }
+  }
+  if (options.intervals < 4) {
+    std::fprintf(stderr, "optimality_benchmark: --intervals must be >= 4\n");
+    return 2;
+  }
+  if (verbose) options.print_level = 5;
+
+  const VehicleParams vehicle;
+  VehicleParams planning = vehicle;
+  planning.min_rotor_force += kPlanningMargin;
+  planning.max_rotor_force -= kPlanningMargin;
+  const GraspPlanner planner(planning);
+
+  std::vector<benchmark::Scenario> scenarios;
+  for (const benchmark::Scenario& s : benchmark::thesisScenarios(vehicle)) {
+    // Global plans from the four guesses differ little; one per state set unless asked.
+    if (all_guesses || s.name.find("hover-h") != std::string::npos) scenarios.push_back(s);
+  }
+  for (const benchmark::Scenario& s : benchmark::randomScenarios(vehicle, random_count, 42)) scenarios.push_back(s);
+  if (static_cast<int>(scenarios.size()) > first) scenarios.resize(first);
+
+  std::printf("quad_grasp optimality benchmark: %zu scenarios (global plans, %.0f N margin), reference by multiple "
+              "shooting (%d intervals, RK4 x%d, IPOPT), rotor forces [%.0f, %.0f] N, tilt <= %.2f rad\n\n",
+              scenarios.size(), kPlanningMargin, options.intervals, options.substeps, vehicle.min_rotor_force,
+              vehicle.max_rotor_force, options.max_tilt);
+  std::printf("%-22s %-6s %8s %6s | %9s %9s %9s %6s | %9s %6s | %s\n", "scenario", "leg", "ours [s]", "tilt",
+              "planned", "other", "free [s]", "ratio", lag ? "lag [s]" : "", lag ? "ratio" : "", "solve [s], check");
+  std::vector<Leg> legs;
+  std::vector<double> totals;
+  for (const benchmark::Scenario& s : scenarios) {
+    PlanRequest request = s.request;
+    request.mode = PlanMode::kGlobal;
+    const PlanResult plan = planner.plan(request);
+    if (!plan.success) {
+      std::printf("%-22s planning failed: %s\n", s.name.c_str(), plan.message.c_str());
+      continue;
+    }
+    totals.push_back(plan.totalDuration());
+    for (int which = 0; which < 2; ++which) {
+      const TransferTrajectory& transfer = which == 0 ? plan.approach : plan.depart;
+      Leg leg;
+      leg.name = s.name;
+      leg.ours = transfer.duration();
+      leg.ours_tilt = maxTilt(vehicle, transfer);
+      const OcpGuess guess = guessFrom(vehicle, transfer, options.intervals);
+      const BodyState& start = guess.nodes.front();
+      BodyState end = guess.nodes.back();
+      OcpOptions no_lag = options;
+      no_lag.motor_time_constant = 0.0;
+      leg.planned = optimality::solveMinTime(vehicle, start, end, guess, no_lag);
+      // The other winding: our spline with the end yaw a turn further, as the starting point.
+      FlatBoundary a = FlatBoundary::fromFlatOutput(transfer.evaluate(0.0));
+      FlatBoundary b = FlatBoundary::fromFlatOutput(transfer.evaluate(transfer.duration()));
+      b.yaw += b.yaw >= a.yaw ? -2.0 * M_PI : 2.0 * M_PI;
+      TransferTrajectory wound;
+      wound.create(a, b, transfer.duration());
+      OcpGuess other_guess = guessFrom(vehicle, wound, options.intervals);
+      BodyState other_end = other_guess.nodes.back();
+      leg.other = optimality::solveMinTime(vehicle, start, other_end, other_guess, no_lag);
+      if (lag) {
+        OcpOptions with_lag = options;
+        with_lag.motor_time_constant = kMotorTimeConstant;
+        // Started from the better of the two windings' solutions, forces as states.
+        const bool other_better = leg.other.verified() && (!leg.planned.verified() || leg.other.duration < leg.planned.duration);
+        const OcpSolution& from = other_better ? leg.other : leg.planned;
+        OcpGuess lag_guess = other_better ? other_guess : guess;
+        BodyState lag_end = other_better ? other_end : end;
+        if (from.verified()) {
+          lag_guess.duration = from.duration;
+          lag_guess.nodes = from.nodes;
+          lag_guess.inputs = from.inputs;
+          for (int k = 0; k <= options.intervals; ++k) {
+            lag_guess.nodes[k].rotor_forces = from.inputs[std::min(k, options.intervals - 1)];
+          }
+        }
+        lag_guess.nodes.front().rotor_forces = start.rotor_forces;
+        lag_guess.nodes.back().rotor_forces = lag_end.rotor_forces;
+        leg.lagged = optimality::solveMinTime(vehicle, start, lag_end, lag_guess, with_lag);
+      }
+      const double free = leg.free();
+      std::printf("%-22s %-6s %8.3f %6.2f | %9.3f %9.3f %9.3f %6.2f | %9.3f %6.2f | %.2f %.2f %.2f%s%s%s\n",
+                  s.name.c_str(), which == 0 ? "approach" : "depart", leg.ours, leg.ours_tilt, leg.planned.duration,
+                  leg.other.duration, free, leg.ours / free, lag ? leg.lagged.duration : NAN,
+                  lag && leg.lagged.verified() ? leg.ours / leg.lagged.duration : NAN, leg.planned.solve_time,
+                  leg.other.solve_time, lag ? leg.lagged.solve_time : 0.0, mark(leg.planned), mark(leg.other),
+                  lag ? mark(leg.lagged) : "");
+      legs.push_back(leg);
+    }
+  }
+  std::vector<double> ratios, lag_ratios, worst_pos, worst_att;
+  int verified = 0, lag_verified = 0;
+  for (const Leg& l : legs) {
+    ratios.push_back(l.ours / l.free());
+    verified += std::isfinite(l.free());
+    if (lag && l.lagged.verified()) {
+      ++lag_verified;
+      lag_ratios.push_back(l.ours / l.lagged.duration);
+    }
+  }
+  std::printf("\n%zu transfers: reference verified for %d (no lag)%s\n", legs.size(), verified,
+              lag ? (", " + std::to_string(lag_verified) + " (with the 20 ms motor lag)").c_str() : "");
+  std::printf("median ratio of our transfer's T to the vehicle's minimum: %.2f (winding free)", median(ratios));
+  if (lag) std::printf(", %.2f (motor lag)", median(lag_ratios));
+  std::printf("\nmedian total maneuver time of our global plans: %.3f s\n", median(totals));
+  return 0;
+}

@@ -1,0 +1,134 @@
+// The optimality reference (benchmark/min_time_ocp.h): its derivatives against finite differences, a
+// problem with a closed-form answer, and the physics of a real transfer.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "min_time_ocp.h"
+#include "quad_grasp_planner/flat_map.h"
+#include "quad_grasp_planner/grasp_planner.h"
+
+namespace quad_grasp_planner {
+namespace optimality {
+namespace {
+
+Eigen::VectorXd someState(bool lag) {
+  Eigen::VectorXd x(lag ? 17 : 13);
+  const Eigen::Quaterniond q = Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d(0.3, -0.5, 0.8).normalized()));
+  x << 0.3, -1.2, 2.5, 0.7, -0.4, 1.1, q.w(), q.x(), q.y(), q.z(), 0.9, -1.3, 0.4, Eigen::Vector4d(3, 1, 2.5, 4.2)
+                                                                                  .head(lag ? 4 : 0);
+  return x;
+}
+
+class ShootingJacobian : public ::testing::TestWithParam<bool> {};
+
+TEST_P(ShootingJacobian, MatchesCentralDifferences) {
+  const VehicleParams vehicle;
+  const bool lag = GetParam();
+  const double tau = lag ? 0.02 : 0.0;
+  const Eigen::VectorXd x = someState(lag);
+  const Eigen::Vector4d u(2.0, 3.5, 1.2, 4.0);
+  const double T = 0.8;
+  const int N = 10, substeps = 2;
+  Eigen::MatrixXd J;
+  const Eigen::VectorXd next = shootInterval(vehicle, tau, x, u, T, N, substeps, &J);
+  EXPECT_TRUE(next.isApprox(shootInterval(vehicle, tau, x, u, T, N, substeps, nullptr), 1e-14));
+  const int nx = x.size();
+  ASSERT_EQ(J.rows(), nx);
+  ASSERT_EQ(J.cols(), nx + 5);
+  const double h = 1e-6;
+  for (int c = 0; c < nx + 5; ++c) {
+    Eigen::VectorXd xp = x, xm = x;
+    Eigen::Vector4d up = u, um = u;
+    double Tp = T, Tm = T;
+    if (c < nx) xp[c] += h, xm[c] -= h;
+    else if (c < nx + 4) up[c - nx] += h, um[c - nx] -= h;
+    else Tp += h, Tm -= h;
+    const Eigen::VectorXd fd = (shootInterval(vehicle, tau, xp, up, Tp, N, substeps, nullptr) -
+                                shootInterval(vehicle, tau, xm, um, Tm, N, substeps, nullptr)) / (2 * h);
+    EXPECT_LT((fd - J.col(c)).lpNorm<Eigen::Infinity>(), 1e-6 * std::max(1.0, fd.lpNorm<Eigen::Infinity>()))
+        << "column " << c;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(WithAndWithoutMotorLag, ShootingJacobian, ::testing::Values(false, true));
+
+// A vertical rest-to-rest climb of h: full thrust, then none (bang-bang). With a+ = 4 F_max / m - g and
+// a- = g - 4 F_min / m, the switch comes at t1 = sqrt(2 h a- / (a+ (a+ + a-))) and T = t1 (1 + a+ / a-).
+TEST(MinTimeReference, VerticalRestToRestIsTheClosedFormBangBang) {
+  const VehicleParams vehicle;
+  const double h = 2.0;
+  const double a_up = 4 * vehicle.max_rotor_force / vehicle.mass - vehicle.gravity;
+  const double a_down = vehicle.gravity - 4 * vehicle.min_rotor_force / vehicle.mass;
+  const double t1 = std::sqrt(2 * h * a_down / (a_up * (a_up + a_down)));
+  const double T_exact = t1 * (1 + a_up / a_down);
+
+  BodyState start, end;
+  end.position.z() = h;
+  OcpOptions options;
+  options.intervals = 60;
+  OcpGuess guess;
+  guess.duration = 2.0;
+  const double hover = vehicle.mass * vehicle.gravity / 4;
+  for (int k = 0; k <= options.intervals; ++k) {
+    BodyState b;
+    b.position.z() = h * k / options.intervals;
+    guess.nodes.push_back(b);
+    if (k < options.intervals) guess.inputs.push_back(Eigen::Vector4d::Constant(hover));
+  }
+  const OcpSolution s = solveMinTime(vehicle, start, end, guess, options);
+  ASSERT_TRUE(s.converged) << s.status;
+  EXPECT_TRUE(s.verified()) << s.end_position_error << " m, " << s.end_attitude_error << " rad";
+  // Equal intervals put the switch inside one of them: the discrete optimum is a hair longer.
+  EXPECT_GE(s.duration, T_exact - 1e-6);
+  EXPECT_LT(s.duration, 1.01 * T_exact) << "closed form " << T_exact << " s";
+  EXPECT_NEAR(s.inputs.front().minCoeff(), vehicle.max_rotor_force, 1e-3);
+  EXPECT_NEAR(s.inputs.back().maxCoeff(), vehicle.min_rotor_force, 1e-3);
+  EXPECT_LT(s.max_tilt, 1e-3) << "a vertical climb stays level";
+}
+
+// Our planned transfer is feasible for the same vehicle, so the minimum time is never longer, and
+// every rotor force of the answer lies within the limits.
+TEST(MinTimeReference, APlannedTransferIsNeverFasterThanTheReference) {
+  const VehicleParams vehicle;
+  GraspPlanner planner(vehicle);
+  PlanRequest req;
+  req.initial.position = Eigen::Vector3d(0, 4, 3);
+  req.final.position = Eigen::Vector3d(0, -4, 3);
+  req.target_position = Eigen::Vector3d(0, 0, 0.478);
+  req.mode = PlanMode::kFixed;
+  req.guess.closure_class = ClosureClass::kHorizontal;
+  req.guess.zeta = M_PI_2;
+  req.guess.xi = M_PI - vehicle.gripper_zenith;
+  req.guess.duration = vehicle.min_grasp_duration;
+  const PlanResult plan = planner.plan(req);
+  ASSERT_TRUE(plan.success) << plan.message;
+  OcpOptions options;
+  options.intervals = 30;
+  OcpGuess guess;
+  guess.duration = plan.approach.duration();
+  for (int k = 0; k <= options.intervals; ++k) {
+    VehicleState v;
+    ASSERT_EQ(flatToState(vehicle, plan.approach.evaluate(k * guess.duration / options.intervals), &v),
+              FlatMapStatus::kOk);
+    BodyState b;
+    b.position = v.position;
+    b.velocity = v.velocity;
+    b.attitude = Eigen::Quaterniond(v.R_W_B);
+    if (k > 0 && b.attitude.coeffs().dot(guess.nodes.back().attitude.coeffs()) < 0) b.attitude.coeffs() *= -1;
+    b.omega_B = v.omega_B;
+    guess.nodes.push_back(b);
+    if (k < options.intervals) guess.inputs.push_back(v.rotor_forces);
+  }
+  const OcpSolution s = solveMinTime(vehicle, guess.nodes.front(), guess.nodes.back(), guess, options);
+  ASSERT_TRUE(s.converged) << s.status;
+  EXPECT_TRUE(s.verified()) << s.end_position_error << " m, " << s.end_attitude_error << " rad";
+  EXPECT_LE(s.duration, plan.approach.duration() + 1e-6);
+  EXPECT_GE(s.min_force, vehicle.min_rotor_force - 1e-6);
+  EXPECT_LE(s.max_force, vehicle.max_rotor_force + 1e-6);
+  EXPECT_LE(s.max_tilt, options.max_tilt + 0.05) << "tilt is bounded at the nodes; between them a little more";
+}
+
+}  // namespace
+}  // namespace optimality
+}  // namespace quad_grasp_planner
