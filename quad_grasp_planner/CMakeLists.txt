@@ -34,6 +34,7 @@ add_library(quad_grasp_planner_core
   src/closure.cpp
   src/transfer_violation.cpp
   src/min_time_transfer.cpp
+  src/shape_optimisation.cpp
   src/plan_validation.cpp
   src/grasp_planner.cpp
 )
@@ -102,6 +103,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_closure.cpp
     test/test_min_time_transfer.cpp
     test/test_grasp_planner.cpp
+    test/test_shape_optimisation.cpp
   )
   target_link_libraries(test_planner_core quad_grasp_planner_io gtest_main)
   if(IPOPT_FOUND)

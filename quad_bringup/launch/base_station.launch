@@ -5,6 +5,7 @@
   <arg name="planning_time_budget" default="1.0" doc="planner wall-clock budget per request [s]"/>
   <arg name="controller" default="true" doc="also start the base-station controller"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the limits [N]"/>
+  <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner (shorter, more tilted)"/>
   <arg name="load_vehicle" default="true" doc="load config/vehicle.yaml at /vehicle, where every node finds it (an including launch file that already did passes false)"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
@@ -15,6 +16,7 @@
         output="screen" required="true">
     <param name="time_budget" value="$(arg planning_time_budget)"/>
     <param name="rotor_force_margin" value="$(arg rotor_force_margin)"/>
+    <param name="transfer_extra_points" value="$(arg transfer_extra_points)"/>
   </node>
 
   <group ns="quad" if="$(arg controller)">

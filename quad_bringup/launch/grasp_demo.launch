@@ -10,6 +10,7 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="lockstep" default="false"/>
   <arg name="planning_time_budget" default="1.0"/>
+  <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner"/>
   <arg name="link_drop_probability" default="0.01"/>
   <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
 
@@ -26,6 +27,7 @@
   </include>
   <include file="$(find quad_bringup)/launch/base_station.launch">
     <arg name="planning_time_budget" value="$(arg planning_time_budget)"/>
+    <arg name="transfer_extra_points" value="$(arg transfer_extra_points)"/>
     <arg name="load_vehicle" value="false"/>
   </include>
   <include file="$(find quad_bringup)/launch/onboard.launch">

@@ -1,6 +1,8 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
-//          [--no-lag] [--max-tilt RAD] [--verbose]
+//          [--no-lag] [--max-tilt RAD] [--margin N] [--extra K] [--verbose]
+// --extra K also plans every scenario with K extra transfer control points (PlannerOptions::shape) and
+// reports both search spaces side by side against the same reference.
 // Plans the benchmark's scenarios (global mode, the planner's default options and the launch files'
 // 1 N rotor-force margin), then, for each transfer of each plan, solves the minimum-time problem of the
 // full rigid-body model between the same two boundary states (position, velocity, attitude, body rates)
@@ -11,6 +13,7 @@
 // continuous, and start and end at our plan's. Every solution is re-integrated with a 0.1 ms step and
 // counts only when it lands within 1 cm and 0.02 rad of the end state.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -21,6 +24,7 @@
 #include "min_time_ocp.h"
 #include "quad_grasp_planner/flat_map.h"
 #include "quad_grasp_planner/grasp_planner.h"
+#include "quad_grasp_planner/shape_optimisation.h"
 
 using namespace quad_grasp_planner;
 using optimality::BodyState;
@@ -30,7 +34,6 @@ using optimality::OcpSolution;
 
 namespace {
 
-constexpr double kPlanningMargin = 1.0;       // [N], as base_station.launch's rotor_force_margin
 constexpr double kMotorTimeConstant = 0.02;   // [s], sim.yaml
 
 BodyState stateAt(const VehicleParams& vehicle, const TransferTrajectory& transfer, double t) {
@@ -73,6 +76,7 @@ double maxTilt(const VehicleParams& vehicle, const TransferTrajectory& transfer)
 struct Leg {
   std::string name;
   double ours = 0.0, ours_tilt = 0.0;
+  double shaped = NAN, shaped_tilt = NAN;  // with --extra: the extended search space's transfer
   OcpSolution planned, other, lagged;
   double free() const {
     const bool a = planned.verified(), b = other.verified();
@@ -94,7 +98,8 @@ const char* mark(const OcpSolution& s) { return s.verified() ? "" : s.converged 
 }  // namespace
 
 int main(int argc, char** argv) {
-  int random_count = 6, first = 1 << 30;
+  int random_count = 6, first = 1 << 30, extra = 0;
+  double margin = 1.0;  // [N], as base_station.launch's rotor_force_margin
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -105,12 +110,14 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-lag")) lag = false;
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--exact-hessian")) options.exact_hessian = true;
+    else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) extra = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu_strategy = argv[++i];
     else if (!std::strcmp(argv[i], "--max-iter") && i + 1 < argc) options.max_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--extra K] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -122,9 +129,13 @@ int main(int argc, char** argv) {
 
   const VehicleParams vehicle;
   VehicleParams planning = vehicle;
-  planning.min_rotor_force += kPlanningMargin;
-  planning.max_rotor_force -= kPlanningMargin;
+  planning.min_rotor_force += margin;
+  planning.max_rotor_force -= margin;
   const GraspPlanner planner(planning);
+  PlannerOptions extended_options;
+  extended_options.shape.extra_control_points = extra;
+  extended_options.shape.max_tilt = options.max_tilt;
+  const GraspPlanner extended(planning, extended_options);
 
   std::vector<benchmark::Scenario> scenarios;
   for (const benchmark::Scenario& s : benchmark::thesisScenarios(vehicle)) {
@@ -136,12 +147,16 @@ int main(int argc, char** argv) {
 
   std::printf("quad_grasp optimality benchmark: %zu scenarios (global plans, %.0f N margin), reference by multiple "
               "shooting (%d intervals, RK4 x%d, IPOPT), rotor forces [%.0f, %.0f] N, tilt <= %.2f rad\n\n",
-              scenarios.size(), kPlanningMargin, options.intervals, options.substeps, vehicle.min_rotor_force,
+              scenarios.size(), margin, options.intervals, options.substeps, vehicle.min_rotor_force,
               vehicle.max_rotor_force, options.max_tilt);
-  std::printf("%-22s %-6s %8s %6s | %9s %9s %9s %6s | %9s %6s | %s\n", "scenario", "leg", "ours [s]", "tilt",
-              "planned", "other", "free [s]", "ratio", lag ? "lag [s]" : "", lag ? "ratio" : "", "solve [s], check");
+  std::printf("columns: our transfer's T and largest tilt (thesis search space%s); the minimum T with our\n"
+              "winding, the other one, the better (free); our T / free%s; with the motor lag; solve times\n\n",
+              extra > 0 ? ", then with the extra control points" : "", extra > 0 ? " for both" : "");
+  std::printf("%-20s %-8s %7s %5s %7s %5s | %7s %7s %7s | %5s %5s | %7s %5s | %s\n", "scenario", "leg", "ours",
+              "tilt", extra > 0 ? "+extra" : "", extra > 0 ? "tilt" : "", "planned", "other", "free", "ratio",
+              extra > 0 ? "+ext" : "", lag ? "lag" : "", lag ? "ratio" : "", "solve [s], check");
   std::vector<Leg> legs;
-  std::vector<double> totals;
+  std::vector<double> totals, extended_totals, extended_planning;
   for (const benchmark::Scenario& s : scenarios) {
     PlanRequest request = s.request;
     request.mode = PlanMode::kGlobal;
@@ -151,12 +166,25 @@ int main(int argc, char** argv) {
       continue;
     }
     totals.push_back(plan.totalDuration());
+    PlanResult shaped_plan;
+    if (extra > 0) {
+      shaped_plan = extended.plan(request);
+      if (shaped_plan.success) {
+        extended_totals.push_back(shaped_plan.totalDuration());
+        extended_planning.push_back(shaped_plan.planning_time);
+      }
+    }
     for (int which = 0; which < 2; ++which) {
       const TransferTrajectory& transfer = which == 0 ? plan.approach : plan.depart;
       Leg leg;
       leg.name = s.name;
       leg.ours = transfer.duration();
       leg.ours_tilt = maxTilt(vehicle, transfer);
+      if (extra > 0 && shaped_plan.success) {
+        const TransferTrajectory& t = which == 0 ? shaped_plan.approach : shaped_plan.depart;
+        leg.shaped = t.duration();
+        leg.shaped_tilt = maxTilt(vehicle, t);
+      }
       const OcpGuess guess = guessFrom(vehicle, transfer, options.intervals);
       const BodyState& start = guess.nodes.front();
       BodyState end = guess.nodes.back();
@@ -193,19 +221,22 @@ int main(int argc, char** argv) {
         leg.lagged = optimality::solveMinTime(vehicle, start, lag_end, lag_guess, with_lag);
       }
       const double free = leg.free();
-      std::printf("%-22s %-6s %8.3f %6.2f | %9.3f %9.3f %9.3f %6.2f | %9.3f %6.2f | %.2f %.2f %.2f%s%s%s\n",
-                  s.name.c_str(), which == 0 ? "approach" : "depart", leg.ours, leg.ours_tilt, leg.planned.duration,
-                  leg.other.duration, free, leg.ours / free, lag ? leg.lagged.duration : NAN,
+      std::printf("%-20s %-8s %7.3f %5.2f %7.3f %5.2f | %7.3f %7.3f %7.3f | %5.2f %5.2f | %7.3f %5.2f | "
+                  "%.2f %.2f %.2f%s%s%s\n",
+                  s.name.c_str(), which == 0 ? "approach" : "depart", leg.ours, leg.ours_tilt, leg.shaped,
+                  leg.shaped_tilt, leg.planned.duration, leg.other.duration, free, leg.ours / free,
+                  leg.shaped / free, lag ? leg.lagged.duration : NAN,
                   lag && leg.lagged.verified() ? leg.ours / leg.lagged.duration : NAN, leg.planned.solve_time,
                   leg.other.solve_time, lag ? leg.lagged.solve_time : 0.0, mark(leg.planned), mark(leg.other),
                   lag ? mark(leg.lagged) : "");
       legs.push_back(leg);
     }
   }
-  std::vector<double> ratios, lag_ratios, worst_pos, worst_att;
+  std::vector<double> ratios, lag_ratios, shaped_ratios;
   int verified = 0, lag_verified = 0;
   for (const Leg& l : legs) {
     ratios.push_back(l.ours / l.free());
+    shaped_ratios.push_back(l.shaped / l.free());
     verified += std::isfinite(l.free());
     if (lag && l.lagged.verified()) {
       ++lag_verified;
@@ -216,6 +247,13 @@ int main(int argc, char** argv) {
               lag ? (", " + std::to_string(lag_verified) + " (with the 20 ms motor lag)").c_str() : "");
   std::printf("median ratio of our transfer's T to the vehicle's minimum: %.2f (winding free)", median(ratios));
   if (lag) std::printf(", %.2f (motor lag)", median(lag_ratios));
-  std::printf("\nmedian total maneuver time of our global plans: %.3f s\n", median(totals));
+  if (extra > 0) std::printf("; with %d extra control points: %.2f", extra, median(shaped_ratios));
+  std::printf("\nmedian total maneuver time of our global plans: %.3f s", median(totals));
+  if (extra > 0) {
+    std::printf("; with %d extra control points: %.3f s (%.0f %% shorter), planning median %.0f ms", extra,
+                median(extended_totals), 100.0 * (1.0 - median(extended_totals) / median(totals)),
+                1e3 * median(extended_planning));
+  }
+  std::printf("\n");
   return 0;
 }

@@ -38,7 +38,7 @@ double quantile(std::vector<double> v, double q) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int random_count = 20, repeat = 1;
+  int random_count = 20, repeat = 1, extra = 0;
   bool reference = true, verbose = false;
   std::string only_mode;
   for (int i = 1; i < argc; ++i) {
@@ -47,10 +47,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--no-reference")) reference = false;
     else if (!std::strcmp(argv[i], "--mode") && i + 1 < argc) only_mode = argv[++i];
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
+    else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) extra = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--verbose]\n");
+                   "[--extra K] [--verbose]\n");
       return 2;
     }
   }
@@ -61,6 +62,7 @@ int main(int argc, char** argv) {
   PlannerOptions fast;
   fast.time_budget = 5.0;
   PlannerOptions thesis = fast;
+  fast.shape.extra_control_points = extra;  // ours only; the thesis reference keeps its transfers
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
   const GraspPlanner ours(vehicle, fast), reference_planner(vehicle, thesis);
@@ -111,7 +113,8 @@ int main(int argc, char** argv) {
   }
 
   std::printf("\nquad_grasp planner benchmark: %zu scenarios (%d thesis cases, %d random), %d repeat(s), "
-              "table 7.1 vehicle, one thread\n\n", scenarios.size(), 16, random_count, repeat);
+              "table 7.1 vehicle, one thread, %d extra transfer control points\n\n", scenarios.size(), 16, random_count,
+              repeat, extra);
   std::printf("%-30s %6s %6s %12s %12s %14s\n", "mode", "plans", "fails", "median [ms]", "p95 [ms]",
               "median T [s]");
   for (const auto& [key, st] : stats) {

@@ -8,6 +8,7 @@
 // direction and optimises locally from the best seeds of each; `local` runs one optimisation from the
 // guess (the thesis' method); `fixed` only minimises T_i, T_f. Every phase stops at the time budget.
 #include "quad_grasp_planner/grasp_planner.h"
+#include "quad_grasp_planner/shape_optimisation.h"
 
 #include <algorithm>
 #include <chrono>
@@ -262,6 +263,21 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
       result.message = "no feasible plan: the best closure's transfers fail the dense rotor-limit check";
       result.planning_time = elapsed(start);
       return result;
+    }
+    // The larger search space (options.shape): extra control points placed by the optimiser shorten
+    // each transfer between the same boundary states; the closure stays the one chosen above.
+    if (options_.shape.extra_control_points > 0) {
+      const auto reshape = [&](const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
+                               MinTimeTransferResult* transfer) {
+        const ShapeResult shaped = optimiseTransferShape(v, a, b, transfer->trajectory, options_.shape, options_.verify_dt);
+        if (!shaped.improved) return;
+        transfer->trajectory = shaped.trajectory;
+        transfer->duration = shaped.trajectory.duration();
+        transfer->violation = shaped.violation;
+      };
+      reshape(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)), &chosen.approach);
+      reshape(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)), final_state,
+              &chosen.depart);
     }
   }
   result.closure = chosen.params;

@@ -53,6 +53,44 @@ const NormalisedShape& shape() {
   return instance;
 }
 
+// The position spline with 8 + extra control points on uniform knots in s: the first and last four
+// control points from the boundary data (derivatives 0-3 at s = 0 and s = 1 involve only those), and
+// per span the map from all control points to its Taylor coefficients.
+struct ExtendedShape {
+  static constexpr int kP = TransferTrajectory::kPositionDegree;
+  int points = 0;
+  Eigen::Matrix4d head_inverse, tail_inverse;
+  std::vector<Eigen::MatrixXd> taylor;  // per span, (kP + 1) x points
+
+  explicit ExtendedShape(int extra) : points(TransferTrajectory::kPositionControlPoints + extra) {
+    const BSpline spline(kP, BSpline::clampedUniformKnots(kP, points, 0.0, 1.0), Eigen::MatrixXd::Zero(points, 1));
+    const Eigen::MatrixXd A = spline.boundaryMatrix(4);
+    head_inverse = A.block<4, 4>(0, 0).inverse();
+    tail_inverse = A.block<4, 4>(4, points - 4).inverse();
+    const int spans = points - kP;
+    for (int k = 0; k < spans; ++k) {
+      int span = 0;
+      const BSpline::BasisTable d = spline.basisDerivatives(double(k) / spans, kP, &span);
+      Eigen::MatrixXd map = Eigen::MatrixXd::Zero(kP + 1, points);
+      double factorial = 1.0;
+      for (int i = 0; i <= kP; ++i) {
+        if (i > 0) factorial *= i;
+        map.row(i).segment(span - kP, kP + 1) = d.row(i).head(kP + 1) / factorial;
+      }
+      taylor.push_back(map);
+    }
+  }
+};
+
+const ExtendedShape& extendedShape(int extra) {
+  static const std::vector<ExtendedShape> shapes = [] {
+    std::vector<ExtendedShape> all;
+    for (int k = 0; k <= TransferTrajectory::kMaxExtraControlPoints; ++k) all.emplace_back(k);
+    return all;
+  }();
+  return shapes[extra];
+}
+
 }  // namespace
 
 bool FlatBoundary::allFinite() const {
@@ -109,14 +147,75 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
   for (int k = 0; k < kPositionSpans; ++k) position_taylor_[k] = n.position_taylor[k] * b;
   for (int k = 0; k < kYawSpans; ++k) yaw_taylor_[k] = n.yaw_taylor[k] * y;
   duration_ = duration;
+  start_ = start;
+  end_ = end;
+  spans_ = kPositionSpans;
+  interior_.resize(0, 3);
+  return true;
+}
+
+TransferTrajectory TransferTrajectory::withExtraPoints(int extra) const {
+  TransferTrajectory out;
+  extra = std::clamp(extra, 0, kMaxExtraControlPoints);
+  if (extra == 0 || duration_ <= 0.0) {
+    out.create(start_, end_, duration_);
+    return out;
+  }
+  // Positions are linear in the interior points: p(s) = p0(s) + B(s) P, with p0 the spline for P = 0.
+  InteriorPoints zero = InteriorPoints::Zero(extra, 3);
+  TransferTrajectory base;
+  base.create(start_, end_, duration_, zero);
+  const int samples = 40 * (extra + kPositionSpans);
+  Eigen::MatrixXd B(samples + 1, extra), residual(samples + 1, 3);
+  for (int j = 0; j <= samples; ++j) {
+    const double s = double(j) / samples;
+    residual.row(j) = (evaluateNormalised(s).position - base.evaluateNormalised(s).position).transpose();
+  }
+  for (int i = 0; i < extra; ++i) {
+    InteriorPoints unit = zero;
+    unit.row(i).setOnes();
+    TransferTrajectory probe;
+    probe.create(start_, end_, duration_, unit);
+    for (int j = 0; j <= samples; ++j) {
+      const double s = double(j) / samples;
+      B(j, i) = (probe.evaluateNormalised(s).position - base.evaluateNormalised(s).position).x();
+    }
+  }
+  const InteriorPoints fit = B.colPivHouseholderQr().solve(residual);
+  out.create(start_, end_, duration_, fit);
+  return out;
+}
+
+bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, double duration,
+                                const InteriorPoints& interior, std::string* why) {
+  if (interior.rows() == 0) return create(start, end, duration, why);
+  if (interior.rows() > kMaxExtraControlPoints || !interior.allFinite()) {
+    if (why != nullptr) *why = "at most 12 finite extra control points";
+    return false;
+  }
+  if (!create(start, end, duration, why)) return false;  // validates; sets the yaw
+  const ExtendedShape& e = extendedShape(static_cast<int>(interior.rows()));
+  const double T = duration, T2 = T * T, T3 = T2 * T;
+  Eigen::Matrix<double, 4, 3> head, tail;
+  head << start.position.transpose(), T * start.velocity.transpose(), T2 * start.acceleration.transpose(),
+      T3 * start.jerk.transpose();
+  tail << end.position.transpose(), T * end.velocity.transpose(), T2 * end.acceleration.transpose(),
+      T3 * end.jerk.transpose();
+  position_control_.resize(e.points, 3);
+  position_control_.topRows<4>() = e.head_inverse * head;
+  position_control_.middleRows(4, interior.rows()) = interior;
+  position_control_.bottomRows<4>() = e.tail_inverse * tail;
+  spans_ = e.points - kPositionDegree;
+  for (int k = 0; k < spans_; ++k) position_taylor_[k] = e.taylor[k] * position_control_;
+  interior_ = interior;
   return true;
 }
 
 FlatOutput TransferTrajectory::evaluateNormalised(double s) const {
   static_assert(kPositionDegree == 4 && kYawDegree == 2, "the Horner steps below are written out for these degrees");
   s = std::clamp(s, 0.0, 1.0);
-  const int k = std::min(kPositionSpans - 1, static_cast<int>(s * kPositionSpans));
-  const double u = s - double(k) / kPositionSpans;
+  const int k = std::min(spans_ - 1, static_cast<int>(s * spans_));
+  const double u = s - double(k) / spans_;
   const Eigen::Matrix<double, kPositionDegree + 1, 3>& c = position_taylor_[k];
   const int j = std::min(kYawSpans - 1, static_cast<int>(s * kYawSpans));
   const double v = s - double(j) / kYawSpans;
@@ -138,13 +237,15 @@ FlatOutput TransferTrajectory::evaluate(double t) const {
   return evaluateNormalised(duration_ > 0.0 ? t / duration_ : 0.0);
 }
 
-std::array<double, 3> TransferTrajectory::interiorKnotTimes() const {
-  return {0.25 * duration_, 0.5 * duration_, 0.75 * duration_};
+std::vector<double> TransferTrajectory::interiorKnotTimes() const {
+  std::vector<double> knots;
+  for (int k = 1; k < spans_; ++k) knots.push_back(duration_ * k / spans_);
+  return knots;
 }
 
 BSpline TransferTrajectory::positionSpline() const {
-  return BSpline(kPositionDegree,
-                 BSpline::clampedUniformKnots(kPositionDegree, kPositionControlPoints, 0.0, duration_),
+  const int points = static_cast<int>(position_control_.rows());
+  return BSpline(kPositionDegree, BSpline::clampedUniformKnots(kPositionDegree, points, 0.0, duration_),
                  position_control_);
 }
 

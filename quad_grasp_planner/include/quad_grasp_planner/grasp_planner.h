@@ -11,6 +11,7 @@
 
 #include "quad_grasp_planner/closure.h"
 #include "quad_grasp_planner/min_time_transfer.h"
+#include "quad_grasp_planner/shape_optimisation.h"
 #include "quad_grasp_planner/trajectory_sample.h"
 #include "quad_grasp_planner/transfer.h"
 #include "quad_grasp_planner/vehicle_params.h"
@@ -46,6 +47,9 @@ struct PlannerOptions {
   nlopt::algorithm explore_algorithm = nlopt::LN_SBPLX;  // global: local runs from the seeds
   bool polish = true;                // global: one more Sbplx run from the best closure found
   double verify_dt = 1e-3;           // independent dense check of the final plan [s]
+  // The larger transfer search space (shape_optimisation.h): extra control points, placed after the
+  // closure is chosen. extra_control_points = 0 (the default) is the thesis' transfer.
+  ShapeOptions shape;
   // Thesis-faithful configuration (benchmark reference): Nelder-Mead on T with 10 ms sampling and
   // SLSQP with finite-difference gradients, no warm starts.
   bool thesis_reference = false;

@@ -1,12 +1,16 @@
 // Transfer trajectories between two sets of flat boundary conditions (thesis section 6.5, eq.
 // 6.20/6.21): a clamped degree-4 B-spline with 8 control points for the position (position,
 // velocity, acceleration and jerk at both ends: C^3) and a degree-2 B-spline with 4 control points
-// for the yaw (yaw and yaw rate at both ends: C^1). The duration T is the only free variable.
+// for the yaw (yaw and yaw rate at both ends: C^1). There the duration T is the only free variable.
+// A transfer may also carry k extra interior control points of the position (8 + k in all, uniform
+// knots; the boundary data still fixes the first and last four): the larger search space of
+// shape_optimisation.h, where the points are placed by the optimiser.
 #pragma once
 
 #include <Eigen/Core>
 #include <array>
 #include <string>
+#include <vector>
 
 #include "quad_grasp_planner/bspline.h"
 #include "quad_grasp_planner/flat_map.h"
@@ -38,6 +42,9 @@ class TransferTrajectory {
   static constexpr int kPositionDegree = 4;
   static constexpr int kPositionControlPoints = 8;
   static constexpr int kPositionSpans = kPositionControlPoints - kPositionDegree;  // 4, uniform in s
+  static constexpr int kMaxExtraControlPoints = 12;
+  static constexpr int kMaxPositionSpans = kPositionSpans + kMaxExtraControlPoints;
+  using InteriorPoints = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxExtraControlPoints, 3>;
   static constexpr int kYawDegree = 2;
   static constexpr int kYawControlPoints = 4;
   static constexpr int kYawSpans = kYawControlPoints - kYawDegree;  // 2, uniform in s
@@ -47,6 +54,16 @@ class TransferTrajectory {
   // Builds the interpolating splines on [0, duration]. Returns false with a reason on bad input.
   bool create(const FlatBoundary& start, const FlatBoundary& end, double duration,
               std::string* why = nullptr);
+  // With interior.rows() extra control points (positions, world [m]) between the four the start fixes
+  // and the four the end fixes; at most kMaxExtraControlPoints. No rows: the thesis' transfer.
+  bool create(const FlatBoundary& start, const FlatBoundary& end, double duration, const InteriorPoints& interior,
+              std::string* why = nullptr);
+  // The transfer with `extra` interior control points, same boundary data and duration, whose position
+  // is the least-squares fit of this one's (on a fine grid): where a shape optimisation starts.
+  TransferTrajectory withExtraPoints(int extra) const;
+  // The extra control points (none for the thesis' transfer).
+  const InteriorPoints& interiorPoints() const { return interior_; }
+  int spans() const { return spans_; }
 
   // Flat outputs at time t in [0, duration] (t is clamped into the interval).
   FlatOutput evaluate(double t) const;
@@ -56,15 +73,19 @@ class TransferTrajectory {
 
   double duration() const { return duration_; }
   // Interior knots of the position spline (where snap, hence torque, may jump) [s].
-  std::array<double, 3> interiorKnotTimes() const;
+  std::vector<double> interiorKnotTimes() const;
   // The position spline in time t (degree 4, clamped knots on [0, duration]).
   BSpline positionSpline() const;
 
  private:
   double duration_ = 0.0;
-  Eigen::Matrix<double, kPositionControlPoints, 3> position_control_;  // in s
+  FlatBoundary start_, end_;
+  int spans_ = kPositionSpans;
+  InteriorPoints interior_;
+  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kPositionControlPoints + kMaxExtraControlPoints, 3>
+      position_control_;  // in s
   // Per span k, the coefficients of (s - k / spans)^0..degree, one column per axis (row i: order i).
-  std::array<Eigen::Matrix<double, kPositionDegree + 1, 3>, kPositionSpans> position_taylor_;
+  std::array<Eigen::Matrix<double, kPositionDegree + 1, 3>, kMaxPositionSpans> position_taylor_;
   std::array<Eigen::Vector3d, kYawSpans> yaw_taylor_;
 };
 

@@ -1,6 +1,6 @@
 // plan_grasp CLI: plans a scenario file (DESIGN.md section 3) without a ROS master.
 //   rosrun quad_grasp_planner plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json]
-//          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg]
+//          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg] [--extra K]
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
 // scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file
@@ -22,7 +22,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons] [--payload kg]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K]\n");
   return 2;
 }
 
@@ -42,11 +42,14 @@ std::string findScenario(const std::string& name) {
 int main(int argc, char** argv) {
   std::string scenario, out, vehicle_path;
   double budget = 1.0, margin = 0.0, payload = 0.0;
+  int extra = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       out = argv[++i];
     } else if (!std::strcmp(argv[i], "--vehicle") && i + 1 < argc) {
       vehicle_path = argv[++i];
+    } else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) {
+      extra = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) {
       budget = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) {
@@ -59,7 +62,9 @@ int main(int argc, char** argv) {
       scenario = argv[i];
     }
   }
-  if (scenario.empty() || !(budget > 0.0)) return usage();
+  if (scenario.empty() || !(budget > 0.0) || extra < 0 || extra > qgp::TransferTrajectory::kMaxExtraControlPoints) {
+    return usage();
+  }
   if (scenario.find('/') == std::string::npos && scenario.find(".yaml") == std::string::npos) {
     const std::string found = findScenario(scenario);
     if (found.empty()) {
@@ -103,6 +108,7 @@ int main(int argc, char** argv) {
   }
   qgp::PlannerOptions options;
   options.time_budget = budget;
+  options.shape.extra_control_points = extra;
   const qgp::GraspPlanner planner(vehicle, options);
   qgp::FlatBoundary previous_end;
   for (size_t i = 0; i < grasps.size(); ++i) {

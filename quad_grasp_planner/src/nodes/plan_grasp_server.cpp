@@ -1,7 +1,9 @@
 // plan_grasp_server: offers the plan_grasp service (quad_grasp_msgs/PlanGrasp, DESIGN.md section 3).
 // Parameters: vehicle/* (required, quad_bringup/config/vehicle.yaml), ~time_budget [s],
 // ~max_transfer_duration [s], ~max_grasp_duration [s], ~rotor_force_margin [N] (planned forces stay
-// this far inside [F_min, F_max], leaving the rest to the controller; default 0).
+// this far inside [F_min, F_max], leaving the rest to the controller; default 0),
+// ~transfer_extra_points (0: the thesis' transfers; k: k extra control points placed by the optimiser,
+// PlannerOptions::shape) and ~max_tilt [rad] (1.2, kept by those shaped transfers).
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
@@ -23,15 +25,26 @@ int main(int argc, char** argv) {
   // Leave part of every rotor's range to the controller: a time-optimal plan rides the limits, and a
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
-  qgp::warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin"},
+  qgp::warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
+                             "transfer_extra_points", "max_tilt"},
                        "plan_grasp_server");
+  double extra_points = 0.0;
   if (!qgp::readNumbers(pnh,
                         {{"time_budget", &options.time_budget},
                          {"max_transfer_duration", &options.transfer.max_duration},
                          {"max_grasp_duration", &options.max_grasp_duration},
-                         {"rotor_force_margin", &margin}},
+                         {"rotor_force_margin", &margin},
+                         {"transfer_extra_points", &extra_points},
+                         {"max_tilt", &options.shape.max_tilt}},
                         &why)) {
     ROS_FATAL("plan_grasp_server: %s", why.c_str());
+    return 1;
+  }
+  options.shape.extra_control_points = static_cast<int>(extra_points);
+  if (extra_points < 0 || extra_points > qgp::TransferTrajectory::kMaxExtraControlPoints ||
+      extra_points != options.shape.extra_control_points || !(options.shape.max_tilt > 0.0)) {
+    ROS_FATAL("plan_grasp_server: ~transfer_extra_points must be an integer in [0, %d] and ~max_tilt > 0",
+              qgp::TransferTrajectory::kMaxExtraControlPoints);
     return 1;
   }
   if (!(options.time_budget > 0.0) || !(options.transfer.max_duration > options.transfer.min_duration) ||
@@ -73,9 +86,10 @@ int main(int argc, char** argv) {
         }
         return true;  // failures are answered with success=false, never by dropping the call
       });
-  ROS_INFO("plan_grasp_server: offering %s (budget %.2f s, vehicle m = %.4f kg, planning F in [%.2f, %.2f] N)",
+  ROS_INFO("plan_grasp_server: offering %s (budget %.2f s, vehicle m = %.4f kg, planning F in [%.2f, %.2f] N, "
+           "%d extra transfer control points)",
            server.getService().c_str(), options.time_budget, vehicle.mass, planning_vehicle.min_rotor_force,
-           planning_vehicle.max_rotor_force);
+           planning_vehicle.max_rotor_force, options.shape.extra_control_points);
   ros::spin();
   return 0;
 }

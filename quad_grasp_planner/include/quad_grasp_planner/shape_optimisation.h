@@ -1,0 +1,43 @@
+// The larger search space for transfers (issue #12; the thesis' section 6.7 "direct inputs
+// minimisation", made to work): extra interior control points of the position spline, placed by the
+// optimiser, with the duration, to minimise T subject to the rotor limits and a tilt limit.
+//
+// min T over (T, P_1..P_k) s.t. F_min <= F_i(t) <= F_max and tilt(t) <= max_tilt at samples of every
+// knot span (the left limits at the knots included: snap, hence the forces, jump there). SLSQP (NLopt)
+// with forward-difference gradients of the rotor forces through the flat map. The answer is then held
+// to the dense check: a peak between the samples lengthens T, with the shape kept.
+#pragma once
+
+#include <string>
+
+#include "quad_grasp_planner/min_time_transfer.h"
+#include "quad_grasp_planner/transfer.h"
+#include "quad_grasp_planner/vehicle_params.h"
+
+namespace quad_grasp_planner {
+
+struct ShapeOptions {
+  int extra_control_points = 0;  // k; 0 = the thesis' transfer, nothing is optimised
+  int samples_per_span = 6;      // constraint samples per knot span
+  double max_tilt = 1.2;         // [rad]; >= pi: none
+  int max_iterations = 150;      // SLSQP evaluations per round (deterministic; the budget is a backstop)
+  double time_budget = 1.0;      // wall [s] per transfer
+  double tolerance = 1e-7;       // relative, on T and the control points
+};
+
+struct ShapeResult {
+  bool improved = false;          // shorter than the transfer it started from, and dense-feasible
+  TransferTrajectory trajectory;  // the better of the two
+  double violation = 0.0;         // its dense-check violation [N] (<= 0)
+  int iterations = 0;
+  std::string message;
+};
+
+// From `initial`, a transfer between `start` and `end` that passes the dense check at dt.
+ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,
+                                  const TransferTrajectory& initial, const ShapeOptions& options, double dt);
+
+// The largest tilt (angle of z_B from vertical) of a transfer on a grid of dt [rad].
+double maxTransferTilt(const VehicleParams& vehicle, const TransferTrajectory& transfer, double dt);
+
+}  // namespace quad_grasp_planner

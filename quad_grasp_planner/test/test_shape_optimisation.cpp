@@ -1,0 +1,138 @@
+// The larger transfer search space: transfers with extra control points keep their boundary data, the
+// least-squares refit reproduces a transfer, and the shape optimisation shortens a minimum-time transfer
+// of the thesis' space while every rotor force stays within the limits and the tilt within its bound.
+#include <gtest/gtest.h>
+
+#include "quad_grasp_planner/grasp_planner.h"
+#include "quad_grasp_planner/min_time_transfer.h"
+#include "quad_grasp_planner/shape_optimisation.h"
+#include "test_utils.h"
+
+namespace quad_grasp_planner {
+namespace {
+
+FlatBoundary movingState(testing::Random& rng) {
+  FlatBoundary b;
+  b.position = rng.vector(3.0);
+  b.velocity = rng.vector(1.0);
+  b.acceleration = rng.vector(2.0);
+  b.jerk = rng.vector(3.0);
+  b.yaw = rng.uniform(-3, 3);
+  b.yaw_rate = rng.uniform(-1, 1);
+  return b;
+}
+
+void expectBoundary(const FlatOutput& f, const FlatBoundary& b, double tolerance) {
+  EXPECT_LT((f.position - b.position).norm(), tolerance);
+  EXPECT_LT((f.velocity - b.velocity).norm(), tolerance);
+  EXPECT_LT((f.acceleration - b.acceleration).norm(), tolerance);
+  EXPECT_LT((f.jerk - b.jerk).norm(), tolerance);
+  EXPECT_NEAR(f.yaw, b.yaw, tolerance);
+  EXPECT_NEAR(f.yaw_rate, b.yaw_rate, tolerance);
+}
+
+class ExtraControlPoints : public ::testing::TestWithParam<int> {};
+
+TEST_P(ExtraControlPoints, KeepTheBoundaryDataAndAreC3WithAFiniteDifferenceDerivative) {
+  testing::Random rng(7 + GetParam());
+  const FlatBoundary a = movingState(rng), b = movingState(rng);
+  TransferTrajectory::InteriorPoints interior(GetParam(), 3);
+  for (int i = 0; i < GetParam(); ++i) interior.row(i) = rng.vector(4.0).transpose();
+  TransferTrajectory t;
+  ASSERT_TRUE(t.create(a, b, 2.5, interior));
+  EXPECT_EQ(t.spans(), TransferTrajectory::kPositionSpans + GetParam());
+  EXPECT_EQ(t.interiorKnotTimes().size(), static_cast<size_t>(t.spans() - 1));
+  expectBoundary(t.evaluate(0.0), a, 1e-9);
+  expectBoundary(t.evaluate(2.5), b, 1e-8);
+  // Velocity is the derivative of position, and jerk continuous across every interior knot.
+  const double h = 1e-6;
+  for (double time : {0.3, 1.1, 1.9}) {
+    const Eigen::Vector3d fd = (t.evaluate(time + h).position - t.evaluate(time - h).position) / (2 * h);
+    EXPECT_LT((fd - t.evaluate(time).velocity).norm(), 1e-6);
+  }
+  for (double knot : t.interiorKnotTimes()) {
+    // (snap is bounded, so a jump of 1e-3 over 2 ns would be one)
+    EXPECT_LT((t.evaluate(knot - 1e-9).jerk - t.evaluate(knot + 1e-9).jerk).norm(), 1e-3) << "at " << knot;
+  }
+  // It is the B-spline it says it is.
+  const BSpline spline = t.positionSpline();
+  for (double time : {0.2, 1.3, 2.4}) {
+    EXPECT_LT((spline.evaluate(time, 0).row(0).transpose() - t.evaluate(time).position).norm(), 1e-9);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Counts, ExtraControlPoints, ::testing::Values(1, 4, 12));
+
+// Uniform knots cannot hold the thesis' four spans exactly; the fit closes in as points are added.
+TEST(ExtraControlPoints, TheRefitOfAThesisTransferApproachesIt) {
+  testing::Random rng(3);
+  const FlatBoundary a = movingState(rng), b = movingState(rng);
+  TransferTrajectory thesis;
+  ASSERT_TRUE(thesis.create(a, b, 3.0));
+  double previous = 1e9;
+  for (int extra : {2, 6, 12}) {
+    const TransferTrajectory refit = thesis.withExtraPoints(extra);
+    EXPECT_EQ(refit.interiorPoints().rows(), extra);
+    double worst = 0.0;
+    for (double time = 0.0; time <= 3.0; time += 0.01) {
+      worst = std::max(worst, (refit.evaluate(time).position - thesis.evaluate(time).position).norm());
+    }
+    EXPECT_LT(worst, previous) << extra << " extra points";
+    previous = worst;
+  }
+  EXPECT_LT(previous, 2e-3) << "with 12 extra points [m]";
+}
+
+TEST(ShapeOptimisation, ShortensAThesisTransferWithinTheLimitsAndDeterministically) {
+  const VehicleParams v;
+  FlatBoundary a, b;
+  a.position = Eigen::Vector3d(0, 4, 3);
+  b.position = Eigen::Vector3d(0, -4, 3);
+  b.yaw = 0.5;
+  const MinTimeTransferResult thesis = minTimeTransfer(v, a, b, MinTimeTransferOptions());
+  ASSERT_TRUE(thesis.feasible) << thesis.message;
+  ShapeOptions options;
+  options.extra_control_points = 4;
+  const ShapeResult r = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  ASSERT_TRUE(r.improved) << r.message;
+  EXPECT_LT(r.trajectory.duration(), 0.9 * thesis.duration) << r.message;
+  // Independent dense check at 0.5 ms: forces within the limits, tilt within its bound.
+  const RotorViolation dense = denseTransferViolation(v, r.trajectory, 5e-4);
+  EXPECT_GE(dense.min_force, v.min_rotor_force - 1e-3);
+  EXPECT_LE(dense.max_force, v.max_rotor_force + 1e-3);
+  EXPECT_LE(maxTransferTilt(v, r.trajectory, 5e-4), options.max_tilt + 1e-3);
+  expectBoundary(r.trajectory.evaluate(0.0), a, 1e-9);
+  expectBoundary(r.trajectory.evaluate(r.trajectory.duration()), b, 1e-8);
+  const ShapeResult again = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  EXPECT_EQ(again.trajectory.duration(), r.trajectory.duration()) << "deterministic";
+}
+
+TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {
+  const VehicleParams v;
+  PlanRequest req;
+  req.initial.position = Eigen::Vector3d(0, 4, 3);
+  req.final.position = Eigen::Vector3d(0, -4, 3);
+  req.target_position = Eigen::Vector3d(0, 0, 0.478);
+  req.target_velocity = Eigen::Vector3d(0, 1, 0);
+  req.mode = PlanMode::kLocal;
+  req.guess.closure_class = ClosureClass::kHorizontal;
+  req.guess.zeta = M_PI_2;
+  req.guess.xi = M_PI - v.gripper_zenith;
+  req.guess.duration = v.min_grasp_duration;
+  const PlanResult thesis = GraspPlanner(v).plan(req);
+  PlannerOptions options;
+  options.shape.extra_control_points = 4;
+  const PlanResult shaped = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(thesis.success) << thesis.message;
+  ASSERT_TRUE(shaped.success) << shaped.message;
+  EXPECT_NEAR(shaped.grasp_duration, thesis.grasp_duration, 1e-12) << "the same closure";
+  EXPECT_LT(shaped.totalDuration(), thesis.totalDuration() - 0.2);
+  EXPECT_LE(shaped.max_violation, 1e-6);
+  // The published samples follow the shaped transfers.
+  ASSERT_FALSE(shaped.samples.empty());
+  EXPECT_NEAR(shaped.samples.back().time, shaped.totalDuration(), 1e-9);
+  EXPECT_LT((shaped.samples.back().state.position - req.final.position).norm(), 1e-6);
+}
+
+}  // namespace
+}  // namespace quad_grasp_planner
