@@ -32,7 +32,14 @@ failsafe_velocity_gain: 2.0  # failsafe: vertical acceleration per unit speed er
 believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, compensated by a lead-lag [s]
                            # (0 = off; the simulator's truth is sim.yaml's motor_time_constant)
 motor_lead_filter: 0.006   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.006
-accel_correction_gain: 0.5 # attitude estimate for the failsafe, toward the accelerometer [rad/s]
+accel_correction_gain: 0.0 # attitude estimate for the failsafe, toward the accelerometer [rad/s]. 0: the gyro alone
+                           # from the last packet's measured attitude. A multirotor's specific force points along its
+                           # thrust whatever its tilt, so the correction pulled the estimate level while the vehicle
+                           # hung tilted (holding a target the last packet did not know of): 0.16 rad, and a vertical
+                           # speed estimate 0.3 m/s off after 2 s
+failsafe_ground_height: 0.0  # failsafe: z of the floor in the motion-capture frame [m]; with the height the packets
+                           # carry, the failsafe brakes before touchdown and climbs while levelling would swing the
+                           # gripper into the floor
 believed_payload_mass: 0.02  # the mass of a held target the controller believes in [kg] (the truth is sim.yaml's
                            # gripper/target_mass): its weight and
                            # gravity moment are fed forward while the gripper reports holding, and the

@@ -207,9 +207,9 @@ INSTANTIATE_TEST_SUITE_P(TargetSpeeds, PlannedGrasp, ::testing::Values(0.0, 1.0)
 struct LinkLoss {
   const char* name;
   double payload_mass;  // held once the closure ends
-  // 0: at the fastest descent of the approach, 2: early departure (holding). 1, mid-closure, is not yet
-  // met: the gripper is 0.48 m above the ground there, and levelling the tilted vehicle swings it down
-  // faster than 0.5 m/s (0.61 m/s measured); it needs the onboard loop to know its height and climb first.
+  // 0: at the fastest descent of the approach, 1: mid-closure (the gripper 0.48 m above the ground, and
+  // levelling the tilted vehicle swings it down: the onboard loop, knowing its height from the last
+  // packet, brakes and climbs while it levels), 2: early departure (holding).
   int when;
 };
 
@@ -264,7 +264,8 @@ TEST_P(FailsafeLanding, SettlesOnTheDescentRateLevelAndTouchesDownSoftly) {
 
 INSTANTIATE_TEST_SUITE_P(
     DefaultGrasp, FailsafeLanding,
-    ::testing::Values(LinkLoss{"fastest_approach_descent", 0.02, 0}, LinkLoss{"departure_holding", 0.02, 2}),
+    ::testing::Values(LinkLoss{"fastest_approach_descent", 0.02, 0}, LinkLoss{"mid_closure", 0.02, 1},
+                      LinkLoss{"departure_holding", 0.02, 2}),
     [](const ::testing::TestParamInfo<LinkLoss>& info) { return std::string(info.param.name); });
 
 }  // namespace

@@ -12,3 +12,6 @@ geometry_msgs/Vector3 attitude_error   # e_R itself (yaw part clamped), body fra
                                        # so base station and vehicle are tuned independently
 geometry_msgs/Vector3 velocity         # the vehicle's velocity the base station estimated, world [m/s]: the onboard
                                        # failsafe starts its vertical-speed estimate from the last one
+geometry_msgs/Point position            # the vehicle's position the base station estimated, world [m]: the onboard
+                                       # failsafe's height above the floor (with position_valid)
+bool position_valid                    # false in commands that carry no position (the failsafe then has no height)

@@ -53,6 +53,10 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
     torque_offset_ = com_offset_.cross(command.thrust * Eigen::Vector3d::UnitZ());
   }
   if (command.velocity_W.allFinite()) vertical_speed_ = command.velocity_W.z();
+  if (command.has_position && command.position_W.allFinite()) {
+    height_ = command.position_W.z();
+    have_height_ = true;
+  }
   attitude_error_ = command.attitude_error_B;
   // e_R compares the attitude measured at `measurement_time` with the reference for the instant the
   // command takes effect (the base station evaluates it one mean link delay ahead), i.e. for now. Only
@@ -70,6 +74,28 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   }
 }
 
+double OnboardController::failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since) const {
+  double setpoint = -params_.failsafe_descent_rate;
+  if (!have_height_) return params_.failsafe_velocity_gain * (setpoint - vertical_speed_);
+  // The lowest point of the vehicle, now and once level (the gripper hangs below the body: levelling a
+  // tilted vehicle can swing it down), above the floor.
+  const Eigen::Vector3d r_G = vehicle_.gripperOffsetBody();
+  const double lowest = height_ + std::min({0.0, (R * r_G).z(), r_G.z()});
+  const double clearance = lowest - params_.failsafe_ground_height;
+  // Where levelling would put the gripper into the floor, climb while the vehicle levels (the first
+  // second); then descend.
+  constexpr double kClimbBelow = 0.15, kClimbRate = 0.15, kClimbTime = 1.0;  // [m], [m/s], [s]
+  if (clearance < kClimbBelow && since < kClimbTime) setpoint = kClimbRate;
+  double a_z = params_.failsafe_velocity_gain * (setpoint - vertical_speed_);
+  // Falling faster than the setpoint with little room left: brake to it within the clearance (less a
+  // 5 cm reserve), whatever the speed gain alone would do.
+  if (vertical_speed_ < setpoint) {
+    const double room = std::max(clearance - 0.05, 0.02);
+    a_z = std::max(a_z, (vertical_speed_ * vertical_speed_ - setpoint * setpoint) / (2.0 * room));
+  }
+  return a_z;
+}
+
 OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
                                         const Eigen::Vector3d& specific_force) {
   OnboardOutput out;
@@ -82,6 +108,7 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
   estimator_.update(dt, w, f);
   // Vertical speed between packets (and after them): the specific force along the estimated attitude.
   vertical_speed_ += dt * ((estimator_.attitude() * f).z() - vehicle_.gravity);
+  if (have_height_) height_ += dt * vertical_speed_;
   const Eigen::Matrix3d& J = vehicle_.inertia;
   const double hover = vehicle_.mass * vehicle_.gravity;
   double thrust = hover;
@@ -106,13 +133,14 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
     } else {
       // Failsafe: level at the estimated yaw, descend at failsafe_descent_rate (vertical speed control on
       // the estimate, for the vehicle with the payload the last command carried).
+      if (mode_ != OnboardMode::kFailsafe) failsafe_since_ = now;
       mode_ = OnboardMode::kFailsafe;
       const Eigen::Matrix3d R = estimator_.attitude().toRotationMatrix();
       const double yaw = std::atan2(R(1, 0), R(0, 0));
       const Eigen::Matrix3d R_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       const double mass = vehicle_.mass + std::max(0.0, command_.payload_mass);
-      const double a_z = params_.failsafe_velocity_gain * (-params_.failsafe_descent_rate - vertical_speed_);
-      thrust = std::clamp(mass * (vehicle_.gravity + a_z) / std::max(R(2, 2), 0.5), 0.3 * hover, 1.6 * hover);
+      const double a_z = failsafeVerticalAcceleration(R, now - failsafe_since_);
+      thrust = std::clamp(mass * (vehicle_.gravity + a_z) / std::max(R(2, 2), 0.5), 0.3 * hover, 2.5 * hover);
       tau = kr_.cwiseProduct(clampYawError(attitudeError(R, R_d), gains_)) - gains_.kw.cwiseProduct(w) +
             w.cross(J * w) + com_offset_.cross(thrust * Eigen::Vector3d::UnitZ());
     }

@@ -105,6 +105,8 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   cmd.payload_mass = payload_mass_;
   cmd.attitude_error_B = clampYawError(e.attitude, gains_);
   cmd.velocity_W = s.velocity;
+  cmd.position_W = s.position;
+  cmd.has_position = true;
   if (payload_mass_ > 0.0) {
     const VehicleParams loaded = vehicle_.withPayload(payload_mass_);
     const ControllerGains scaled = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia);

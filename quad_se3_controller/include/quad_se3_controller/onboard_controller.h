@@ -8,6 +8,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <cmath>
 #include <deque>
 #include <string>
 #include <utility>
@@ -20,11 +21,14 @@ struct OnboardParams {
   double command_timeout = 0.1;        // command age that triggers the failsafe [s]
   double failsafe_descent_rate = 0.3;   // failsafe: vertical speed setpoint, downward [m/s]
   double failsafe_velocity_gain = 2.0;  // failsafe: vertical acceleration per unit speed error [1/s]
+  double failsafe_ground_height = 0.0;  // failsafe: z of the floor in the motion-capture frame [m]: with the
+                                        // height the last packet carried, it brakes (and, where levelling
+                                        // would swing the gripper into the floor, climbs) before touchdown
   double motor_time_constant = 0.02;   // rotor lag tau compensated by a lead-lag (tau s + 1)/(tau_f s + 1) [s]; 0 = off
   double motor_lead_filter = 0.006;    // tau_f [s]: the rotors then respond with this lag instead of tau. The
                                        // compensator amplifies command steps by tau / tau_f (a pure lead, tau_f -> 0,
                                        // turns every 100 Hz command step into a spike at a rotor limit)
-  double accel_correction_gain = 0.5;  // attitude estimator, toward the accelerometer [rad/s]
+  double accel_correction_gain = 0.0;  // attitude estimator, toward the accelerometer [rad/s]; 0: gyro only
 
   // Empty when usable, else which parameter and what it must be.
   std::string validate() const;
@@ -57,6 +61,9 @@ class OnboardController {
   OnboardMode mode() const { return mode_; }
   const Eigen::Quaterniond& attitudeEstimate() const { return estimator_.attitude(); }
   double verticalSpeedEstimate() const { return vertical_speed_; }
+  // Height of the body origin, world z: the last packet's position, then the integrated vertical speed;
+  // NaN before a packet that carried one.
+  double heightEstimate() const { return have_height_ ? height_ : std::nan(""); }
 
  private:
   VehicleParams vehicle_;
@@ -73,6 +80,12 @@ class OnboardController {
   Eigen::Vector3d kr_ = Eigen::Vector3d::Zero();             // K_R of the current command
   Eigen::Vector3d torque_offset_ = Eigen::Vector3d::Zero();  // payload moment term of the command
   Eigen::Vector3d com_offset_ = Eigen::Vector3d::Zero();     // of the vehicle with the command's payload [m]
+  // The failsafe's vertical acceleration for the estimated attitude, `since` seconds into the failsafe.
+  double failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since) const;
+
+  double failsafe_since_ = 0.0;
+  double height_ = 0.0;  // [m], world z of the body origin
+  bool have_height_ = false;
   double vertical_speed_ = 0.0;  // estimate [m/s], world z: last packet's, then integrated accelerometer
   std::deque<std::pair<double, Eigen::Vector3d>> gyro_history_;  // (stamp, w), the last 0.25 s
 };

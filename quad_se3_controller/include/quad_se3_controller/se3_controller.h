@@ -52,6 +52,8 @@ struct AttitudeCommand {
   Eigen::Vector3d attitude_torque_B = Eigen::Vector3d::Zero();   // K_R e_R, current body frame [N m]
   Eigen::Vector3d attitude_error_B = Eigen::Vector3d::Zero();    // e_R (yaw part clamped) [rad]: what the onboard loop uses
   Eigen::Vector3d velocity_W = Eigen::Vector3d::Zero();          // the velocity estimate it was computed from [m/s]
+  Eigen::Vector3d position_W = Eigen::Vector3d::Zero();          // and the position estimate [m]
+  bool has_position = false;                                     // position_W is set
   Eigen::Vector3d omega_ref_B = Eigen::Vector3d::Zero();         // R^T R_d w_d [rad/s]
   Eigen::Vector3d omega_dot_ref_B = Eigen::Vector3d::Zero();     // R^T R_d w_dot_d [rad/s^2]
 };

@@ -57,6 +57,8 @@ quad_grasp_msgs::AttitudeCommand toMsg(const AttitudeCommand& c, const Eigen::Qu
   m.attitude_torque = toVector3Msg(c.attitude_torque_B);
   m.attitude_error = toVector3Msg(c.attitude_error_B);
   m.velocity = toVector3Msg(c.velocity_W);
+  m.position = quad_grasp_planner::toPointMsg(c.position_W);
+  m.position_valid = c.has_position;
   m.angular_velocity = toVector3Msg(c.omega_ref_B);
   m.angular_acceleration = toVector3Msg(c.omega_dot_ref_B);
   m.measured_orientation = toQuaternionMsg(measured);
@@ -72,6 +74,8 @@ AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& m, Eigen::Quater
   c.attitude_torque_B = quad_grasp_planner::toEigen(m.attitude_torque);
   c.attitude_error_B = quad_grasp_planner::toEigen(m.attitude_error);
   c.velocity_W = quad_grasp_planner::toEigen(m.velocity);
+  c.position_W = quad_grasp_planner::toEigen(m.position);
+  c.has_position = m.position_valid && c.position_W.allFinite();
   c.omega_ref_B = quad_grasp_planner::toEigen(m.angular_velocity);
   c.omega_dot_ref_B = quad_grasp_planner::toEigen(m.angular_acceleration);
   if (measured != nullptr) *measured = toEigen(m.measured_orientation);
@@ -139,7 +143,8 @@ bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::s
                       {"failsafe_velocity_gain", &p.failsafe_velocity_gain},
                       {"believed_motor_time_constant", &p.motor_time_constant},
                       {"motor_lead_filter", &p.motor_lead_filter},
-                      {"accel_correction_gain", &p.accel_correction_gain}},
+                      {"accel_correction_gain", &p.accel_correction_gain},
+                      {"failsafe_ground_height", &p.failsafe_ground_height}},
                      why) &&
          accept(p, "onboard", params, why);
 }
@@ -153,7 +158,7 @@ std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, c
       "believed_payload_mass", "closure_gain_scale", "closure_soft_lead", "snap_smoothing",
       // onboard
       "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "believed_motor_time_constant", "motor_lead_filter",
-      "accel_correction_gain"};
+      "accel_correction_gain", "failsafe_ground_height"};
   return quad_grasp_planner::warnUnknownKeys(pnh, known, node);
 }
 
