@@ -6,6 +6,7 @@
   <arg name="controller" default="true" doc="also start the base-station controller"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the limits [N]"/>
   <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner (shorter, more tilted)"/>
+  <arg name="controller_required" default="true" doc="end the launch when the base-station controller dies (false: the planner keeps serving; the vehicle's failsafe lands it)"/>
   <arg name="load_vehicle" default="true" doc="load config/vehicle.yaml at /vehicle, where every node finds it (an including launch file that already did passes false)"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
@@ -21,7 +22,7 @@
 
   <group ns="quad" if="$(arg controller)">
     <node machine="$(arg machine)" name="base_station" pkg="quad_se3_controller" type="base_station"
-          output="screen" required="true">
+          output="screen" required="$(arg controller_required)">
       <rosparam file="$(find quad_bringup)/config/controller.yaml" command="load"/>
     </node>
   </group>
