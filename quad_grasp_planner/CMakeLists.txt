@@ -21,6 +21,7 @@ catkin_package(
     quad_grasp_planner_ros
   CATKIN_DEPENDS roscpp quad_grasp_msgs
   DEPENDS EIGEN3 Boost
+  CFG_EXTRAS quad_grasp_planner-extras.cmake  # quad_grasp_planner_MODEL(_ROS)_LIBRARIES
 )
 
 # ---- ROS-free vehicle model and flat map (Eigen only): what the controller needs of the planner

@@ -10,15 +10,8 @@ find_package(quad_grasp_planner REQUIRED)
 find_package(Eigen3 REQUIRED)
 # Of the planner's libraries the controller links the vehicle model and flat map, and their ROS
 # conversions: no planner and no NLopt on the vehicle (test_onboard_links checks the binary with ldd).
-foreach(lib ${quad_grasp_planner_LIBRARIES})
-  if(lib MATCHES "quad_grasp_planner_model(\\.so)?$")
-    set(PLANNER_MODEL_LIBRARY ${lib})
-  elseif(lib MATCHES "quad_grasp_planner_model_ros(\\.so)?$")
-    set(PLANNER_MODEL_ROS_LIBRARY ${lib})
-  endif()
-endforeach()
-if(NOT PLANNER_MODEL_LIBRARY OR NOT PLANNER_MODEL_ROS_LIBRARY)
-  message(FATAL_ERROR "quad_grasp_planner exports no quad_grasp_planner_model(_ros) library: ${quad_grasp_planner_LIBRARIES}")
+if(NOT quad_grasp_planner_MODEL_LIBRARIES OR NOT quad_grasp_planner_MODEL_ROS_LIBRARIES)
+  message(FATAL_ERROR "quad_grasp_planner exports no model libraries: ${quad_grasp_planner_LIBRARIES}")
 endif()
 
 catkin_package(
@@ -32,12 +25,12 @@ catkin_package(
 add_library(quad_se3_controller_core src/se3_controller.cpp src/onboard_controller.cpp src/reference_trajectory.cpp
   src/base_station.cpp)
 target_include_directories(quad_se3_controller_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${quad_grasp_planner_INCLUDE_DIRS})
-target_link_libraries(quad_se3_controller_core PUBLIC ${PLANNER_MODEL_LIBRARY})
+target_link_libraries(quad_se3_controller_core PUBLIC ${quad_grasp_planner_MODEL_LIBRARIES})
 
 # ---- nodes
 add_library(quad_se3_controller_ros src/nodes/ros_conversions.cpp)
 target_include_directories(quad_se3_controller_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(quad_se3_controller_ros PUBLIC quad_se3_controller_core ${PLANNER_MODEL_ROS_LIBRARY} ${catkin_LIBRARIES})
+target_link_libraries(quad_se3_controller_ros PUBLIC quad_se3_controller_core ${quad_grasp_planner_MODEL_ROS_LIBRARIES} ${catkin_LIBRARIES})
 add_dependencies(quad_se3_controller_ros ${catkin_EXPORTED_TARGETS})
 foreach(node base_station onboard_attitude)
   add_executable(${node} src/nodes/${node}.cpp)

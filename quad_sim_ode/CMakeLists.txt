@@ -11,15 +11,8 @@ find_package(Eigen3 REQUIRED)
 find_package(Boost REQUIRED)
 # Of the planner's libraries the simulator's nodes link the vehicle model's ROS conversions
 # (vehicle.yaml is read by one loader) and the parameter helpers: no planner, no NLopt.
-foreach(lib ${quad_grasp_planner_LIBRARIES})
-  if(lib MATCHES "quad_grasp_planner_model(\\.so)?$")
-    set(PLANNER_MODEL_LIBRARY ${lib})
-  elseif(lib MATCHES "quad_grasp_planner_model_ros(\\.so)?$")
-    set(PLANNER_MODEL_ROS_LIBRARY ${lib})
-  endif()
-endforeach()
-if(NOT PLANNER_MODEL_LIBRARY OR NOT PLANNER_MODEL_ROS_LIBRARY)
-  message(FATAL_ERROR "quad_grasp_planner exports no quad_grasp_planner_model(_ros) library: ${quad_grasp_planner_LIBRARIES}")
+if(NOT quad_grasp_planner_MODEL_LIBRARIES OR NOT quad_grasp_planner_MODEL_ROS_LIBRARIES)
+  message(FATAL_ERROR "quad_grasp_planner exports no model libraries: ${quad_grasp_planner_LIBRARIES}")
 endif()
 
 catkin_package(
@@ -37,7 +30,7 @@ target_include_directories(quad_sim_ode_core PUBLIC include ${EIGEN3_INCLUDE_DIR
 # ---- nodes
 add_library(quad_sim_ode_ros src/nodes/ros_conversions.cpp src/nodes/sim_topics.cpp)
 target_include_directories(quad_sim_ode_ros PUBLIC include ${catkin_INCLUDE_DIRS} ${quad_grasp_planner_INCLUDE_DIRS})
-target_link_libraries(quad_sim_ode_ros PUBLIC quad_sim_ode_core ${PLANNER_MODEL_ROS_LIBRARY} ${PLANNER_MODEL_LIBRARY}
+target_link_libraries(quad_sim_ode_ros PUBLIC quad_sim_ode_core ${quad_grasp_planner_MODEL_ROS_LIBRARIES}
   ${catkin_LIBRARIES})
 add_dependencies(quad_sim_ode_ros ${catkin_EXPORTED_TARGETS})
 foreach(node sim_node radio_link_node hover_responder)

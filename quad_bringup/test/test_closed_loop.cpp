@@ -8,6 +8,7 @@
 #include "quad_se3_controller/reference_trajectory.h"
 #include "quad_se3_controller/se3_controller.h"
 #include "quad_sim_ode/quadrotor_sim.h"
+#include "quad_sim_ode/ros_conversions.h"
 
 namespace {
 
@@ -16,15 +17,7 @@ namespace qsc = quad_se3_controller;
 namespace qs = quad_sim_ode;
 
 qs::SimParams simFrom(const qgp::VehicleParams& v, double motor_time_constant) {
-  qs::SimParams p;
-  p.mass = v.mass;
-  p.inertia = v.inertia;
-  p.arm_length = v.arm_length;
-  p.drag_to_thrust = v.drag_to_thrust;
-  p.min_rotor_force = v.min_rotor_force;
-  p.max_rotor_force = v.max_rotor_force;
-  p.gravity = v.gravity;
-  p.gripper_offset = v.gripperOffsetBody();
+  qs::SimParams p = qs::simParamsFrom(v);
   p.motor_time_constant = motor_time_constant;
   return p;
 }

@@ -71,6 +71,15 @@ double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t,
 ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,
                          const TransferTrajectory& initial, const ShapeOptions& options, double dt);
 
+// The result that keeps `initial`, with its dense-check violation.
+ShapeResult unchanged(const VehicleParams& vehicle, const TransferTrajectory& initial, const ShapeOptions& options,
+                      double dt) {
+  ShapeResult result;
+  result.trajectory = initial;
+  result.violation = denseViolation(vehicle, initial, dt, options.max_tilt);
+  return result;
+}
+
 }  // namespace
 
 double maxTransferTilt(const VehicleParams& vehicle, const TransferTrajectory& transfer, double dt) {
@@ -88,9 +97,7 @@ double maxTransferTilt(const VehicleParams& vehicle, const TransferTrajectory& t
 
 ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,
                                   const TransferTrajectory& initial, const ShapeOptions& options, double dt) {
-  ShapeResult result;
-  result.trajectory = initial;
-  result.violation = denseViolation(vehicle, initial, dt, options.max_tilt);
+  ShapeResult result = unchanged(vehicle, initial, options, dt);
   const int extra = std::clamp(options.extra_control_points, 0, TransferTrajectory::kMaxExtraControlPoints);
   if (extra == 0) {
     result.message = "no extra control points";
@@ -120,9 +127,7 @@ namespace {
 
 ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,
                          const TransferTrajectory& initial, const ShapeOptions& options, double dt) {
-  ShapeResult result;
-  result.trajectory = initial;
-  result.violation = denseViolation(vehicle, initial, dt, options.max_tilt);
+  ShapeResult result = unchanged(vehicle, initial, options, dt);
   const int extra = std::clamp(options.extra_control_points, 0, TransferTrajectory::kMaxExtraControlPoints);
   Problem problem{&vehicle, &start, &end, extra, {}, std::cos(std::min(options.max_tilt, M_PI)), 0.0, {}, 0};
   problem.grid = sampleGrid(TransferTrajectory::kPositionSpans + extra, std::max(2, options.samples_per_span));

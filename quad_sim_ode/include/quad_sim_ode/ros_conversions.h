@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "quad_grasp_planner/vehicle_params.h"
 #include "quad_sim_ode/sim_runner.h"
 #include "quad_sim_ode/sim_world.h"
 
@@ -19,6 +20,10 @@ sensor_msgs::Imu toImuMsg(const ImuSample& sample, const std::string& frame_id, 
 nav_msgs::Odometry toOdometryMsg(double stamp, const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
                                  const Eigen::Vector3d& velocity_W, const Eigen::Vector3d& omega_B,
                                  const std::string& frame_id, const std::string& child_frame_id);
+
+// The simulated vehicle of vehicle.yaml's parameters (the truths only the simulator knows, such as the
+// motor lag and drag, keep SimParams' defaults).
+SimParams simParamsFrom(const quad_grasp_planner::VehicleParams& vehicle);
 
 // Vehicle parameters from the `vehicle` map (quad_bringup/config/vehicle.yaml, all required; found as
 // quad_grasp_planner::loadVehicleParams finds it) and the

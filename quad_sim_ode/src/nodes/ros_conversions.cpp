@@ -72,14 +72,8 @@ nav_msgs::Odometry toOdometryMsg(double stamp, const Eigen::Vector3d& p, const E
   return m;
 }
 
-bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimWorldParams* out,
-                        std::string* why) {
-  // The vehicle: the same vehicle.yaml the planner and the controller read. What only the truth knows
-  // (motor lag, drag, the target's mass) is the simulator's own, in sim.yaml.
-  quad_grasp_planner::VehicleParams vehicle;
-  if (!quad_grasp_planner::loadVehicleParams(nh, &vehicle, why)) return false;
-  SimWorldParams p;
-  SimParams& v = p.vehicle;
+SimParams simParamsFrom(const quad_grasp_planner::VehicleParams& vehicle) {
+  SimParams v;
   v.mass = vehicle.mass;
   v.inertia = vehicle.inertia;
   v.arm_length = vehicle.arm_length;
@@ -88,6 +82,18 @@ bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, S
   v.max_rotor_force = vehicle.max_rotor_force;
   v.gravity = vehicle.gravity;
   v.gripper_offset = vehicle.gripperOffsetBody();
+  return v;
+}
+
+bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimWorldParams* out,
+                        std::string* why) {
+  // The vehicle: the same vehicle.yaml the planner and the controller read. What only the truth knows
+  // (motor lag, drag, the target's mass) is the simulator's own, in sim.yaml.
+  quad_grasp_planner::VehicleParams vehicle;
+  if (!quad_grasp_planner::loadVehicleParams(nh, &vehicle, why)) return false;
+  SimWorldParams p;
+  p.vehicle = simParamsFrom(vehicle);
+  SimParams& v = p.vehicle;
   p.gripper.closing_time = vehicle.min_grasp_duration;
   double seed = 0.0;
   if (!quad_grasp_planner::readNumbers(
