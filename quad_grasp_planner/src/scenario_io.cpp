@@ -3,8 +3,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include <fstream>
 #include <Eigen/Geometry>
+#include <cstdlib>
+#include <fstream>
 #include <iomanip>
 #include <regex>
 #include <sstream>
@@ -230,6 +231,36 @@ bool writeTrajectory(const std::string& path, const PlanResult& plan, std::strin
     *why = "error while writing '" + path + "'";
     return false;
   }
+  return true;
+}
+
+bool resolveScenarioFile(const std::string& name, std::string* path, std::string* why) {
+  if (name.find('/') != std::string::npos || name.find(".yaml") != std::string::npos) {
+    *path = name;
+    return true;
+  }
+  const char* search = std::getenv("QUAD_GRASP_SCENARIO_PATH");
+  std::stringstream dirs(search != nullptr ? search : "");
+  for (std::string dir; std::getline(dirs, dir, ':');) {
+    const std::string candidate = dir + "/" + name + ".yaml";
+    if (!dir.empty() && std::ifstream(candidate).good()) {
+      *path = candidate;
+      return true;
+    }
+  }
+  *why = "no scenario " + name + ".yaml in $QUAD_GRASP_SCENARIO_PATH (" + (search != nullptr ? search : "unset") +
+         "): pass a path, or source the workspace's devel/setup.bash (quad_bringup exports its scenarios/ there)";
+  return false;
+}
+
+bool defaultVehicleFile(std::string* path, std::string* why) {
+  const char* file = std::getenv("QUAD_GRASP_VEHICLE_FILE");
+  if (file == nullptr || *file == '\0') {
+    *why = "no vehicle file given and $QUAD_GRASP_VEHICLE_FILE is unset (source the workspace's devel/setup.bash: "
+           "quad_bringup exports its config/vehicle.yaml)";
+    return false;
+  }
+  *path = file;
   return true;
 }
 

@@ -33,6 +33,13 @@ bool loadScenarioYaml(const std::string& path, std::vector<ScenarioGrasp>* grasp
 // The flat state at the end of a plan, as the next chained grasp's initial state.
 FlatBoundary planEndState(const PlanResult& plan);
 
+// Where tools find files by name, without depending on the package that ships them (quad_bringup
+// exports both variables through a catkin environment hook): `name` as given when it is a path (has a
+// '/' or ends in .yaml), else <dir>/<name>.yaml of the first directory of $QUAD_GRASP_SCENARIO_PATH
+// (colon-separated) that has it; the vehicle file is $QUAD_GRASP_VEHICLE_FILE. False, with why.
+bool resolveScenarioFile(const std::string& name, std::string* path, std::string* why);
+bool defaultVehicleFile(std::string* path, std::string* why);
+
 // Writes plan.samples as CSV (one row per sample, header row) or JSON (summary + points), chosen by
 // the file extension (.csv / .json).
 bool writeTrajectory(const std::string& path, const PlanResult& plan, std::string* why);

@@ -6,10 +6,7 @@
 // scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file
 // of a package it does not depend on. Exit status 0 only when every grasp of the scenario was planned.
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 #include <string>
 
 #include "quad_grasp_planner/grasp_planner.h"
@@ -24,17 +21,6 @@ int usage() {
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
                "[--budget seconds] [--margin newtons] [--payload kg] [--extra K]\n");
   return 2;
-}
-
-// <dir>/<name>.yaml of the first directory of $QUAD_GRASP_SCENARIO_PATH that has it; "" when none does.
-std::string findScenario(const std::string& name) {
-  const char* path = std::getenv("QUAD_GRASP_SCENARIO_PATH");
-  std::stringstream dirs(path != nullptr ? path : "");
-  for (std::string dir; std::getline(dirs, dir, ':');) {
-    const std::string candidate = dir + "/" + name + ".yaml";
-    if (!dir.empty() && std::ifstream(candidate).good()) return candidate;
-  }
-  return std::string();
 }
 
 }  // namespace
@@ -65,29 +51,12 @@ int main(int argc, char** argv) {
   if (scenario.empty() || !(budget > 0.0) || extra < 0 || extra > qgp::TransferTrajectory::kMaxExtraControlPoints) {
     return usage();
   }
-  if (scenario.find('/') == std::string::npos && scenario.find(".yaml") == std::string::npos) {
-    const std::string found = findScenario(scenario);
-    if (found.empty()) {
-      const char* path = std::getenv("QUAD_GRASP_SCENARIO_PATH");
-      std::fprintf(stderr,
-                   "plan_grasp: no scenario %s.yaml in $QUAD_GRASP_SCENARIO_PATH (%s): pass a path, or source the "
-                   "workspace's devel/setup.bash (quad_bringup exports its scenarios/ there)\n",
-                   scenario.c_str(), path != nullptr ? path : "unset");
-      return 1;
-    }
-    scenario = found;
-  }
-  if (vehicle_path.empty()) {
-    const char* file = std::getenv("QUAD_GRASP_VEHICLE_FILE");
-    if (file == nullptr || *file == '\0') {
-      std::fprintf(stderr, "plan_grasp: no --vehicle file and $QUAD_GRASP_VEHICLE_FILE is unset (source the "
-                   "workspace's devel/setup.bash: quad_bringup exports its config/vehicle.yaml)\n");
-      return 1;
-    }
-    vehicle_path = file;
-  }
-
   std::string why;
+  if (!qgp::resolveScenarioFile(scenario, &scenario, &why) ||
+      (vehicle_path.empty() && !qgp::defaultVehicleFile(&vehicle_path, &why))) {
+    std::fprintf(stderr, "plan_grasp: %s\n", why.c_str());
+    return 1;
+  }
   qgp::VehicleParams vehicle;
   if (!qgp::loadVehicleYaml(vehicle_path, &vehicle, &why)) {
     std::fprintf(stderr, "plan_grasp: vehicle: %s\n", why.c_str());
