@@ -18,22 +18,15 @@ constexpr int kInputs = 4;
 constexpr double kInfinity = 2e19;  // IPOPT's default bound for "none"
 
 struct Model {
-  double mass = 0.0, gravity = 0.0, arm = 0.0, drag = 0.0, motor_time_constant = 0.0;
-  Eigen::Matrix3d J = Eigen::Matrix3d::Identity(), J_inv = Eigen::Matrix3d::Identity();
+  VehicleParams vehicle;
+  Eigen::Matrix3d J_inv = Eigen::Matrix3d::Identity();
+  double motor_time_constant = 0.0;
   bool lag() const { return motor_time_constant > 0.0; }
   int states() const { return lag() ? 17 : 13; }
 };
 
 Model modelOf(const VehicleParams& v, double motor_time_constant) {
-  Model m;
-  m.mass = v.mass;
-  m.gravity = v.gravity;
-  m.arm = v.arm_length;
-  m.drag = v.drag_to_thrust;
-  m.J = v.inertia;
-  m.J_inv = v.inertia.inverse();
-  m.motor_time_constant = motor_time_constant;
-  return m;
+  return Model{v, v.inertia.inverse(), motor_time_constant};
 }
 
 // x: p(0-2) v(3-5) q(6-9: w x y z) w(10-12) [F(13-16) with lag]; u: rotor forces (commanded with lag).
@@ -42,23 +35,25 @@ template <class S>
 void derivative(const Model& m, const S* x, const S* u, S* dx) {
   const S* F = m.lag() ? x + 13 : u;
   const S u1 = F[0] + F[1] + F[2] + F[3];
-  const S tau[3] = {m.arm * (F[1] - F[3]), m.arm * (F[2] - F[0]), m.drag * (F[0] - F[1] + F[2] - F[3])};
+  const double l = m.vehicle.arm_length, c = m.vehicle.drag_to_thrust;
+  const S tau[3] = {l * (F[1] - F[3]), l * (F[2] - F[0]), c * (F[0] - F[1] + F[2] - F[3])};
   const S &qw = x[6], &qx = x[7], &qy = x[8], &qz = x[9];
   const S n2 = qw * qw + qx * qx + qy * qy + qz * qz;
   const S z_B[3] = {2.0 * (qx * qz + qw * qy) / n2, 2.0 * (qy * qz - qw * qx) / n2,
                     (qw * qw - qx * qx - qy * qy + qz * qz) / n2};
   for (int i = 0; i < 3; ++i) {
     dx[i] = x[3 + i];
-    dx[3 + i] = u1 / m.mass * z_B[i];
+    dx[3 + i] = u1 / m.vehicle.mass * z_B[i];
   }
-  dx[5] = dx[5] - m.gravity;
+  dx[5] = dx[5] - m.vehicle.gravity;
   const S &wx = x[10], &wy = x[11], &wz = x[12];
   dx[6] = -0.5 * (qx * wx + qy * wy + qz * wz);
   dx[7] = 0.5 * (qw * wx + qy * wz - qz * wy);
   dx[8] = 0.5 * (qw * wy + qz * wx - qx * wz);
   dx[9] = 0.5 * (qw * wz + qx * wy - qy * wx);
   S Jw[3];
-  for (int i = 0; i < 3; ++i) Jw[i] = m.J(i, 0) * wx + m.J(i, 1) * wy + m.J(i, 2) * wz;
+  const Eigen::Matrix3d& J = m.vehicle.inertia;
+  for (int i = 0; i < 3; ++i) Jw[i] = J(i, 0) * wx + J(i, 1) * wy + J(i, 2) * wz;
   const S rhs[3] = {tau[0] - (wy * Jw[2] - wz * Jw[1]), tau[1] - (wz * Jw[0] - wx * Jw[2]),
                     tau[2] - (wx * Jw[1] - wy * Jw[0])};
   for (int i = 0; i < 3; ++i) dx[10 + i] = m.J_inv(i, 0) * rhs[0] + m.J_inv(i, 1) * rhs[1] + m.J_inv(i, 2) * rhs[2];

@@ -8,27 +8,7 @@
 namespace quad_grasp_planner {
 namespace {
 
-FlatBoundary hoverAt(const Eigen::Vector3d& p, double yaw) {
-  FlatBoundary b;
-  b.position = p;
-  b.yaw = yaw;
-  return b;
-}
-
-// Thesis 7.1/7.2: hover at (0, 4, 3) -> hover at (0, -4, 3), yaw -3 pi / 4, target at (0, 0, 0.478).
-PlanRequest thesisRequest(double target_speed, const std::string& mode) {
-  PlanRequest r;
-  r.initial = hoverAt(Eigen::Vector3d(0, 4, 3), -0.75 * M_PI);
-  r.final = hoverAt(Eigen::Vector3d(0, -4, 3), -0.75 * M_PI);
-  r.target_position = Eigen::Vector3d(0, 0, 0.478);
-  r.target_velocity = Eigen::Vector3d(0, target_speed, 0);
-  EXPECT_TRUE(parsePlanMode(mode, &r.mode)) << mode;
-  r.guess.closure_class = ClosureClass::kHorizontal;
-  r.guess.zeta = M_PI_2;
-  r.guess.xi = M_PI - 0.75 * M_PI;  // hovering closure
-  r.guess.duration = 0.1;
-  return r;
-}
+using testing::thesisRequest;
 
 // repair_allowance: how much the final dense check may lengthen the plan the search found [s] (ours
 // only misses the dense check by a hair; the thesis reference checks on a 10 ms grid).

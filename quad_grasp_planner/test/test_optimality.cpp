@@ -7,6 +7,7 @@
 #include "min_time_ocp.h"
 #include "quad_grasp_planner/flat_map.h"
 #include "quad_grasp_planner/grasp_planner.h"
+#include "test_utils.h"
 
 namespace quad_grasp_planner {
 namespace optimality {
@@ -92,15 +93,7 @@ TEST(MinTimeReference, VerticalRestToRestIsTheClosedFormBangBang) {
 TEST(MinTimeReference, APlannedTransferIsNeverFasterThanTheReference) {
   const VehicleParams vehicle;
   GraspPlanner planner(vehicle);
-  PlanRequest req;
-  req.initial.position = Eigen::Vector3d(0, 4, 3);
-  req.final.position = Eigen::Vector3d(0, -4, 3);
-  req.target_position = Eigen::Vector3d(0, 0, 0.478);
-  req.mode = PlanMode::kFixed;
-  req.guess.closure_class = ClosureClass::kHorizontal;
-  req.guess.zeta = M_PI_2;
-  req.guess.xi = M_PI - vehicle.gripper_zenith;
-  req.guess.duration = vehicle.min_grasp_duration;
+  const PlanRequest req = testing::thesisRequest(0.0, "fixed");
   const PlanResult plan = planner.plan(req);
   ASSERT_TRUE(plan.success) << plan.message;
   OcpOptions options;

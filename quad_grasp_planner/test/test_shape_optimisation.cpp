@@ -109,16 +109,7 @@ TEST(ShapeOptimisation, ShortensAThesisTransferWithinTheLimitsAndDeterministical
 
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {
   const VehicleParams v;
-  PlanRequest req;
-  req.initial.position = Eigen::Vector3d(0, 4, 3);
-  req.final.position = Eigen::Vector3d(0, -4, 3);
-  req.target_position = Eigen::Vector3d(0, 0, 0.478);
-  req.target_velocity = Eigen::Vector3d(0, 1, 0);
-  req.mode = PlanMode::kLocal;
-  req.guess.closure_class = ClosureClass::kHorizontal;
-  req.guess.zeta = M_PI_2;
-  req.guess.xi = M_PI - v.gripper_zenith;
-  req.guess.duration = v.min_grasp_duration;
+  const PlanRequest req = testing::thesisRequest(1.0, "local");
   const PlanResult thesis = GraspPlanner(v).plan(req);
   PlannerOptions options;
   options.shape.extra_control_points = 4;

@@ -6,11 +6,30 @@
 #include <Eigen/Core>
 #include <functional>
 #include <random>
+#include <string>
 
 #include "quad_grasp_planner/flat_map.h"
+#include "quad_grasp_planner/grasp_planner.h"
 
 namespace quad_grasp_planner {
 namespace testing {
+
+// Thesis 7.1/7.2: hover at (0, 4, 3) -> hover at (0, -4, 3), yaw -3 pi / 4, target at (0, 0, 0.478),
+// a hovering horizontal closure as the guess.
+inline PlanRequest thesisRequest(double target_speed, const std::string& mode) {
+  PlanRequest r;
+  r.initial.position = Eigen::Vector3d(0, 4, 3);
+  r.final.position = Eigen::Vector3d(0, -4, 3);
+  r.initial.yaw = r.final.yaw = -0.75 * M_PI;
+  r.target_position = Eigen::Vector3d(0, 0, 0.478);
+  r.target_velocity = Eigen::Vector3d(0, target_speed, 0);
+  EXPECT_TRUE(parsePlanMode(mode, &r.mode)) << mode;
+  r.guess.closure_class = ClosureClass::kHorizontal;
+  r.guess.zeta = M_PI_2;
+  r.guess.xi = M_PI - 0.75 * M_PI;  // hovering closure
+  r.guess.duration = 0.1;
+  return r;
+}
 
 // Seeds every randomised test runs over.
 inline std::vector<unsigned> seeds() { return {1u, 2u, 3u, 5u, 8u, 13u, 21u, 34u}; }

@@ -1,10 +1,7 @@
 // quad_sim: the physical truth of the lab (DESIGN.md section 3), a thin adapter of SimRunner (sim_runner.h:
 // stepping, what each step publishes, lockstep bookkeeping, pacing). Publishes /clock and every sensor and
-// ground-truth topic, takes rotor and gripper commands, offers ~set_target. Parameters: vehicle/*
-// (required), ~physics_rate [Hz], ~real_time_factor (1 = wall clock, 0 = as fast as possible),
-// ~lockstep (wait for the rotor command answering each IMU sample), ~lockstep_timeout [wall s],
-// ~clock_rate [Hz] (default: the physics rate), ~initial_position [m], ~initial_yaw [rad], ~scenario_param, ~target/position, ~target/velocity,
-// ~duration [s, 0 = forever], ~seed, and the sensor/gripper parameters of ros_conversions.cpp.
+// ground-truth topic, takes rotor and gripper commands, offers ~set_target. Parameters (README, "Parameters";
+// unknown ones are warned about): the vehicle map (vehicle.yaml), SimRunnerParams and SimWorldParams.
 #include <quad_grasp_msgs/GripperCommand.h>
 #include <quad_grasp_msgs/RotorCommand.h>
 #include <quad_grasp_msgs/SetTarget.h>
