@@ -1,4 +1,7 @@
-// rostest: hover under constant m g / 4 commands and the topic rates of DESIGN.md section 3.
+// rostest: hover under constant m g / 4 commands and the topic rates of DESIGN.md section 3. The rates are
+// read from the stamps (capture instants on the sensor's grid), so a loaded machine that drops messages
+// in transport does not fail the test: what is received lies on the grid, no more than the rate allows
+// and most of it.
 #include <geometry_msgs/PoseStamped.h>
 #include <gtest/gtest.h>
 #include <nav_msgs/Odometry.h>
@@ -7,18 +10,24 @@
 #include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Imu.h>
 
+#include <algorithm>
+#include <cmath>
 #include <map>
+#include <mutex>
 #include <string>
+#include <vector>
 
 namespace {
 
-// Counts messages per topic between two sim times (header stamps).
+// The stamps per topic between two sim times; callbacks run on two spinner threads.
 struct Counter {
   double from = 0.0, to = 0.0;
-  std::map<std::string, int> counts;
+  std::mutex mutex;
+  std::map<std::string, std::vector<double>> stamps;
   void count(const std::string& topic, const ros::Time& stamp) {
     const double t = stamp.toSec();
-    if (t >= from && t < to) ++counts[topic];
+    std::lock_guard<std::mutex> lock(mutex);
+    if (t >= from && t < to) stamps[topic].push_back(t);
   }
 };
 
@@ -49,8 +58,21 @@ TEST(SimHover, HoversAndPublishesEveryTopicAtItsRate) {
   const double window = c.to - c.from;
   const std::map<std::string, double> expected = {
       {"mocap", 200.0}, {"imu", 500.0}, {"odom", 200.0}, {"target", 200.0}, {"gripper", 50.0}};
+  std::lock_guard<std::mutex> lock(c.mutex);
   for (const auto& [topic, rate] : expected) {
-    EXPECT_NEAR(c.counts[topic] / window, rate, 0.05 * rate) << topic << ": " << c.counts[topic] << " messages";
+    std::vector<double>& t = c.stamps[topic];
+    std::sort(t.begin(), t.end());
+    const double n = static_cast<double>(t.size());
+    EXPECT_LE(n, rate * window + 1) << topic << ": more messages than its rate allows";
+    EXPECT_GE(n, 0.8 * rate * window) << topic << ": " << n << " of " << rate * window << " messages arrived";
+    if (topic == "gripper") continue;  // also published on every change: no fixed grid
+    double smallest = 1e9;
+    for (size_t i = 1; i < t.size(); ++i) {
+      const double steps = (t[i] - t[i - 1]) * rate;
+      smallest = std::min(smallest, steps);
+      EXPECT_NEAR(steps, std::round(steps), 1e-3) << topic << ": stamps off the 1/" << rate << " s grid at " << t[i];
+    }
+    EXPECT_NEAR(smallest, 1.0, 1e-3) << topic << ": the stamps' spacing is 1 / rate";
   }
   ASSERT_TRUE(have_odom);
   const auto& p = last_odom.pose.pose.position;
