@@ -19,6 +19,7 @@ namespace {
 struct Watch {
   std::mutex mutex;
   int mode = -1;
+  double failsafe_stamp = -1.0;  // the onboard loop's own stamp of its first FAILSAFE status [sim s]
   nav_msgs::Odometry odom;
   bool have_odom = false;
 };
@@ -37,6 +38,9 @@ TEST(OnboardFailsafe, SilentLinkLevelsAndDescendsGently) {
   Watch w;
   auto status = nh.subscribe<quad_grasp_msgs::OnboardStatus>("/quad/onboard/status", 10, [&](const auto& m) {
     std::lock_guard<std::mutex> lock(w.mutex);
+    if (m->mode == quad_grasp_msgs::OnboardStatus::MODE_FAILSAFE && w.failsafe_stamp < 0.0) {
+      w.failsafe_stamp = m->header.stamp.toSec();
+    }
     w.mode = m->mode;
   });
   auto odom = nh.subscribe<nav_msgs::Odometry>("/quad/ground_truth/odom", 10, [&](const auto& m) {
@@ -57,7 +61,11 @@ TEST(OnboardFailsafe, SilentLinkLevelsAndDescendsGently) {
   ASSERT_TRUE(ros::service::call("/quad/radio_link/set_enabled", off));
   const double silenced = ros::Time::now().toSec();
   ASSERT_TRUE(waitUntil([&] { return mode() == quad_grasp_msgs::OnboardStatus::MODE_FAILSAFE; }, 30.0));
-  EXPECT_LT(ros::Time::now().toSec() - silenced, 0.25) << "failsafe within the 100 ms timeout (+ delivery)";
+  {
+    // Timed by the onboard loop's own stamp, not by when this test polled.
+    std::lock_guard<std::mutex> lock(w.mutex);
+    EXPECT_LT(w.failsafe_stamp - silenced, 0.25) << "failsafe within the 100 ms timeout (+ delivery)";
+  }
   double z0 = 0.0;
   {
     std::lock_guard<std::mutex> lock(w.mutex);
