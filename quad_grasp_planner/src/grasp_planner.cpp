@@ -125,6 +125,42 @@ TrajectorySample PlanResult::evaluate(const VehicleParams& vehicle, double t) co
 GraspPlanner::GraspPlanner(const VehicleParams& vehicle, const PlannerOptions& options)
     : vehicle_(vehicle), options_(options) {}
 
+namespace {
+
+void restoreTransfers(const PlannerOptions& options_, const VehicleParams& approach_vehicle,
+                      const VehicleParams& depart_vehicle, const PlanRequest& req, Evaluation* e) {
+  // A closure whose own forces are within the limits, with a transfer the thesis' space cannot fly at
+  // any duration (section 6.6): the extra control points may make one feasible.
+  if (e->feasible || options_.shape.extra_control_points <= 0 || e->closure.duration() <= 0.0) return;
+  double f_min = 0.0, f_max = 0.0;
+  e->closure.rotorForceRange(&f_min, &f_max);
+  if (f_max > approach_vehicle.max_rotor_force || f_min < approach_vehicle.min_rotor_force) return;
+  const FlatBoundary grasp_start = FlatBoundary::fromFlatOutput(e->closure.evaluate(0.0));
+  const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(e->closure.evaluate(e->params.duration));
+  FlatBoundary final_state = req.final;
+  final_state.yaw = unwrapNear(final_state.yaw, grasp_end.yaw);
+  const auto restore = [&](const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
+                           MinTimeTransferResult* t) {
+    if (t->feasible) return;
+    const ShapeResult shaped = optimiseTransferShape(v, a, b, t->trajectory, options_.shape, options_.verify_dt);
+    if (!shaped.improved) return;
+    t->feasible = true;
+    t->trajectory = shaped.trajectory;
+    t->duration = shaped.trajectory.duration();
+    t->violation = shaped.violation;
+    t->message.clear();
+  };
+  restore(approach_vehicle, req.initial, grasp_start, &e->approach);
+  restore(depart_vehicle, grasp_end, final_state, &e->depart);
+  if (!e->approach.feasible || !e->depart.feasible) return;
+  e->feasible = true;
+  e->why.clear();
+  e->violation = 0.0;
+  e->cost = e->approach.duration + e->params.duration + e->depart.duration;
+}
+
+}  // namespace
+
 PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   const Clock::time_point start = Clock::now();
   PlanResult result;
@@ -155,6 +191,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     }
     chosen = problem.evaluate(req.guess, false);
     if (!chosen.feasible && chosen.closure.duration() <= 0.0) chosen.why = "guess: " + chosen.why;
+    restoreTransfers(options_, approach_vehicle, depart_vehicle, req, &chosen);
   } else if (mode == PlanMode::kLocal) {
     ClosureSearch search(&problem, vehicle_, options_, req.guess.closure_class,
                          req.guess.direction >= 0 ? 1 : -1, t_g_min);

@@ -207,9 +207,11 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
   if (!found.feasible) return found;
   MinTimeTransferResult result = found;
   TransferTrajectory trial;
+  // The shape is kept: a transfer with extra control points is lengthened with the same points.
+  const TransferTrajectory::InteriorPoints interior = found.trajectory.interiorPoints();
   const auto dense = [&](double T) {
     ++result.evaluations;
-    trial.create(start, end, T);
+    trial.create(start, end, T, interior);
     return denseTransferViolation(vehicle, trial, dt).value;
   };
   const double at_found = dense(found.duration);
@@ -240,7 +242,7 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
   }
   feasible = shrinkBracket(infeasible, g_infeasible, feasible, g_feasible, options.tolerance, dense, &g_feasible);
   result.duration = feasible;
-  result.trajectory.create(start, end, feasible);
+  result.trajectory.create(start, end, feasible, interior);
   result.violation = g_feasible;
   return result;
 }

@@ -167,7 +167,8 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       &problem, std::vector<double>(m, 1e-6));
   std::vector<double> lower(n, -HUGE_VAL), upper(n, HUGE_VAL);
   lower[0] = 0.05;
-  upper[0] = 1.1 * initial.duration();
+  // From a feasible start the answer is shorter; from an infeasible one it may have to be longer.
+  upper[0] = result.violation <= 0.0 ? 1.1 * initial.duration() : std::max(3.0 * initial.duration(), 30.0);
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
   opt.set_xtol_rel(options.tolerance);
@@ -189,8 +190,10 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);
     if (g <= 0.0) {
       // SLSQP often stops on a small step well before a local optimum: go on from there while it gains.
-      const bool gained = problem.trial.duration() < result.trajectory.duration() * (1.0 - 1e-3);
-      if (problem.trial.duration() < result.trajectory.duration() - 1e-6) {
+      // From an infeasible start, any feasible answer is a gain.
+      const bool restored = result.violation > 0.0;
+      const bool gained = restored || problem.trial.duration() < result.trajectory.duration() * (1.0 - 1e-3);
+      if (restored || problem.trial.duration() < result.trajectory.duration() - 1e-6) {
         result.trajectory = problem.trial;
         result.violation = g;
         result.improved = true;

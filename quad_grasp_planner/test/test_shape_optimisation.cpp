@@ -127,3 +127,38 @@ TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) 
 
 }  // namespace
 }  // namespace quad_grasp_planner
+
+namespace quad_grasp_planner {
+namespace {
+
+// Section 6.6: from hover at (0, -10, 2) to the zeta_g = 0 horizontal closure, no duration of the thesis'
+// transfer keeps the rotor limits (its figures 6.6-6.9); with extra control points the approach exists.
+TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithExtraControlPoints) {
+  const VehicleParams v;
+  PlanRequest req;
+  req.initial.position = Eigen::Vector3d(0, -10, 2);
+  req.final.position = Eigen::Vector3d(0, 10, 2);
+  req.mode = PlanMode::kFixed;
+  req.guess.closure_class = ClosureClass::kHorizontal;
+  req.guess.zeta = 0.0;
+  req.guess.xi = 0.4;
+  req.guess.duration = 0.2;
+  req.guess.direction = 1;
+  const PlanResult thesis = GraspPlanner(v).plan(req);
+  EXPECT_FALSE(thesis.success) << "the thesis' space has no feasible approach here";
+  PlannerOptions options;
+  options.shape.extra_control_points = 12;
+  options.shape.time_budget = 60.0;  // the evaluation limits decide, not the clock
+  const PlanResult shaped = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(shaped.success) << shaped.message;
+  EXPECT_LE(shaped.max_violation, 1e-6);
+  EXPECT_NEAR(shaped.closure.xi, 0.4, 1e-12);
+  // The gripper is on the target when the closure starts.
+  EXPECT_LT((shaped.samples.front().state.position - req.initial.position).norm(), 1e-9);
+  VehicleState at_grasp;
+  ASSERT_EQ(flatToState(v, shaped.grasp_start, &at_grasp), FlatMapStatus::kOk);
+  EXPECT_LT((at_grasp.position + at_grasp.R_W_B * v.gripperOffsetBody() - req.target_position).norm(), 1e-6);
+}
+
+}  // namespace
+}  // namespace quad_grasp_planner

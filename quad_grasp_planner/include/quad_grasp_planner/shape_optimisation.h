@@ -26,14 +26,17 @@ struct ShapeOptions {
 };
 
 struct ShapeResult {
-  bool improved = false;          // shorter than the transfer it started from, and dense-feasible
+  bool improved = false;          // dense-feasible, and shorter than the transfer it started from (or
+                                  // that one failed the dense check: a restoration)
   TransferTrajectory trajectory;  // the better of the two
   double violation = 0.0;         // its dense-check violation [N] (<= 0)
   int iterations = 0;
   std::string message;
 };
 
-// From `initial`, a transfer between `start` and `end` that passes the dense check at dt.
+// From `initial`, a transfer between `start` and `end`: one that passes the dense check at dt (shorter),
+// or one that does not (the least-violating transfer of the thesis' space, when none of its durations
+// is feasible: then the extra points may make one feasible).
 ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,
                                   const TransferTrajectory& initial, const ShapeOptions& options, double dt);
 
