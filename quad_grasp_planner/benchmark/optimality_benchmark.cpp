@@ -128,14 +128,13 @@ int main(int argc, char** argv) {
   if (verbose) options.print_level = 5;
 
   const VehicleParams vehicle;
-  VehicleParams planning = vehicle;
-  planning.min_rotor_force += margin;
-  planning.max_rotor_force -= margin;
-  const GraspPlanner planner(planning);
-  PlannerOptions extended_options;
+  PlannerOptions planner_options;
+  planner_options.rotor_force_margin = margin;
+  const GraspPlanner planner(vehicle, planner_options);
+  PlannerOptions extended_options = planner_options;
   extended_options.shape.extra_control_points = extra;
   extended_options.shape.max_tilt = options.max_tilt;
-  const GraspPlanner extended(planning, extended_options);
+  const GraspPlanner extended(vehicle, extended_options);
 
   std::vector<benchmark::Scenario> scenarios;
   for (const benchmark::Scenario& s : benchmark::thesisScenarios(vehicle)) {

@@ -100,8 +100,11 @@ class CompoundProblem {
       e.penalised = e.cost + kInfeasibleOffset + kPenaltyWeight * std::min(e.violation, 100.0);
       std::ostringstream s;
       if (closure_violation > 0.0) {
-        s << "closure needs rotor forces in [" << f_min << ", " << f_max << "] N, outside ["
-          << vehicle_.min_rotor_force << ", " << vehicle_.max_rotor_force << "] N";
+        s << "closure needs rotor forces in [" << f_min << ", " << f_max << "] N, outside [" << vehicle_.min_rotor_force
+          << ", " << vehicle_.max_rotor_force << "] N";
+        if (options_.rotor_force_margin > 0.0) {
+          s << " (the vehicle's limits less the " << options_.rotor_force_margin << " N planning margin)";
+        }
       } else if (!e.approach.feasible) {
         s << "approach: " << e.approach.message;
       } else {

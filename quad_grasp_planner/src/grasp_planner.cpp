@@ -123,7 +123,36 @@ TrajectorySample PlanResult::evaluate(const VehicleParams& vehicle, double t) co
 }
 
 GraspPlanner::GraspPlanner(const VehicleParams& vehicle, const PlannerOptions& options)
-    : vehicle_(vehicle), options_(options) {}
+    : limits_(vehicle), vehicle_(vehicle), options_(options) {
+  vehicle_.min_rotor_force += std::max(0.0, options.rotor_force_margin);
+  vehicle_.max_rotor_force -= std::max(0.0, options.rotor_force_margin);
+}
+
+double GraspPlanner::marginFor(const PlanRequest& req) const {
+  double margin = std::max(0.0, options_.rotor_force_margin);
+  if (margin == 0.0) return 0.0;
+  const auto leave = [&](const VehicleParams& v, const FlatOutput& flat) {
+    VehicleState state;
+    if (flatToState(v, flat, &state) != FlatMapStatus::kOk) return;
+    margin = std::min(margin, std::min(state.rotor_forces.minCoeff() - limits_.min_rotor_force,
+                                       limits_.max_rotor_force - state.rotor_forces.maxCoeff()));
+  };
+  const VehicleParams approach = limits_.withPayload(req.approach_payload_mass);
+  leave(approach, req.initial.toFlatOutput());
+  leave(limits_.withPayload(req.depart_payload_mass), req.final.toFlatOutput());
+  if (req.mode == PlanMode::kFixed) {
+    ClosureTrajectory closure;
+    if (closure.create(approach, req.guess, req.target_position, req.target_velocity).empty()) {
+      double lo = 0.0, hi = 0.0;
+      closure.rotorForceRange(&lo, &hi);
+      margin = std::min(margin, std::min(lo - limits_.min_rotor_force, limits_.max_rotor_force - hi));
+    }
+  }
+  // A boundary exactly on the planning limits would leave the transfer from it no room to move (its
+  // forces must change right away): where the band is needed, half of what the boundaries leave.
+  if (margin < options_.rotor_force_margin) margin *= 0.5;
+  return std::max(0.0, margin);
+}
 
 namespace {
 
@@ -162,6 +191,20 @@ void restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
 }  // namespace
 
 PlanResult GraspPlanner::plan(const PlanRequest& req) const {
+  // Boundaries that need the margin's band: plan with what they leave, and say so.
+  const double margin = std::max(0.0, options_.rotor_force_margin);
+  const double relaxed = marginFor(req);
+  if (relaxed < margin - 1e-9) {
+    PlannerOptions options = options_;
+    options.rotor_force_margin = relaxed;
+    PlanResult r = GraspPlanner(limits_, options).plan(req);
+    std::ostringstream s;
+    s << "; planning margin " << relaxed << " N instead of " << margin
+      << " N: the request's boundary states or closure need rotor forces within " << margin << " N of the vehicle's limits ["
+      << limits_.min_rotor_force << ", " << limits_.max_rotor_force << "] N";
+    r.message += s.str();
+    return r;
+  }
   const Clock::time_point start = Clock::now();
   PlanResult result;
   result.message = validate(req);
@@ -318,6 +361,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     }
   }
   result.closure = chosen.params;
+  result.rotor_force_margin = margin;
   result.closure.zeta = wrapToPi(result.closure.zeta);  // R_z is 2 pi periodic: report it in (-pi, pi]
   result.closure_trajectory = chosen.closure;
   result.approach = chosen.approach.trajectory;

@@ -83,15 +83,21 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
        {std::tuple<const char*, const FlatBoundary*, double>{"initial", &req.initial, req.approach_payload_mass},
         {"final", &req.final, req.depart_payload_mass}}) {
     VehicleState state;
-    const FlatMapStatus status = flatToState(vehicle_.withPayload(m), b->toFlatOutput(), &state);
+    const FlatMapStatus status = flatToState(limits_.withPayload(m), b->toFlatOutput(), &state);
     if (status != FlatMapStatus::kOk) {
       s << name << " state is singular for the flat map: " << toString(status);
       return s.str();
     }
     const double lo = state.rotor_forces.minCoeff(), hi = state.rotor_forces.maxCoeff();
+    if (lo < limits_.min_rotor_force - 1e-9 || hi > limits_.max_rotor_force + 1e-9) {
+      s << name << " state needs rotor forces in [" << lo << ", " << hi << "] N, outside the vehicle's limits ["
+        << limits_.min_rotor_force << ", " << limits_.max_rotor_force << "] N";
+      return s.str();
+    }
     if (lo < vehicle_.min_rotor_force - 1e-9 || hi > vehicle_.max_rotor_force + 1e-9) {
-      s << name << " state needs rotor forces in [" << lo << ", " << hi << "] N, outside the limits ["
-        << vehicle_.min_rotor_force << ", " << vehicle_.max_rotor_force << "] N";
+      s << name << " state needs rotor forces in [" << lo << ", " << hi << "] N, within the vehicle's limits ["
+        << limits_.min_rotor_force << ", " << limits_.max_rotor_force << "] N but inside the "
+        << options_.rotor_force_margin << " N planning margin";
       return s.str();
     }
   }

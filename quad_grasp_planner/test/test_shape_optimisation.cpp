@@ -162,3 +162,36 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithExtraControlPoints) {
 
 }  // namespace
 }  // namespace quad_grasp_planner
+
+namespace quad_grasp_planner {
+namespace {
+
+// The planning margin is not physics: a boundary state inside its band is planned with the margin it
+// leaves, and only the vehicle's own limits refuse one.
+TEST(PlanningMargin, IsRelaxedWhereTheRequestsBoundaryNeedsItAndTheMessagesSayWhichLimit) {
+  const VehicleParams v;
+  PlannerOptions options;
+  options.rotor_force_margin = 1.0;
+  const GraspPlanner planner(v, options);
+  PlanRequest req = testing::thesisRequest(0.0, "local");
+  const PlanResult usual = planner.plan(req);
+  ASSERT_TRUE(usual.success) << usual.message;
+  EXPECT_DOUBLE_EQ(usual.rotor_force_margin, 1.0);
+  // Falling at 7 m/s^2: each rotor gives m (g - 7) / 4 = 0.53 N, inside the 1 N band.
+  req.initial.acceleration = Eigen::Vector3d(0, 0, -7.0);
+  const double needed = v.mass * (v.gravity - 7.0) / 4.0;
+  EXPECT_NEAR(planner.marginFor(req), 0.5 * needed, 1e-9) << "half of what the boundary leaves";
+  const PlanResult relaxed = planner.plan(req);
+  ASSERT_TRUE(relaxed.success) << relaxed.message;
+  EXPECT_NEAR(relaxed.rotor_force_margin, 0.5 * needed, 1e-9);
+  EXPECT_NE(relaxed.message.find("planning margin"), std::string::npos) << relaxed.message;
+  EXPECT_LE(relaxed.max_violation, 1e-6);
+  // Climbing at 45 m/s^2 needs 10.3 N a rotor: the vehicle's limits refuse it, and say so.
+  req.initial.acceleration = Eigen::Vector3d(0, 0, 45.0);
+  const PlanResult refused = planner.plan(req);
+  EXPECT_FALSE(refused.success);
+  EXPECT_NE(refused.message.find("outside the vehicle's limits [0, 10] N"), std::string::npos) << refused.message;
+}
+
+}  // namespace
+}  // namespace quad_grasp_planner

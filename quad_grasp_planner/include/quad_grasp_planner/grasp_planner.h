@@ -47,6 +47,11 @@ struct PlannerOptions {
   nlopt::algorithm explore_algorithm = nlopt::LN_SBPLX;  // global: local runs from the seeds
   bool polish = true;                // global: one more Sbplx run from the best closure found
   double verify_dt = 1e-3;           // independent dense check of the final plan [s]
+  // Planned rotor forces stay this far inside the vehicle's limits [N], leaving the rest to the
+  // controller. Where the request's own boundary states (or, in fixed mode, its closure) need forces
+  // inside that band, the plan is made with half the margin they leave (PlanResult::rotor_force_margin):
+  // what the vehicle can fly is refused only by the vehicle's limits.
+  double rotor_force_margin = 0.0;
   // The larger transfer search space (shape_optimisation.h): extra control points, placed after the
   // closure is chosen. extra_control_points = 0 (the default) is the thesis' transfer.
   ShapeOptions shape;
@@ -97,7 +102,9 @@ struct PlanResult {
     double total;
   };
   std::vector<Improvement> progress;
-  double max_violation = 0.0;  // worst rotor-limit violation of the plan, dense check [N]
+  double max_violation = 0.0;  // worst rotor-limit violation of the plan, dense check [N], against the
+                               // limits it was planned for (the vehicle's less rotor_force_margin)
+  double rotor_force_margin = 0.0;  // the margin the plan keeps [N]: the option's, or less (see there)
   double sample_period = 0.01;
   double approach_payload_mass = 0.0;  // as requested [kg]: approach and closure
   double depart_payload_mass = 0.0;    // [kg]: departure
@@ -115,14 +122,19 @@ class GraspPlanner {
   // Validates the request (a failure names the offending field) and plans. Deterministic.
   PlanResult plan(const PlanRequest& request) const;
 
+  // The planning margin the request leaves [N]: options().rotor_force_margin, or, where its boundary
+  // states (and, in fixed mode, its closure) need rotor forces within it, half of what they leave.
+  double marginFor(const PlanRequest& request) const;
+
   // "" when the request is acceptable, else what is wrong with it.
   std::string validate(const PlanRequest& request) const;
 
-  const VehicleParams& vehicle() const { return vehicle_; }
+  const VehicleParams& vehicle() const { return limits_; }
   const PlannerOptions& options() const { return options_; }
 
  private:
-  VehicleParams vehicle_;
+  VehicleParams limits_;   // the vehicle as given: its rotor limits are the physical ones
+  VehicleParams vehicle_;  // the vehicle the plans are made for: limits less the margin
   PlannerOptions options_;
 };
 

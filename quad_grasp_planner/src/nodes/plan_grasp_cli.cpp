@@ -68,14 +68,16 @@ int main(int argc, char** argv) {
     return 1;
   }
   // As plan_grasp_server's ~rotor_force_margin: planned forces stay this far inside the limits.
-  vehicle.min_rotor_force += margin;
-  vehicle.max_rotor_force -= margin;
-  if (margin < 0.0 || !vehicle.isValid()) {
+  qgp::VehicleParams shrunk = vehicle;
+  shrunk.min_rotor_force += margin;
+  shrunk.max_rotor_force -= margin;
+  if (margin < 0.0 || !shrunk.isValid()) {
     std::fprintf(stderr, "plan_grasp: --margin %.3f N leaves no usable rotor range: %s\n", margin,
-                 vehicle.validate().c_str());
+                 shrunk.validate().c_str());
     return 1;
   }
   qgp::PlannerOptions options;
+  options.rotor_force_margin = margin;
   options.time_budget = budget;
   options.shape.extra_control_points = extra;
   const qgp::GraspPlanner planner(vehicle, options);

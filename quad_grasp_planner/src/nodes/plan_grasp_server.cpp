@@ -60,7 +60,8 @@ int main(int argc, char** argv) {
               planning_vehicle.validate().c_str());
     return 1;
   }
-  const qgp::GraspPlanner planner(planning_vehicle, options);
+  options.rotor_force_margin = margin;  // relaxed per request where its own boundaries need the band
+  const qgp::GraspPlanner planner(vehicle, options);
 
   ros::ServiceServer server = nh.advertiseService<quad_grasp_msgs::PlanGrasp::Request,
                                                   quad_grasp_msgs::PlanGrasp::Response>(
