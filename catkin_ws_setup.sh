@@ -120,7 +120,17 @@ CMAKE_ARGS=(
   -DCATKIN_ENABLE_TESTING=ON
 )
 say "build: catkin_make ($BUILD_TYPE, -j$JOBS) in $WS (log: logs/build.log)"
-if ! catkin_make -j"$JOBS" "${CMAKE_ARGS[@]}" > "$WS/logs/build.log" 2>&1; then
+build() { catkin_make -j"$JOBS" "${CMAKE_ARGS[@]}" "$@" > "$WS/logs/build.log" 2>&1; }
+# A message that gained a field of a new type makes an existing build/ stop with "... have changed.
+# Please rerun cmake." (genmsg's dependency check): rerun it once, as it asks.
+built=0
+if build; then
+  built=1
+elif grep -q 'have changed. Please rerun cmake' "$WS/logs/build.log"; then
+  say "build: message dependencies changed since the last build: rerunning cmake"
+  build --force-cmake && built=1
+fi
+if [ "$built" != 1 ]; then
   pkg="$(grep -oE 'src/(quad_[a-z_]+)' "$WS/logs/build.log" | tail -n 1 | cut -d/ -f2)"
   grep -E 'error:|Error:|CMake Error' "$WS/logs/build.log" | head -n 10 >&2 || true
   die "build failed${pkg:+ in package $pkg} (full log: logs/build.log)"
