@@ -58,6 +58,26 @@ TEST(BaseStation, CommandsNothingBeforeTheFirstPoseThenHoldsHoverThere) {
   EXPECT_EQ(station.update(2.01)->sequence, out->sequence + 1);
 }
 
+// Holding the target, the velocity filter's known acceleration is that of the loaded vehicle: a vehicle
+// hovering still at the held point is estimated still, and commanded the loaded weight (with the empty
+// mass the filter saw m_p g / m of phantom climb, and the vehicle hovered 10 mm off in the pipeline).
+TEST(BaseStation, HoldingThePayloadTheStillVehicleIsEstimatedStill) {
+  const VehicleParams v;
+  BaseStation station(v, ControllerGains(), params());
+  const Eigen::Vector3d p(1, 2, 3);
+  ASSERT_TRUE(station.mocapReceived(1.0, 1.0, p, kLevel));
+  ASSERT_TRUE(station.gripperStateReceived(true));
+  std::optional<BaseStationOutput> out;
+  for (int k = 1; k <= 800; ++k) {  // 4 s of poses at 200 Hz, control at 100 Hz
+    const double t = 1.0 + 0.005 * k;
+    ASSERT_TRUE(station.mocapReceived(t, t, p, kLevel));
+    if (k % 2 == 0) out = station.update(t);
+  }
+  ASSERT_TRUE(out);
+  EXPECT_LT(out->errors.velocity.norm(), 1e-4) << "velocity estimate of a still vehicle [m/s]";
+  EXPECT_NEAR(out->command.thrust, (v.mass + params().payload_mass) * v.gravity, 1e-3) << "the loaded weight [N]";
+}
+
 TEST(BaseStation, IgnoresNonFinitePoses) {
   BaseStation station(VehicleParams(), ControllerGains(), params());
   EXPECT_FALSE(station.mocapReceived(1.0, 1.0, Eigen::Vector3d(NAN, 0, 0), kLevel));
