@@ -1,6 +1,5 @@
 #include "quad_bringup/ros_conversions.h"
 
-#include "quad_grasp_planner/param_loading.h"
 #include "quad_grasp_planner/ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 

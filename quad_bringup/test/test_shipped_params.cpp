@@ -9,8 +9,7 @@
 #include <vector>
 
 #include "quad_bringup/ros_conversions.h"
-#include "quad_grasp_planner/model_conversions.h"
-#include "quad_grasp_planner/param_loading.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_grasp_planner/scenario_io.h"
 #include "quad_se3_controller/ros_conversions.h"
 #include "quad_sim_ode/ros_conversions.h"

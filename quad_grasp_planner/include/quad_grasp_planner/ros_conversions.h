@@ -1,5 +1,5 @@
 // The one place where planner types meet ROS messages and parameters (free functions). Those of the
-// vehicle model alone, which the controller and the simulator use, are in model_conversions.h.
+// vehicle model alone, which the controller and the simulator use, are in model_ros_conversions.h.
 #pragma once
 
 #include <ros/node_handle.h>
@@ -11,7 +11,7 @@
 #include <string>
 
 #include "quad_grasp_planner/grasp_planner.h"
-#include "quad_grasp_planner/model_conversions.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 
 namespace quad_grasp_planner {
 

@@ -3,8 +3,7 @@
 #include <Eigen/Geometry>
 #include <vector>
 
-#include "quad_grasp_planner/param_loading.h"
-#include "quad_grasp_planner/model_conversions.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 
 namespace quad_grasp_planner {
 

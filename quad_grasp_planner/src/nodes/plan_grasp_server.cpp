@@ -7,7 +7,6 @@
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
-#include "quad_grasp_planner/param_loading.h"
 #include "quad_grasp_planner/ros_conversions.h"
 
 namespace qgp = quad_grasp_planner;

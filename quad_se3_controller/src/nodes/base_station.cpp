@@ -9,7 +9,7 @@
 #include <quad_grasp_msgs/TrackingReference.h>
 #include <ros/ros.h>
 
-#include "quad_grasp_planner/model_conversions.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/base_station.h"
 #include "quad_se3_controller/ros_conversions.h"
 

@@ -8,7 +8,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 
-#include "quad_grasp_planner/model_conversions.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
 namespace qgp = quad_grasp_planner;

@@ -6,8 +6,7 @@
 #include <utility>
 #include <vector>
 
-#include "quad_grasp_planner/param_loading.h"
-#include "quad_grasp_planner/model_conversions.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 
 namespace quad_se3_controller {
 

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "quad_grasp_planner/model_conversions.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "hover_responder");

@@ -8,7 +8,7 @@
 
 #include <string>
 
-#include "quad_grasp_planner/param_loading.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_sim_ode/sensors.h"
 
 int main(int argc, char** argv) {

@@ -6,8 +6,7 @@
 #include <cmath>
 #include <vector>
 
-#include "quad_grasp_planner/param_loading.h"
-#include "quad_grasp_planner/model_conversions.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 
 namespace quad_sim_ode {
 namespace {
