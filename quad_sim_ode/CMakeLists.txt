@@ -24,7 +24,7 @@ catkin_package(
 )
 
 # ---- ROS-free core: Newton-Euler dynamics integrated with boost::numeric::odeint
-add_library(quad_sim_ode_core src/quadrotor_sim.cpp src/sensors.cpp src/sim_world.cpp src/sim_runner.cpp)
+add_library(quad_sim_ode_core src/quadrotor_sim.cpp src/sensors.cpp src/target_motion.cpp src/sim_world.cpp src/sim_runner.cpp)
 target_include_directories(quad_sim_ode_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 
 # ---- nodes

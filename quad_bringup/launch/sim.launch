@@ -32,6 +32,7 @@
       <param name="clock_rate" value="$(arg clock_rate)"/>
       <param name="scenario_param" value="$(arg scenario_param)"/>
       <remap from="target/odom" to="/target/odom"/>
+      <remap from="target/mocap/pose" to="/target/mocap/pose"/>
     </node>
     <node if="$(arg link)" machine="$(arg machine)" name="radio_link" pkg="quad_sim_ode" type="radio_link" output="screen">
       <param name="seed" value="$(arg seed)"/>

@@ -15,6 +15,7 @@ quad_grasp_msgs::PlanGrasp::Request toMsg(const qgp::PlanRequest& r) {
   m.target_velocity = qgp::toVector3Msg(r.target_velocity);
   m.closure_class = qgp::toString(r.closure_class);
   m.mode = qgp::toString(r.mode);
+  m.meeting = qgp::toString(r.meeting);
   m.guess = qgp::toMsg(r.guess);
   m.min_grasp_duration = r.min_grasp_duration;
   m.sample_period = r.sample_period;

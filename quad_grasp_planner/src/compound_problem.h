@@ -7,7 +7,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -24,6 +26,84 @@ constexpr double kInfeasibleOffset = 10.0;  // [s] added to every infeasible poi
 
 inline double elapsed(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+// A minimum-time approach to a grasp-start state, warm-started at a duration (0: scan).
+using ApproachSearch = std::function<MinTimeTransferResult(const FlatBoundary& grasp_start, double warm)>;
+// The violation of a transfer at its duration [N] (<= 0: feasible), by the caller's check.
+using TransferCheck = std::function<double(const TransferTrajectory&)>;
+
+// Free meeting (Meeting::kFree): the grasp instant t_g at which the minimum-time approach to the closure
+// around the target's position then, r_T(0) + v_T t_g, takes exactly t_g. Secant iteration on
+// g(t) = T_i(t) - t from `warm` (or from the target's position at t = 0), with fixed-point steps where
+// the secant misbehaves; a target the vehicle cannot catch has no root. On success the closure is moved
+// to the meeting point of the approach's own duration, the approach rebuilt to its moved start (a shift
+// of |v_T| times the search tolerance) and checked, stepping T up where the check fails. "" on success,
+// else why not (*approach then holds the last attempt).
+inline std::string meetMovingTarget(const PlanRequest& req, double warm, const ApproachSearch& search,
+                                    const TransferCheck& check, ClosureTrajectory* closure,
+                                    MinTimeTransferResult* approach) {
+  constexpr int kMaxIterations = 30;
+  const double tolerance = 5e-4;  // |g| [s]: the transfer search resolves T to 1e-4 s
+  const auto moveTo = [&](double t) {
+    closure->moveTarget(req.target_position + req.target_velocity * t);
+    return FlatBoundary::fromFlatOutput(closure->evaluate(0.0));
+  };
+  const auto g = [&](double t, MinTimeTransferResult* r) {
+    *r = search(moveTo(t), t);
+    return r->feasible ? r->duration - t : std::numeric_limits<double>::quiet_NaN();
+  };
+  double t0 = std::max(0.0, warm);
+  double g0 = g(t0, approach);
+  const auto failed = [](double t, const std::string& why) {
+    std::ostringstream s;
+    s << "free meeting: to the target's position at t_g = " << t << " s: " << why;
+    return s.str();
+  };
+  if (std::isnan(g0)) return failed(t0, approach->message);
+  double t1 = t0 + g0, g1 = g0;  // a fixed-point step first
+  bool converged = std::abs(g0) < tolerance;
+  if (converged) t1 = t0;
+  for (int k = 0; k < kMaxIterations && !converged; ++k) {
+    MinTimeTransferResult r;
+    g1 = g(t1, &r);
+    if (std::isnan(g1)) return failed(t1, r.message);
+    *approach = r;
+    if (std::abs(g1) < tolerance) {
+      converged = true;
+      break;
+    }
+    double next = t1 + g1;  // fixed-point step
+    if (std::abs(g1 - g0) > 1e-9) {
+      const double secant = t1 - g1 * (t1 - t0) / (g1 - g0);
+      if (std::isfinite(secant) && secant > 0.0 && std::abs(secant - t1) < 4.0 * std::abs(g1) + 1.0) next = secant;
+    }
+    t0 = t1;
+    g0 = g1;
+    t1 = std::max(0.0, next);
+  }
+  if (!converged) {
+    std::ostringstream s;
+    s << "free meeting: no grasp instant where the approach meets the target (moving at " << req.target_velocity.norm()
+      << " m/s) after " << kMaxIterations << " iterations (last t_g " << t1 << " s, approach " << approach->duration
+      << " s): the vehicle may not catch it";
+    return s.str();
+  }
+  // Consistent by construction: the closure where the target is at the approach's own duration.
+  for (int step = 0; step < 8; ++step) {
+    const double T = approach->duration;
+    const FlatBoundary grasp_start = moveTo(T);
+    TransferTrajectory rebuilt;
+    if (!rebuilt.create(req.initial, grasp_start, T)) return "free meeting: the approach cannot be rebuilt";
+    const double violation = check(rebuilt);
+    if (violation <= 0.0) {
+      approach->trajectory = rebuilt;
+      approach->violation = violation;
+      return "";
+    }
+    approach->duration = T + 1e-4 * (1 << step);
+  }
+  return "free meeting: the approach to the meeting point fails the rotor-limit check";
 }
 
 // One evaluation of the compound objective.
@@ -75,11 +155,34 @@ class CompoundProblem {
     const double closure_violation =
         std::max(f_max - vehicle_.max_rotor_force, vehicle_.min_rotor_force - f_min);
     e.closure.setYawReference(request_.initial.yaw);
+    std::string meeting_failure;
+    if (request_.meeting == Meeting::kFree && closure_violation <= 0.0) {
+      // The approach decides where the closure is: solve for the meeting first.
+      const ApproachSearch search = [&](const FlatBoundary& grasp_start, double w) {
+        return options_.thesis_reference ? thesisMinTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer)
+                                         : minTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer, w);
+      };
+      const TransferCheck check = [&](const TransferTrajectory& t) {
+        return transferViolation(vehicle_, t, options_.transfer).value;
+      };
+      meeting_failure = meetMovingTarget(request_, warm ? warm_approach_ : 0.0, search, check, &e.closure, &e.approach);
+      if (!meeting_failure.empty()) e.approach.feasible = false;
+    }
     const FlatBoundary grasp_start = FlatBoundary::fromFlatOutput(e.closure.evaluate(0.0));
     const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(e.closure.evaluate(p.duration));
     FlatBoundary final_state = request_.final;
     final_state.yaw = unwrapNear(final_state.yaw, grasp_end.yaw);
-    if (options_.thesis_reference) {
+    if (request_.meeting == Meeting::kFree) {
+      if (closure_violation <= 0.0 && meeting_failure.empty()) {
+        e.depart = options_.thesis_reference
+                       ? thesisMinTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer)
+                       : minTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer, warm ? warm_depart_ : 0.0);
+      } else {
+        e.approach.message = meeting_failure.empty() ? "not tried (the closure is infeasible)" : meeting_failure;
+        if (e.approach.violation <= 0.0) e.approach.violation = closure_violation > 0.0 ? 0.0 : 1.0;
+        e.depart.feasible = true;  // not tried: the approach decides
+      }
+    } else if (options_.thesis_reference) {
       e.approach = thesisMinTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer);
       e.depart = thesisMinTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer);
     } else {
@@ -106,7 +209,8 @@ class CompoundProblem {
           s << " (the vehicle's limits less the " << options_.rotor_force_margin << " N planning margin)";
         }
       } else if (!e.approach.feasible) {
-        s << "approach: " << e.approach.message;
+        if (request_.meeting == Meeting::kFixed) s << "approach: ";
+        s << e.approach.message;
       } else {
         s << "departure: " << e.depart.message;
       }

@@ -84,6 +84,19 @@ const char* toString(StopReason reason) {
   return "unknown";
 }
 
+const char* toString(Meeting meeting) { return meeting == Meeting::kFree ? "free" : "fixed"; }
+
+bool parseMeeting(const std::string& name, Meeting* out) {
+  if (name.empty() || name == "fixed") {
+    *out = Meeting::kFixed;
+  } else if (name == "free") {
+    *out = Meeting::kFree;
+  } else {
+    return false;
+  }
+  return true;
+}
+
 bool parsePlanMode(const std::string& name, PlanMode* out) {
   if (name.empty() || name == "global") {
     *out = PlanMode::kGlobal;
@@ -179,7 +192,7 @@ void restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
     t->violation = shaped.violation;
     t->message.clear();
   };
-  restore(approach_vehicle, req.initial, grasp_start, &e->approach);
+  if (req.meeting == Meeting::kFixed) restore(approach_vehicle, req.initial, grasp_start, &e->approach);  // free: it moves the meeting
   restore(depart_vehicle, grasp_end, final_state, &e->depart);
   if (!e->approach.feasible || !e->depart.feasible) return;
   e->feasible = true;
@@ -335,8 +348,33 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   {
     FlatBoundary final_state = req.final;
     final_state.yaw = unwrapNear(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
-    chosen.approach = repairTransfer(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)),
-                                     options_.transfer, chosen.approach, options_.verify_dt);
+    if (req.meeting == Meeting::kFree) {
+      // The dense check may lengthen the approach, which moves the meeting point: solve the meeting
+      // again with the check inside, from the search's answer.
+      const detail::ApproachSearch search = [&](const FlatBoundary& grasp_start, double warm) {
+        const MinTimeTransferResult found =
+            minTimeTransfer(approach_vehicle, req.initial, grasp_start, options_.transfer, warm);
+        return found.feasible ? repairTransfer(approach_vehicle, req.initial, grasp_start, options_.transfer, found,
+                                               options_.verify_dt)
+                              : found;
+      };
+      const detail::TransferCheck check = [&](const TransferTrajectory& t) {
+        return denseTransferViolation(approach_vehicle, t, options_.verify_dt).value;
+      };
+      const std::string why =
+          detail::meetMovingTarget(req, chosen.approach.duration, search, check, &chosen.closure, &chosen.approach);
+      if (!why.empty()) {
+        result.message = "no feasible plan: the best closure's meeting fails the dense rotor-limit check: " + why;
+        result.planning_time = elapsed(start);
+        return result;
+      }
+      // The closure may have moved (by |v_T| times the meeting's tolerance): depart from where it ends.
+      chosen.depart = minTimeTransfer(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
+                                      final_state, options_.transfer, chosen.depart.duration);
+    } else {
+      chosen.approach = repairTransfer(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)),
+                                       options_.transfer, chosen.approach, options_.verify_dt);
+    }
     chosen.depart = repairTransfer(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
                                    final_state, options_.transfer, chosen.depart, options_.verify_dt);
     if (!chosen.approach.feasible || !chosen.depart.feasible) {
@@ -355,7 +393,10 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
         transfer->duration = shaped.trajectory.duration();
         transfer->violation = shaped.violation;
       };
-      reshape(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)), &chosen.approach);
+      // A shorter approach would move a free meeting's point: there only the departure is reshaped.
+      if (req.meeting == Meeting::kFixed) {
+        reshape(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)), &chosen.approach);
+      }
       reshape(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)), final_state,
               &chosen.depart);
     }
@@ -369,6 +410,8 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   result.approach_duration = chosen.approach.duration;
   result.grasp_duration = chosen.params.duration;
   result.depart_duration = chosen.depart.duration;
+  result.meeting = req.meeting;
+  result.meeting_point = chosen.closure.targetPosition(0.0);
   result.grasp_start = chosen.closure.evaluate(0.0);
   result.grasp_end = chosen.closure.evaluate(chosen.params.duration);
   // Dense check of the whole plan at verify_dt, independent of the search's sampling: the transfers'
@@ -391,7 +434,12 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     s << " (direction " << (chosen.params.direction > 0 ? "+1" : "-1") << ")";
   }
   s << ", T_i = " << result.approach_duration << " s, T_g = " << result.grasp_duration
-    << " s, T_f = " << result.depart_duration << " s, total " << result.totalDuration() << " s, "
+    << " s, T_f = " << result.depart_duration << " s, total " << result.totalDuration() << " s, ";
+  if (req.meeting == Meeting::kFree) {
+    s << "free meeting at t_g = " << result.approach_duration << " s at (" << result.meeting_point.x() << ", "
+      << result.meeting_point.y() << ", " << result.meeting_point.z() << "), ";
+  }
+  s
     << result.evaluations << " evaluations (" << toString(stop) << ")";
   result.message = s.str();
   result.planning_time = elapsed(start);

@@ -79,6 +79,12 @@ ScenarioGrasp grasp(const YAML::Node& node, const std::string& prefix, bool firs
   if (!target) throw ParseError("missing '" + prefix + "target'");
   r.target_position = vector3(target["position"], prefix + "target.position");
   r.target_velocity = vector3Or(target, "velocity", prefix + "target.");
+  // `motion` and `velocity_random_walk` are what the simulated target really does: the simulator reads
+  // them, the planner is not told.
+  const std::string meeting = text(target["meeting"], "fixed");
+  if (!parseMeeting(meeting, &r.meeting)) {
+    throw ParseError("'" + prefix + "target.meeting' is '" + meeting + "' (expected fixed or free)");
+  }
   const std::string closure_class = text(node["closure_class"], "auto"), mode = text(node["mode"], "global");
   if (!parseClassChoice(closure_class, &r.closure_class)) {
     throw ParseError("'" + prefix + "closure_class' is '" + closure_class + "' (expected auto, horizontal or vertical)");

@@ -38,7 +38,9 @@ void expectPlanIsPhysical(const VehicleParams& v, const PlanResult& plan, double
   }
   EXPECT_LE(plan.progress.back().time, plan.search_time);
   EXPECT_LE(plan.search_time, plan.planning_time);
-  EXPECT_GE(plan.totalDuration(), plan.progress.back().total - 1e-12);
+  // (A free meeting is solved once more with the dense check inside, which may move t_g by the
+  // meeting's tolerance either way.)
+  EXPECT_GE(plan.totalDuration(), plan.progress.back().total - (plan.meeting == Meeting::kFree ? 2e-3 : 1e-12));
   EXPECT_LT(plan.totalDuration(), plan.progress.back().total + repair_allowance);
   // C^3 position and C^1 yaw across both junctions.
   for (double junction : {t_g, t_end}) {
@@ -111,6 +113,62 @@ TEST(GraspPlanner, MovingTowardTheGoalShortensThePlan) {
   const PlanResult moving = planner.plan(thesisRequest(-1.0, "fixed"));
   ASSERT_TRUE(still.success && moving.success);
   EXPECT_LT(moving.totalDuration(), still.totalDuration());
+}
+
+// The free meeting (Meeting::kFree): the target is given at t = 0 and the planner chooses t_g.
+TEST(GraspPlanner, AFreeMeetingMeetsThePredictedTargetAndIsNeverLongerThanTheFixedMeetingItContains) {
+  const VehicleParams v;
+  PlannerOptions options;
+  options.time_budget = 1e9;
+  const GraspPlanner planner(v, options);
+  for (const char* mode : {"fixed", "local", "global"}) {
+    for (const Eigen::Vector3d& velocity : {Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, -1, 0), Eigen::Vector3d(0.6, 0.3, 0)}) {
+      PlanRequest fixed = thesisRequest(0.0, mode);
+      fixed.target_velocity = velocity;
+      const PlanResult p_fixed = planner.plan(fixed);
+      ASSERT_TRUE(p_fixed.success) << mode << ": " << p_fixed.message;
+      // The same target, given where it is at t = 0: the fixed plan's t_g is one of the free search's
+      // candidates (the approach to that meeting point takes exactly t_g).
+      PlanRequest free = fixed;
+      free.meeting = Meeting::kFree;
+      free.target_position = fixed.target_position - velocity * p_fixed.graspTime();
+      const PlanResult p_free = planner.plan(free);
+      const std::string what = std::string(mode) + ", v_T = (" + std::to_string(velocity.x()) + ", " +
+                               std::to_string(velocity.y()) + "): " + p_free.message;
+      expectPlanIsPhysical(v, p_free);
+      EXPECT_EQ(p_free.meeting, Meeting::kFree);
+      // Fixed and local modes run the same closure search either way; the global search is the same
+      // over a non-convex problem whose objective the free meeting changes, so its path (and the local
+      // optimum it ends in) may differ: 0.1 % there.
+      const double allowance = std::string(mode) == "global" ? 1e-3 * p_fixed.totalDuration() : 1e-3;
+      EXPECT_LE(p_free.totalDuration(), p_fixed.totalDuration() + allowance) << what << " / fixed: " << p_fixed.message;
+      // Where the target really is at the plan's grasp instant, and all through the closure.
+      const Eigen::Vector3d at_t_g = free.target_position + velocity * p_free.graspTime();
+      EXPECT_LT((p_free.meeting_point - at_t_g).norm(), 1e-9) << what;
+      for (const TrajectorySample& s : p_free.samples) {
+        if (s.phase != Phase::kGrasp) continue;
+        EXPECT_LT((s.target_position - (free.target_position + velocity * s.time)).norm(), 1e-9) << what;
+        EXPECT_LT((s.gripper_position - s.target_position).norm(), 1e-9) << what;
+      }
+    }
+  }
+}
+
+TEST(GraspPlanner, AFreeMeetingWithATargetTheVehicleCannotCatchFailsWithAReason) {
+  const VehicleParams v;
+  PlannerOptions options;
+  options.time_budget = 1e9;
+  PlanRequest req = thesisRequest(0.0, "fixed");
+  req.meeting = Meeting::kFree;
+  req.target_position = Eigen::Vector3d(0, 0, 0.478);
+  // Away from the vehicle at 29 m/s with transfers of at most 5 s (this vehicle, 8 g of thrust, catches
+  // it in 10 s, 292 m away).
+  req.target_velocity = Eigen::Vector3d(0, -29, 0);
+  options.transfer.max_duration = 5.0;
+  const PlanResult plan = GraspPlanner(v, options).plan(req);
+  EXPECT_FALSE(plan.success) << plan.message;
+  EXPECT_NE(plan.message.find("target"), std::string::npos) << plan.message;
+  EXPECT_TRUE(plan.samples.empty());
 }
 
 TEST(GraspPlanner, IsDeterministic) {

@@ -18,7 +18,8 @@ std::string SimRunnerParams::validate() const {
   if (!(gripper_state_rate > 0.0)) return "gripper_state_rate must be > 0 Hz";
   if (!std::isfinite(clock_rate)) return "clock_rate must be finite";
   if (!initial_position.allFinite() || !std::isfinite(initial_yaw)) return "the initial state must be finite";
-  if (!target_position.allFinite() || !target_velocity.allFinite()) return "the target's state must be finite";
+  const std::string target_invalid = target.validate();
+  if (!target_invalid.empty()) return "target: " + target_invalid;
   return "";
 }
 
@@ -29,7 +30,7 @@ SimRunner::SimRunner(const SimWorldParams& world, const SimRunnerParams& params)
       gripper_every_(every(params.physics_rate, params.gripper_state_rate)),
       clock_every_(params.clock_rate > 0.0 ? every(params.physics_rate, std::max(1.0, params.clock_rate)) : 1) {
   world_.resetHover(params.initial_position, params.initial_yaw);
-  world_.setTarget(0.0, params.target_position, params.target_velocity);
+  world_.setTargetMotion(params.target);
 }
 
 SimTick SimRunner::step() {

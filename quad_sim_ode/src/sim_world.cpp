@@ -6,8 +6,10 @@ SimWorld::SimWorld(const SimWorldParams& params)
     : params_(params),
       quad_(params.vehicle),
       mocap_(params.mocap, params.seed),
+      target_mocap_(params.mocap, params.seed + 3),
       imu_(params.imu, params.seed + 1),
-      gripper_(params.gripper) {}
+      gripper_(params.gripper),
+      target_(params.target, params.seed + 2) {}
 
 void SimWorld::resetHover(const Eigen::Vector3d& position, double yaw) {
   quad_.resetHover(position, yaw);
@@ -17,6 +19,12 @@ void SimWorld::resetHover(const Eigen::Vector3d& position, double yaw) {
 
 void SimWorld::setTarget(double time, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
   target_.set(time, position, velocity);
+}
+
+void SimWorld::setTargetMotion(const TargetMotionParams& motion) {
+  params_.target = motion;
+  target_ = TargetMotion(motion, params_.seed + 2);
+  target_.advance(quad_.time());
 }
 
 void SimWorld::openGripper() {
@@ -46,6 +54,11 @@ StepOutput SimWorld::step(double dt) {
   if (quad_.touchdowns() != touchdowns) out.touchdown_speed = quad_.lastTouchdownSpeed();
   const double now = quad_.time();
   mocap_.update(now, quad_.state(), &out.mocap);
+  if (!gripper_.holding()) target_.advance(now);
+  SimState target_state;
+  target_state.position = targetPosition();
+  target_state.velocity = targetVelocity();
+  target_mocap_.update(now, target_state, &out.target_mocap);
   const Eigen::Vector3d specific_force =
       quad_.state().attitude.inverse() * (velocity_change_ / since_sample_ + params_.vehicle.gravity * Eigen::Vector3d::UnitZ());
   const long samples = imu_.samplesTaken();

@@ -8,6 +8,8 @@
 
 #include "quad_sim_ode/quadrotor_sim.h"
 #include "quad_sim_ode/sensors.h"
+#include "quad_sim_ode/sim_world.h"
+#include "quad_sim_ode/target_motion.h"
 
 namespace quad_sim_ode {
 namespace {
@@ -201,8 +203,9 @@ TEST(Gripper, AcceptsAGripperThatStaysOnTheTargetAndRejectsOneThatDrifts) {
   GripperParams params;
   for (double drift : {0.0, 0.5}) {  // [m/s] of gripper drift relative to the target
     Gripper gripper(params);
-    Target target;
-    target.set(0.0, Eigen::Vector3d(0, 0, 0.5), Eigen::Vector3d(0, 1, 0));
+    TargetMotionParams motion;
+    motion.velocity = Eigen::Vector3d(0, 1, 0);
+    TargetMotion target(motion, 0);
     gripper.close(0.0);
     bool grasped = false;
     for (int i = 0; i <= 150; ++i) {
@@ -216,6 +219,106 @@ TEST(Gripper, AcceptsAGripperThatStaysOnTheTargetAndRejectsOneThatDrifts) {
     EXPECT_EQ(gripper.holding(), drift == 0.0) << "drift " << drift;
     EXPECT_EQ(grasped, drift == 0.0);
   }
+}
+
+TEST(TargetMotion, AVelocityRampAndAnAccelerationFollowTheirClosedForms) {
+  TargetMotionParams p;
+  p.position = Eigen::Vector3d(0, -3.5, 0.478);
+  p.velocity = Eigen::Vector3d(0, 1, 0);
+  p.motion = {{2.0, TargetMotionEntry::Kind::kVelocity, Eigen::Vector3d(0, 1.3, 0), 0.2},
+              {4.0, TargetMotionEntry::Kind::kAcceleration, Eigen::Vector3d(0.1, 0, 0), 0.0}};
+  ASSERT_EQ(p.validate(), "");
+  TargetMotion target(p, 0);
+  const auto truth = [&](double t) {  // piecewise: constant, ramp (constant acceleration 1.5), constant, accelerating
+    Eigen::Vector3d r = p.position + Eigen::Vector3d(0, std::min(t, 2.0), 0);
+    if (t > 2.0) {
+      const double h = std::min(t, 2.2) - 2.0;
+      r.y() += h + 0.5 * 1.5 * h * h;
+    }
+    if (t > 2.2) r.y() += 1.3 * (t - 2.2);
+    if (t > 4.0) r.x() += 0.5 * 0.1 * (t - 4.0) * (t - 4.0);
+    return r;
+  };
+  double worst = 0.0;
+  for (int i = 1; i <= 6000; ++i) {  // physics steps of 1 ms
+    const double t = i * 1e-3;
+    target.advance(t);
+    worst = std::max(worst, (target.position(t) - truth(t)).norm());
+  }
+  EXPECT_LT(worst, 1e-9);
+  EXPECT_NEAR(target.velocity().y(), 1.3, 1e-12);  // the ramp ends exactly on its velocity
+  EXPECT_NEAR(target.velocity().x(), 0.2, 1e-9);   // 0.1 m/s^2 for 2 s
+  EXPECT_NEAR(target.velocity().z(), 0.0, 1e-15);
+}
+
+TEST(TargetMotion, TheRandomWalkIsSeededHorizontalAndGrowsWithTheSquareRootOfTime) {
+  TargetMotionParams p;
+  p.velocity = Eigen::Vector3d(0, 1, 0);
+  p.velocity_random_walk = 0.1;  // [m/s per sqrt(s)]
+  const auto run = [&](unsigned seed) {
+    TargetMotion target(p, seed);
+    for (int i = 1; i <= 4000; ++i) target.advance(i * 1e-3);
+    return target.velocity();
+  };
+  EXPECT_EQ(run(3), run(3));  // the same seed repeats
+  EXPECT_NE(run(3), run(4));
+  std::vector<double> vx;
+  for (unsigned seed = 0; seed < 400; ++seed) {
+    const Eigen::Vector3d v = run(seed);
+    EXPECT_EQ(v.z(), 0.0);  // a cart: it does not leave its floor
+    vx.push_back(v.x());
+  }
+  const double mean = std::accumulate(vx.begin(), vx.end(), 0.0) / vx.size();
+  double var = 0.0;
+  for (double x : vx) var += (x - mean) * (x - mean);
+  EXPECT_NEAR(std::sqrt(var / (vx.size() - 1)), 0.1 * std::sqrt(4.0), 0.02);  // sigma sqrt(t)
+}
+
+TEST(TargetMotion, SetReplacesTheScriptAndBadScriptsAreNamed) {
+  TargetMotionParams p;
+  p.motion = {{1.0, TargetMotionEntry::Kind::kVelocity, Eigen::Vector3d(5, 0, 0), 0.0}};
+  TargetMotion target(p, 0);
+  target.set(3.0, Eigen::Vector3d(1, 2, 3), Eigen::Vector3d(0, 1, 0));  // placed ahead of time
+  for (int i = 1; i <= 2000; ++i) target.advance(i * 1e-3);
+  EXPECT_LT((target.position(2.0) - Eigen::Vector3d(1, 1, 3)).norm(), 1e-12);  // the script's step is gone
+  TargetMotionParams bad = p;
+  bad.motion.push_back({0.5, TargetMotionEntry::Kind::kVelocity, Eigen::Vector3d::Zero(), 0.0});
+  EXPECT_NE(bad.validate().find("motion[1]"), std::string::npos) << bad.validate();
+  bad = p;
+  bad.motion[0].ramp = -1.0;
+  EXPECT_NE(bad.validate().find("ramp"), std::string::npos);
+  bad = p;
+  bad.velocity_random_walk = std::nan("");
+  EXPECT_NE(bad.validate().find("velocity_random_walk"), std::string::npos);
+}
+
+TEST(SimWorld, TheTargetIsSeenByItsOwnMotionCaptureAtCaptureInstants) {
+  SimWorldParams p;
+  p.mocap.position_noise = 0.002;
+  p.target.position = Eigen::Vector3d(0, 0, 0.5);
+  p.target.velocity = Eigen::Vector3d(0, 1, 0);
+  SimWorld world(p);
+  world.resetHover(Eigen::Vector3d(0, 0, 3), 0.0);
+  world.setTargetMotion(p.target);
+  world.setRotorCommand(Eigen::Vector4d::Constant(p.vehicle.mass * p.vehicle.gravity / 4));
+  std::vector<MocapSample> seen;
+  for (int i = 0; i < 2000; ++i) {
+    const StepOutput out = world.step(1e-3);
+    seen.insert(seen.end(), out.target_mocap.begin(), out.target_mocap.end());
+  }
+  // 200 Hz for 2 s, released 8 ms after capture: the capture instants from 0 to 1.992 s.
+  ASSERT_EQ(seen.size(), 399u);
+  std::vector<double> error;
+  for (size_t k = 0; k < seen.size(); ++k) {
+    EXPECT_NEAR(seen[k].stamp, k * 0.005, 1e-12);
+    const Eigen::Vector3d truth = p.target.position + p.target.velocity * seen[k].stamp;
+    error.push_back((seen[k].position - truth).y());
+  }
+  const double mean = std::accumulate(error.begin(), error.end(), 0.0) / error.size();
+  double var = 0.0;
+  for (double e : error) var += (e - mean) * (e - mean);
+  EXPECT_NEAR(std::sqrt(var / error.size()), 0.002, 0.0004);  // the mocap's noise, about the capture-instant truth
+  EXPECT_LT(std::abs(mean), 0.0005);
 }
 
 TEST(RadioLink, DelaysDropsAndRateLimitMatchTheirParameters) {

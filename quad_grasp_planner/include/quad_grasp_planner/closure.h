@@ -48,6 +48,10 @@ class ClosureTrajectory {
   std::string create(const VehicleParams& vehicle, const ClosureParams& params,
                      const Eigen::Vector3d& target_position, const Eigen::Vector3d& target_velocity);
 
+  // The same closure around a target elsewhere at t_g (the rotor forces do not change: the closure
+  // translates with the target).
+  void moveTarget(const Eigen::Vector3d& target_position) { target_position_ = target_position; }
+
   // Picks the 2 pi branch of the yaw so that yaw(0) is nearest to reference [rad].
   void setYawReference(double reference);
 

@@ -30,6 +30,15 @@ const char* toString(ClassChoice choice);
 // "" and "auto" -> kAuto, "horizontal", "vertical"; false otherwise.
 bool parseClassChoice(const std::string& name, ClassChoice* out);
 
+// What a request's target state describes (PlanGrasp's `meeting`): kFixed, the target at the grasp
+// instant t_g wherever that falls (the thesis' meaning: the meeting point is given); kFree, the target
+// at the request's t = 0, moving at constant velocity, so that the planner also chooses t_g and with it
+// the meeting point r_T(t_g) = r_T(0) + v_T t_g.
+enum class Meeting { kFixed, kFree };
+const char* toString(Meeting meeting);
+// "" and "fixed" -> kFixed, "free"; false otherwise.
+bool parseMeeting(const std::string& name, Meeting* out);
+
 // Why a search stopped.
 enum class StopReason { kDone, kConverged, kEvaluationLimit, kTimeBudget, kRoundoff, kOptimiserError };
 const char* toString(StopReason reason);
@@ -63,8 +72,9 @@ struct PlannerOptions {
 struct PlanRequest {
   FlatBoundary initial;
   FlatBoundary final;
-  Eigen::Vector3d target_position = Eigen::Vector3d::Zero();  // at t_g [m]
+  Eigen::Vector3d target_position = Eigen::Vector3d::Zero();  // at t_g (kFixed) or at t = 0 (kFree) [m]
   Eigen::Vector3d target_velocity = Eigen::Vector3d::Zero();  // [m/s]
+  Meeting meeting = Meeting::kFixed;
   ClassChoice closure_class = ClassChoice::kAuto;
   PlanMode mode = PlanMode::kGlobal;
   ClosureParams guess;                 // local / fixed
@@ -82,7 +92,9 @@ struct PlanResult {
   bool success = false;
   std::string message;  // what was done, or why it failed
   ClosureParams closure;
-  double approach_duration = 0.0;  // T_i [s]
+  double approach_duration = 0.0;  // T_i [s] (= t_g)
+  Eigen::Vector3d meeting_point = Eigen::Vector3d::Zero();  // the target at t_g [m]
+  Meeting meeting = Meeting::kFixed;  // as requested
   double grasp_duration = 0.0;     // T_g [s]
   double depart_duration = 0.0;    // T_f [s]
   double totalDuration() const { return approach_duration + grasp_duration + depart_duration; }

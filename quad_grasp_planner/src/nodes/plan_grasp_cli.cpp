@@ -1,6 +1,7 @@
 // plan_grasp CLI: plans a scenario file (DESIGN.md section 3) without a ROS master.
 //   rosrun quad_grasp_planner plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json]
 //          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg] [--extra K]
+//          [--meeting fixed|free]  (overrides the scenario's target.meeting)
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
 // scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file
@@ -19,14 +20,14 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--meeting fixed|free]\n");
   return 2;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario, out, vehicle_path;
+  std::string scenario, out, vehicle_path, meeting;
   double budget = 1.0, margin = 0.0, payload = 0.0;
   int extra = 0;
   for (int i = 1; i < argc; ++i) {
@@ -36,6 +37,8 @@ int main(int argc, char** argv) {
       vehicle_path = argv[++i];
     } else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) {
       extra = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--meeting") && i + 1 < argc) {
+      meeting = argv[++i];
     } else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) {
       budget = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) {
@@ -48,7 +51,9 @@ int main(int argc, char** argv) {
       scenario = argv[i];
     }
   }
-  if (scenario.empty() || !(budget > 0.0) || extra < 0 || extra > qgp::TransferTrajectory::kMaxExtraControlPoints) {
+  qgp::Meeting meeting_choice = qgp::Meeting::kFixed;
+  if (scenario.empty() || !(budget > 0.0) || extra < 0 || extra > qgp::TransferTrajectory::kMaxExtraControlPoints ||
+      !qgp::parseMeeting(meeting, &meeting_choice)) {
     return usage();
   }
   std::string why;
@@ -86,15 +91,18 @@ int main(int argc, char** argv) {
     qgp::setPayload(payload, &grasps[i]);
     qgp::PlanRequest req = grasps[i].request;
     if (grasps[i].chained) req.initial = previous_end;
+    if (!meeting.empty()) req.meeting = meeting_choice;
     const qgp::PlanResult plan = planner.plan(req);
     if (!plan.success) {
       std::printf("grasp %zu: FAILED after %.1f ms: %s\n", i + 1, 1e3 * plan.planning_time, plan.message.c_str());
       return 1;
     }
-    std::printf("grasp %zu: %s closure (zeta %.3f, xi %.3f, xi_dot %.3f, direction %+d), t_g = %.3f s, "
-                "T_g = %.3f s, total %.3f s, planning %.1f ms, max rotor-limit violation %.2e N\n",
+    std::printf("grasp %zu: %s closure (zeta %.3f, xi %.3f, xi_dot %.3f, direction %+d), %s meeting at "
+                "(%.3f, %.3f, %.3f), t_g = %.3f s, T_g = %.3f s, total %.3f s, planning %.1f ms, max rotor-limit "
+                "violation %.2e N\n",
                 i + 1, qgp::toString(plan.closure.closure_class), plan.closure.zeta, plan.closure.xi,
-                plan.closure.xi_rate, plan.closure.direction, plan.graspTime(), plan.grasp_duration,
+                plan.closure.xi_rate, plan.closure.direction, qgp::toString(plan.meeting), plan.meeting_point.x(),
+                plan.meeting_point.y(), plan.meeting_point.z(), plan.graspTime(), plan.grasp_duration,
                 plan.totalDuration(), 1e3 * plan.planning_time, plan.max_violation);
     if (!out.empty()) {
       std::string path = out;

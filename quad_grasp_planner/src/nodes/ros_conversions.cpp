@@ -71,6 +71,10 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
     *why = "unknown mode '" + msg.mode + "' (expected global, local or fixed)";
     return false;
   }
+  if (!parseMeeting(msg.meeting, &r->meeting)) {
+    *why = "unknown meeting '" + msg.meeting + "' (expected fixed or free)";
+    return false;
+  }
   r->min_grasp_duration = msg.min_grasp_duration;
   r->sample_period = msg.sample_period;
   r->approach_payload_mass = msg.approach_payload_mass;

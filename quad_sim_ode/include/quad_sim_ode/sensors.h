@@ -1,6 +1,6 @@
 // Sensors and links of the lab, each with its rate, latency, noise and a seeded generator:
 // motion capture (Vicon), IMU (gyro + accelerometer with bias random walks), the radio link (XBee),
-// the gripper with its grasp rule, and a target moving at constant velocity. ROS-free.
+// the gripper with its grasp rule. The target's motion is target_motion.h. ROS-free.
 #pragma once
 
 #include <Eigen/Core>
@@ -162,23 +162,6 @@ class RadioLink {
   double latency_sum_ = 0.0;
   long sent_ = 0, dropped_ = 0, overwritten_ = 0, delivered_ = 0;
   DelayLine<T> line_;
-};
-
-// A target moving at constant velocity from a settable state.
-class Target {
- public:
-  void set(double time, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
-    time_ = time;
-    position_ = position;
-    velocity_ = velocity;
-  }
-  Eigen::Vector3d position(double t) const { return position_ + velocity_ * (t - time_); }
-  const Eigen::Vector3d& velocity() const { return velocity_; }
-
- private:
-  double time_ = 0.0;
-  Eigen::Vector3d position_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d velocity_ = Eigen::Vector3d::Zero();
 };
 
 struct GripperParams {

@@ -23,8 +23,8 @@ struct SimRunnerParams {
   double clock_rate = 0.0;           // /clock [Hz]; <= 0: every physics step
   Eigen::Vector3d initial_position = Eigen::Vector3d(0, 0, 1);  // hover start, world [m]
   double initial_yaw = 0.0;                                     // [rad]
-  Eigen::Vector3d target_position = Eigen::Vector3d(0, 0, 0.5); // target at t = 0, world [m]
-  Eigen::Vector3d target_velocity = Eigen::Vector3d::Zero();    // [m/s]
+  // The target from t = 0: state and optional motion script (a `meeting: free` scenario's `target`).
+  TargetMotionParams target;
 
   // Empty when usable, else which parameter and what it must be.
   std::string validate() const;

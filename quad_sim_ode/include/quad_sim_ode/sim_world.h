@@ -7,6 +7,7 @@
 
 #include "quad_sim_ode/quadrotor_sim.h"
 #include "quad_sim_ode/sensors.h"
+#include "quad_sim_ode/target_motion.h"
 
 namespace quad_sim_ode {
 
@@ -15,11 +16,16 @@ struct SimWorldParams {
   MocapParams mocap;
   ImuParams imu;
   GripperParams gripper;
-  unsigned seed = 0;  // seeds every noise source (mocap seed, imu seed + 1)
+  // The target's motion from t = 0 (SimRunnerParams::target replaces it when the runner starts).
+  TargetMotionParams target;
+  // Seeds every noise source: vehicle mocap seed, imu seed + 1, the target's random walk seed + 2 and
+  // its motion capture seed + 3 (the radio link's is the link node's).
+  unsigned seed = 0;
 };
 
 struct StepOutput {
-  std::vector<MocapSample> mocap;  // samples released during this step
+  std::vector<MocapSample> mocap;         // samples released during this step
+  std::vector<MocapSample> target_mocap;  // the target's, same model (its own seed)
   std::vector<ImuSample> imu;
   bool grasped = false;  // the grasp succeeded on this step
   std::optional<double> touchdown_speed;  // the vehicle touched the ground on this step, this fast [m/s]
@@ -33,8 +39,11 @@ class SimWorld {
   void setRotorCommand(const Eigen::Vector4d& forces) { quad_.setRotorCommand(forces); }
   void closeGripper() { gripper_.close(quad_.time()); }
   void openGripper();
-  // The target is at `position` at time `time` and moves at `velocity` (ignored while held).
+  // The target is at `position` at time `time` and moves at `velocity` from then on, whatever its
+  // script said (ignored while held).
   void setTarget(double time, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity);
+  // The target moves on its own from now (its state at t = 0, its script, its random walk).
+  void setTargetMotion(const TargetMotionParams& motion);
 
   StepOutput step(double dt);
 
@@ -48,6 +57,7 @@ class SimWorld {
   SimWorldParams params_;
   QuadrotorSim quad_;
   MocapSensor mocap_;
+  MocapSensor target_mocap_;
   ImuSensor imu_;
   // The accelerometer reads the mean specific force since its last sample (as a real one, low-passed
   // before it is sampled, does): it sees a touchdown's velocity step, which an instantaneous sample
@@ -55,7 +65,7 @@ class SimWorld {
   Eigen::Vector3d velocity_change_ = Eigen::Vector3d::Zero();  // world [m/s]
   double since_sample_ = 0.0;                                  // [s]
   Gripper gripper_;
-  Target target_;
+  TargetMotion target_;
 };
 
 }  // namespace quad_sim_ode

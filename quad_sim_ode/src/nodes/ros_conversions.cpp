@@ -156,9 +156,53 @@ std::vector<std::string> warnUnknownSimKeys(const ros::NodeHandle& pnh) {
 
 namespace {
 
-// The initial state of a scenario map (DESIGN.md section 3) at `param`: its first grasp's `initial`.
-bool scenarioInitialState(const ros::NodeHandle& nh, const std::string& param, double wait, Eigen::Vector3d* position,
-                          double* yaw, std::string* why) {
+double number(XmlRpc::XmlRpcValue& v) {
+  if (v.getType() == XmlRpc::XmlRpcValue::TypeInt) return double(int(v));
+  return double(v);  // throws XmlRpcException for anything but a number
+}
+
+Eigen::Vector3d vector3(XmlRpc::XmlRpcValue& v) {
+  if (v.getType() != XmlRpc::XmlRpcValue::TypeArray || v.size() != 3) throw XmlRpc::XmlRpcException("not a list of 3 numbers");
+  return Eigen::Vector3d(number(v[0]), number(v[1]), number(v[2]));
+}
+
+// A `meeting: free` target: where it is at t = 0 and what it does on its own (DESIGN.md section 3, the
+// README's "Moving targets"). A `fixed` one (the thesis') is placed by the mission through ~set_target.
+void scenarioTarget(XmlRpc::XmlRpcValue& target, TargetMotionParams* out) {
+  TargetMotionParams m;
+  m.position = vector3(target["position"]);
+  if (target.hasMember("velocity")) m.velocity = vector3(target["velocity"]);
+  if (target.hasMember("velocity_random_walk")) m.velocity_random_walk = number(target["velocity_random_walk"]);
+  if (target.hasMember("motion")) {
+    XmlRpc::XmlRpcValue& motion = target["motion"];
+    if (motion.getType() != XmlRpc::XmlRpcValue::TypeArray) throw XmlRpc::XmlRpcException("motion must be a list");
+    for (int i = 0; i < motion.size(); ++i) {
+      XmlRpc::XmlRpcValue& e = motion[i];
+      const std::string at = "motion[" + std::to_string(i) + "]: ";
+      TargetMotionEntry entry;
+      if (!e.hasMember("at")) throw XmlRpc::XmlRpcException(at + "needs 'at'");
+      entry.at = number(e["at"]);
+      if (e.hasMember("velocity") == e.hasMember("acceleration")) {
+        throw XmlRpc::XmlRpcException(at + "needs exactly one of 'velocity' and 'acceleration'");
+      }
+      if (e.hasMember("velocity")) {
+        entry.kind = TargetMotionEntry::Kind::kVelocity;
+        entry.value = vector3(e["velocity"]);
+        if (e.hasMember("ramp")) entry.ramp = number(e["ramp"]);
+      } else {
+        entry.kind = TargetMotionEntry::Kind::kAcceleration;
+        entry.value = vector3(e["acceleration"]);
+      }
+      m.motion.push_back(entry);
+    }
+  }
+  *out = m;
+}
+
+// The initial state of a scenario map (DESIGN.md section 3) at `param`: its first grasp's `initial`,
+// and its target when that moves on its own (`meeting: free`).
+bool scenarioInitialState(const ros::NodeHandle& nh, const std::string& param, double wait, SimRunnerParams* p,
+                          std::string* why) {
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wait);
   if (!nh.hasParam(param)) {
     ROS_INFO("quad_sim: waiting up to %.0f s for the scenario at %s (the mission's launch loads it)", wait, param.c_str());
@@ -169,16 +213,18 @@ bool scenarioInitialState(const ros::NodeHandle& nh, const std::string& param, d
     *why = "no scenario map at " + param;
     return false;
   }
+  std::string part = "initial position/yaw";
   try {
     XmlRpc::XmlRpcValue entry = scenario.hasMember("grasps") ? scenario["grasps"][0] : scenario;
-    XmlRpc::XmlRpcValue& p = entry["initial"]["position"];
-    const auto number = [](XmlRpc::XmlRpcValue& v) {
-      return v.getType() == XmlRpc::XmlRpcValue::TypeInt ? double(int(v)) : double(v);
-    };
-    *position = Eigen::Vector3d(number(p[0]), number(p[1]), number(p[2]));
-    if (entry["initial"].hasMember("yaw")) *yaw = number(entry["initial"]["yaw"]);
+    p->initial_position = vector3(entry["initial"]["position"]);
+    if (entry["initial"].hasMember("yaw")) p->initial_yaw = number(entry["initial"]["yaw"]);
+    part = "target";
+    if (entry.hasMember("target") && entry["target"].hasMember("meeting") &&
+        std::string(entry["target"]["meeting"]) == "free") {
+      scenarioTarget(entry["target"], &p->target);
+    }
   } catch (const XmlRpc::XmlRpcException& e) {
-    *why = "scenario at " + param + " has no usable initial position/yaw: " + e.getMessage();
+    *why = "scenario at " + param + " has no usable " + part + ": " + e.getMessage();
     return false;
   }
   return true;
@@ -205,8 +251,8 @@ bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, 
   }
   if ((pnh.hasParam("lockstep") && !pnh.getParam("lockstep", p.lockstep)) ||
       !quad_grasp_planner::readVector3(pnh, "initial_position", &p.initial_position, why) ||
-      !quad_grasp_planner::readVector3(pnh, "target/position", &p.target_position, why) ||
-      !quad_grasp_planner::readVector3(pnh, "target/velocity", &p.target_velocity, why)) {
+      !quad_grasp_planner::readVector3(pnh, "target/position", &p.target.position, why) ||
+      !quad_grasp_planner::readVector3(pnh, "target/velocity", &p.target.velocity, why)) {
     if (why->empty()) *why = pnh.resolveName("lockstep") + " must be a boolean";
     return false;
   }
@@ -216,7 +262,7 @@ bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, 
     return false;
   }
   if (!scenario_param.empty() &&
-      !scenarioInitialState(nh, scenario_param, scenario_wait, &p.initial_position, &p.initial_yaw, why)) {
+      !scenarioInitialState(nh, scenario_param, scenario_wait, &p, why)) {
     return false;
   }
   const std::string invalid = p.validate();

@@ -46,6 +46,7 @@ SimTopics::SimTopics(ros::NodeHandle& nh, const SimFrames& frames, const SimWorl
       imu_(nh.advertise<sensor_msgs::Imu>("imu", 50)),
       odom_(nh.advertise<nav_msgs::Odometry>("ground_truth/odom", 50)),
       target_(nh.advertise<nav_msgs::Odometry>("target/odom", 50)),
+      target_mocap_(nh.advertise<geometry_msgs::PoseStamped>("target/mocap/pose", 50)),
       gripper_(nh.advertise<quad_grasp_msgs::GripperState>("gripper/state", 10, true)),
       touchdown_(nh.advertise<geometry_msgs::Vector3Stamped>("sim/touchdown", 10, true)) {
   static_tf_.sendTransform(
@@ -62,6 +63,7 @@ void SimTopics::publish(const SimTick& tick, const SimWorld& world) {
   const double t = tick.time;
   if (tick.clock) publishClock(t);
   for (const MocapSample& s : tick.sensors.mocap) mocap_.publish(toPoseMsg(s, frames_.world));
+  for (const MocapSample& s : tick.sensors.target_mocap) target_mocap_.publish(toPoseMsg(s, frames_.world));
   for (const ImuSample& s : tick.sensors.imu) imu_.publish(toImuMsg(s, frames_.body, imu_params_));
   if (tick.odometry) {
     const SimState& s = world.quad().state();

@@ -18,7 +18,8 @@ struct SimFrames {
 
 class SimTopics {
  public:
-  // Advertises /clock, mocap/pose, imu, ground_truth/odom, target/odom, gripper/state (latched),
+  // Advertises /clock, mocap/pose, imu, ground_truth/odom, target/odom, target/mocap/pose (the target
+  // seen by the same motion capture, its own seed), gripper/state (latched),
   // sim/touchdown (geometry_msgs/Vector3Stamped, latched: z = the vertical velocity of the point that
   // touched the ground, at the instant it did [m/s]) and tf,
   // and sends the static body -> gripper transform.
@@ -30,7 +31,7 @@ class SimTopics {
  private:
   SimFrames frames_;
   ImuParams imu_params_;
-  ros::Publisher clock_, mocap_, imu_, odom_, target_, gripper_, touchdown_;
+  ros::Publisher clock_, mocap_, imu_, odom_, target_, target_mocap_, gripper_, touchdown_;
   tf2_ros::TransformBroadcaster tf_;
   tf2_ros::StaticTransformBroadcaster static_tf_;
 };
