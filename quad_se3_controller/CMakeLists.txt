@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp geometry_msgs sensor_msgs quad_grasp_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp geometry_msgs sensor_msgs nav_msgs quad_grasp_msgs)
 find_package(quad_grasp_planner REQUIRED)
 find_package(Eigen3 REQUIRED)
 # Of the planner's libraries the controller links the vehicle model and flat map, and their ROS
@@ -17,13 +17,13 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES quad_se3_controller_core quad_se3_controller_ros
-  CATKIN_DEPENDS roscpp geometry_msgs sensor_msgs quad_grasp_msgs quad_grasp_planner
+  CATKIN_DEPENDS roscpp geometry_msgs sensor_msgs nav_msgs quad_grasp_msgs quad_grasp_planner
   DEPENDS EIGEN3
 )
 
 # ---- ROS-free core (reuses the planner's geometry and flat map)
 add_library(quad_se3_controller_core src/se3_controller.cpp src/onboard_controller.cpp src/reference_trajectory.cpp
-  src/base_station.cpp)
+  src/base_station.cpp src/target_estimator.cpp)
 target_include_directories(quad_se3_controller_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${quad_grasp_planner_INCLUDE_DIRS})
 target_link_libraries(quad_se3_controller_core PUBLIC ${quad_grasp_planner_MODEL_LIBRARIES})
 
@@ -32,7 +32,7 @@ add_library(quad_se3_controller_ros src/nodes/ros_conversions.cpp)
 target_include_directories(quad_se3_controller_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(quad_se3_controller_ros PUBLIC quad_se3_controller_core ${quad_grasp_planner_MODEL_ROS_LIBRARIES} ${catkin_LIBRARIES})
 add_dependencies(quad_se3_controller_ros ${catkin_EXPORTED_TARGETS})
-foreach(node base_station onboard_attitude)
+foreach(node base_station onboard_attitude target_tracker)
   add_executable(${node} src/nodes/${node}.cpp)
   target_link_libraries(${node} quad_se3_controller_ros)
 endforeach()
@@ -40,6 +40,8 @@ endforeach()
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_controller_core test/test_se3_controller.cpp)
   target_link_libraries(test_controller_core quad_se3_controller_core gtest_main)
+  catkin_add_gtest(test_target_estimator test/test_target_estimator.cpp)
+  target_link_libraries(test_target_estimator quad_se3_controller_core gtest_main)
   catkin_add_gtest(test_base_station test/test_base_station.cpp)
   target_link_libraries(test_base_station quad_se3_controller_core gtest_main)
   # The vehicle side carries no planner: neither node links NLopt.

@@ -10,6 +10,7 @@
   <depend>roscpp</depend>
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
+  <depend>nav_msgs</depend>
   <depend>quad_grasp_msgs</depend>
   <depend>quad_grasp_planner</depend>
   <depend>eigen</depend>

@@ -44,3 +44,12 @@ believed_payload_mass: 0.02  # the mass of a held target the controller believes
                            # gripper/target_mass): its weight and
                            # gravity moment are fed forward while the gripper reports holding, and the
                            # mission plans the loaded legs (pick departures, place approaches) for it
+
+# target_tracker (/target/mocap/pose -> /target/estimate): constant-velocity Kalman filter
+target_estimator:
+  position_noise: 0.001      # standard deviation of a motion-capture position, per axis [m] (sim.yaml's mocap)
+  acceleration_noise: 0.003  # white-acceleration spectral density [m^2/s^3]: larger follows velocity changes
+                             # faster and is noisier (0.003: 12 mm/s per axis, settled 0.2 s after a 1.5 m/s^2 ramp)
+  initial_velocity_std: 2.0  # a new track's velocity uncertainty [m/s]
+  max_innovation: 0.5        # a pose farther than this from the prediction is rejected [m]
+  timeout: 0.2               # no accepted pose for this long: the target is lost, no plan is made from it [s]

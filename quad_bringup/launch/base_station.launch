@@ -1,5 +1,6 @@
-<!-- Base-station machine: the planner service (/plan_grasp) and the SE(3) base-station controller
-     (motion capture -> attitude commands over the radio link). -->
+<!-- Base-station machine: the planner service (/plan_grasp), the SE(3) base-station controller
+     (motion capture -> attitude commands over the radio link) and the target tracker
+     (/target/mocap/pose -> /target/estimate). -->
 <launch>
   <arg name="machine" default="localhost" doc="machine the base-station nodes run on (plain ROS multi-machine)"/>
   <arg name="planning_time_budget" default="1.0" doc="planner wall-clock budget per request [s]"/>
@@ -23,6 +24,9 @@
   <group ns="quad" if="$(arg controller)">
     <node machine="$(arg machine)" name="base_station" pkg="quad_se3_controller" type="base_station"
           output="screen" required="$(arg controller_required)">
+      <rosparam file="$(find quad_bringup)/config/controller.yaml" command="load"/>
+    </node>
+    <node machine="$(arg machine)" name="target_tracker" pkg="quad_se3_controller" type="target_tracker" output="screen">
       <rosparam file="$(find quad_bringup)/config/controller.yaml" command="load"/>
     </node>
   </group>

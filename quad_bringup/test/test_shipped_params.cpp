@@ -70,9 +70,9 @@ TEST(ShippedParams, TheSimulatorReadsEveryKeyOfSimYaml) {
   EXPECT_NEAR(world.vehicle.gripper_offset.norm(), v["gripper_radius"].as<double>(), 1e-12);
 }
 
-TEST(ShippedParams, BothControllerNodesReadEveryKeyOfControllerYaml) {
+TEST(ShippedParams, EveryControllerNodeReadsEveryKeyOfControllerYaml) {
   const YAML::Node y = file("config/controller.yaml");
-  for (const char* ns : {"/quad/base_station", "/quad/onboard_attitude"}) {
+  for (const char* ns : {"/quad/base_station", "/quad/onboard_attitude", "/quad/target_tracker"}) {
     SCOPED_TRACE(ns);
     const ros::NodeHandle pnh(ns);
     EXPECT_TRUE(quad_se3_controller::warnUnknownControllerKeys(pnh, "test").empty());
@@ -83,6 +83,11 @@ TEST(ShippedParams, BothControllerNodesReadEveryKeyOfControllerYaml) {
     ASSERT_TRUE(quad_se3_controller::loadGains(pnh, &gains, &why)) << why;
     ASSERT_TRUE(quad_se3_controller::loadBaseStationParams(pnh, &station, &why)) << why;
     ASSERT_TRUE(quad_se3_controller::loadOnboardParams(pnh, &onboard, &why)) << why;
+    quad_se3_controller::TargetEstimatorParams target;
+    ASSERT_TRUE(quad_se3_controller::loadTargetEstimatorParams(pnh, &target, &why)) << why;
+    EXPECT_DOUBLE_EQ(target.acceleration_noise, y["target_estimator"]["acceleration_noise"].as<double>());
+    EXPECT_DOUBLE_EQ(target.timeout, y["target_estimator"]["timeout"].as<double>());
+    EXPECT_DOUBLE_EQ(target.max_innovation, y["target_estimator"]["max_innovation"].as<double>());
     const std::vector<double> kp = y["kp"].as<std::vector<double>>(), kw = y["kw"].as<std::vector<double>>();
     EXPECT_DOUBLE_EQ(gains.kp.z(), kp[2]);
     EXPECT_DOUBLE_EQ(gains.kw.x(), kw[0]);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <quad_grasp_msgs/AttitudeCommand.h>
+#include <nav_msgs/Odometry.h>
 #include <quad_grasp_msgs/GraspTrajectory.h>
 #include <ros/node_handle.h>
 
@@ -12,6 +13,7 @@
 #include "quad_se3_controller/onboard_controller.h"
 #include "quad_se3_controller/reference_trajectory.h"
 #include "quad_se3_controller/se3_controller.h"
+#include "quad_se3_controller/target_estimator.h"
 
 namespace quad_se3_controller {
 
@@ -32,6 +34,15 @@ bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params
 // The onboard loop's parameters from its private namespace (defaults: OnboardParams); a key of the wrong
 // type or an invalid value fails with its name.
 bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::string* why);
+
+// The target tracker's parameters (target_estimator/* in its private namespace; defaults:
+// TargetEstimatorParams); a key of the wrong type or an invalid value fails with its name.
+bool loadTargetEstimatorParams(const ros::NodeHandle& pnh, TargetEstimatorParams* params, std::string* why);
+
+// The estimate as /target/estimate: position and velocity (world axes) with their per-axis variances on
+// the covariance diagonals (orientation: unknown, -1), stamped at the last accepted pose.
+nav_msgs::Odometry toOdometryMsg(const TargetEstimate& estimate, const std::string& frame_id,
+                                 const std::string& child_frame_id);
 
 // Private parameters that no part of the controller reads (quad_bringup/config/controller.yaml is loaded
 // into both nodes' namespaces, so either node knows the other's keys): a misspelled gain is reported, not

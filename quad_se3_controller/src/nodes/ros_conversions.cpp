@@ -134,6 +134,38 @@ bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params
          accept(p, "base station", params, why);
 }
 
+bool loadTargetEstimatorParams(const ros::NodeHandle& pnh, TargetEstimatorParams* params, std::string* why) {
+  TargetEstimatorParams p = *params;
+  return readNumbers(pnh,
+                     {{"target_estimator/position_noise", &p.position_noise},
+                      {"target_estimator/acceleration_noise", &p.acceleration_noise},
+                      {"target_estimator/initial_velocity_std", &p.initial_velocity_std},
+                      {"target_estimator/max_innovation", &p.max_innovation},
+                      {"target_estimator/timeout", &p.timeout}},
+                     why) &&
+         accept(p, "target estimator", params, why);
+}
+
+nav_msgs::Odometry toOdometryMsg(const TargetEstimate& e, const std::string& frame_id, const std::string& child_frame_id) {
+  nav_msgs::Odometry m;
+  m.header.stamp = ros::Time(e.stamp);
+  m.header.frame_id = frame_id;
+  m.child_frame_id = child_frame_id;  // axes parallel to frame_id's: the twist is in world axes
+  m.pose.pose.position.x = e.position.x();
+  m.pose.pose.position.y = e.position.y();
+  m.pose.pose.position.z = e.position.z();
+  m.pose.pose.orientation.w = 1.0;
+  m.twist.twist.linear.x = e.velocity.x();
+  m.twist.twist.linear.y = e.velocity.y();
+  m.twist.twist.linear.z = e.velocity.z();
+  for (int i = 0; i < 3; ++i) {
+    m.pose.covariance[7 * i] = e.position_variance(i);
+    m.twist.covariance[7 * i] = e.velocity_variance(i);
+  }
+  for (int i = 3; i < 6; ++i) m.pose.covariance[7 * i] = m.twist.covariance[7 * i] = -1.0;  // no orientation
+  return m;
+}
+
 bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::string* why) {
   OnboardParams p = *params;
   return readNumbers(pnh,
@@ -157,7 +189,10 @@ std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, c
       "believed_payload_mass", "closure_gain_scale", "closure_soft_lead", "snap_smoothing",
       // onboard
       "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "believed_motor_time_constant", "motor_lead_filter",
-      "accel_correction_gain", "failsafe_ground_height"};
+      "accel_correction_gain", "failsafe_ground_height",
+      // target tracker
+      "target_estimator/position_noise", "target_estimator/acceleration_noise", "target_estimator/initial_velocity_std",
+      "target_estimator/max_innovation", "target_estimator/timeout"};
   return quad_grasp_planner::warnUnknownKeys(pnh, known, node);
 }
 
