@@ -23,6 +23,8 @@ closure_gain_scale: 0.2    # K_p, K_v scale during the closure: with the gripper
 closure_soft_lead: 0.2     # the gains ramp down (smoothstep) over this time before t_g [s]; 0 = a step at t_g
 snap_smoothing: 0.02       # the reference's snap and yaw acceleration are central differences over +-this [s]:
                            # the transfers' snap steps at spline knots become ramps (0 = off)
+max_splice_position_jump: 0.001  # a re-plan in flight must start this close to the tracked reference [m]
+max_splice_velocity_jump: 0.01   # and this close in velocity [m/s]; else it is refused and the old plan flown
 
 # onboard_attitude
 command_timeout: 0.1       # failsafe after this without commands [s]

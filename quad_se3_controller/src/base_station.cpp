@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <iomanip>
+#include <sstream>
 
 #include "quad_grasp_planner/flat_map.h"
 
@@ -20,6 +22,8 @@ std::string BaseStationParams::validate() const {
   if (!(closure_gain_scale >= 0.0 && closure_gain_scale <= 1.0)) return "closure_gain_scale must be in [0, 1]";
   if (!(closure_soft_lead >= 0.0)) return "closure_soft_lead must be >= 0 s";
   if (!(snap_smoothing >= 0.0)) return "snap_smoothing must be >= 0 s";
+  if (!(max_splice_position_jump >= 0.0)) return "max_splice_position_jump must be >= 0 m";
+  if (!(max_splice_velocity_jump >= 0.0)) return "max_splice_velocity_jump must be >= 0 m/s";
   return "";
 }
 
@@ -67,25 +71,65 @@ std::string BaseStation::trajectoryReceived(double now, double start, const Refe
                                             double grasp_time, double grasp_duration) {
   if (trajectory.empty()) return "it has no points";
   if (!estimator_.initialised()) return "no motion-capture pose yet";
+  promoteSplice(now);
+  Plan plan{trajectory, start > 0.0 ? start : now, grasp_time, grasp_duration};
+  const bool splice = !trajectory_.empty() && start > 0.0 && plan.start >= trajectory_start_ &&
+                      plan.start <= trajectory_start_ + trajectory_.duration();
+  if (splice) {
+    std::ostringstream why;
+    if (plan.start <= now) {
+      why << "a splice at t = " << plan.start << " s, which has passed (now " << now << " s)";
+      return why.str();
+    }
+    const qgp::FlatOutput tracked = trajectory_.at(plan.start - trajectory_start_);
+    const qgp::FlatOutput& first = trajectory.front().flat;
+    const double dp = (first.position - tracked.position).norm(), dv = (first.velocity - tracked.velocity).norm();
+    if (dp > params_.max_splice_position_jump || dv > params_.max_splice_velocity_jump) {
+      why << std::fixed << std::setprecision(1) << "a splice at t = " << plan.start << " s that jumps " << 1e3 * dp
+          << " mm and " << 1e2 * dv
+          << " cm/s from the tracked reference (limits " << 1e3 * params_.max_splice_position_jump << " mm, "
+          << 1e2 * params_.max_splice_velocity_jump << " cm/s)";
+      return why.str();
+    }
+    pending_ = plan;
+    ++splices_;
+    return "";
+  }
   const double distance = (trajectory.front().flat.position - estimator_.position()).norm();
   if (distance > params_.max_start_distance) {
     return "it starts " + std::to_string(distance) + " m from the vehicle (limit " +
            std::to_string(params_.max_start_distance) + " m)";
   }
-  trajectory_ = trajectory;
-  trajectory_start_ = start > 0.0 ? start : now;
-  grasp_time_ = grasp_time;
-  grasp_duration_ = grasp_duration;
-  grasp_pending_ = grasp_duration > 0.0;
+  pending_.reset();
+  track(plan);
   return "";
 }
 
+void BaseStation::track(const Plan& plan) {
+  trajectory_ = plan.trajectory;
+  trajectory_start_ = plan.start;
+  grasp_time_ = plan.grasp_time;
+  grasp_duration_ = plan.grasp_duration;
+  grasp_pending_ = plan.grasp_duration > 0.0;
+}
+
+void BaseStation::promoteSplice(double now) {
+  if (!pending_ || now + params_.reference_lead < pending_->start - 1e-9) return;
+  track(*pending_);
+  pending_.reset();
+}
+
 std::optional<double> BaseStation::gripperActionTime() const {
+  if (pending_) {  // re-armed for the splice's grasp
+    if (!(pending_->grasp_duration > 0.0)) return std::nullopt;
+    return pending_->start + pending_->grasp_time;
+  }
   if (!grasp_pending_) return std::nullopt;
   return trajectory_start_ + grasp_time_;
 }
 
 std::optional<GripperAction> BaseStation::takeGripperAction(double now) {
+  promoteSplice(now);
   const std::optional<double> due = gripperActionTime();
   if (!due || now < *due - 1e-9) return std::nullopt;  // a timer set for the instant may round below it
   grasp_pending_ = false;
@@ -96,6 +140,7 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
   if (!estimator_.initialised() || !hold_) return std::nullopt;
   stale_ = now - last_mocap_arrival_ > params_.mocap_timeout;
   if (stale_) return std::nullopt;
+  promoteSplice(now);
   BaseStationOutput out;
   int phase = 0;
   qgp::FlatOutput ref = *hold_;

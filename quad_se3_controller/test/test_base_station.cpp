@@ -1,6 +1,6 @@
 // BaseStation (the base_station node's decisions), driven through sim time without a master:
 // hover where it first sees the vehicle, trajectory acceptance, the grasp instant, the closure gain
-// schedule, stale motion capture.
+// schedule, stale motion capture, splices of re-plans in flight.
 #include <gtest/gtest.h>
 
 #include "quad_se3_controller/base_station.h"
@@ -137,6 +137,62 @@ TEST(BaseStation, TracksFromTheStartInstantAndClosesTheGripperAtTheGraspInstant)
   EXPECT_EQ(station.takeGripperAction(6.6), GripperAction::kOpen);
   EXPECT_TRUE(station.gripperStateReceived(false));
   EXPECT_DOUBLE_EQ(station.payloadModel(), 0.0);
+}
+
+// A re-plan in flight: a trajectory starting within the tracked one, where the tracked reference is then.
+TEST(BaseStation, SwapsToASpliceAtItsInstantWithoutAStepAndReArmsTheGripper) {
+  BaseStationParams p = params();
+  p.mocap_timeout = 10.0;
+  p.reference_lead = 0.011;
+  BaseStation station(VehicleParams(), ControllerGains(), p);
+  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
+  ASSERT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
+  // At t = 3.2 s the tracked line is at x = 1.2: the re-plan starts there and grasps 1.5 s later.
+  ReferenceTrajectory replan = line(Eigen::Vector3d(1.2, 0, 1), 2.5);
+  ASSERT_EQ(station.trajectoryReceived(3.1, 3.2, replan, 1.5, 0.2), "");
+  EXPECT_TRUE(station.splicePending());
+  EXPECT_EQ(station.splices(), 1);
+  EXPECT_DOUBLE_EQ(*station.gripperActionTime(), 4.7) << "re-armed for the new grasp instant";
+  EXPECT_DOUBLE_EQ(station.trajectoryStart(), 3.2);
+  // Before the instant the old plan is flown; the reference runs on through the swap without a step.
+  const auto before = station.update(3.18);
+  EXPECT_NEAR(before->reference.flat.position.x(), 1.18 + 0.011, 1e-9);
+  const auto after = station.update(3.19);  // the reference instant 3.201 s has passed the splice
+  EXPECT_FALSE(station.splicePending());
+  EXPECT_NEAR(after->reference.time, 3.19 + 0.011 - 3.2, 1e-12);
+  EXPECT_NEAR(after->reference.flat.position.x(), 1.19 + 0.011, 1e-9);
+  EXPECT_FALSE(station.takeGripperAction(3.8)) << "the old grasp instant is gone";
+  EXPECT_EQ(station.takeGripperAction(4.7), GripperAction::kClose);
+}
+
+TEST(BaseStation, RefusesASpliceThatJumpsOrComesTooLateAndKeepsItsPlan) {
+  BaseStationParams p = params();
+  p.mocap_timeout = 10.0;
+  BaseStation station(VehicleParams(), ControllerGains(), p);
+  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
+  ASSERT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
+  // 2 mm off the tracked reference at its instant.
+  const std::string jump = station.trajectoryReceived(3.1, 3.2, line(Eigen::Vector3d(1.202, 0, 1), 2.5), 1.5, 0.2);
+  EXPECT_NE(jump.find("jumps 2.0"), std::string::npos) << jump;
+  // Where the reference is, at 1 m/s, but starting at 1.05 m/s.
+  ReferenceTrajectory fast = line(Eigen::Vector3d(1.2, 0, 1), 2.5);
+  std::vector<ReferenceSample> samples;
+  for (double t = 0.0; t <= 2.5 + 1e-12; t += 0.01) {
+    ReferenceSample s;
+    s.time = t;
+    s.flat.position = Eigen::Vector3d(1.2 + 1.05 * t, 0, 1);
+    s.flat.velocity = Eigen::Vector3d(1.05, 0, 0);
+    samples.push_back(s);
+  }
+  ASSERT_EQ(fast.set(samples), "");
+  EXPECT_NE(station.trajectoryReceived(3.1, 3.2, fast, 1.5, 0.2).find("and 5.0 cm/s"), std::string::npos);
+  // Its instant has passed by the time it arrives: dropped, not flown.
+  const std::string late = station.trajectoryReceived(3.25, 3.2, line(Eigen::Vector3d(1.2, 0, 1), 2.5), 1.5, 0.2);
+  EXPECT_NE(late.find("has passed"), std::string::npos) << late;
+  EXPECT_FALSE(station.splicePending());
+  EXPECT_EQ(station.splices(), 0);
+  EXPECT_DOUBLE_EQ(*station.gripperActionTime(), 4.0) << "the old plan's grasp instant stands";
+  EXPECT_NEAR(station.update(3.5)->reference.flat.position.x(), 1.5, 1e-9);
 }
 
 TEST(BaseStation, ClosureGainScaleRampsSmoothlyToTheClosureScaleAndBack) {

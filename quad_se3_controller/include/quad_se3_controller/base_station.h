@@ -29,6 +29,8 @@ struct BaseStationParams {
   double closure_gain_scale = 1.0;     // position-loop scale during the closure, [0, 1]
   double closure_soft_lead = 0.0;      // ramp to that scale over this time before t_g [s]; 0 = a step
   double snap_smoothing = 0.0;         // reference snap as central differences of jerk over +-h [s]
+  double max_splice_position_jump = 0.001;  // a re-plan must start this close to the tracked reference [m]
+  double max_splice_velocity_jump = 0.01;   // and its velocity this close [m/s]
 
   // Empty when usable, else which parameter and what it must be.
   std::string validate() const;
@@ -66,10 +68,16 @@ class BaseStation {
   double payloadModel() const { return controller_.payloadMass(); }
 
   // A trajectory starting at `start` [s] (<= 0: now). "" when accepted; else why it was refused (the
-  // current plan stays).
+  // current plan stays). One whose start falls within the trajectory being tracked is a splice (a
+  // re-plan in flight): `start` must be ahead of now, and the new trajectory must start where the tracked
+  // reference is then (within max_splice_position_jump and max_splice_velocity_jump). It takes over when
+  // the reference reaches `start`, so the command has no step, and the gripper is re-armed for its grasp.
   std::string trajectoryReceived(double now, double start, const ReferenceTrajectory& trajectory, double grasp_time,
                                  double grasp_duration);
-  double trajectoryStart() const { return trajectory_start_; }
+  // The start of the trajectory tracked, or of an accepted splice still waiting for its instant [s].
+  double trajectoryStart() const { return pending_ ? pending_->start : trajectory_start_; }
+  bool splicePending() const { return pending_.has_value(); }
+  long splices() const { return splices_; }
   // When the pending gripper action is due [s], if one is.
   std::optional<double> gripperActionTime() const;
   // The pending gripper action once `now` has reached its instant (it is then no longer pending).
@@ -89,8 +97,18 @@ class BaseStation {
   Eigen::Quaterniond attitude_ = Eigen::Quaterniond::Identity();
   double last_mocap_arrival_ = -1.0;
   std::optional<quad_grasp_planner::FlatOutput> hold_;
+  struct Plan {
+    ReferenceTrajectory trajectory;
+    double start = 0.0, grasp_time = 0.0, grasp_duration = 0.0;
+  };
+  // An accepted splice takes over once the reference instant (now + reference_lead) reaches its start.
+  void promoteSplice(double now);
+  void track(const Plan& plan);
+
   ReferenceTrajectory trajectory_;
   double trajectory_start_ = 0.0, grasp_time_ = 0.0, grasp_duration_ = 0.0;
+  std::optional<Plan> pending_;
+  long splices_ = 0;
   bool grasp_pending_ = false, holding_ = false, stale_ = false;
   uint32_t sequence_ = 0;
   double last_thrust_ = 0.0;

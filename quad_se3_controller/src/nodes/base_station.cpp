@@ -1,7 +1,7 @@
-// base_station: motion capture -> AttitudeCommand at ~rate (thesis ch. 9): a thin adapter of
-// quad_se3_controller::BaseStation (base_station.h), which decides what the vehicle does. Subscribes
-// `mocap/pose`, `gripper/state`, `trajectory` (GraspTrajectory, tracked from header.stamp; zero: on
-// receipt); publishes `attitude_cmd`, `reference` (TrackingReference) and `gripper/command`.
+// base_station: motion capture -> AttitudeCommand at ~rate (thesis ch. 9), a thin adapter of BaseStation
+// (base_station.h: what the vehicle does). Subscribes `mocap/pose`, `gripper/state`, `trajectory` (tracked
+// from header.stamp, 0: on receipt; within the tracked one: a splice); publishes `attitude_cmd`,
+// `reference` (TrackingReference) and `gripper/command` (re-armed by a splice).
 #include <geometry_msgs/PoseStamped.h>
 #include <quad_grasp_msgs/GraspTrajectory.h>
 #include <quad_grasp_msgs/GripperCommand.h>
@@ -67,8 +67,9 @@ int main(int argc, char** argv) {
           ROS_ERROR("base_station: refusing trajectory: %s", problem.c_str());
           return;
         }
-        ROS_INFO("base_station: tracking a %.3f s trajectory (%zu points) from t = %.3f s, grasp at +%.3f s",
-                 m->duration, m->points.size(), station.trajectoryStart(), m->grasp_time);
+        ROS_INFO("base_station: %s a %.3f s trajectory (%zu points) from t = %.3f s, grasp at +%.3f s",
+                 station.splicePending() ? "splice: switching to" : "tracking", m->duration, m->points.size(),
+                 station.trajectoryStart(), m->grasp_time);
         const std::optional<double> due = station.gripperActionTime();
         if (!due) return;
         grasp_timer = nh.createTimer(

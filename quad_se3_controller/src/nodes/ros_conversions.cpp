@@ -129,7 +129,9 @@ bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params
                       {"believed_payload_mass", &p.payload_mass},
                       {"closure_gain_scale", &p.closure_gain_scale},
                       {"closure_soft_lead", &p.closure_soft_lead},
-                      {"snap_smoothing", &p.snap_smoothing}},
+                      {"snap_smoothing", &p.snap_smoothing},
+                      {"max_splice_position_jump", &p.max_splice_position_jump},
+                      {"max_splice_velocity_jump", &p.max_splice_velocity_jump}},
                      why) &&
          accept(p, "base station", params, why);
 }
@@ -186,7 +188,8 @@ std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, c
       "kp", "kv", "ki", "kr", "kw", "integral_limit", "max_tilt", "min_thrust_ratio", "max_yaw_error",
       // base station
       "rate", "velocity_filter_alpha", "velocity_filter_beta", "max_start_distance", "mocap_timeout", "reference_lead",
-      "believed_payload_mass", "closure_gain_scale", "closure_soft_lead", "snap_smoothing",
+      "believed_payload_mass", "closure_gain_scale", "closure_soft_lead", "snap_smoothing", "max_splice_position_jump",
+      "max_splice_velocity_jump",
       // onboard
       "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "believed_motor_time_constant", "motor_lead_filter",
       "accel_correction_gain", "failsafe_ground_height",
