@@ -50,8 +50,9 @@ believed_payload_mass: 0.02  # the mass of a held target the controller believes
 # target_tracker (/target/mocap/pose -> /target/estimate): constant-velocity Kalman filter
 target_estimator:
   position_noise: 0.001      # standard deviation of a motion-capture position, per axis [m] (sim.yaml's mocap)
-  acceleration_noise: 0.003  # white-acceleration spectral density [m^2/s^3]: larger follows velocity changes
-                             # faster and is noisier (0.003: 12 mm/s per axis, settled 0.2 s after a 1.5 m/s^2 ramp)
+  acceleration_noise: 1.0e-4 # white-acceleration spectral density [m^2/s^3]: larger follows velocity changes
+                             # faster and is noisier (1e-4: 3.4 mm/s per axis, within 5 mm/s 0.4 s after a 0.2 s
+                             # ramp of 1.5 m/s^2; 0.003: 12 mm/s and 0.12 s)
   initial_velocity_std: 2.0  # a new track's velocity uncertainty [m/s]
   max_innovation: 0.5        # a pose farther than this from the prediction is rejected [m]
   timeout: 0.2               # no accepted pose for this long: the target is lost, no plan is made from it [s]

@@ -13,6 +13,9 @@
   <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner"/>
   <arg name="link_drop_probability" default="0.01"/>
   <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
+  <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>
+  <arg name="replan_rate" default="10.0" doc="re-plans per second while the approach is flown [Hz]"/>
+  <arg name="commit_time" default="0.3" doc="no re-plan within this of the grasp instant [s]"/>
 
   <param name="/use_sim_time" value="true"/>
   <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
@@ -38,6 +41,9 @@
     <arg name="scenario" value="$(arg scenario)"/>
     <arg name="bag" value="$(arg bag)"/>
     <arg name="mission_required" value="$(arg mission_required)"/>
+    <arg name="replan" value="$(arg replan)"/>
+    <arg name="replan_rate" value="$(arg replan_rate)"/>
+    <arg name="commit_time" value="$(arg commit_time)"/>
   </include>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" args="-d $(find quad_bringup)/config/grasp.rviz"/>

@@ -6,6 +6,9 @@
   <arg name="bag" default="$(optenv ROS_HOME /tmp)/grasp_demo.bag" doc="bag the mission records"/>
   <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
   <arg name="machine" default="localhost"/>
+  <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>
+  <arg name="replan_rate" default="10.0" doc="re-plans per second while the approach is flown [Hz]"/>
+  <arg name="commit_time" default="0.3" doc="no re-plan within this of the grasp instant [s]"/>
   <arg name="scenario_file" value="$(eval arg('scenario') if arg('scenario').endswith('.yaml') else find('quad_bringup') + '/scenarios/' + arg('scenario') + '.yaml')"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
@@ -15,5 +18,8 @@
         required="$(arg mission_required)">
     <param name="scenario_file" value="$(arg scenario_file)"/>
     <param name="bag" value="$(arg bag)"/>
+    <param name="replan" value="$(arg replan)"/>
+    <param name="replan_rate" value="$(arg replan_rate)"/>
+    <param name="commit_time" value="$(arg commit_time)"/>
   </node>
 </launch>

@@ -1,7 +1,11 @@
 #include "quad_bringup/mission.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+
+#include "quad_bringup/replanner.h"
 
 namespace quad_bringup {
 
@@ -9,6 +13,7 @@ namespace qgp = quad_grasp_planner;
 
 std::string MissionParams::validate() const {
   if (!(start_delay >= 0.0)) return "start_delay must be >= 0 s";
+  if (!(plan_ahead >= 0.0)) return "plan_ahead must be >= 0 s";
   if (!(settle_time >= 0.0)) return "settle_time must be >= 0 s";
   if (!(payload_mass >= 0.0)) return "payload_mass must be >= 0 kg";
   return "";
@@ -55,9 +60,21 @@ void Mission::flownPaths(std::vector<TimedPoint>* body, std::vector<TimedPoint>*
   for (size_t k = 0; k < body_.size(); ++k) gripper->push_back({body_[k].t, body_[k].value + attitude_[k] * r_g_b_});
 }
 
-void Mission::planned(double now, FlownPlan plan) {
+void Mission::targetTruth(double t, const Eigen::Vector3d& position) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  target_truth_.push_back({t, position});
+}
+
+void Mission::planned(double now, FlownPlan plan, double start) {
   plan_ = std::move(plan);
-  t0_ = now + params_.start_delay;
+  t0_ = start > 0.0 ? start : now + params_.start_delay;
+  flown_ = {{t0_, plan_}};
+}
+
+void Mission::spliced(double splice, FlownPlan plan) {
+  plan_ = std::move(plan);
+  t0_ = splice;
+  flown_.emplace_back(t0_, plan_);
 }
 
 GraspOutcome Mission::planningFailed(const std::string& why) {
@@ -72,33 +89,60 @@ GraspOutcome Mission::planningFailed(const std::string& why) {
   return o;
 }
 
-GraspOutcome Mission::finish() {
+GraspOutcome Mission::finish(const ReplanStats* replans) {
   const qgp::ScenarioGrasp& g = current();
   GraspOutcome o;
   o.grasp = index_ + 1;
   o.grasps = grasps_.size();
   o.place = g.place;
-  o.total_time = plan_.duration;
-  o.planning_time = plan_.planning_time;
+  const double maneuver_start = flown_.empty() ? t0_ : flown_.front().first;
   const double t_g = t0_ + plan_.grasp_time, t_end = t_g + plan_.grasp_duration, t_done = t0_ + plan_.duration;
+  o.total_time = t_done - maneuver_start;
+  o.planning_time = flown_.empty() ? plan_.planning_time : flown_.front().second.planning_time;
+  if (replans) {
+    o.replans = replans->spliced;
+    o.replans_dropped = replans->dropped;
+    o.replans_failed = replans->failed;
+    o.replan_rate = replans->rate();
+    std::vector<double> times = replans->planning_times;
+    if (!times.empty()) {
+      std::sort(times.begin(), times.end());
+      o.replan_time_median = times[times.size() / 2];
+      o.replan_time_max = times.back();
+    }
+    o.meeting_shift = replans->meeting_shift;
+  }
   std::vector<TimedPoint> body, gripper, target;
   flownPaths(&body, &gripper);
-  // The meeting point moves as planned (the carrier agrees): compare with the planned target.
-  for (const TimedPoint& p : plan_.target) target.push_back({t0_ + p.t, p.value});
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    target = target_truth_;
+  }
+  // A pick is measured against the target's ground truth; a place against where it was to put the target
+  // (the held target moves with the gripper), and so is a pick without ground truth in the closure window
+  // (the planned target path: the carrier agrees).
+  if (g.place || std::none_of(target.begin(), target.end(), [&](const TimedPoint& p) { return p.t >= t_g && p.t <= t_end; })) {
+    target.clear();
+    for (const TimedPoint& p : plan_.target) target.push_back({t0_ + p.t, p.value});
+  }
   {
     std::lock_guard<std::mutex> lock(mutex_);
     o.holding = holding_;
     // Each command holds until the next one.
     for (size_t k = 0; k + 1 < rotor_at_limit_.size(); ++k) {
       const auto& [t, at_limit] = rotor_at_limit_[k];
-      if (at_limit && t >= t0_ && t <= t_done) o.saturated_time += rotor_at_limit_[k + 1].first - t;
+      if (at_limit && t >= maneuver_start && t <= t_done) o.saturated_time += rotor_at_limit_[k + 1].first - t;
     }
   }
+  // The reference flown: each plan from its start until the next one's.
   std::vector<Eigen::Vector3d> flown, reference;
   for (const TimedPoint& p : body) {
-    if (p.t < t0_ || p.t > t_done) continue;
+    if (p.t < maneuver_start || p.t > t_done) continue;
+    size_t k = 0;
+    while (k + 1 < flown_.size() && flown_[k + 1].first <= p.t) ++k;
+    const auto& [start, plan] = flown_.empty() ? std::pair<double, FlownPlan>{t0_, plan_} : flown_[k];
     flown.push_back(p.value);
-    reference.push_back(plan_.body.at(p.t - t0_).position);
+    reference.push_back(plan.body.at(p.t - start).position);
   }
   o.max_closure_error = maxErrorInWindow(gripper, target, t_g, t_end);
   o.rms_tracking_error = rmsError(flown, reference);
@@ -116,8 +160,17 @@ GraspOutcome Mission::finish() {
                   "%.1f mm, rotors at a limit %.3f s, total %.3f s (t_g %.3f s, %s closure), planning %.1f ms",
                   o.grasp, o.grasps, g.place ? "place" : "pick", o.success ? "SUCCESS" : "FAILED",
                   o.holding ? "holding" : "not holding", 1e3 * o.max_closure_error, 1e3 * o.rms_tracking_error,
-                  1e3 * o.final_hover_error, o.saturated_time, plan_.duration, plan_.grasp_time,
+                  1e3 * o.final_hover_error, o.saturated_time, o.total_time, t_g - maneuver_start,
                   plan_.closure_class.c_str(), 1e3 * o.planning_time);
+    if (replans) {
+      char more[256];
+      std::snprintf(more, sizeof(more),
+                    ", %d re-plans at %.1f Hz (planner median %.1f ms, max %.1f ms; %d dropped, %d refused), meeting "
+                    "point moved %.1f mm",
+                    o.replans, o.replan_rate, 1e3 * o.replan_time_median, 1e3 * o.replan_time_max, o.replans_dropped,
+                    o.replans_failed, 1e3 * o.meeting_shift);
+      std::strncat(line, more, sizeof(line) - std::strlen(line) - 1);
+    }
   } else {
     std::snprintf(line, sizeof(line), "grasp %zu/%zu [%s]: FAILED (%s), %s", o.grasp, o.grasps,
                   g.place ? "place" : "pick", o.holding ? "holding" : "not holding", missing.c_str());

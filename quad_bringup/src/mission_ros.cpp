@@ -12,6 +12,8 @@
 #include <sensor_msgs/Imu.h>
 #include <tf2_msgs/TFMessage.h>
 
+#include <quad_grasp_msgs/SetTarget.h>
+
 #include "quad_bringup/rviz_markers.h"
 #include "quad_grasp_planner/ros_conversions.h"
 
@@ -19,7 +21,8 @@ namespace quad_bringup {
 
 namespace qgm = quad_grasp_msgs;
 
-void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, std::atomic<bool>* controller_ready) {
+void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Replanner* replanner,
+                   std::atomic<bool>* controller_ready) {
   bag->record<nav_msgs::Odometry>(nh, "/quad/ground_truth/odom", [mission](const nav_msgs::Odometry& m) {
     const auto& o = m.pose.pose.orientation;
     mission->groundTruth(m.header.stamp.toSec(), quad_grasp_planner::toEigen(m.pose.pose.position),
@@ -32,7 +35,21 @@ void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, std:
   bag->record<qgm::RotorCommand>(nh, "/quad/rotor_cmd", [mission](const qgm::RotorCommand& m) {
     mission->rotorCommand(m.header.stamp.toSec(), Eigen::Vector4d(m.forces[0], m.forces[1], m.forces[2], m.forces[3]));
   });
-  bag->record<nav_msgs::Odometry>(nh, "/target/odom");
+  bag->record<nav_msgs::Odometry>(nh, "/target/odom", [mission](const nav_msgs::Odometry& m) {
+    mission->targetTruth(m.header.stamp.toSec(), quad_grasp_planner::toEigen(m.pose.pose.position));
+  });
+  bag->record<nav_msgs::Odometry>(nh, "/target/estimate", [replanner](const nav_msgs::Odometry& m) {
+    const auto& v = m.twist.twist.linear;
+    TargetObservation e;
+    e.stamp = m.header.stamp.toSec();
+    e.position = quad_grasp_planner::toEigen(m.pose.pose.position);
+    e.velocity = Eigen::Vector3d(v.x, v.y, v.z);
+    e.position_variance = m.pose.covariance[0] + m.pose.covariance[7] + m.pose.covariance[14];
+    e.velocity_variance = m.twist.covariance[0] + m.twist.covariance[7] + m.twist.covariance[14];
+    const std::string rejected = replanner->estimateReceived(e);
+    if (!rejected.empty()) ROS_WARN_THROTTLE(1.0, "mission: rejected %s", rejected.c_str());
+  });
+  bag->record<geometry_msgs::PoseStamped>(nh, "/target/mocap/pose");
   bag->record<geometry_msgs::PoseStamped>(nh, "/quad/mocap/pose");
   bag->record<sensor_msgs::Imu>(nh, "/quad/imu");
   for (const char* topic : {"/quad/attitude_cmd", "/quad/onboard/attitude_cmd"}) bag->record<qgm::AttitudeCommand>(nh, topic);
@@ -83,6 +100,131 @@ void MissionViews::publishFlown(const Mission& mission) {
   flown_gripper_pub_.publish(flown_gripper);
   bag_.writeLatched("/mission/flown_path", ros::Time::now(), flown);
   bag_.writeLatched("/mission/flown_gripper_path", ros::Time::now(), flown_gripper);
+}
+
+}  // namespace quad_bringup
+
+namespace quad_bringup {
+
+namespace qgp = quad_grasp_planner;
+
+MissionFlight::MissionFlight(ros::NodeHandle& nh, BagRecorder& bag, MissionViews& views, Mission& mission,
+                             Replanner& replanner, const MissionNodeParams& config)
+    : bag_(bag),
+      views_(views),
+      mission_(mission),
+      replanner_(replanner),
+      config_(config),
+      planner_(nh.serviceClient<qgm::PlanGrasp>("/plan_grasp")),
+      set_target_(nh.serviceClient<qgm::SetTarget>("/quad/sim/set_target")),
+      trajectory_(nh.advertise<qgm::GraspTrajectory>("/quad/trajectory", 1, true)) {}
+
+bool MissionFlight::waitForServices(double timeout) {
+  return waitFor([&] { return planner_.exists() && set_target_.exists(); }, timeout, "/plan_grasp and /quad/sim/set_target");
+}
+
+std::string MissionFlight::plan(const qgp::PlanRequest& request, qgm::PlanGrasp::Response* response, FlownPlan* flown) {
+  qgm::PlanGrasp srv;
+  srv.request = toMsg(request);
+  if (!planner_.call(srv)) return "service call failed";
+  *response = srv.response;
+  if (!srv.response.success) return srv.response.message;
+  return fromMsg(srv.response, flown);
+}
+
+bool MissionFlight::fly(GraspOutcome* outcome) {
+  const qgp::ScenarioGrasp& grasp = mission_.current();
+  qgp::PlanRequest request = mission_.request();
+  const bool free = request.meeting == qgp::Meeting::kFree && !grasp.place;
+  const double wait = config_.wait_timeout;
+  // A maneuver start in sim time: plan plan_ahead before it.
+  if (grasp.start_time > 0.0) {
+    const double plan_at = grasp.start_time - config_.mission.plan_ahead;
+    if (ros::Time::now().toSec() > plan_at) {
+      ROS_WARN("mission: start_time %.3f s is less than plan_ahead (%.3f s) ahead of now (t = %.3f s)",
+               grasp.start_time, config_.mission.plan_ahead, ros::Time::now().toSec());
+    }
+    if (!waitFor([&] { return ros::Time::now().toSec() >= plan_at; }, wait + plan_at, "the maneuver's start time")) return false;
+  }
+  double now = 0.0, start = 0.0;
+  qgm::PlanGrasp::Response response;
+  FlownPlan flown;
+  for (int attempt = 1;; ++attempt) {
+    now = ros::Time::now().toSec();
+    start = std::max(grasp.start_time, now + config_.mission.start_delay);
+    if (free) {
+      // The target where the estimate says it will be at the maneuver's start: never the scenario's numbers.
+      if (!waitFor([&] { return replanner_.estimate(ros::Time::now().toSec()).has_value(); }, wait, "a fresh /target/estimate")) {
+        *outcome = mission_.planningFailed("no fresh target estimate (/target/estimate)");
+        return true;
+      }
+      const TargetObservation target = *replanner_.estimate(ros::Time::now().toSec());
+      request.target_position = target.at(start);
+      request.target_velocity = target.velocity;
+    }
+    const std::string problem = plan(request, &response, &flown);
+    if (!problem.empty()) {
+      *outcome = mission_.planningFailed(problem);
+      return true;
+    }
+    // A plan for a free meeting must arrive before its start (its meeting is timed from it).
+    if (!free || ros::Time::now().toSec() < start || attempt == 3) break;
+    ROS_WARN("mission: the plan arrived at t = %.3f s, after its start %.3f s (planning %.0f ms): planning again",
+             ros::Time::now().toSec(), start, 1e3 * response.planning_time);
+  }
+  bag_.writeLatched("/mission/plan", ros::Time::now(), response);
+  views_.addPlan(response, mission_.index());
+  mission_.planned(now, flown, start);
+  qgm::GraspTrajectory traj = response.trajectory;
+  traj.header.stamp = ros::Time(mission_.startTime());
+  if (!grasp.place && !free) {
+    qgm::SetTarget st;  // the thesis' meeting: the carrier places the target to meet the plan
+    st.request.stamp = ros::Time(mission_.startTime() + traj.grasp_time);
+    st.request.position = qgp::toPointMsg(request.target_position);
+    st.request.velocity = qgp::toVector3Msg(request.target_velocity);
+    if (!set_target_.call(st) || !st.response.success) ROS_WARN("mission: could not place the target");
+  }
+  trajectory_.publish(traj);
+  if (free && config_.replan.enabled) replanner_.track(request, flown, mission_.startTime());
+  while (ros::ok() && ros::Time::now().toSec() < mission_.measureAt()) {
+    if (replanner_.tracking()) replan();
+    ros::WallDuration(0.002).sleep();
+  }
+  if (!ros::ok()) return false;
+  replanner_.stop();
+  *outcome = mission_.finish(free && config_.replan.enabled ? &replanner_.stats() : nullptr);
+  return true;
+}
+
+void MissionFlight::replan() {
+  double splice = 0.0;
+  std::optional<qgp::PlanRequest> request = replanner_.due(ros::Time::now().toSec(), &splice);
+  if (!request) return;
+  qgm::PlanGrasp::Response response;
+  FlownPlan flown;
+  std::string problem = plan(*request, &response, &flown);
+  double planning = response.planning_time;
+  if (!problem.empty() && request->mode == qgp::PlanMode::kFixed) {
+    request->mode = qgp::PlanMode::kLocal;  // the flown closure no longer works here: re-optimise it
+    problem = plan(*request, &response, &flown);
+    flown.planning_time += planning;  // the latency is both calls'
+  }
+  if (!problem.empty()) {
+    replanner_.refused();
+    ROS_WARN("mission: re-plan for a splice at t = %.3f s refused (%s): flying the last good plan", splice, problem.c_str());
+    return;
+  }
+  const std::string dropped = replanner_.answered(ros::Time::now().toSec(), splice, flown);
+  if (!dropped.empty()) {
+    ROS_WARN("mission: re-plan dropped: %s", dropped.c_str());
+    return;
+  }
+  qgm::GraspTrajectory traj = response.trajectory;
+  traj.header.stamp = ros::Time(splice);
+  trajectory_.publish(traj);
+  mission_.spliced(splice, flown);
+  bag_.writeLatched("/mission/replan", ros::Time::now(), response);
+  ROS_DEBUG("mission: re-plan spliced at t = %.3f s, grasp at t = %.3f s", splice, splice + flown.grasp_time);
 }
 
 }  // namespace quad_bringup

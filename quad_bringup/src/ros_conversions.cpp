@@ -16,6 +16,9 @@ quad_grasp_msgs::PlanGrasp::Request toMsg(const qgp::PlanRequest& r) {
   m.closure_class = qgp::toString(r.closure_class);
   m.mode = qgp::toString(r.mode);
   m.meeting = qgp::toString(r.meeting);
+  m.grasp_time_guess = r.grasp_time_guess;
+  m.depart_duration_guess = r.depart_duration_guess;
+  m.time_budget = r.time_budget;
   m.guess = qgp::toMsg(r.guess);
   m.min_grasp_duration = r.min_grasp_duration;
   m.sample_period = r.sample_period;
@@ -37,6 +40,13 @@ quad_grasp_msgs::MissionResult toMsg(const GraspOutcome& o) {
   m.saturated_time = o.saturated_time;
   m.total_time = o.total_time;
   m.planning_time = o.planning_time;
+  m.replans = o.replans;
+  m.replans_dropped = o.replans_dropped;
+  m.replans_failed = o.replans_failed;
+  m.replan_rate = o.replan_rate;
+  m.replan_time_median = o.replan_time_median;
+  m.replan_time_max = o.replan_time_max;
+  m.meeting_shift = o.meeting_shift;
   m.message = o.message;
   return m;
 }
@@ -51,7 +61,10 @@ std::string fromMsg(const quad_grasp_msgs::PlanGrasp::Response& response, FlownP
   plan->grasp_duration = traj.grasp_duration;
   plan->duration = traj.duration;
   plan->planning_time = response.planning_time;
+  plan->sample_period = traj.sample_period > 0.0 ? traj.sample_period : 0.01;
   plan->closure_class = response.closure.closure_class;
+  std::string why;
+  if (!qgp::fromMsg(response.closure, "", &plan->closure, &why)) return "its closure: " + why;
   return "";
 }
 
@@ -69,13 +82,32 @@ bool readString(const ros::NodeHandle& pnh, const char* name, std::string* value
 bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, MissionNodeParams* params,
                            std::string* why) {
   MissionNodeParams p = *params;
-  qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "settle_time", "wait_timeout", "controller_ns",
-                             "payload_mass"},
+  qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "plan_ahead", "settle_time", "wait_timeout", "controller_ns",
+                             "payload_mass", "replan", "replan_rate", "commit_time", "splice_lead", "replan_mode",
+                             "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift"},
                        "mission");
+  std::string replan_mode = qgp::toString(p.replan.mode);
+  if ((pnh.hasParam("replan") && !pnh.getParam("replan", p.replan.enabled)) ||
+      !readString(pnh, "replan_mode", &replan_mode, why) || !qgp::parsePlanMode(replan_mode, &p.replan.mode) ||
+      !qgp::readNumbers(pnh,
+                        {{"replan_rate", &p.replan.rate},
+                         {"commit_time", &p.replan.commit_time},
+                         {"splice_lead", &p.replan.splice_lead},
+                         {"max_estimate_age", &p.replan.max_estimate_age},
+                         {"max_estimate_jump", &p.replan.max_estimate_jump},
+                         {"replan_tolerance", &p.replan.replan_tolerance},
+                         {"replan_budget", &p.replan.replan_budget},
+                         {"max_grasp_shift", &p.replan.max_grasp_shift},
+                         {"replan_sigmas", &p.replan.replan_sigmas}},
+                        why)) {
+    if (why->empty()) *why = pnh.resolveName("replan") + " must be a boolean, " + pnh.resolveName("replan_mode") + " fixed or local";
+    return false;
+  }
   if (!readString(pnh, "scenario_file", &p.scenario_file, why) || !readString(pnh, "bag", &p.bag, why) ||
       !readString(pnh, "controller_ns", &p.controller_ns, why) ||
       !qgp::readNumbers(pnh,
                         {{"start_delay", &p.mission.start_delay},
+                         {"plan_ahead", &p.mission.plan_ahead},
                          {"settle_time", &p.mission.settle_time},
                          {"wait_timeout", &p.wait_timeout}},
                         why)) {
@@ -83,7 +115,11 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
   }
   // The payload the vehicle carries is the base station's belief unless the mission is told otherwise.
   const ros::NodeHandle controller(nh, p.controller_ns);
-  if (!qgp::readNumbers(controller, {{"believed_payload_mass", &p.mission.payload_mass}}, why) ||
+  if (!qgp::readNumbers(controller,
+                        {{"believed_payload_mass", &p.mission.payload_mass},
+                         {"max_splice_position_jump", &p.replan.max_splice_position_jump},
+                         {"max_splice_velocity_jump", &p.replan.max_splice_velocity_jump}},
+                        why) ||
       !qgp::readNumbers(pnh, {{"payload_mass", &p.mission.payload_mass}}, why)) {
     return false;
   }
@@ -96,6 +132,7 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
     return false;
   }
   *why = p.mission.validate();
+  if (why->empty()) *why = p.replan.validate();
   if (!why->empty()) return false;
   *params = p;
   return true;

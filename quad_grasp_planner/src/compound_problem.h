@@ -60,6 +60,11 @@ inline std::string meetMovingTarget(const PlanRequest& req, double warm, const A
     s << "free meeting: to the target's position at t_g = " << t << " s: " << why;
     return s.str();
   };
+  // No approach from the guess: from the target now, then from where it will be after 1, 2, 4, 8 s.
+  for (double from : {0.0, 1.0, 2.0, 4.0, 8.0}) {
+    if (!std::isnan(g0)) break;
+    g0 = g(t0 = from, approach);
+  }
   if (std::isnan(g0)) return failed(t0, approach->message);
   double t1 = t0 + g0, g1 = g0;  // a fixed-point step first
   bool converged = std::abs(g0) < tolerance;
@@ -129,7 +134,9 @@ class CompoundProblem {
         depart_vehicle_(depart_vehicle),
         options_(options),
         request_(request),
-        start_(start) {}
+        start_(start),
+        hint_approach_(std::max(0.0, request.grasp_time_guess)),
+        hint_depart_(std::max(0.0, request.depart_duration_guess)) {}
 
   bool outOfTime() const { return elapsed(start_) > options_.time_budget; }
   int evaluations() const { return evaluations_; }
@@ -165,7 +172,8 @@ class CompoundProblem {
       const TransferCheck check = [&](const TransferTrajectory& t) {
         return transferViolation(vehicle_, t, options_.transfer).value;
       };
-      meeting_failure = meetMovingTarget(request_, warm ? warm_approach_ : 0.0, search, check, &e.closure, &e.approach);
+      const double from = warm && warm_approach_ > 0.0 ? warm_approach_ : hint_approach_;
+      meeting_failure = meetMovingTarget(request_, from, search, check, &e.closure, &e.approach);
       if (!meeting_failure.empty()) e.approach.feasible = false;
     }
     const FlatBoundary grasp_start = FlatBoundary::fromFlatOutput(e.closure.evaluate(0.0));
@@ -176,7 +184,8 @@ class CompoundProblem {
       if (closure_violation <= 0.0 && meeting_failure.empty()) {
         e.depart = options_.thesis_reference
                        ? thesisMinTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer)
-                       : minTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer, warm ? warm_depart_ : 0.0);
+                       : minTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer,
+                                         warm ? warm_depart_ : hint_depart_);
       } else {
         e.approach.message = meeting_failure.empty() ? "not tried (the closure is infeasible)" : meeting_failure;
         if (e.approach.violation <= 0.0) e.approach.violation = closure_violation > 0.0 ? 0.0 : 1.0;
@@ -187,9 +196,9 @@ class CompoundProblem {
       e.depart = thesisMinTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer);
     } else {
       e.approach = minTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer,
-                                   warm ? warm_approach_ : 0.0);
+                                   warm ? warm_approach_ : hint_approach_);
       e.depart = minTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer,
-                                 warm ? warm_depart_ : 0.0);
+                                 warm ? warm_depart_ : hint_depart_);
     }
     e.cost = e.approach.duration + p.duration + e.depart.duration;
     e.violation = std::max({closure_violation, e.approach.feasible ? 0.0 : e.approach.violation,
@@ -252,6 +261,7 @@ class CompoundProblem {
   int evaluations_ = 0;
   double warm_approach_ = 0.0;
   double warm_depart_ = 0.0;
+  const double hint_approach_, hint_depart_;  // the request's warm starts, for a cold evaluation
   Evaluation best_;
   std::vector<PlanResult::Improvement> progress_;
   std::string last_failure_;

@@ -204,6 +204,13 @@ void restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
 }  // namespace
 
 PlanResult GraspPlanner::plan(const PlanRequest& req) const {
+  if (std::isfinite(req.time_budget) && req.time_budget > 0.0 && req.time_budget < options_.time_budget) {
+    PlannerOptions options = options_;
+    options.time_budget = req.time_budget;
+    PlanRequest r = req;
+    r.time_budget = 0.0;
+    return GraspPlanner(limits_, options).plan(r);
+  }
   // Boundaries that need the margin's band: plan with what they leave, and say so.
   const double margin = std::max(0.0, options_.rotor_force_margin);
   const double relaxed = marginFor(req);
@@ -225,6 +232,39 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     result.planning_time = elapsed(start);
     return result;
   }
+  if (req.meeting == Meeting::kFree && req.mode == PlanMode::kGlobal) return planFreeGlobal(req, start);
+  return search(req, start);
+}
+
+PlanResult GraspPlanner::planFreeGlobal(const PlanRequest& req, Clock::time_point start) const {
+  // The free meeting's objective has narrow feasible regions (a loaded departure, a vertical closure) that
+  // its own seeds may miss. The fixed-meeting search explores closures cheaply: two of them, at the
+  // target's position now and then where it will be at that plan's t_g, give a closure near the free
+  // optimum, which a local free search refines (of the same quality as a free global search after it in
+  // every case measured, in half the time). Without a fixed-meeting plan the free search explores alone.
+  PlannerOptions quarter = options_;
+  quarter.time_budget = options_.time_budget / 4;
+  const GraspPlanner seeding(limits_, quarter);
+  PlanRequest fixed = req;
+  fixed.meeting = Meeting::kFixed;
+  PlanRequest seeded = req;
+  const PlanResult now = seeding.search(fixed, Clock::now());
+  if (now.success) {
+    fixed.target_position = req.target_position + req.target_velocity * now.graspTime();
+    const PlanResult then = seeding.search(fixed, Clock::now());
+    seeded.guess = then.success ? then.closure : now.closure;
+  }
+  PlannerOptions rest = options_;
+  rest.time_budget = std::max(0.0, options_.time_budget - elapsed(start));
+  if (now.success) seeded.mode = PlanMode::kLocal;  // else: the free search explores on its own
+  PlanResult result = GraspPlanner(limits_, rest).search(seeded, Clock::now());
+  result.planning_time = elapsed(start);
+  return result;
+}
+
+PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start) const {
+  PlanResult result;
+  const double margin = std::max(0.0, options_.rotor_force_margin);
   const PlanMode mode = req.mode;
   const double t_g_min = req.min_grasp_duration > 0.0 ? req.min_grasp_duration : vehicle_.min_grasp_duration;
   result.sample_period = req.sample_period > 0.0 ? req.sample_period : 0.01;
@@ -368,9 +408,11 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
         result.planning_time = elapsed(start);
         return result;
       }
-      // The closure may have moved (by |v_T| times the meeting's tolerance): depart from where it ends.
-      chosen.depart = minTimeTransfer(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
-                                      final_state, options_.transfer, chosen.depart.duration);
+      // The closure may have moved (by |v_T| times the meeting's tolerance): the departure found, from
+      // where it now ends (its duration may be a narrow island: a new search could miss it), is checked
+      // and repaired below like any other.
+      chosen.depart.trajectory.create(FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
+                                      final_state, chosen.depart.duration);
     } else {
       chosen.approach = repairTransfer(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)),
                                        options_.transfer, chosen.approach, options_.verify_dt);

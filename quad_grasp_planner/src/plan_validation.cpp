@@ -55,6 +55,14 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
   if (!(why = checkVector("target_position", req.target_position, kMaxPosition, "m")).empty()) return why;
   if (!(why = checkVector("target_velocity", req.target_velocity, kMaxVelocity, "m/s")).empty()) return why;
   std::ostringstream s;
+  if (!std::isfinite(req.time_budget)) return "time_budget must be finite (<= 0: the planner's)";
+  if (!std::isfinite(req.depart_duration_guess) || req.depart_duration_guess > 1e3) {
+    return "depart_duration_guess must be finite and at most 1000 s";
+  }
+  if (!std::isfinite(req.grasp_time_guess) || req.grasp_time_guess > 1e3) {
+    s << "grasp_time_guess = " << req.grasp_time_guess << " s must be finite and at most 1000 s";
+    return s.str();
+  }
   const PlanMode mode = req.mode;
   if (!std::isfinite(req.sample_period) || (req.sample_period > 0.0 && (req.sample_period < 1e-4 ||
                                                                         req.sample_period > 1.0))) {

@@ -74,6 +74,8 @@ ScenarioGrasp grasp(const YAML::Node& node, const std::string& prefix, bool firs
     throw ParseError("'" + prefix + "action' is '" + action + "' (expected pick or place)");
   }
   g.place = action == "place";
+  g.start_time = scalarOr(node, "start_time", 0.0, prefix);
+  if (!(g.start_time >= 0.0)) throw ParseError("'" + prefix + "start_time' must be >= 0 s");
   r.final = flatState(node["final"], prefix + "final");
   const YAML::Node target = node["target"];
   if (!target) throw ParseError("missing '" + prefix + "target'");

@@ -154,6 +154,43 @@ TEST(GraspPlanner, AFreeMeetingMeetsThePredictedTargetAndIsNeverLongerThanTheFix
   }
 }
 
+// Re-planning in flight (quad_bringup's Replanner): from the flown plan's own state at a later instant,
+// with the same target, warm-started from the plan's closure, its remaining t_g and its T_f. (Fixed mode,
+// the flown closure kept, fails from most of these states: the search left this closure where its loaded
+// departure is barely feasible, an island of durations that moves with the meeting point.)
+TEST(GraspPlanner, AReplanFromTheFlownPlansStateMeetsTheSameTarget) {
+  const VehicleParams v;
+  PlannerOptions options;
+  options.time_budget = 1e9;
+  options.rotor_force_margin = 1.0;
+  const GraspPlanner planner(v, options);
+  PlanRequest req = thesisRequest(1.0, "global");
+  req.meeting = Meeting::kFree;
+  req.target_position = Eigen::Vector3d(0, -3.0, 0.478);
+  req.depart_payload_mass = 0.02;  // a pick departs with the target
+  const PlanResult first = planner.plan(req);
+  ASSERT_TRUE(first.success) << first.message;
+  for (const char* mode : {"local"}) {
+    for (double t : {0.5, 1.0, 2.0, first.graspTime() - 0.4}) {
+      PlanRequest replan = req;
+      ASSERT_TRUE(parsePlanMode(mode, &replan.mode));
+      replan.initial = FlatBoundary::fromFlatOutput(first.evaluate(v, t).flat);
+      replan.target_position = req.target_position + req.target_velocity * t;
+      replan.guess = first.closure;
+      replan.grasp_time_guess = first.graspTime() - t;
+      replan.depart_duration_guess = first.depart_duration;
+      const PlanResult again = planner.plan(replan);
+      ASSERT_TRUE(again.success) << mode << " from t = " << t << ": " << again.message;
+      // The target is where it was: the meeting moves by what re-planning gains or loses in time (the
+      // thesis' transfers are not time-consistent: up to 0.6 s here), not to another branch seconds away.
+      EXPECT_LT(std::abs(t + again.graspTime() - first.graspTime()), 0.8) << mode << " from t = " << t << ": " << again.message;
+      const Eigen::Vector3d at_t_g = replan.target_position + replan.target_velocity * again.graspTime();
+      EXPECT_LT((again.meeting_point - at_t_g).norm(), 1e-9);
+      EXPECT_LT((again.samples.front().flat.position - replan.initial.position).norm(), 1e-12);
+    }
+  }
+}
+
 TEST(GraspPlanner, AFreeMeetingWithATargetTheVehicleCannotCatchFailsWithAReason) {
   const VehicleParams v;
   PlannerOptions options;

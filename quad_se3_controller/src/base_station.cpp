@@ -101,6 +101,7 @@ std::string BaseStation::trajectoryReceived(double now, double start, const Refe
            std::to_string(params_.max_start_distance) + " m)";
   }
   pending_.reset();
+  previous_.reset();
   track(plan);
   return "";
 }
@@ -115,8 +116,25 @@ void BaseStation::track(const Plan& plan) {
 
 void BaseStation::promoteSplice(double now) {
   if (!pending_ || now + params_.reference_lead < pending_->start - 1e-9) return;
+  previous_ = Plan{trajectory_, trajectory_start_, grasp_time_, grasp_duration_};
   track(*pending_);
   pending_.reset();
+}
+
+qgp::FlatOutput BaseStation::flatAt(double t) const {
+  if (pending_ && t >= pending_->start) return pending_->trajectory.at(t - pending_->start);
+  if (previous_ && t < trajectory_start_) return previous_->trajectory.at(t - previous_->start);
+  return trajectory_.at(t - trajectory_start_);
+}
+
+qgp::FlatOutput BaseStation::referenceAt(double t, bool* active, int* phase) const {
+  qgp::FlatOutput f = trajectory_.at(t - trajectory_start_, active, phase);
+  const double h = params_.snap_smoothing;
+  if (!(h > 0.0)) return f;
+  const qgp::FlatOutput before = flatAt(t - h), after = flatAt(t + h);
+  f.snap = (after.jerk - before.jerk) / (2.0 * h);
+  f.yaw_acceleration = (after.yaw_rate - before.yaw_rate) / (2.0 * h);
+  return f;
 }
 
 std::optional<double> BaseStation::gripperActionTime() const {
@@ -148,7 +166,7 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
   if (!trajectory_.empty()) {
     t_rel = now - trajectory_start_ + params_.reference_lead;
     // Before its start: its first point, held.
-    ref = trajectory_.atSmoothed(t_rel, params_.snap_smoothing, &out.active, &phase);
+    ref = referenceAt(now + params_.reference_lead, &out.active, &phase);
   }
   controller_.setPositionGainScale(
       out.active ? closureGainScale(t_rel, grasp_time_, grasp_duration_, params_.closure_soft_lead,

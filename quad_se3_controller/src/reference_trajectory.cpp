@@ -39,12 +39,20 @@ FlatOutput ReferenceTrajectory::hold(const Eigen::Vector3d& position, double yaw
 FlatOutput ReferenceTrajectory::at(double t, bool* active, int* phase) const {
   if (active != nullptr) *active = false;
   if (samples_.empty()) return FlatOutput();
-  if (t <= samples_.front().time || t >= samples_.back().time) {
-    const ReferenceSample& end = t <= samples_.front().time ? samples_.front() : samples_.back();
+  // Outside the samples the end point is held still; on them (within round-off) it is the planned state
+  // with its derivatives: a splice (a re-plan in flight) starts moving, not from rest.
+  constexpr double kRoundOff = 1e-9;  // [s]
+  if (t < samples_.front().time - kRoundOff || t > samples_.back().time + kRoundOff) {
+    const ReferenceSample& end = t < samples_.front().time ? samples_.front() : samples_.back();
     if (phase != nullptr) *phase = end.phase;
     return hold(end.flat.position, end.flat.yaw);
   }
   if (active != nullptr) *active = true;
+  if (t <= samples_.front().time || t >= samples_.back().time || samples_.size() == 1) {
+    const ReferenceSample& end = t <= samples_.front().time ? samples_.front() : samples_.back();
+    if (phase != nullptr) *phase = end.phase;
+    return end.flat;
+  }
   const auto hi = std::upper_bound(samples_.begin(), samples_.end(), t,
                                    [](double x, const ReferenceSample& s) { return x < s.time; });
   const ReferenceSample& b = *hi;

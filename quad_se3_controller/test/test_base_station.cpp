@@ -149,6 +149,11 @@ TEST(BaseStation, SwapsToASpliceAtItsInstantWithoutAStepAndReArmsTheGripper) {
   ASSERT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
   // At t = 3.2 s the tracked line is at x = 1.2: the re-plan starts there and grasps 1.5 s later.
   ReferenceTrajectory replan = line(Eigen::Vector3d(1.2, 0, 1), 2.5);
+  // At its first instant (within round-off) a trajectory is its first sample, moving: not a held point.
+  for (double t : {0.0, -1e-12}) {
+    EXPECT_NEAR(replan.at(t).velocity.x(), 1.0, 1e-12) << t;
+    EXPECT_EQ(replan.at(-0.01).velocity.x(), 0.0) << "before its start: held still";
+  }
   ASSERT_EQ(station.trajectoryReceived(3.1, 3.2, replan, 1.5, 0.2), "");
   EXPECT_TRUE(station.splicePending());
   EXPECT_EQ(station.splices(), 1);
@@ -163,6 +168,41 @@ TEST(BaseStation, SwapsToASpliceAtItsInstantWithoutAStepAndReArmsTheGripper) {
   EXPECT_NEAR(after->reference.flat.position.x(), 1.19 + 0.011, 1e-9);
   EXPECT_FALSE(station.takeGripperAction(3.8)) << "the old grasp instant is gone";
   EXPECT_EQ(station.takeGripperAction(4.7), GripperAction::kClose);
+}
+
+TEST(BaseStation, TheSnapAcrossASpliceIsARampNotAStep) {
+  BaseStationParams p = params();
+  p.mocap_timeout = 10.0;
+  p.snap_smoothing = 0.02;
+  BaseStation station(VehicleParams(), ControllerGains(), p);
+  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
+  ASSERT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
+  // From t = 3.2 s a plan with the same position, velocity, acceleration (0) and jerk (0) whose snap is
+  // c = 5 m/s^4 along y: the planned snap steps from 0 to c at the splice.
+  const double c = 5.0;
+  std::vector<ReferenceSample> samples;
+  for (int k = 0; k <= 200; ++k) {
+    ReferenceSample r;
+    r.time = 0.01 * k;
+    const double t = r.time;
+    r.flat.position = Eigen::Vector3d(1.2 + t, c * t * t * t * t / 24, 1);
+    r.flat.velocity = Eigen::Vector3d(1, c * t * t * t / 6, 0);
+    r.flat.acceleration = Eigen::Vector3d(0, c * t * t / 2, 0);
+    r.flat.jerk = Eigen::Vector3d(0, c * t, 0);
+    r.flat.snap = Eigen::Vector3d(0, c, 0);
+    samples.push_back(r);
+  }
+  ReferenceTrajectory snapping;
+  ASSERT_EQ(snapping.set(samples), "");
+  ASSERT_EQ(station.trajectoryReceived(3.0, 3.2, snapping, 1.5, 0.2), "");
+  // Central differences of jerk over +-20 ms, across the splice: a ramp from 0 (20 ms before) to c
+  // (20 ms after), c / 2 at the splice, with the pending plan seen before it takes over.
+  const auto snap_at = [&](double t) { return station.update(t - p.reference_lead)->reference.flat.snap.y(); };
+  EXPECT_NEAR(snap_at(3.17), 0.0, 1e-9);
+  EXPECT_NEAR(snap_at(3.19), c / 4, 1e-6);
+  EXPECT_NEAR(snap_at(3.2), c / 2, 1e-6);
+  EXPECT_NEAR(snap_at(3.21), 3 * c / 4, 1e-6);
+  EXPECT_NEAR(snap_at(3.23), c, 1e-6);
 }
 
 TEST(BaseStation, RefusesASpliceThatJumpsOrComesTooLateAndKeepsItsPlan) {

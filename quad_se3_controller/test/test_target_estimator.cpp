@@ -26,7 +26,7 @@ TEST(TargetEstimator, ConvergesOnAConstantVelocityTargetAndItsVarianceMatchesIts
       ASSERT_EQ(estimator.update(t, r0 + v * t + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))), "");
     }
     const TargetEstimate& e = estimator.estimate();
-    EXPECT_LT((e.velocity - v).norm(), 0.06) << "seed " << seed;  // 12 mm/s per axis, 1 sigma
+    EXPECT_LT((e.velocity - v).norm(), 0.02) << "seed " << seed;  // 3.4 mm/s per axis, 1 sigma
     EXPECT_LT((e.position - (r0 + v * 2.0)).norm(), 0.003) << "seed " << seed;
     for (int i = 0; i < 3; ++i) {
       nees += std::pow(e.velocity(i) - v(i), 2) / e.velocity_variance(i);
@@ -39,7 +39,7 @@ TEST(TargetEstimator, ConvergesOnAConstantVelocityTargetAndItsVarianceMatchesIts
   EXPECT_LT(nees / count, 1.5);
 }
 
-TEST(TargetEstimator, FollowsAVelocityChangeWithinHalfASecond) {
+TEST(TargetEstimator, FollowsAVelocityChangeWithinAFewTenthsOfASecond) {
   TargetEstimatorParams params;
   TargetEstimator estimator(params);
   std::mt19937 rng(7);
@@ -55,10 +55,10 @@ TEST(TargetEstimator, FollowsAVelocityChangeWithinHalfASecond) {
       v.y() += a * kPeriod;
     }
     ASSERT_EQ(estimator.update(t, r + Eigen::Vector3d(noise(rng), noise(rng), noise(rng))), "");
-    if (t >= 1.7) worst_after = std::max(worst_after, (estimator.estimate().velocity - v).norm());
+    if (t >= 1.8) worst_after = std::max(worst_after, (estimator.estimate().velocity - v).norm());
   }
   EXPECT_NEAR(v.y(), 1.3, 1e-9);
-  EXPECT_LT(worst_after, 0.06);
+  EXPECT_LT(worst_after, 0.02);
 }
 
 TEST(TargetEstimator, RejectsNonFinitePosesJumpsAndStaleStampsAndFindsALostTargetAgain) {

@@ -20,6 +20,7 @@ namespace quad_bringup {
 
 struct MissionParams {
   double start_delay = 0.5;   // the trajectory starts this long after its plan arrives [s]
+  double plan_ahead = 1.0;    // a grasp with a start_time is planned this long before it [s]
   double settle_time = 2.0;   // measured this long after the maneuver's end [s]
   double payload_mass = 0.0;  // what a pick departs with and a place arrives with [kg]
   std::string validate() const;
@@ -34,6 +35,10 @@ struct GraspOutcome {
   double final_hover_error = 0.0;   // |r_B - r_final| after settling [m]
   double saturated_time = 0.0;      // commanded rotor forces at a limit during the maneuver [s]
   double total_time = 0.0, planning_time = 0.0;  // [s]
+  // Re-planning in flight (replanner.h): splices flown, re-plans dropped or refused, the rate achieved,
+  // the planner's time per re-plan, and how far the meeting point moved from the first plan's.
+  int replans = 0, replans_dropped = 0, replans_failed = 0;
+  double replan_rate = 0.0, replan_time_median = 0.0, replan_time_max = 0.0, meeting_shift = 0.0;  // [Hz], [s], [m]
   std::string message;              // the one-line summary, or why it failed
 };
 
@@ -43,8 +48,12 @@ struct FlownPlan {
   std::vector<TimedPoint> target;                 // planned target position, t from the plan's start [s]
   double grasp_time = 0.0, grasp_duration = 0.0, duration = 0.0;  // [s]
   double planning_time = 0.0;                                     // [s]
+  double sample_period = 0.01;                                    // of body's samples [s]
   std::string closure_class;
+  quad_grasp_planner::ClosureParams closure;                      // the closure chosen
 };
+
+struct ReplanStats;
 
 class Mission {
  public:
@@ -67,12 +76,19 @@ class Mission {
   // The flown paths of the body and of the gripper centre so far.
   void flownPaths(std::vector<TimedPoint>* body, std::vector<TimedPoint>* gripper) const;
 
-  // The current grasp was planned at `now`: its trajectory starts start_delay later.
-  void planned(double now, FlownPlan plan);
-  double startTime() const { return t0_; }                                    // [s]
+  // The target's ground truth (any thread): closure errors are measured against it when it is there
+  // (against the planned target path otherwise: the carrier agrees).
+  void targetTruth(double t, const Eigen::Vector3d& position);
+
+  // The current grasp was planned at `now`: its trajectory starts start_delay later, or at `start` when
+  // that is given (> 0: a maneuver start in sim time).
+  void planned(double now, FlownPlan plan, double start = 0.0);
+  // A re-plan flown from `splice` on: the reference from then on, and the grasp measured on its closure.
+  void spliced(double splice, FlownPlan plan);
+  double startTime() const { return t0_; }                                    // of the plan flown now [s]
   double measureAt() const { return t0_ + plan_.duration + params_.settle_time; }  // [s]
   // Measures the flown grasp on the ground truth collected so far and moves to the next one.
-  GraspOutcome finish();
+  GraspOutcome finish(const ReplanStats* replans = nullptr);
   // The current grasp could not be planned: the mission ends here.
   GraspOutcome planningFailed(const std::string& why);
 
@@ -85,6 +101,8 @@ class Mission {
   bool failed_ = false, all_ok_ = true;
   FlownPlan plan_;
   double t0_ = 0.0;
+  std::vector<std::pair<double, FlownPlan>> flown_;  // (start, plan) of the current grasp: its first plan and splices
+  std::vector<TimedPoint> target_truth_;
   mutable std::mutex mutex_;
   std::vector<TimedPoint> body_;
   std::vector<Eigen::Quaterniond> attitude_;

@@ -11,12 +11,16 @@
 
 #include "quad_bringup/bag_recorder.h"
 #include "quad_bringup/mission.h"
+#include "quad_bringup/replanner.h"
+#include "quad_bringup/ros_conversions.h"
 
 namespace quad_bringup {
 
-// Records every topic of the contract (DESIGN.md section 3) in `bag`, feeding ground truth, rotor
-// commands and the gripper state to `mission`; `controller_ready` turns true with the first reference.
-void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, std::atomic<bool>* controller_ready);
+// Records every topic of the contract (DESIGN.md section 3) in `bag`, feeding ground truth (vehicle and
+// target), rotor commands and the gripper state to `mission` and the target estimate to `replanner`
+// (a rejected one is logged with its reason); `controller_ready` turns true with the first reference.
+void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Replanner* replanner,
+                   std::atomic<bool>* controller_ready);
 
 // Polls `condition` until it holds, ROS shuts down or `wall_timeout` [s] passes (then logs `what`).
 bool waitFor(const std::function<bool()>& condition, double wall_timeout, const char* what);
@@ -37,6 +41,32 @@ class MissionViews {
   double gripper_radius_;
   visualization_msgs::MarkerArray markers_;
   ros::Publisher markers_pub_, flown_pub_, flown_gripper_pub_;
+};
+
+// One grasp of the mission, flown through the services and topics: plan (from the target estimate at
+// the instant it plans for a free meeting; placing the target through /quad/sim/set_target for a fixed
+// one), send the trajectory, re-plan in flight (Replanner) until the commit time, and measure.
+class MissionFlight {
+ public:
+  MissionFlight(ros::NodeHandle& nh, BagRecorder& bag, MissionViews& views, Mission& mission, Replanner& replanner,
+                const MissionNodeParams& config);
+  bool waitForServices(double timeout);
+  // Flies the current grasp; false when ROS shut down or a wait timed out (the outcome is then unset).
+  bool fly(GraspOutcome* outcome);
+
+ private:
+  // The answer to a request, or why there is none.
+  std::string plan(const quad_grasp_planner::PlanRequest& request, quad_grasp_msgs::PlanGrasp::Response* response,
+                   FlownPlan* flown);
+  void replan();
+
+  BagRecorder& bag_;
+  MissionViews& views_;
+  Mission& mission_;
+  Replanner& replanner_;
+  const MissionNodeParams& config_;
+  ros::ServiceClient planner_, set_target_;
+  ros::Publisher trajectory_;
 };
 
 }  // namespace quad_bringup

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "quad_bringup/mission.h"
+#include "quad_bringup/replanner.h"
 
 namespace quad_bringup {
 
@@ -20,6 +21,8 @@ std::string fromMsg(const quad_grasp_msgs::PlanGrasp::Response& response, FlownP
 // Everything the mission node reads from its private namespace.
 struct MissionNodeParams {
   MissionParams mission;
+  ReplanParams replan;                                // ~replan, ~replan_rate, ~commit_time, ~splice_lead,
+                                                      // ~replan_mode, ~max_estimate_age, ~max_estimate_jump
   std::string scenario_file;                          // required
   std::string bag;                                    // "" = record none
   std::string controller_ns = "/quad/base_station";   // where believed_payload_mass is read when
@@ -27,8 +30,9 @@ struct MissionNodeParams {
   double wait_timeout = 60.0;                         // for /clock, the planner, sim and controller [wall s]
 };
 
-// ~scenario_file, ~bag, ~start_delay, ~settle_time, ~wait_timeout, ~controller_ns, ~payload_mass; unknown
-// keys are warned about. False, with why, for a key of the wrong type or values MissionParams refuses.
+// ~scenario_file, ~bag, ~start_delay, ~settle_time, ~wait_timeout, ~controller_ns, ~payload_mass and the
+// re-planning keys (the splice limits are the base station's, under ~controller_ns); unknown keys are
+// warned about. False, with why, for a key of the wrong type or values MissionParams refuses.
 bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, MissionNodeParams* params,
                            std::string* why);
 

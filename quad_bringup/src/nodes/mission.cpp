@@ -1,12 +1,11 @@
 // mission: flies a scenario end to end (DESIGN.md section 3), a thin adapter of quad_bringup::Mission
-// (mission.h: sequencing and measurement). Waits for the simulator, the planner and the controller; for
-// each grasp calls /plan_grasp, places the target so that it reaches the meeting point at the planned
-// grasp instant (the carrier agrees), sends the trajectory, waits for it to be flown, publishes the
-// MissionResult and prints one summary line. Records the bag (every topic of the contract, the plans,
-// RViz markers and flown paths; latched topics as latched). Exits 0 only when every grasp succeeded.
-// Parameters: ~scenario_file, ~bag ("" = none), ~start_delay [s], ~settle_time [s], ~wait_timeout
-// [wall s], ~payload_mass [kg] (unset: <~controller_ns>/believed_payload_mass, the base station's).
-#include <quad_grasp_msgs/SetTarget.h>
+// (mission.h: sequencing and measurement) and Replanner (replanner.h: re-planning in flight), through
+// MissionFlight (mission_ros.h: the service calls). Waits for the simulator, the planner and the
+// controller; for each grasp plans (a fixed meeting: places the target to meet the plan; a free one:
+// plans from /target/estimate and re-plans while the approach is flown), sends the trajectory, waits for
+// it to be flown, publishes the MissionResult and prints one summary line. Records the bag (every topic
+// of the contract, the plans and re-plans, RViz markers and flown paths; latched topics as latched).
+// Exits 0 only when every grasp succeeded. Parameters: README, "Parameters" (MissionNodeParams).
 #include <ros/ros.h>
 
 #include <atomic>
@@ -31,57 +30,30 @@ int main(int argc, char** argv) {
     ROS_FATAL("mission: %s", why.c_str());
     return 1;
   }
-  const quad_bringup::MissionParams& params = config.mission;
   const double wait_timeout = config.wait_timeout;
-  const std::string& bag_path = config.bag;
-  quad_bringup::Mission mission(grasps, vehicle, params);
+  quad_bringup::Mission mission(grasps, vehicle, config.mission);
+  quad_bringup::Replanner replanner(config.replan);
   ros::AsyncSpinner spinner(2);
   spinner.start();
-  quad_bringup::BagRecorder bag(bag_path);
+  quad_bringup::BagRecorder bag(config.bag);
   std::atomic<bool> controller_ready{false};
-  quad_bringup::recordMission(nh, &bag, &mission, &controller_ready);
-  ros::Publisher traj_pub = nh.advertise<qgm::GraspTrajectory>("/quad/trajectory", 1, true);
+  quad_bringup::recordMission(nh, &bag, &mission, &replanner, &controller_ready);
   ros::Publisher result_pub = nh.advertise<qgm::MissionResult>("/mission/result", 10, true);
   quad_bringup::MissionViews views(nh, bag, vehicle);  // RViz: markers of vehicle, target and plans; flown paths
   ros::Timer flown_timer = nh.createTimer(ros::Duration(0.2), [&](const ros::TimerEvent&) { views.publishFlown(mission); });
-  ros::ServiceClient planner = nh.serviceClient<qgm::PlanGrasp>("/plan_grasp");
-  ros::ServiceClient set_target = nh.serviceClient<qgm::SetTarget>("/quad/sim/set_target");
+  quad_bringup::MissionFlight flight(nh, bag, views, mission, replanner, config);
   if (!quad_bringup::waitFor([] { return ros::Time::isValid() && !ros::Time::now().isZero(); }, wait_timeout, "/clock") ||
-      !quad_bringup::waitFor([&] { return planner.exists() && set_target.exists(); }, wait_timeout, "/plan_grasp and /quad/sim/set_target") ||
+      !flight.waitForServices(wait_timeout) ||
       !quad_bringup::waitFor([&] { return mission.haveGroundTruth() && controller_ready; }, wait_timeout, "the simulator and controller")) {
     return 1;
   }
-  ROS_INFO("mission: %zu grasp(s) from %s, payload %.3f kg%s%s", mission.grasps(), config.scenario_file.c_str(),
-           params.payload_mass, bag_path.empty() ? "" : ", recording ", bag_path.c_str());
+  ROS_INFO("mission: %zu grasp(s) from %s, payload %.3f kg, re-planning %s%s%s", mission.grasps(),
+           config.scenario_file.c_str(), config.mission.payload_mass, config.replan.enabled ? "on" : "off",
+           config.bag.empty() ? "" : ", recording ", config.bag.c_str());
   views.publishMarkers();
   while (!mission.finished() && ros::ok()) {
-    qgm::PlanGrasp srv;
-    srv.request = quad_bringup::toMsg(mission.request());
-    quad_bringup::FlownPlan plan;
-    std::string problem = !planner.call(srv) ? "service call failed" : srv.response.success ? "" : srv.response.message;
-    if (problem.empty()) problem = quad_bringup::fromMsg(srv.response, &plan);
     quad_bringup::GraspOutcome outcome;
-    if (!problem.empty()) {
-      outcome = mission.planningFailed(problem);
-    } else {
-      bag.writeLatched("/mission/plan", ros::Time::now(), srv.response);
-      views.addPlan(srv.response, mission.index());
-      mission.planned(ros::Time::now().toSec(), plan);
-      qgm::GraspTrajectory traj = srv.response.trajectory;
-      traj.header.stamp = ros::Time(mission.startTime());
-      if (!mission.current().place) {
-        qgm::SetTarget st;
-        st.request.stamp = ros::Time(mission.startTime() + traj.grasp_time);
-        st.request.position = srv.request.target_position;
-        st.request.velocity = srv.request.target_velocity;
-        if (!set_target.call(st) || !st.response.success) ROS_WARN("mission: could not place the target");
-      }
-      traj_pub.publish(traj);
-      if (!quad_bringup::waitFor([&] { return ros::Time::now().toSec() >= mission.measureAt(); }, wait_timeout + traj.duration, "the maneuver")) {
-        return 1;
-      }
-      outcome = mission.finish();
-    }
+    if (!flight.fly(&outcome)) return 1;
     qgm::MissionResult result = quad_bringup::toMsg(outcome);
     result.header.stamp = ros::Time::now();
     result_pub.publish(result);
@@ -91,7 +63,7 @@ int main(int argc, char** argv) {
   }
   flown_timer.stop();
   bag.close();
-  if (!bag_path.empty()) std::printf("mission: bag written to %s\n", bag_path.c_str());
+  if (!config.bag.empty()) std::printf("mission: bag written to %s\n", config.bag.c_str());
   std::printf("mission: %s\n", mission.allSucceeded() ? "all grasps succeeded" : "FAILED");
   std::fflush(stdout);
   ros::Duration(0.2).sleep();  // let the latched result reach late subscribers

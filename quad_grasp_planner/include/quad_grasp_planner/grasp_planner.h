@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <chrono>
 #include <nlopt.hpp>
 #include <string>
 #include <vector>
@@ -75,6 +76,15 @@ struct PlanRequest {
   Eigen::Vector3d target_position = Eigen::Vector3d::Zero();  // at t_g (kFixed) or at t = 0 (kFree) [m]
   Eigen::Vector3d target_velocity = Eigen::Vector3d::Zero();  // [m/s]
   Meeting meeting = Meeting::kFixed;
+  // Warm starts of the transfer searches (a re-plan: what is left of the flown plan's t_g, and its T_f):
+  // the approach's (kFree: the meeting's, so that it finds the meeting nearest the one flown) and the
+  // departure's. A transfer's feasible durations may be islands (thesis section 6.6) that a cold scan
+  // misses and a warm start finds. <= 0: cold.
+  double grasp_time_guess = 0.0;       // [s]
+  double depart_duration_guess = 0.0;  // [s]
+  // This request's wall-clock budget when below the planner's (PlannerOptions::time_budget): a re-plan
+  // must answer before its splice instant. <= 0: the planner's.
+  double time_budget = 0.0;  // [s]
   ClassChoice closure_class = ClassChoice::kAuto;
   PlanMode mode = PlanMode::kGlobal;
   ClosureParams guess;                 // local / fixed
@@ -145,6 +155,12 @@ class GraspPlanner {
   const PlannerOptions& options() const { return options_; }
 
  private:
+  using Clock = std::chrono::steady_clock;
+  // The search of a validated request, with the planning margin settled.
+  PlanResult search(const PlanRequest& request, Clock::time_point start) const;
+  // A free meeting in global mode: seeded with a closure from fixed-meeting searches (see there).
+  PlanResult planFreeGlobal(const PlanRequest& request, Clock::time_point start) const;
+
   VehicleParams limits_;   // the vehicle as given: its rotor limits are the physical ones
   VehicleParams vehicle_;  // the vehicle the plans are made for: limits less the margin
   PlannerOptions options_;

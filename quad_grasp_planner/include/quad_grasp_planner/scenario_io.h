@@ -20,6 +20,7 @@ struct ScenarioGrasp {
   PlanRequest request;
   bool chained = false;
   bool place = false;  // `action: place`: open the gripper at the meeting point (default: pick)
+  double start_time = 0.0;  // `start_time`: the maneuver starts at this sim time [s]; 0 = once planned
 };
 
 // The payload of a pick-and-place sequence: a pick departs holding `payload_mass` [kg], a place

@@ -75,6 +75,9 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
     *why = "unknown meeting '" + msg.meeting + "' (expected fixed or free)";
     return false;
   }
+  r->grasp_time_guess = msg.grasp_time_guess;
+  r->depart_duration_guess = msg.depart_duration_guess;
+  r->time_budget = msg.time_budget;
   r->min_grasp_duration = msg.min_grasp_duration;
   r->sample_period = msg.sample_period;
   r->approach_payload_mass = msg.approach_payload_mass;

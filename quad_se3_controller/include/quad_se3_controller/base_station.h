@@ -104,10 +104,16 @@ class BaseStation {
   // An accepted splice takes over once the reference instant (now + reference_lead) reaches its start.
   void promoteSplice(double now);
   void track(const Plan& plan);
+  // The flat reference at absolute time t [s] with snap and yaw acceleration smoothed over +-snap_smoothing
+  // (ReferenceTrajectory::atSmoothed), the differences reaching across a splice into the plan flown
+  // before it or the one waiting to take over: the snap steps there (the new plan matches the old up to
+  // jerk), and a step in the rotor forces, amplified by the motor-lag compensation, saturates them.
+  quad_grasp_planner::FlatOutput referenceAt(double t, bool* active, int* phase) const;
+  quad_grasp_planner::FlatOutput flatAt(double t) const;
 
   ReferenceTrajectory trajectory_;
   double trajectory_start_ = 0.0, grasp_time_ = 0.0, grasp_duration_ = 0.0;
-  std::optional<Plan> pending_;
+  std::optional<Plan> pending_, previous_;  // the splice waiting for its instant; the plan it replaced
   long splices_ = 0;
   bool grasp_pending_ = false, holding_ = false, stale_ = false;
   uint32_t sequence_ = 0;

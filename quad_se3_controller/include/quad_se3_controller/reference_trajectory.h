@@ -1,6 +1,7 @@
 // A sampled reference trajectory (the GraspTrajectory message's points) evaluated at any time by
-// linear interpolation of every flat output derivative; before the start and after the end it holds
-// the end point with zero derivatives. ROS-free.
+// linear interpolation of every flat output derivative; at its first and last sample it is those
+// samples (derivatives included), before the start and after the end it holds the end point with zero
+// derivatives. ROS-free.
 #pragma once
 
 #include <string>
@@ -22,7 +23,7 @@ class ReferenceTrajectory {
   std::string set(std::vector<ReferenceSample> samples);
   bool empty() const { return samples_.empty(); }
   double duration() const { return samples_.empty() ? 0.0 : samples_.back().time; }
-  // Reference at time t; *active is false outside [0, duration] (a held point).
+  // Reference at time t; *active is false outside [0, duration] (a held point, zero derivatives).
   quad_grasp_planner::FlatOutput at(double t, bool* active = nullptr, int* phase = nullptr) const;
   const ReferenceSample& front() const { return samples_.front(); }
   // As at(t), with snap and yaw acceleration replaced by central differences of jerk and yaw rate over

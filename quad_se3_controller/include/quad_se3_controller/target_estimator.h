@@ -13,9 +13,10 @@ namespace quad_se3_controller {
 
 struct TargetEstimatorParams {
   double position_noise = 0.001;       // standard deviation of a motion-capture position, per axis [m]
-  double acceleration_noise = 0.003;   // white-acceleration spectral density, per axis [m^2/s^3]: how fast the
+  double acceleration_noise = 1e-4;    // white-acceleration spectral density, per axis [m^2/s^3]: how fast the
                                        // target may change its velocity; with 1 mm poses at 200 Hz the velocity
-                                       // settles 0.2 s after a 1.5 m/s^2 ramp, its noise is 12 mm/s per axis
+                                       // settles (within 5 mm/s) 0.4 s after a 0.2 s ramp of 1.5 m/s^2, its noise
+                                       // is 3.4 mm/s per axis (0.003: 0.12 s and 12 mm/s)
   double initial_velocity_std = 2.0;   // a new track's velocity uncertainty [m/s]
   double max_innovation = 0.5;         // a pose this far from the prediction is rejected [m]
   double timeout = 0.2;                // no accepted pose for this long: the target is lost [s]
