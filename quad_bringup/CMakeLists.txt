@@ -82,6 +82,15 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/pipeline_thesis_7_2_moving_target.test DEPENDENCIES test_grasp_pipeline)
   add_rostest(test/pipeline_thesis_7_4_moving_target.test DEPENDENCIES test_grasp_pipeline)
   add_rostest(test/pipeline_pick_and_place.test DEPENDENCIES test_grasp_pipeline)
+  # A target that moves on its own and changes its motion: held with re-planning, missed without.
+  add_rostest_gtest(test_moving_target_pipeline test/pipeline_moving_target_speeds_up.test
+    test/test_moving_target_pipeline.cpp)
+  target_include_directories(test_moving_target_pipeline PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
+  target_link_libraries(test_moving_target_pipeline ${catkin_LIBRARIES})
+  add_dependencies(test_moving_target_pipeline ${catkin_EXPORTED_TARGETS})
+  foreach(t moving_target_speeds_up_no_replan moving_target_turns moving_target_turns_no_replan)
+    add_rostest(test/pipeline_${t}.test DEPENDENCIES test_moving_target_pipeline)
+  endforeach()
   # Every shipped YAML through the parameter struct of each node that loads it, on a real master.
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(YAML_CPP REQUIRED yaml-cpp)

@@ -15,7 +15,7 @@
   <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
   <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>
   <arg name="replan_rate" default="10.0" doc="re-plans per second while the approach is flown [Hz]"/>
-  <arg name="commit_time" default="0.3" doc="no re-plan within this of the grasp instant [s]"/>
+  <arg name="commit_time" default="0.6" doc="no re-plan within this of the grasp instant [s]"/>
 
   <param name="/use_sim_time" value="true"/>
   <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>

@@ -8,7 +8,7 @@
   <arg name="machine" default="localhost"/>
   <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>
   <arg name="replan_rate" default="10.0" doc="re-plans per second while the approach is flown [Hz]"/>
-  <arg name="commit_time" default="0.3" doc="no re-plan within this of the grasp instant [s]"/>
+  <arg name="commit_time" default="0.6" doc="no re-plan within this of the grasp instant [s]"/>
   <arg name="scenario_file" value="$(eval arg('scenario') if arg('scenario').endswith('.yaml') else find('quad_bringup') + '/scenarios/' + arg('scenario') + '.yaml')"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 

@@ -28,7 +28,8 @@ namespace quad_bringup {
 struct ReplanParams {
   bool enabled = true;
   double rate = 10.0;              // re-plans per second [Hz]
-  double commit_time = 0.3;        // no splice within this of t_g [s]
+  double commit_time = 0.6;        // no splice within this of t_g [s] (see the README: 0.3 s left the gripper
+                                   // no time to settle on the last splice: 18-29 mm closure errors)
   double splice_lead = 0.1;        // the splice instant is this far ahead of the request [s]
   double replan_budget = 0.04;     // the planner's wall-clock budget per re-plan (< splice_lead) [s]
   double max_estimate_age = 0.2;   // a plan is made only from an estimate this fresh [s]
