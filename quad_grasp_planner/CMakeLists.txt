@@ -72,6 +72,8 @@ add_library(quad_grasp_planner_benchmark_scenarios STATIC benchmark/benchmark_sc
 target_link_libraries(quad_grasp_planner_benchmark_scenarios PUBLIC quad_grasp_planner_core)
 add_executable(planner_benchmark benchmark/planner_benchmark.cpp)
 target_link_libraries(planner_benchmark quad_grasp_planner_benchmark_scenarios)
+add_executable(meeting_benchmark benchmark/meeting_benchmark.cpp)
+target_link_libraries(meeting_benchmark quad_grasp_planner_benchmark_scenarios)
 
 # The optimality reference: the vehicle's true minimum time by multiple shooting with IPOPT
 # (coinor-libipopt-dev). A benchmark-only dependency: no library or node of the suite links it.
@@ -89,7 +91,7 @@ endif()
 
 install(TARGETS quad_grasp_planner_model quad_grasp_planner_model_ros quad_grasp_planner_core quad_grasp_planner_io
   quad_grasp_planner_ros
-  plan_grasp_server plan_grasp planner_benchmark ${OPTIMALITY_TARGETS}
+  plan_grasp_server plan_grasp planner_benchmark meeting_benchmark ${OPTIMALITY_TARGETS}
   RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})

@@ -1,0 +1,114 @@
+// Meeting benchmark (issue #14): over the planner benchmark's scenarios, the free meeting (the target
+// given at t = 0, the planner chooses t_g) against the fixed one (the thesis: the meeting point given),
+// for the same target motion: the target passes the scenario's meeting point at the fixed plan's t_g, so
+// the fixed plan is one of the free search's candidates. Then the latency of warm-started re-plans from
+// the free plan's own states (what the mission's Replanner asks in flight: fixed mode with the flown
+// closure and the remaining t_g and T_f, local mode when that is refused, 40 ms budget), 1 N margin.
+//   rosrun quad_grasp_planner meeting_benchmark [--random N]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "benchmark_scenarios.h"
+#include "quad_grasp_planner/grasp_planner.h"
+
+using namespace quad_grasp_planner;
+
+namespace {
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double idx = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(idx)), hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (idx - lo) * (v[hi] - v[lo]);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int random_count = 24;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--random") && i + 1 < argc) {
+      random_count = std::atoi(argv[++i]);
+    } else {
+      std::fprintf(stderr, "usage: meeting_benchmark [--random N]\n");
+      return 2;
+    }
+  }
+  const VehicleParams vehicle;
+  PlannerOptions options;
+  options.rotor_force_margin = 1.0;  // as plan_grasp_server in the pipeline
+  const GraspPlanner planner(vehicle, options);
+  std::vector<benchmark::Scenario> scenarios = benchmark::thesisScenarios(vehicle);
+  for (auto& s : benchmark::randomScenarios(vehicle, random_count, 7)) scenarios.push_back(s);
+  std::vector<double> fixed_total, free_total, gain, fixed_ms, free_ms, replan_ms, replan_fixed_ms;
+  int both = 0, fixed_only = 0, free_only = 0, none = 0, replans = 0, replans_refused = 0, replans_fallback = 0;
+  std::printf("%-28s %10s %10s %8s %10s %10s\n", "scenario (global)", "fixed [s]", "free [s]", "free-fix", "fixed ms",
+              "free ms");
+  for (const benchmark::Scenario& s : scenarios) {
+    PlanRequest fixed = s.request;
+    fixed.mode = PlanMode::kGlobal;
+    const PlanResult a = planner.plan(fixed);
+    if (!a.success) {
+      ++none;
+      continue;
+    }
+    PlanRequest free = fixed;
+    free.meeting = Meeting::kFree;
+    free.target_position = fixed.target_position - fixed.target_velocity * a.graspTime();
+    const PlanResult b = planner.plan(free);
+    if (!b.success) {
+      ++fixed_only;
+      std::printf("%-28s %10.3f %10s\n", s.name.c_str(), a.totalDuration(), "FAILED");
+      continue;
+    }
+    ++both;
+    fixed_total.push_back(a.totalDuration());
+    free_total.push_back(b.totalDuration());
+    gain.push_back(b.totalDuration() - a.totalDuration());
+    fixed_ms.push_back(1e3 * a.planning_time);
+    free_ms.push_back(1e3 * b.planning_time);
+    std::printf("%-28s %10.3f %10.3f %+8.3f %10.1f %10.1f\n", s.name.c_str(), a.totalDuration(), b.totalDuration(),
+                b.totalDuration() - a.totalDuration(), 1e3 * a.planning_time, 1e3 * b.planning_time);
+    // Re-plans from the free plan's own states every 0.1 s until 0.6 s before t_g (the commit time).
+    for (double t = 0.1; t < b.graspTime() - 0.6; t += 0.1) {
+      PlanRequest r = free;
+      r.mode = PlanMode::kFixed;
+      r.initial = FlatBoundary::fromFlatOutput(b.evaluate(vehicle, t).flat);
+      r.target_position = free.target_position + free.target_velocity * t;
+      r.guess = b.closure;
+      r.grasp_time_guess = b.graspTime() - t;
+      r.depart_duration_guess = b.depart_duration;
+      r.time_budget = 0.04;
+      const auto start = std::chrono::steady_clock::now();
+      PlanResult c = planner.plan(r);
+      if (!c.success) {
+        ++replans_fallback;
+        r.mode = PlanMode::kLocal;
+        c = planner.plan(r);
+      } else {
+        replan_fixed_ms.push_back(1e3 * c.planning_time);
+      }
+      const double ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      ++replans;
+      if (!c.success) ++replans_refused;
+      replan_ms.push_back(ms);
+    }
+  }
+  (void)free_only;
+  std::printf("\n%d scenarios planned both ways (%d only with a fixed meeting, %d by neither)\n", both, fixed_only, none);
+  std::printf("total maneuver time, median: fixed %.3f s, free %.3f s; free - fixed: median %+.3f s, max %+.3f s\n",
+              quantile(fixed_total, 0.5), quantile(free_total, 0.5), quantile(gain, 0.5), quantile(gain, 1.0));
+  std::printf("planning time, median (p95): fixed %.1f ms (%.1f), free %.1f ms (%.1f)\n", quantile(fixed_ms, 0.5),
+              quantile(fixed_ms, 0.95), quantile(free_ms, 0.5), quantile(free_ms, 0.95));
+  std::printf("re-plans in flight: %d, %d fell back to local mode, %d refused; latency median %.1f ms, p95 %.1f ms, max "
+              "%.1f ms (fixed mode alone: median %.1f ms, p95 %.1f ms)\n",
+              replans, replans_fallback, replans_refused, quantile(replan_ms, 0.5), quantile(replan_ms, 0.95),
+              quantile(replan_ms, 1.0), quantile(replan_fixed_ms, 0.5), quantile(replan_fixed_ms, 0.95));
+  return 0;
+}
