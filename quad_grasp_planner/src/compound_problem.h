@@ -159,8 +159,11 @@ class CompoundProblem {
     }
     double f_min = 0.0, f_max = 0.0;
     e.closure.rotorForceRange(&f_min, &f_max);
+    // A warm-started request (a re-plan) starts from a closure its own search left on the planning
+    // limits: within 1e-4 N of them it is not refused for round-off.
     const double closure_violation =
-        std::max(f_max - vehicle_.max_rotor_force, vehicle_.min_rotor_force - f_min);
+        std::max(f_max - vehicle_.max_rotor_force, vehicle_.min_rotor_force - f_min) -
+        (hint_approach_ > 0.0 ? 1e-4 : 0.0);
     e.closure.setYawReference(request_.initial.yaw);
     std::string meeting_failure;
     if (request_.meeting == Meeting::kFree && closure_violation <= 0.0) {

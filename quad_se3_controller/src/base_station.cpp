@@ -81,7 +81,10 @@ std::string BaseStation::trajectoryReceived(double now, double start, const Refe
       why << "a splice at t = " << plan.start << " s, which has passed (now " << now << " s)";
       return why.str();
     }
-    const qgp::FlatOutput tracked = trajectory_.at(plan.start - trajectory_start_);
+    // Splices waiting for their instant that start at or after this one are superseded by it; it must
+    // start on the reference that will be flown at its instant (an earlier waiting splice, or the tracked).
+    while (!pending_.empty() && pending_.back().start >= plan.start - 1e-9) pending_.pop_back();
+    const qgp::FlatOutput tracked = flatAt(plan.start);
     const qgp::FlatOutput& first = trajectory.front().flat;
     const double dp = (first.position - tracked.position).norm(), dv = (first.velocity - tracked.velocity).norm();
     if (dp > params_.max_splice_position_jump || dv > params_.max_splice_velocity_jump) {
@@ -91,7 +94,7 @@ std::string BaseStation::trajectoryReceived(double now, double start, const Refe
           << 1e2 * params_.max_splice_velocity_jump << " cm/s)";
       return why.str();
     }
-    pending_ = plan;
+    pending_.push_back(plan);
     ++splices_;
     return "";
   }
@@ -100,7 +103,7 @@ std::string BaseStation::trajectoryReceived(double now, double start, const Refe
     return "it starts " + std::to_string(distance) + " m from the vehicle (limit " +
            std::to_string(params_.max_start_distance) + " m)";
   }
-  pending_.reset();
+  pending_.clear();
   previous_.reset();
   track(plan);
   return "";
@@ -115,14 +118,17 @@ void BaseStation::track(const Plan& plan) {
 }
 
 void BaseStation::promoteSplice(double now) {
-  if (!pending_ || now + params_.reference_lead < pending_->start - 1e-9) return;
-  previous_ = Plan{trajectory_, trajectory_start_, grasp_time_, grasp_duration_};
-  track(*pending_);
-  pending_.reset();
+  while (!pending_.empty() && now + params_.reference_lead >= pending_.front().start - 1e-9) {
+    previous_ = Plan{trajectory_, trajectory_start_, grasp_time_, grasp_duration_};
+    track(pending_.front());
+    pending_.pop_front();
+  }
 }
 
 qgp::FlatOutput BaseStation::flatAt(double t) const {
-  if (pending_ && t >= pending_->start) return pending_->trajectory.at(t - pending_->start);
+  for (auto p = pending_.rbegin(); p != pending_.rend(); ++p) {
+    if (t >= p->start) return p->trajectory.at(t - p->start);
+  }
   if (previous_ && t < trajectory_start_) return previous_->trajectory.at(t - previous_->start);
   return trajectory_.at(t - trajectory_start_);
 }
@@ -138,9 +144,9 @@ qgp::FlatOutput BaseStation::referenceAt(double t, bool* active, int* phase) con
 }
 
 std::optional<double> BaseStation::gripperActionTime() const {
-  if (pending_) {  // re-armed for the splice's grasp
-    if (!(pending_->grasp_duration > 0.0)) return std::nullopt;
-    return pending_->start + pending_->grasp_time;
+  if (!pending_.empty()) {  // re-armed for the last splice's grasp
+    if (!(pending_.back().grasp_duration > 0.0)) return std::nullopt;
+    return pending_.back().start + pending_.back().grasp_time;
   }
   if (!grasp_pending_) return std::nullopt;
   return trajectory_start_ + grasp_time_;

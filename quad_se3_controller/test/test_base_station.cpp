@@ -170,6 +170,25 @@ TEST(BaseStation, SwapsToASpliceAtItsInstantWithoutAStepAndReArmsTheGripper) {
   EXPECT_EQ(station.takeGripperAction(4.7), GripperAction::kClose);
 }
 
+TEST(BaseStation, ASpliceOfAWaitingSpliceChainsOnIt) {
+  BaseStationParams p = params();
+  p.mocap_timeout = 10.0;
+  BaseStation station(VehicleParams(), ControllerGains(), p);
+  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
+  ASSERT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
+  // A: from 3.2 s, along +x at 1 m/s but 0.9 mm off in y (within the limits); then B, received before A's
+  // instant, from 3.3 s. B must start on A (where the reference will be then), not on the tracked line.
+  ReferenceTrajectory a = line(Eigen::Vector3d(1.2, 0.0009, 1), 2.5);
+  ASSERT_EQ(station.trajectoryReceived(3.1, 3.2, a, 1.5, 0.2), "");
+  const std::string refused = station.trajectoryReceived(3.15, 3.3, line(Eigen::Vector3d(1.3, -0.0005, 1), 2.0), 1.2, 0.2);
+  EXPECT_NE(refused.find("jumps 1.4 mm"), std::string::npos) << "0.5 mm from the tracked line, 1.4 mm from A: " << refused;
+  ReferenceTrajectory b_on_a = line(Eigen::Vector3d(1.3, 0.0009, 1), 2.0);
+  ASSERT_EQ(station.trajectoryReceived(3.15, 3.3, b_on_a, 1.2, 0.2), "");
+  EXPECT_DOUBLE_EQ(*station.gripperActionTime(), 4.5) << "armed for the last splice's grasp";
+  EXPECT_NEAR(station.update(3.25)->reference.flat.position.y(), 0.0009, 1e-9) << "A flies from 3.2 s";
+  EXPECT_NEAR(station.update(3.35)->reference.flat.position.x(), 1.35, 1e-9) << "then B from 3.3 s";
+}
+
 TEST(BaseStation, TheSnapAcrossASpliceIsARampNotAStep) {
   BaseStationParams p = params();
   p.mocap_timeout = 10.0;

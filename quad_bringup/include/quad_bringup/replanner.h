@@ -30,13 +30,13 @@ struct ReplanParams {
   double rate = 10.0;              // re-plans per second [Hz]
   double commit_time = 0.6;        // no splice within this of t_g [s] (see the README: 0.3 s left the gripper
                                    // no time to settle on the last splice: 18-29 mm closure errors)
-  double splice_lead = 0.1;        // the splice instant is this far ahead of the request [s]
+  double splice_lead = 0.15;       // the splice instant is this far ahead of the request [s]
   double replan_budget = 0.04;     // the planner's wall-clock budget per re-plan (< splice_lead) [s]
   double max_estimate_age = 0.2;   // a plan is made only from an estimate this fresh [s]
   double max_estimate_jump = 0.5;  // an estimate this far from the previous one's prediction is rejected [m]
   double replan_tolerance = 0.005; // a predicted miss below this never triggers a re-plan [m]
   double replan_sigmas = 3.0;      // nor one within this many standard deviations of the prediction
-  double max_grasp_shift = 1.0;    // a re-plan moving the grasp instant by more than this is dropped [s]: the
+  double max_grasp_shift = 3.0;    // a re-plan moving the grasp instant by more than this is dropped [s]: the
                                    // free meeting has other solutions (a grasp seconds later, metres away)
   double max_splice_position_jump = 0.001;  // the base station's limits, checked before a plan is sent [m]
   double max_splice_velocity_jump = 0.01;   // [m/s]

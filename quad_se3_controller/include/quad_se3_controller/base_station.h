@@ -9,6 +9,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cstdint>
+#include <deque>
 #include <optional>
 #include <string>
 
@@ -69,14 +70,16 @@ class BaseStation {
 
   // A trajectory starting at `start` [s] (<= 0: now). "" when accepted; else why it was refused (the
   // current plan stays). One whose start falls within the trajectory being tracked is a splice (a
-  // re-plan in flight): `start` must be ahead of now, and the new trajectory must start where the tracked
-  // reference is then (within max_splice_position_jump and max_splice_velocity_jump). It takes over when
-  // the reference reaches `start`, so the command has no step, and the gripper is re-armed for its grasp.
+  // re-plan in flight): `start` must be ahead of now, and the new trajectory must start where the
+  // reference will be then (within max_splice_position_jump and max_splice_velocity_jump): the tracked
+  // one, or a splice still waiting for its instant (splices chain; a waiting one that starts later is
+  // superseded). It takes over when the reference reaches `start`, so the command has no step, and the
+  // gripper is re-armed for its grasp.
   std::string trajectoryReceived(double now, double start, const ReferenceTrajectory& trajectory, double grasp_time,
                                  double grasp_duration);
   // The start of the trajectory tracked, or of an accepted splice still waiting for its instant [s].
-  double trajectoryStart() const { return pending_ ? pending_->start : trajectory_start_; }
-  bool splicePending() const { return pending_.has_value(); }
+  double trajectoryStart() const { return pending_.empty() ? trajectory_start_ : pending_.back().start; }
+  bool splicePending() const { return !pending_.empty(); }
   long splices() const { return splices_; }
   // When the pending gripper action is due [s], if one is.
   std::optional<double> gripperActionTime() const;
@@ -113,7 +116,8 @@ class BaseStation {
 
   ReferenceTrajectory trajectory_;
   double trajectory_start_ = 0.0, grasp_time_ = 0.0, grasp_duration_ = 0.0;
-  std::optional<Plan> pending_, previous_;  // the splice waiting for its instant; the plan it replaced
+  std::deque<Plan> pending_;     // splices waiting for their instants, in order (each starts on the one before)
+  std::optional<Plan> previous_;  // the plan the last splice replaced (for the smoothing across it)
   long splices_ = 0;
   bool grasp_pending_ = false, holding_ = false, stale_ = false;
   uint32_t sequence_ = 0;
