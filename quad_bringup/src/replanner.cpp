@@ -125,9 +125,11 @@ std::string Replanner::answered(double now, double splice, const FlownPlan& plan
     return why.str();
   }
   const double shift = splice + plan.grasp_time - (start_ + plan_.grasp_time);
-  if (std::abs(shift) > params_.max_grasp_shift) {
+  const double longer = splice + plan.duration - (start_ + plan_.duration);
+  if (std::abs(shift) > params_.max_grasp_shift || longer > params_.max_grasp_shift) {
     ++stats_.dropped;
-    why << "it moves the grasp instant by " << shift << " s (limit " << params_.max_grasp_shift << " s)";
+    why << "it moves the grasp instant by " << shift << " s and the maneuver's end by " << longer << " s (limit "
+        << params_.max_grasp_shift << " s)";
     return why.str();
   }
   const Eigen::Vector3d meeting = meetingPoint(plan);

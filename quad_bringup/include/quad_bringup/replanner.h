@@ -36,8 +36,9 @@ struct ReplanParams {
   double max_estimate_jump = 0.5;  // an estimate this far from the previous one's prediction is rejected [m]
   double replan_tolerance = 0.005; // a predicted miss below this never triggers a re-plan [m]
   double replan_sigmas = 3.0;      // nor one within this many standard deviations of the prediction
-  double max_grasp_shift = 3.0;    // a re-plan moving the grasp instant by more than this is dropped [s]: the
-                                   // free meeting has other solutions (a grasp seconds later, metres away)
+  double max_grasp_shift = 3.0;    // a re-plan moving the grasp instant by more than this, or the maneuver's
+                                   // end later by more, is dropped [s]: the free meeting has other solutions
+                                   // (a grasp seconds later, metres away), a departure other islands (25 s)
   double max_splice_position_jump = 0.001;  // the base station's limits, checked before a plan is sent [m]
   double max_splice_velocity_jump = 0.01;   // [m/s]
   // fixed: the flown closure kept (a few ms), local when the planner refuses that (its departure may be
