@@ -15,6 +15,7 @@ std::string ReplanParams::validate() const {
   if (!(replan_budget > 0.0) || replan_budget >= splice_lead) return "replan_budget must be in (0, splice_lead) s";
   if (!(max_estimate_age > 0.0)) return "max_estimate_age must be > 0 s";
   if (!(max_estimate_jump > 0.0)) return "max_estimate_jump must be > 0 m";
+  if (!(max_velocity_std > 0.0)) return "max_velocity_std must be > 0 m/s";
   if (!(replan_tolerance >= 0.0) || !(replan_sigmas >= 0.0)) return "replan_tolerance and replan_sigmas must be >= 0";
   if (!(max_grasp_shift > 0.0)) return "max_grasp_shift must be > 0 s";
   if (!(max_splice_position_jump >= 0.0) || !(max_splice_velocity_jump >= 0.0)) return "splice jump limits must be >= 0";
@@ -57,6 +58,7 @@ std::string Replanner::estimateReceived(const TargetObservation& e) {
 std::optional<TargetObservation> Replanner::estimate(double now) const {
   std::lock_guard<std::mutex> lock(mutex_);
   if (!estimate_ || now - estimate_->stamp > params_.max_estimate_age) return std::nullopt;
+  if (estimate_->velocity_variance > params_.max_velocity_std * params_.max_velocity_std) return std::nullopt;
   return estimate_;
 }
 

@@ -84,7 +84,7 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
   MissionNodeParams p = *params;
   qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "plan_ahead", "settle_time", "wait_timeout", "controller_ns",
                              "payload_mass", "replan", "replan_rate", "commit_time", "splice_lead", "replan_mode",
-                             "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift"},
+                             "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift", "max_velocity_std"},
                        "mission");
   std::string replan_mode = qgp::toString(p.replan.mode);
   if ((pnh.hasParam("replan") && !pnh.getParam("replan", p.replan.enabled)) ||
@@ -98,6 +98,7 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
                          {"replan_tolerance", &p.replan.replan_tolerance},
                          {"replan_budget", &p.replan.replan_budget},
                          {"max_grasp_shift", &p.replan.max_grasp_shift},
+                         {"max_velocity_std", &p.replan.max_velocity_std},
                          {"replan_sigmas", &p.replan.replan_sigmas}},
                         why)) {
     if (why->empty()) *why = pnh.resolveName("replan") + " must be a boolean, " + pnh.resolveName("replan_mode") + " fixed or local";

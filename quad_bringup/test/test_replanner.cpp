@@ -85,6 +85,10 @@ TEST_F(ReplannerTest, RejectsNonFiniteJumpingAndStaleEstimates) {
   ASSERT_TRUE(r.estimate(1.1));
   EXPECT_EQ(r.estimate(1.1)->position, Eigen::Vector3d(0, -4, 0.478)) << "nothing rejected reached the estimate";
   EXPECT_FALSE(r.estimate(1.25)) << "older than 0.2 s: stale, no plan is made from it";
+  // A new track's first samples: its velocity is not known yet (the split-host start-up planned from one).
+  Replanner fresh{ReplanParams()};
+  EXPECT_EQ(fresh.estimateReceived(observe(1.0, Eigen::Vector3d(0, -4, 0.478), Eigen::Vector3d::Zero(), 2.0)), "");
+  EXPECT_FALSE(fresh.estimate(1.0)) << "a velocity uncertain by 3.5 m/s makes no plan";
 }
 
 TEST_F(ReplannerTest, AsksOnlyWhenTheFlownPlanMissesAndNeverWithinTheCommitTime) {

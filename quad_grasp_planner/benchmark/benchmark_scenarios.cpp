@@ -1,5 +1,6 @@
 #include "benchmark_scenarios.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -76,6 +77,14 @@ std::vector<Scenario> randomScenarios(const VehicleParams& v, int n, unsigned se
     out.push_back(s);
   }
   return out;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const double idx = q * (v.size() - 1);
+  const size_t lo = static_cast<size_t>(std::floor(idx)), hi = std::min(v.size() - 1, lo + 1);
+  return v[lo] + (idx - lo) * (v[hi] - v[lo]);
 }
 
 }  // namespace benchmark

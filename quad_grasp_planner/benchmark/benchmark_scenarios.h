@@ -21,5 +21,8 @@ std::vector<Scenario> thesisScenarios(const VehicleParams& vehicle);
 // n random hover-to-hover grasps around a moving target, reproducible from the seed.
 std::vector<Scenario> randomScenarios(const VehicleParams& vehicle, int n, unsigned seed);
 
+// The q-quantile of v, linearly interpolated between order statistics (NaN when v is empty).
+double quantile(std::vector<double> v, double q);
+
 }  // namespace benchmark
 }  // namespace quad_grasp_planner

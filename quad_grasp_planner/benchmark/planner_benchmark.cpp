@@ -16,6 +16,7 @@
 #include "quad_grasp_planner/grasp_planner.h"
 
 using namespace quad_grasp_planner;
+using benchmark::quantile;
 using benchmark::Scenario;
 using benchmark::randomScenarios;
 using benchmark::thesisScenarios;
@@ -27,13 +28,6 @@ struct Stats {
   int failures = 0;
 };
 
-double quantile(std::vector<double> v, double q) {
-  if (v.empty()) return NAN;
-  std::sort(v.begin(), v.end());
-  const double idx = q * (v.size() - 1);
-  const size_t lo = static_cast<size_t>(std::floor(idx)), hi = std::min(v.size() - 1, lo + 1);
-  return v[lo] + (idx - lo) * (v[hi] - v[lo]);
-}
 
 }  // namespace
 

@@ -34,6 +34,8 @@ struct ReplanParams {
   double replan_budget = 0.04;     // the planner's wall-clock budget per re-plan (< splice_lead) [s]
   double max_estimate_age = 0.2;   // a plan is made only from an estimate this fresh [s]
   double max_estimate_jump = 0.5;  // an estimate this far from the previous one's prediction is rejected [m]
+  double max_velocity_std = 0.05;  // nor is a plan made from an estimate whose velocity is this uncertain (a new
+                                   // track: its first samples) [m/s, the axes' variances summed]
   double replan_tolerance = 0.005; // a predicted miss below this never triggers a re-plan [m]
   double replan_sigmas = 3.0;      // nor one within this many standard deviations of the prediction
   double max_grasp_shift = 3.0;    // a re-plan moving the grasp instant by more than this, or the maneuver's
@@ -76,7 +78,7 @@ class Replanner {
 
   // The latest target estimate (any thread). "" when accepted; else why it was rejected.
   std::string estimateReceived(const TargetObservation& estimate);
-  // The latest accepted estimate if it is fresh at `now`.
+  // The latest accepted estimate if it is fresh at `now` and its velocity known (max_velocity_std).
   std::optional<TargetObservation> estimate(double now) const;
 
   // A grasp's first plan, flown from `start`: re-plan it (`request` is the one that made it).
