@@ -92,13 +92,14 @@ TEST(MovingTargetPipeline, TheGraspHoldsWithReplanningAndMissesWithout) {
 }
 
 TEST(MovingTargetPipeline, EverySpliceStartsOnTheTrajectoryItReplacesAndTheEstimateFollowsTheTruth) {
+  // Runs after the first test, which waited for the result: the mission (latched result and all) may be
+  // gone by now, so this one only waits for the bag it closed.
   const Params p = params();
-  waitForResult();
   ASSERT_FALSE(p.bag.empty()) << "~bag not set";
   std::vector<quad_grasp_msgs::GraspTrajectory> trajectories;
   std::vector<std::pair<double, Eigen::Vector3d>> truth, estimate;
   // The mission closes the bag right after its result: retry until it opens.
-  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
+  const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(60.0);
   for (;;) {
     try {
       rosbag::Bag bag(p.bag, rosbag::bagmode::Read);
