@@ -168,7 +168,11 @@ bool MissionFlight::fly(GraspOutcome* outcome) {
       return true;
     }
     // A plan for a free meeting must arrive before its start (its meeting is timed from it).
-    if (!free || ros::Time::now().toSec() < start || attempt == 3) break;
+    if (!free || ros::Time::now().toSec() < start) break;
+    if (attempt == 3) {
+      *outcome = mission_.planningFailed("three plans in a row arrived after their start (start_delay too short?)");
+      return true;
+    }
     ROS_WARN("mission: the plan arrived at t = %.3f s, after its start %.3f s (planning %.0f ms): planning again",
              ros::Time::now().toSec(), start, 1e3 * response.planning_time);
   }
