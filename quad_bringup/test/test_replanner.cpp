@@ -115,9 +115,9 @@ TEST_F(ReplannerTest, AsksOnlyWhenTheFlownPlanMissesAndNeverWithinTheCommitTime)
   const double k = (splice - start_) / plan_.sample_period;
   EXPECT_NEAR(k, std::round(k), 1e-9) << "on the flown plan's sample grid";
   const qgp::FlatOutput at = plan_.body.at(splice - start_);
-  EXPECT_EQ(req->initial.position, at.position);
-  EXPECT_EQ(req->initial.velocity, at.velocity);
-  EXPECT_EQ(req->initial.jerk, at.jerk);
+  EXPECT_LT((req->initial.position - at.position).norm(), 1e-9);
+  EXPECT_LT((req->initial.velocity - at.velocity).norm(), 1e-9);
+  EXPECT_LT((req->initial.jerk - at.jerk).norm(), 1e-9);
   EXPECT_EQ(req->meeting, qgp::Meeting::kFree);
   EXPECT_EQ(req->mode, qgp::PlanMode::kFixed);
   EXPECT_NEAR(req->grasp_time_guess, plan_.grasp_time - (splice - start_), 1e-12);

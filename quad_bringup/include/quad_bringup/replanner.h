@@ -30,7 +30,8 @@ struct ReplanParams {
   double rate = 10.0;              // re-plans per second [Hz]
   double commit_time = 0.6;        // no splice within this of t_g [s] (see the README: 0.3 s left the gripper
                                    // no time to settle on the last splice: 18-29 mm closure errors)
-  double splice_lead = 0.15;       // the splice instant is this far ahead of the request [s]
+  double splice_lead = 0.3;        // the splice instant is this far ahead of the request [s]: under the test
+                                   // command's load re-plans (fixed, then local) took up to 150 ms
   double replan_budget = 0.04;     // the planner's wall-clock budget per re-plan (< splice_lead) [s]
   double max_estimate_age = 0.2;   // a plan is made only from an estimate this fresh [s]
   double max_estimate_jump = 0.5;  // an estimate this far from the previous one's prediction is rejected [m]
