@@ -139,14 +139,21 @@ TEST(BaseStation, TracksFromTheStartInstantAndClosesTheGripperAtTheGraspInstant)
   EXPECT_DOUBLE_EQ(station.payloadModel(), 0.0);
 }
 
+// A station that saw the vehicle at (0, 0, 1) at t = 1 s and tracks a 3 s line along +x from t = 2 s
+// (grasp at +2 s), motion capture never stale: where the splice tests start.
+BaseStation trackingALine(BaseStationParams p) {
+  p.mocap_timeout = 10.0;
+  BaseStation station(VehicleParams(), ControllerGains(), p);
+  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
+  EXPECT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
+  return station;
+}
+
 // A re-plan in flight: a trajectory starting within the tracked one, where the tracked reference is then.
 TEST(BaseStation, SwapsToASpliceAtItsInstantWithoutAStepAndReArmsTheGripper) {
   BaseStationParams p = params();
-  p.mocap_timeout = 10.0;
   p.reference_lead = 0.011;
-  BaseStation station(VehicleParams(), ControllerGains(), p);
-  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
-  ASSERT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
+  BaseStation station = trackingALine(p);
   // At t = 3.2 s the tracked line is at x = 1.2: the re-plan starts there and grasps 1.5 s later.
   ReferenceTrajectory replan = line(Eigen::Vector3d(1.2, 0, 1), 2.5);
   // At its first instant (within round-off) a trajectory is its first sample, moving: not a held point.
@@ -172,10 +179,7 @@ TEST(BaseStation, SwapsToASpliceAtItsInstantWithoutAStepAndReArmsTheGripper) {
 
 TEST(BaseStation, ASpliceOfAWaitingSpliceChainsOnIt) {
   BaseStationParams p = params();
-  p.mocap_timeout = 10.0;
-  BaseStation station(VehicleParams(), ControllerGains(), p);
-  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
-  ASSERT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
+  BaseStation station = trackingALine(p);
   // A: from 3.2 s, along +x at 1 m/s but 0.9 mm off in y (within the limits); then B, received before A's
   // instant, from 3.3 s. B must start on A (where the reference will be then), not on the tracked line.
   ReferenceTrajectory a = line(Eigen::Vector3d(1.2, 0.0009, 1), 2.5);
@@ -191,11 +195,8 @@ TEST(BaseStation, ASpliceOfAWaitingSpliceChainsOnIt) {
 
 TEST(BaseStation, TheSnapAcrossASpliceIsARampNotAStep) {
   BaseStationParams p = params();
-  p.mocap_timeout = 10.0;
   p.snap_smoothing = 0.02;
-  BaseStation station(VehicleParams(), ControllerGains(), p);
-  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
-  ASSERT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
+  BaseStation station = trackingALine(p);
   // From t = 3.2 s a plan with the same position, velocity, acceleration (0) and jerk (0) whose snap is
   // c = 5 m/s^4 along y: the planned snap steps from 0 to c at the splice.
   const double c = 5.0;
@@ -226,10 +227,7 @@ TEST(BaseStation, TheSnapAcrossASpliceIsARampNotAStep) {
 
 TEST(BaseStation, RefusesASpliceThatJumpsOrComesTooLateAndKeepsItsPlan) {
   BaseStationParams p = params();
-  p.mocap_timeout = 10.0;
-  BaseStation station(VehicleParams(), ControllerGains(), p);
-  station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
-  ASSERT_EQ(station.trajectoryReceived(1.0, 2.0, line(Eigen::Vector3d(0, 0, 1), 3.0), 2.0, 0.2), "");
+  BaseStation station = trackingALine(p);
   // 2 mm off the tracked reference at its instant.
   const std::string jump = station.trajectoryReceived(3.1, 3.2, line(Eigen::Vector3d(1.202, 0, 1), 2.5), 1.5, 0.2);
   EXPECT_NE(jump.find("jumps 2.0"), std::string::npos) << jump;
