@@ -15,6 +15,7 @@ add_message_files(FILES
   TrackingReference.msg
   OnboardStatus.msg
   MissionResult.msg
+  LockstepAck.msg
 )
 add_service_files(FILES PlanGrasp.srv SetTarget.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)

@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp rosgraph_msgs quad_grasp_msgs)
 find_package(Eigen3 REQUIRED)
 find_package(Boost REQUIRED)
 find_package(NLopt CONFIG REQUIRED)
@@ -19,7 +19,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES quad_grasp_planner_model quad_grasp_planner_model_ros quad_grasp_planner_core quad_grasp_planner_io
     quad_grasp_planner_ros
-  CATKIN_DEPENDS roscpp quad_grasp_msgs
+  CATKIN_DEPENDS roscpp rosgraph_msgs quad_grasp_msgs
   DEPENDS EIGEN3 Boost
   CFG_EXTRAS quad_grasp_planner-extras.cmake  # quad_grasp_planner_MODEL(_ROS)_LIBRARIES
 )
@@ -51,7 +51,8 @@ target_link_libraries(quad_grasp_planner_io PUBLIC quad_grasp_planner_core ${YAM
 
 # ---- ROS layer: conversions (those of the vehicle model alone in a library of their own), the service
 # node and the CLI
-add_library(quad_grasp_planner_model_ros src/nodes/model_conversions.cpp src/nodes/param_loading.cpp)
+add_library(quad_grasp_planner_model_ros src/nodes/model_conversions.cpp src/nodes/param_loading.cpp
+  src/nodes/lockstep_client.cpp)
 target_include_directories(quad_grasp_planner_model_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(quad_grasp_planner_model_ros PUBLIC quad_grasp_planner_model ${catkin_LIBRARIES})
 add_dependencies(quad_grasp_planner_model_ros ${catkin_EXPORTED_TARGETS})

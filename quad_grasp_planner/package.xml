@@ -11,6 +11,7 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
+  <depend>rosgraph_msgs</depend>
   <depend>yaml-cpp</depend>
   <depend>quad_grasp_msgs</depend>
   <depend>eigen</depend>

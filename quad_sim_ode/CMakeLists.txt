@@ -24,7 +24,8 @@ catkin_package(
 )
 
 # ---- ROS-free core: Newton-Euler dynamics integrated with boost::numeric::odeint
-add_library(quad_sim_ode_core src/quadrotor_sim.cpp src/sensors.cpp src/target_motion.cpp src/sim_world.cpp src/sim_runner.cpp)
+add_library(quad_sim_ode_core src/quadrotor_sim.cpp src/sensors.cpp src/target_motion.cpp src/sim_world.cpp src/sim_runner.cpp
+  src/lockstep_barrier.cpp)
 target_include_directories(quad_sim_ode_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 
 # ---- nodes
@@ -47,4 +48,6 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_sim_core quad_sim_ode_core gtest_main)
   catkin_add_gtest(test_sim_runner test/test_sim_runner.cpp)
   target_link_libraries(test_sim_runner quad_sim_ode_core gtest_main)
+  catkin_add_gtest(test_lockstep_barrier test/test_lockstep_barrier.cpp)
+  target_link_libraries(test_lockstep_barrier quad_sim_ode_core gtest_main)
 endif()

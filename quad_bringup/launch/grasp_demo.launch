@@ -8,7 +8,7 @@
   <arg name="rviz" default="false"/>
   <arg name="seed" default="0"/>
   <arg name="real_time_factor" default="1.0"/>
-  <arg name="lockstep" default="false"/>
+  <arg name="lockstep" default="false" doc="every node that closes the loop holds the simulator: runs as fast as the machine allows, and a seed repeats (README, Lockstep)"/>
   <arg name="planning_time_budget" default="1.0"/>
   <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner"/>
   <arg name="link_drop_probability" default="0.01"/>
@@ -24,6 +24,8 @@
     <arg name="seed" value="$(arg seed)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
+    <arg name="clock_rate" value="$(eval 100.0 if arg('lockstep') else 1000.0)" doc="lockstep: /clock also at every instant a node asked for"/>
+    <arg name="lockstep_participants" value="[/quad/base_station, /quad/radio_link, /quad/onboard_attitude, /quad/target_tracker, /mission]"/>
     <arg name="link_drop_probability" value="$(arg link_drop_probability)"/>
     <arg name="scenario_param" value="/scenario"/>
     <arg name="load_vehicle" value="false"/>

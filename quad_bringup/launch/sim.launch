@@ -4,7 +4,8 @@
   <arg name="machine" default="localhost"/>
   <arg name="seed" default="0" doc="seeds every noise source (sensors, link)"/>
   <arg name="real_time_factor" default="1.0" doc="1 = wall clock, 0 = as fast as possible"/>
-  <arg name="lockstep" default="false" doc="wait for the rotor command answering each IMU sample"/>
+  <arg name="lockstep" default="false" doc="hold the simulator for every node that closes the loop (README, Lockstep): sets /lockstep, which those nodes read"/>
+  <arg name="lockstep_participants" default="[]" doc="nodes the simulator waits for before its first step in lockstep"/>
   <arg name="initial_position" default="[0.0, 4.0, 3.0]" doc="hover start [m]"/>
   <arg name="initial_yaw" default="-2.35619" doc="[rad]"/>
   <arg name="duration" default="0" doc="stop after this sim time [s]; 0 = run until shut down"/>
@@ -18,6 +19,7 @@
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
   <param name="/use_sim_time" value="true"/>
+  <param name="/lockstep" value="$(arg lockstep)"/>
   <rosparam if="$(arg load_vehicle)" file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
 
   <group ns="quad">
@@ -26,6 +28,7 @@
       <param name="seed" value="$(arg seed)"/>
       <param name="real_time_factor" value="$(arg real_time_factor)"/>
       <param name="lockstep" value="$(arg lockstep)"/>
+      <rosparam param="lockstep_participants" subst_value="true">$(arg lockstep_participants)</rosparam>
       <rosparam param="initial_position" subst_value="true">$(arg initial_position)</rosparam>
       <param name="initial_yaw" value="$(arg initial_yaw)"/>
       <param name="duration" value="$(arg duration)"/>

@@ -14,6 +14,7 @@ namespace qgp = quad_grasp_planner;
 std::string MissionParams::validate() const {
   if (!(start_delay >= 0.0)) return "start_delay must be >= 0 s";
   if (!(plan_ahead >= 0.0)) return "plan_ahead must be >= 0 s";
+  if (!(first_plan_at >= 0.0)) return "first_plan_at must be >= 0 s";
   if (!(settle_time >= 0.0)) return "settle_time must be >= 0 s";
   if (!(payload_mass >= 0.0)) return "payload_mass must be >= 0 kg";
   return "";

@@ -22,7 +22,7 @@ namespace quad_bringup {
 namespace qgm = quad_grasp_msgs;
 
 void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Replanner* replanner,
-                   std::atomic<bool>* controller_ready) {
+                   std::atomic<bool>* controller_ready, quad_grasp_planner::LockstepClient* lockstep) {
   bag->record<nav_msgs::Odometry>(nh, "/quad/ground_truth/odom", [mission](const nav_msgs::Odometry& m) {
     const auto& o = m.pose.pose.orientation;
     mission->groundTruth(m.header.stamp.toSec(), quad_grasp_planner::toEigen(m.pose.pose.position),
@@ -38,7 +38,7 @@ void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Repl
   bag->record<nav_msgs::Odometry>(nh, "/target/odom", [mission](const nav_msgs::Odometry& m) {
     mission->targetTruth(m.header.stamp.toSec(), quad_grasp_planner::toEigen(m.pose.pose.position));
   });
-  bag->record<nav_msgs::Odometry>(nh, "/target/estimate", [replanner](const nav_msgs::Odometry& m) {
+  const ros::Subscriber estimates = bag->record<nav_msgs::Odometry>(nh, "/target/estimate", [replanner, lockstep](const nav_msgs::Odometry& m) {
     const auto& v = m.twist.twist.linear;
     TargetObservation e;
     e.stamp = m.header.stamp.toSec();
@@ -48,7 +48,10 @@ void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Repl
     e.velocity_variance = m.twist.covariance[0] + m.twist.covariance[7] + m.twist.covariance[14];
     const std::string rejected = replanner->estimateReceived(e);
     if (!rejected.empty()) ROS_WARN_THROTTLE(1.0, "mission: rejected %s", rejected.c_str());
+    lockstep->consumed("target/estimate", e.stamp);
+    lockstep->report();
   });
+  lockstep->consumes("target/estimate", [estimates] { return estimates.getNumPublishers() > 0; });
   bag->record<geometry_msgs::PoseStamped>(nh, "/target/mocap/pose");
   bag->record<geometry_msgs::PoseStamped>(nh, "/quad/mocap/pose");
   bag->record<sensor_msgs::Imu>(nh, "/quad/imu");
@@ -59,14 +62,20 @@ void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Repl
   for (const char* topic : {"/tf", "/tf_static"}) bag->record<tf2_msgs::TFMessage>(nh, topic);
 }
 
-bool waitFor(const std::function<bool()>& condition, double wall_timeout, const char* what) {
+bool waitFor(const std::function<bool()>& condition, double wall_timeout, const char* what,
+             quad_grasp_planner::LockstepClient* lockstep) {
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wall_timeout);
+  const bool held = lockstep && lockstep->enabled();
   while (ros::ok() && !condition()) {
     if (ros::WallTime::now() > give_up) {
       ROS_ERROR("mission: gave up waiting for %s after %.0f s", what, wall_timeout);
       return false;
     }
-    ros::WallDuration(0.01).sleep();
+    if (held) {
+      lockstep->waitUntil(lockstep->now() + 0.005);
+    } else {
+      ros::WallDuration(0.01).sleep();
+    }
   }
   return ros::ok();
 }
@@ -109,7 +118,8 @@ namespace quad_bringup {
 namespace qgp = quad_grasp_planner;
 
 MissionFlight::MissionFlight(ros::NodeHandle& nh, BagRecorder& bag, MissionViews& views, Mission& mission,
-                             Replanner& replanner, const MissionNodeParams& config)
+                             Replanner& replanner, const MissionNodeParams& config,
+                             quad_grasp_planner::LockstepClient& lockstep)
     : bag_(bag),
       views_(views),
       mission_(mission),
@@ -117,7 +127,22 @@ MissionFlight::MissionFlight(ros::NodeHandle& nh, BagRecorder& bag, MissionViews
       config_(config),
       planner_(nh.serviceClient<qgm::PlanGrasp>("/plan_grasp")),
       set_target_(nh.serviceClient<qgm::SetTarget>("/quad/sim/set_target")),
-      trajectory_(nh.advertise<qgm::GraspTrajectory>("/quad/trajectory", 1, true)) {}
+      trajectory_(nh.advertise<qgm::GraspTrajectory>("/quad/trajectory", 1, true)),
+      lockstep_(lockstep) {
+  lockstep_.produces("quad/trajectory");
+}
+
+double MissionFlight::now() const { return lockstep_.enabled() ? lockstep_.now() : ros::Time::now().toSec(); }
+
+bool MissionFlight::waitUntil(double t, const char* what) {
+  if (lockstep_.enabled()) return lockstep_.waitUntil(t);
+  return waitFor([&] { return ros::Time::now().toSec() >= t; }, config_.wait_timeout + t, what);
+}
+
+void MissionFlight::publishTrajectory(const qgm::GraspTrajectory& trajectory) {
+  trajectory_.publish(trajectory);
+  lockstep_.produced("quad/trajectory", static_cast<double>(++trajectories_));
+}
 
 bool MissionFlight::waitForServices(double timeout) {
   return waitFor([&] { return planner_.exists() && set_target_.exists(); }, timeout, "/plan_grasp and /quad/sim/set_target");
@@ -140,25 +165,29 @@ bool MissionFlight::fly(GraspOutcome* outcome) {
   // A maneuver start in sim time: plan plan_ahead before it.
   if (grasp.start_time > 0.0) {
     const double plan_at = grasp.start_time - config_.mission.plan_ahead;
-    if (ros::Time::now().toSec() > plan_at) {
+    if (now() > plan_at) {
       ROS_WARN("mission: start_time %.3f s is less than plan_ahead (%.3f s) ahead of now (t = %.3f s)",
-               grasp.start_time, config_.mission.plan_ahead, ros::Time::now().toSec());
+               grasp.start_time, config_.mission.plan_ahead, now());
     }
-    if (!waitFor([&] { return ros::Time::now().toSec() >= plan_at; }, wait + plan_at, "the maneuver's start time")) return false;
+    if (!waitUntil(plan_at, "the maneuver's start time")) return false;
+  } else if (!waitUntil(config_.mission.first_plan_at, "first_plan_at")) {
+    return false;
   }
   double now = 0.0, start = 0.0;
   qgm::PlanGrasp::Response response;
   FlownPlan flown;
   for (int attempt = 1;; ++attempt) {
-    now = ros::Time::now().toSec();
+    now = this->now();
     start = std::max(grasp.start_time, now + config_.mission.start_delay);
     if (free) {
       // The target where the estimate says it will be at the maneuver's start: never the scenario's numbers.
-      if (!waitFor([&] { return replanner_.estimate(ros::Time::now().toSec()).has_value(); }, wait, "a fresh /target/estimate")) {
+      if (!waitFor([&] { return replanner_.estimate(this->now()).has_value(); }, wait, "a fresh /target/estimate", &lockstep_)) {
         *outcome = mission_.planningFailed("no fresh target estimate (/target/estimate)");
         return true;
       }
-      const TargetObservation target = *replanner_.estimate(ros::Time::now().toSec());
+      now = this->now();
+      start = std::max(grasp.start_time, now + config_.mission.start_delay);
+      const TargetObservation target = *replanner_.estimate(now);
       request.target_position = target.at(start);
       request.target_velocity = target.velocity;
     }
@@ -168,15 +197,15 @@ bool MissionFlight::fly(GraspOutcome* outcome) {
       return true;
     }
     // A plan for a free meeting must arrive before its start (its meeting is timed from it).
-    if (!free || ros::Time::now().toSec() < start) break;
+    if (!free || this->now() < start) break;
     if (attempt == 3) {
       *outcome = mission_.planningFailed("three plans in a row arrived after their start (start_delay too short?)");
       return true;
     }
     ROS_WARN("mission: the plan arrived at t = %.3f s, after its start %.3f s (planning %.0f ms): planning again",
-             ros::Time::now().toSec(), start, 1e3 * response.planning_time);
+             this->now(), start, 1e3 * response.planning_time);
   }
-  bag_.writeLatched("/mission/plan", ros::Time::now(), response);
+  bag_.writeLatched("/mission/plan", ros::Time(this->now()), response);
   views_.addPlan(response, mission_.index());
   mission_.planned(now, flown, start);
   qgm::GraspTrajectory traj = response.trajectory;
@@ -188,11 +217,16 @@ bool MissionFlight::fly(GraspOutcome* outcome) {
     st.request.velocity = qgp::toVector3Msg(request.target_velocity);
     if (!set_target_.call(st) || !st.response.success) ROS_WARN("mission: could not place the target");
   }
-  trajectory_.publish(traj);
+  publishTrajectory(traj);
   if (free && config_.replan.enabled) replanner_.track(request, flown, mission_.startTime());
-  while (ros::ok() && ros::Time::now().toSec() < mission_.measureAt()) {
+  while (ros::ok() && this->now() < mission_.measureAt()) {
     if (replanner_.tracking()) replan();
-    ros::WallDuration(0.002).sleep();
+    if (!lockstep_.enabled()) {
+      ros::WallDuration(0.002).sleep();
+    } else if (!lockstep_.waitUntil(replanner_.tracking() ? std::min(replanner_.nextDue(), mission_.measureAt())
+                                                           : mission_.measureAt())) {
+      return false;
+    }
   }
   if (!ros::ok()) return false;
   replanner_.stop();
@@ -202,7 +236,7 @@ bool MissionFlight::fly(GraspOutcome* outcome) {
 
 void MissionFlight::replan() {
   double splice = 0.0;
-  std::optional<qgp::PlanRequest> request = replanner_.due(ros::Time::now().toSec(), &splice);
+  std::optional<qgp::PlanRequest> request = replanner_.due(now(), &splice);
   if (!request) return;
   qgm::PlanGrasp::Response response;
   FlownPlan flown;
@@ -218,16 +252,16 @@ void MissionFlight::replan() {
     ROS_WARN("mission: re-plan for a splice at t = %.3f s refused (%s): flying the last good plan", splice, problem.c_str());
     return;
   }
-  const std::string dropped = replanner_.answered(ros::Time::now().toSec(), splice, flown);
+  const std::string dropped = replanner_.answered(now(), splice, flown);
   if (!dropped.empty()) {
     ROS_WARN("mission: re-plan dropped: %s", dropped.c_str());
     return;
   }
   qgm::GraspTrajectory traj = response.trajectory;
   traj.header.stamp = ros::Time(splice);
-  trajectory_.publish(traj);
+  publishTrajectory(traj);
   mission_.spliced(splice, flown);
-  bag_.writeLatched("/mission/replan", ros::Time::now(), response);
+  bag_.writeLatched("/mission/replan", ros::Time(now()), response);
   ROS_DEBUG("mission: re-plan spliced at t = %.3f s, grasp at t = %.3f s", splice, splice + flown.grasp_time);
 }
 

@@ -82,7 +82,7 @@ bool readString(const ros::NodeHandle& pnh, const char* name, std::string* value
 bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, MissionNodeParams* params,
                            std::string* why) {
   MissionNodeParams p = *params;
-  qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "plan_ahead", "settle_time", "wait_timeout", "controller_ns",
+  qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "plan_ahead", "first_plan_at", "settle_time", "wait_timeout", "controller_ns",
                              "payload_mass", "replan", "replan_rate", "commit_time", "splice_lead", "replan_mode",
                              "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift", "max_velocity_std"},
                        "mission");
@@ -109,6 +109,7 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
       !qgp::readNumbers(pnh,
                         {{"start_delay", &p.mission.start_delay},
                          {"plan_ahead", &p.mission.plan_ahead},
+                         {"first_plan_at", &p.mission.first_plan_at},
                          {"settle_time", &p.mission.settle_time},
                          {"wait_timeout", &p.wait_timeout}},
                         why)) {

@@ -15,3 +15,6 @@ geometry_msgs/Vector3 velocity         # the vehicle's velocity the base station
 geometry_msgs/Point position            # the vehicle's position the base station estimated, world [m]: the onboard
                                        # failsafe's height above the floor (with position_valid)
 bool position_valid                    # false in commands that carry no position (the failsafe then has no height)
+time sent                              # the base station's control tick that sent it (sim time) [s]
+time deliver_at                        # set by the radio link emulator in lockstep: the instant it reaches the vehicle,
+                                       # which holds it until its IMU clock gets there; zero: act on receipt

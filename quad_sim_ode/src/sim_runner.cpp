@@ -13,6 +13,8 @@ std::string SimRunnerParams::validate() const {
   if (!(physics_rate >= 100.0)) return "physics_rate must be >= 100 Hz";
   if (!(real_time_factor >= 0.0)) return "real_time_factor must be >= 0 (0 = as fast as possible)";
   if (!(lockstep_timeout > 0.0)) return "lockstep_timeout must be > 0 s";
+  if (!(lockstep_dead_after > 0.0)) return "lockstep_dead_after must be > 0 s";
+  if (!(lockstep_slack >= 0.0)) return "lockstep_slack must be >= 0 s";
   if (!(duration >= 0.0)) return "duration must be >= 0 s";
   if (!(odom_rate > 0.0)) return "odom_rate must be > 0 Hz";
   if (!(gripper_state_rate > 0.0)) return "gripper_state_rate must be > 0 Hz";

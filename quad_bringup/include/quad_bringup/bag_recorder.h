@@ -39,9 +39,9 @@ class BagRecorder {
   BagRecorder& operator=(const BagRecorder&) = delete;
 
   // Subscribes to `topic` and records every message at its receipt (sim) time with its publisher's
-  // connection header; `also` (optional) sees each message too.
+  // connection header; `also` (optional) sees each message too. Returns the subscription.
   template <class M>
-  void record(ros::NodeHandle& nh, const std::string& topic, std::function<void(const M&)> also = nullptr) {
+  ros::Subscriber record(ros::NodeHandle& nh, const std::string& topic, std::function<void(const M&)> also = nullptr) {
     ros::SubscribeOptions options;
     options.template initByFullCallbackType<const ros::MessageEvent<M const>&>(
         topic, 2000, [this, topic, also](const ros::MessageEvent<M const>& event) {
@@ -50,6 +50,7 @@ class BagRecorder {
         });
     options.transport_hints = ros::TransportHints().tcpNoDelay();
     subscribers_.push_back(nh.subscribe(options));
+    return subscribers_.back();
   }
 
   // Records a message this node publishes latched (a replay re-latches it).

@@ -21,6 +21,8 @@ namespace quad_bringup {
 struct MissionParams {
   double start_delay = 0.5;   // the trajectory starts this long after its plan arrives [s]
   double plan_ahead = 1.0;    // a grasp with a start_time is planned this long before it [s]
+  double first_plan_at = 0.5; // a grasp without one is planned at this sim time at the earliest [s] (in lockstep
+                              // the mission is ready before: the plan, and so the flight, starts at the same instant in every run)
   double settle_time = 2.0;   // measured this long after the maneuver's end [s]
   double payload_mass = 0.0;  // what a pick departs with and a place arrives with [kg]
   std::string validate() const;

@@ -10,6 +10,7 @@
 #include <functional>
 
 #include "quad_bringup/bag_recorder.h"
+#include "quad_grasp_planner/lockstep_client.h"
 #include "quad_bringup/mission.h"
 #include "quad_bringup/replanner.h"
 #include "quad_bringup/ros_conversions.h"
@@ -19,11 +20,14 @@ namespace quad_bringup {
 // Records every topic of the contract (DESIGN.md section 3) in `bag`, feeding ground truth (vehicle and
 // target), rotor commands and the gripper state to `mission` and the target estimate to `replanner`
 // (a rejected one is logged with its reason); `controller_ready` turns true with the first reference.
+// In lockstep each target estimate is reported handled to the simulator.
 void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Replanner* replanner,
-                   std::atomic<bool>* controller_ready);
+                   std::atomic<bool>* controller_ready, quad_grasp_planner::LockstepClient* lockstep);
 
-// Polls `condition` until it holds, ROS shuts down or `wall_timeout` [s] passes (then logs `what`).
-bool waitFor(const std::function<bool()>& condition, double wall_timeout, const char* what);
+// Polls `condition` until it holds, ROS shuts down or `wall_timeout` [s] passes (then logs `what`). In
+// lockstep (`lockstep` given and enabled) the simulator is held between polls and let on 5 ms at a time.
+bool waitFor(const std::function<bool()>& condition, double wall_timeout, const char* what,
+             quad_grasp_planner::LockstepClient* lockstep = nullptr);
 
 // What the mission shows in RViz (config/grasp.rviz), published latched and recorded as latched:
 // /mission/markers (the vehicle and target models, and every plan so far, in one array) and the flown
@@ -48,8 +52,10 @@ class MissionViews {
 // one), send the trajectory, re-plan in flight (Replanner) until the commit time, and measure.
 class MissionFlight {
  public:
+  // In lockstep (`lockstep` enabled) every decision is taken at a sim instant the simulator holds while
+  // the mission plans: the same instants, and so the same flight, in every run of a seed.
   MissionFlight(ros::NodeHandle& nh, BagRecorder& bag, MissionViews& views, Mission& mission, Replanner& replanner,
-                const MissionNodeParams& config);
+                const MissionNodeParams& config, quad_grasp_planner::LockstepClient& lockstep);
   bool waitForServices(double timeout);
   // Flies the current grasp; false when ROS shut down or a wait timed out (the outcome is then unset).
   bool fly(GraspOutcome* outcome);
@@ -59,6 +65,11 @@ class MissionFlight {
   std::string plan(const quad_grasp_planner::PlanRequest& request, quad_grasp_msgs::PlanGrasp::Response* response,
                    FlownPlan* flown);
   void replan();
+  // Sim time: in lockstep the instant held, else ROS time.
+  double now() const;
+  // Waits (holding the simulator there in lockstep) until sim time t; false when ROS shut down or the wait timed out.
+  bool waitUntil(double t, const char* what);
+  void publishTrajectory(const quad_grasp_msgs::GraspTrajectory& trajectory);
 
   BagRecorder& bag_;
   MissionViews& views_;
@@ -67,6 +78,8 @@ class MissionFlight {
   const MissionNodeParams& config_;
   ros::ServiceClient planner_, set_target_;
   ros::Publisher trajectory_;
+  quad_grasp_planner::LockstepClient& lockstep_;
+  long trajectories_ = 0;
 };
 
 }  // namespace quad_bringup

@@ -90,6 +90,8 @@ class Replanner {
   // The next request when one is due at `now`, with *splice its splice instant; nothing otherwise (and,
   // when tracking stopped for good because the commit time is reached, tracking() turns false).
   std::optional<quad_grasp_planner::PlanRequest> due(double now, double* splice);
+  // The instant the next check is due while tracking [s].
+  double nextDue() const { return next_due_; }
   // The planner answered the request for `splice` at `now` with `plan` (its planning time in it). "" when
   // it is to be sent (the flown plan is then `plan` from `splice`); else why it is dropped.
   std::string answered(double now, double splice, const FlownPlan& plan);

@@ -33,18 +33,24 @@ int main(int argc, char** argv) {
   const double wait_timeout = config.wait_timeout;
   quad_bringup::Mission mission(grasps, vehicle, config.mission);
   quad_bringup::Replanner replanner(config.replan);
+  // Lockstep: hold the simulator at its first step until this node is ready (the simulator waits for
+  // its first report), so that the mission's instants are the same in every run.
+  qgp::LockstepClient lockstep(nh);
+  lockstep.setNext(1e-3);
+  lockstep.report();
   ros::AsyncSpinner spinner(2);
   spinner.start();
   quad_bringup::BagRecorder bag(config.bag);
   std::atomic<bool> controller_ready{false};
-  quad_bringup::recordMission(nh, &bag, &mission, &replanner, &controller_ready);
+  quad_bringup::recordMission(nh, &bag, &mission, &replanner, &controller_ready, &lockstep);
   ros::Publisher result_pub = nh.advertise<qgm::MissionResult>("/mission/result", 10, true);
   quad_bringup::MissionViews views(nh, bag, vehicle);  // RViz: markers of vehicle, target and plans; flown paths
   ros::Timer flown_timer = nh.createTimer(ros::Duration(0.2), [&](const ros::TimerEvent&) { views.publishFlown(mission); });
-  quad_bringup::MissionFlight flight(nh, bag, views, mission, replanner, config);
+  quad_bringup::MissionFlight flight(nh, bag, views, mission, replanner, config, lockstep);
   if (!quad_bringup::waitFor([] { return ros::Time::isValid() && !ros::Time::now().isZero(); }, wait_timeout, "/clock") ||
       !flight.waitForServices(wait_timeout) ||
-      !quad_bringup::waitFor([&] { return mission.haveGroundTruth() && controller_ready; }, wait_timeout, "the simulator and controller")) {
+      !quad_bringup::waitFor([&] { return mission.haveGroundTruth() && controller_ready; }, wait_timeout,
+                             "the simulator and controller", &lockstep)) {
     return 1;
   }
   ROS_INFO("mission: %zu grasp(s) from %s, payload %.3f kg, re-planning %s%s%s", mission.grasps(),
@@ -62,6 +68,7 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
   }
   flown_timer.stop();
+  lockstep.release();  // the simulator no longer waits for this node
   bag.close();
   if (!config.bag.empty()) std::printf("mission: bag written to %s\n", config.bag.c_str());
   std::printf("mission: %s\n", mission.allSucceeded() ? "all grasps succeeded" : "FAILED");

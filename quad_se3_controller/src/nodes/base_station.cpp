@@ -9,6 +9,7 @@
 #include <quad_grasp_msgs/TrackingReference.h>
 #include <ros/ros.h>
 
+#include "quad_grasp_planner/lockstep_client.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/base_station.h"
 #include "quad_se3_controller/ros_conversions.h"
@@ -33,6 +34,11 @@ int main(int argc, char** argv) {
   ros::Publisher cmd_pub = nh.advertise<quad_grasp_msgs::AttitudeCommand>("attitude_cmd", 10);
   ros::Publisher ref_pub = nh.advertise<quad_grasp_msgs::TrackingReference>("reference", 10);
   ros::Publisher gripper_pub = nh.advertise<quad_grasp_msgs::GripperCommand>("gripper/command", 10, true);
+  // Lockstep (README): the control ticks and the gripper's instant run on the /clock instants the
+  // simulator holds for them, and every pose, gripper state and trajectory is reported handled.
+  qgp::LockstepClient lockstep(nh);
+  const auto simNow = [&] { return lockstep.enabled() ? lockstep.now() : ros::Time::now().toSec(); };
+  long gripper_commands = 0, trajectories = 0;
 
   ros::Subscriber mocap_sub = nh.subscribe<geometry_msgs::PoseStamped>(
       "mocap/pose", 20,
@@ -40,57 +46,66 @@ int main(int argc, char** argv) {
         const bool first = !station.hold();
         const Eigen::Quaterniond q(m->pose.orientation.w, m->pose.orientation.x, m->pose.orientation.y,
                                    m->pose.orientation.z);
-        if (station.mocapReceived(ros::Time::now().toSec(), m->header.stamp.toSec(), qgp::toEigen(m->pose.position), q) &&
-            first) {
+        if (station.mocapReceived(simNow(), m->header.stamp.toSec(), qgp::toEigen(m->pose.position), q) && first) {
           const qgp::FlatOutput& h = *station.hold();
           ROS_INFO("base_station: first mocap pose, holding (%.3f, %.3f, %.3f) yaw %.3f", h.position.x(),
                    h.position.y(), h.position.z(), h.yaw);
         }
+        lockstep.consumed("quad/mocap", m->header.stamp.toSec());
+        lockstep.report();
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   ros::Subscriber gripper_sub = nh.subscribe<quad_grasp_msgs::GripperState>(
       "gripper/state", 10, [&](const quad_grasp_msgs::GripperState::ConstPtr& m) {
         if (station.gripperStateReceived(m->holding)) ROS_INFO("base_station: gripper %s, payload model %.3f kg", m->holding ? "holding" : "released", station.payloadModel());
-      });
+        lockstep.consumed("quad/gripper/state", m->header.stamp.toSec());
+        lockstep.report();
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 
   // The gripper command goes out at the grasp instant (sim time), not at the next control tick.
+  const auto gripperAction = [&](double t) {
+    const auto action = station.takeGripperAction(t);
+    if (!action) return;
+    const bool open = *action == qsc::GripperAction::kOpen;
+    quad_grasp_msgs::GripperCommand g;
+    g.header.stamp = ros::Time(t);
+    g.command = open ? quad_grasp_msgs::GripperCommand::OPEN : quad_grasp_msgs::GripperCommand::CLOSE;
+    gripper_pub.publish(g);
+    lockstep.produced("quad/gripper/command", static_cast<double>(++gripper_commands));
+    ROS_INFO("base_station: %s the gripper at t = %.3f s", open ? "opening" : "closing", t - station.trajectoryStart());
+  };
   ros::Timer grasp_timer;
+  const auto trajectoryReceived = [&](const quad_grasp_msgs::GraspTrajectory& m) {
+    const double now = simNow();
+    qsc::ReferenceTrajectory candidate;
+    std::string problem = qsc::fromMsg(m, &candidate);
+    if (problem.empty()) {
+      problem = station.trajectoryReceived(now, m.header.stamp.toSec(), candidate, m.grasp_time, m.grasp_duration);
+    }
+    if (!problem.empty()) {
+      ROS_ERROR("base_station: refusing trajectory: %s", problem.c_str());
+      return;
+    }
+    ROS_INFO("base_station: %s a %.3f s trajectory (%zu points) from t = %.3f s, grasp at +%.3f s",
+             station.splicePending() ? "splice: switching to" : "tracking", m.duration, m.points.size(),
+             station.trajectoryStart(), m.grasp_time);
+    const std::optional<double> due = station.gripperActionTime();
+    if (!due || lockstep.enabled()) return;  // lockstep: the clock callback below takes it at its instant
+    grasp_timer = nh.createTimer(
+        ros::Duration(std::max(1e-4, *due - now)),
+        [&](const ros::TimerEvent& e) { gripperAction(std::max(ros::Time::now(), e.current_expected).toSec()); }, true);
+  };
   ros::Subscriber traj_sub = nh.subscribe<quad_grasp_msgs::GraspTrajectory>(
       "trajectory", 1, [&](const quad_grasp_msgs::GraspTrajectory::ConstPtr& m) {
-        const double now = ros::Time::now().toSec();
-        qsc::ReferenceTrajectory candidate;
-        std::string problem = qsc::fromMsg(*m, &candidate);
-        if (problem.empty()) {
-          problem = station.trajectoryReceived(now, m->header.stamp.toSec(), candidate, m->grasp_time, m->grasp_duration);
-        }
-        if (!problem.empty()) {
-          ROS_ERROR("base_station: refusing trajectory: %s", problem.c_str());
-          return;
-        }
-        ROS_INFO("base_station: %s a %.3f s trajectory (%zu points) from t = %.3f s, grasp at +%.3f s",
-                 station.splicePending() ? "splice: switching to" : "tracking", m->duration, m->points.size(),
-                 station.trajectoryStart(), m->grasp_time);
-        const std::optional<double> due = station.gripperActionTime();
-        if (!due) return;
-        grasp_timer = nh.createTimer(
-            ros::Duration(std::max(1e-4, *due - now)),
-            [&](const ros::TimerEvent& e) {
-              const auto action = station.takeGripperAction(std::max(ros::Time::now(), e.current_expected).toSec());
-              if (!action) return;
-              const bool open = *action == qsc::GripperAction::kOpen;
-              quad_grasp_msgs::GripperCommand g;
-              g.header.stamp = ros::Time::now();
-              g.command = open ? quad_grasp_msgs::GripperCommand::OPEN : quad_grasp_msgs::GripperCommand::CLOSE;
-              gripper_pub.publish(g);
-              ROS_INFO("base_station: %s the gripper at t = %.3f s", open ? "opening" : "closing",
-                       g.header.stamp.toSec() - station.trajectoryStart());
-            },
-            true);
-      });
+        trajectoryReceived(*m);
+        lockstep.consumed("quad/trajectory", static_cast<double>(++trajectories));
+        lockstep.report();
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 
   bool was_stale = false;
-  ros::Timer timer = nh.createTimer(ros::Duration(1.0 / params.rate), [&](const ros::TimerEvent&) {
-    const double now = ros::Time::now().toSec();
+  const auto tick = [&](double now) {
     const std::optional<qsc::BaseStationOutput> out = station.update(now);
     if (station.stale() && !was_stale) {
       // No fresh pose: not commanding, so that the onboard failsafe takes over.
@@ -102,7 +117,9 @@ int main(int argc, char** argv) {
     msg.header.stamp = ros::Time(out->measurement_stamp);  // the motion-capture measurement it is computed from
     msg.header.frame_id = "quad/base_link";
     msg.sequence = out->sequence;
+    msg.sent = ros::Time(now);
     cmd_pub.publish(msg);
+    lockstep.produced("quad/attitude_cmd", out->sequence);
     quad_grasp_msgs::TrackingReference r;
     r.header.stamp = ros::Time(now);
     r.header.frame_id = "world";
@@ -112,9 +129,31 @@ int main(int argc, char** argv) {
     r.velocity_error = qgp::toVector3Msg(out->errors.velocity);
     r.attitude_error = qgp::toVector3Msg(out->errors.attitude);
     ref_pub.publish(r);
-  });
-  ROS_INFO("base_station: %.0f Hz, state and reference predicted %.1f ms ahead of now, waiting for motion capture",
-           params.rate, 1e3 * params.reference_lead);
+  };
+  ros::Timer timer;
+  if (lockstep.enabled()) {
+    lockstep.consumes("quad/mocap", [&] { return mocap_sub.getNumPublishers() > 0; });
+    lockstep.consumes("quad/gripper/state", [&] { return gripper_sub.getNumPublishers() > 0; });
+    lockstep.consumes("quad/trajectory", [&] { return traj_sub.getNumPublishers() > 0; });
+    lockstep.produces("quad/attitude_cmd");
+    lockstep.produces("quad/gripper/command");
+    const double period = 1.0 / params.rate;
+    double next_tick = 0.0;
+    lockstep.onClock([&, period](double now) {
+      if (now >= next_tick - 1e-9) {
+        tick(now);
+        next_tick = (std::floor(now / period + 1e-6) + 1.0) * period;  // the rate's grid of sim time
+      }
+      const std::optional<double> due = station.gripperActionTime();
+      if (due && now >= *due - 1e-9) gripperAction(now);
+      const std::optional<double> still = station.gripperActionTime();
+      return still ? std::min(next_tick, *still) : next_tick;
+    });
+  } else {
+    timer = nh.createTimer(ros::Duration(1.0 / params.rate), [&](const ros::TimerEvent&) { tick(ros::Time::now().toSec()); });
+  }
+  ROS_INFO("base_station: %.0f Hz%s, state and reference predicted %.1f ms ahead of now, waiting for motion capture",
+           params.rate, lockstep.enabled() ? " in lockstep" : "", 1e3 * params.reference_lead);
   ros::spin();
   return 0;
 }

@@ -1,13 +1,17 @@
 // onboard_attitude: the vehicle's attitude loop (thesis ch. 9). On every IMU sample: K_omega e_omega,
 // gyroscopic cancellation and feed-forward on top of the last base-station command, allocation with
 // saturation, RotorCommand stamped like the IMU sample. When commands stop for ~command_timeout it
-// levels the vehicle and descends gently, and says so in its log and on `onboard/status`.
+// levels the vehicle and descends gently, and says so in its log and on `onboard/status`. A command
+// with deliver_at set (the radio link emulator in lockstep) is held until the IMU clock reaches it.
 #include <quad_grasp_msgs/AttitudeCommand.h>
 #include <quad_grasp_msgs/OnboardStatus.h>
 #include <quad_grasp_msgs/RotorCommand.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 
+#include <deque>
+
+#include "quad_grasp_planner/lockstep_client.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
@@ -34,22 +38,34 @@ int main(int argc, char** argv) {
   long last_sequence = -1;
   double latest_imu = 0.0;
 
+  const auto apply = [&](const quad_grasp_msgs::AttitudeCommand& m, double now) {
+    Eigen::Quaterniond measured;
+    const qsc::AttitudeCommand cmd = qsc::fromMsg(m, &measured);
+    if (!std::isfinite(cmd.thrust) || !cmd.attitude_error_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
+        !cmd.omega_dot_ref_B.allFinite()) {
+      ROS_WARN_THROTTLE(1.0, "onboard_attitude: ignoring a command with non-finite values");
+      return;
+    }
+    if (last_sequence >= 0 && m.sequence > last_sequence + 1) status.commands_lost += m.sequence - last_sequence - 1;
+    last_sequence = m.sequence;
+    ++status.commands;
+    controller.commandReceived(now, cmd, measured, m.header.stamp.toSec());
+  };
+  quad_grasp_planner::LockstepClient lockstep(nh);
+  std::deque<quad_grasp_msgs::AttitudeCommand> in_flight;  // deliver_at set: held until the IMU clock gets there
   ros::Subscriber cmd_sub = nh.subscribe<quad_grasp_msgs::AttitudeCommand>(
       "onboard/attitude_cmd", 10,
       [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& m) {
-        Eigen::Quaterniond measured;
-        const qsc::AttitudeCommand cmd = qsc::fromMsg(*m, &measured);
-        if (!std::isfinite(cmd.thrust) || !cmd.attitude_error_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
-            !cmd.omega_dot_ref_B.allFinite()) {
-          ROS_WARN_THROTTLE(1.0, "onboard_attitude: ignoring a command with non-finite values");
-          return;
+        if (m->deliver_at.isZero()) {
+          apply(*m, latest_imu);
+        } else {
+          in_flight.push_back(*m);
         }
-        if (last_sequence >= 0 && m->sequence > last_sequence + 1) status.commands_lost += m->sequence - last_sequence - 1;
-        last_sequence = m->sequence;
-        ++status.commands;
-        controller.commandReceived(latest_imu, cmd, measured, m->header.stamp.toSec());
+        lockstep.consumed("quad/onboard/attitude_cmd", m->sequence);
+        lockstep.report();
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  lockstep.consumes("quad/onboard/attitude_cmd", [&] { return cmd_sub.getNumPublishers() > 0; });
 
   qsc::OnboardMode last_mode = qsc::OnboardMode::kWaiting;
   double last_status = -1.0;
@@ -58,6 +74,10 @@ int main(int argc, char** argv) {
       [&](const sensor_msgs::Imu::ConstPtr& imu) {
         const double now = imu->header.stamp.toSec();
         latest_imu = now;
+        while (!in_flight.empty() && in_flight.front().deliver_at.toSec() <= now + 1e-9) {
+          apply(in_flight.front(), in_flight.front().deliver_at.toSec());
+          in_flight.pop_front();
+        }
         const Eigen::Vector3d gyro = qgp::toEigen(imu->angular_velocity);
         const Eigen::Vector3d accel = qgp::toEigen(imu->linear_acceleration);
         const qsc::OnboardOutput out = controller.update(now, gyro, accel);

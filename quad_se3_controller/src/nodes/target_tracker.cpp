@@ -7,6 +7,7 @@
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
 
+#include "quad_grasp_planner/lockstep_client.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
@@ -27,23 +28,32 @@ int main(int argc, char** argv) {
   qsc::TargetEstimator estimator(params);
   ros::Publisher pub = nh.advertise<nav_msgs::Odometry>("/target/estimate", 20);
   long track = 0;
+  quad_grasp_planner::LockstepClient lockstep(nh);  // lockstep: every pose reported handled, every estimate produced
+  const auto handle = [&](const geometry_msgs::PoseStamped& m) {
+    const std::string rejected = estimator.update(m.header.stamp.toSec(), quad_grasp_planner::toEigen(m.pose.position));
+    if (!rejected.empty()) {
+      ROS_WARN_THROTTLE(1.0, "target_tracker: rejected %s (%ld rejected so far)", rejected.c_str(), estimator.rejected());
+      return;
+    }
+    const qsc::TargetEstimate& e = estimator.estimate();
+    if (e.track != track) {
+      ROS_INFO("target_tracker: track %ld starts at (%.3f, %.3f, %.3f), t = %.3f s", e.track, e.position.x(),
+               e.position.y(), e.position.z(), e.stamp);
+      track = e.track;
+    }
+    pub.publish(qsc::toOdometryMsg(e, world_frame, target_frame));
+    lockstep.produced("target/estimate", e.stamp);
+  };
   ros::Subscriber sub = nh.subscribe<geometry_msgs::PoseStamped>(
       "/target/mocap/pose", 20,
       [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
-        const std::string rejected = estimator.update(m->header.stamp.toSec(), quad_grasp_planner::toEigen(m->pose.position));
-        if (!rejected.empty()) {
-          ROS_WARN_THROTTLE(1.0, "target_tracker: rejected %s (%ld rejected so far)", rejected.c_str(), estimator.rejected());
-          return;
-        }
-        const qsc::TargetEstimate& e = estimator.estimate();
-        if (e.track != track) {
-          ROS_INFO("target_tracker: track %ld starts at (%.3f, %.3f, %.3f), t = %.3f s", e.track, e.position.x(),
-                   e.position.y(), e.position.z(), e.stamp);
-          track = e.track;
-        }
-        pub.publish(qsc::toOdometryMsg(e, world_frame, target_frame));
+        handle(*m);
+        lockstep.consumed("target/mocap", m->header.stamp.toSec());
+        lockstep.report();
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  lockstep.consumes("target/mocap", [&] { return sub.getNumPublishers() > 0; });
+  lockstep.produces("target/estimate");
   bool lost = false;
   ros::Timer watch = nh.createTimer(ros::Duration(0.05), [&](const ros::TimerEvent&) {
     const double now = ros::Time::now().toSec();

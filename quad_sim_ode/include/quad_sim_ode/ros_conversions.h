@@ -3,6 +3,7 @@
 
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <quad_grasp_msgs/LockstepAck.h>
 #include <ros/node_handle.h>
 #include <sensor_msgs/Imu.h>
 
@@ -10,6 +11,7 @@
 #include <vector>
 
 #include "quad_grasp_planner/vehicle_params.h"
+#include "quad_sim_ode/lockstep_barrier.h"
 #include "quad_sim_ode/sim_runner.h"
 #include "quad_sim_ode/sim_world.h"
 
@@ -20,6 +22,8 @@ sensor_msgs::Imu toImuMsg(const ImuSample& sample, const std::string& frame_id, 
 nav_msgs::Odometry toOdometryMsg(double stamp, const Eigen::Vector3d& position, const Eigen::Quaterniond& attitude,
                                  const Eigen::Vector3d& velocity_W, const Eigen::Vector3d& omega_B,
                                  const std::string& frame_id, const std::string& child_frame_id);
+
+LockstepReport fromMsg(const quad_grasp_msgs::LockstepAck& msg);
 
 // The simulated vehicle of vehicle.yaml's parameters (the truths only the simulator knows, such as the
 // motor lag and drag, keep SimParams' defaults).

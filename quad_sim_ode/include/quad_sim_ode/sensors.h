@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <deque>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -127,20 +128,30 @@ class RadioLink {
     has_waiting_ = true;
   }
 
+  // When the channel is free at `now`, starts sending the waiting packet: its arrival instant and the
+  // packet (the arrival is drawn here, so a caller may forward it at once with that instant).
+  std::optional<std::pair<double, T>> transmit(double now) {
+    if (!has_waiting_ || now < channel_free_) return std::nullopt;
+    const double slot = params_.max_rate > 0.0 ? 1.0 / params_.max_rate : 0.0;
+    const double start = std::max(waiting_since_, channel_free_);
+    channel_free_ = start + slot;
+    double arrival = start + params_.latency + params_.jitter * uniform_(rng_);
+    arrival = std::max(arrival, last_arrival_);
+    last_arrival_ = arrival;
+    latency_sum_ += arrival - waiting_since_;
+    ++delivered_;
+    has_waiting_ = false;
+    return std::make_pair(arrival, waiting_);
+  }
+  // The instant a waiting packet can start (the channel frees); nothing when none waits.
+  std::optional<double> nextTransmission() const {
+    if (!has_waiting_) return std::nullopt;
+    return std::max(waiting_since_, channel_free_);
+  }
+
   // Delivers what has arrived by `now`.
   void update(double now, std::vector<T>* delivered) {
-    const double slot = params_.max_rate > 0.0 ? 1.0 / params_.max_rate : 0.0;
-    if (has_waiting_ && now >= channel_free_) {
-      const double start = std::max(waiting_since_, channel_free_);
-      channel_free_ = start + slot;
-      double arrival = start + params_.latency + params_.jitter * uniform_(rng_);
-      arrival = std::max(arrival, last_arrival_);
-      last_arrival_ = arrival;
-      latency_sum_ += arrival - waiting_since_;
-      ++delivered_;
-      line_.push(arrival, waiting_);
-      has_waiting_ = false;
-    }
+    if (const auto sent = transmit(now)) line_.push(sent->first, sent->second);
     line_.popReady(now, delivered);
   }
 

@@ -7,6 +7,7 @@
 #include <Eigen/Core>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "quad_sim_ode/sim_world.h"
 
@@ -17,6 +18,11 @@ struct SimRunnerParams {
   double real_time_factor = 1.0;     // sim s per wall s; 0 = as fast as possible
   bool lockstep = false;             // wait for the rotor command answering each IMU sample
   double lockstep_timeout = 0.05;    // longest such wait [wall s]
+  // Lockstep of the whole pipeline (lockstep_barrier.h): the nodes waited for before the first step, and
+  // how long a node may owe an answer before it is declared dead and stepped without [wall s].
+  std::vector<std::string> lockstep_participants;
+  double lockstep_dead_after = 5.0;
+  double lockstep_slack = 0.004;     // sim time a node may take to handle a message, unless an instant comes first [s]
   double duration = 0.0;             // stop after this sim time [s]; 0 = run until shut down
   double odom_rate = 200.0;          // ground truth, target and tf [Hz]
   double gripper_state_rate = 50.0;  // gripper state, and on every change [Hz]

@@ -1,6 +1,8 @@
 // radio_link: relays AttitudeCommand from the base station (~input, default attitude_cmd) to the
 // onboard loop (~output, default onboard/attitude_cmd) through the RadioLink model (latency, jitter,
-// drops, rate limit), on sim time. Parameters: ~latency [s], ~jitter [s], ~drop_probability,
+// drops, rate limit), on sim time. In lockstep (README, "Lockstep") each packet is forwarded as soon as its
+// arrival instant is drawn, with deliver_at set to it (the onboard loop holds it until then), and the
+// link runs at the instants its channel frees, which the simulator holds for it. Parameters: ~latency [s], ~jitter [s], ~drop_probability,
 // ~max_rate [Hz], ~seed, ~update_rate [Hz]; service ~set_enabled (std_srvs/SetBool).
 #include <quad_grasp_msgs/AttitudeCommand.h>
 #include <ros/ros.h>
@@ -8,6 +10,7 @@
 
 #include <string>
 
+#include "quad_grasp_planner/lockstep_client.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_sim_ode/sensors.h"
 
@@ -46,18 +49,46 @@ int main(int argc, char** argv) {
         ROS_WARN("radio_link: %s", res.message.c_str());
         return true;
       });
+  quad_grasp_planner::LockstepClient lockstep(nh);
+  // Lockstep: forward what the channel starts sending now, stamped with its arrival instant.
+  const auto forward = [&](double now) {
+    while (const auto sent = link.transmit(now)) {
+      quad_grasp_msgs::AttitudeCommand m = sent->second;
+      m.deliver_at = ros::Time(sent->first);
+      out.publish(m);
+      lockstep.produced("quad/onboard/attitude_cmd", m.sequence);
+    }
+    const std::optional<double> next = link.nextTransmission();
+    return next ? *next : 0.0;
+  };
   ros::Subscriber in = nh.subscribe<quad_grasp_msgs::AttitudeCommand>(
       "attitude_cmd", 20,
       [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& msg) {
-        if (enabled) link.send(ros::Time::now().toSec(), *msg);
+        if (!lockstep.enabled()) {
+          if (enabled) link.send(ros::Time::now().toSec(), *msg);
+          return;
+        }
+        // The base station's tick, not this node's view of /clock, times the packet.
+        const double sent = msg->sent.isZero() ? lockstep.now() : msg->sent.toSec();
+        if (enabled) link.send(sent, *msg);
+        lockstep.setNext(forward(std::max(sent, lockstep.now())));
+        lockstep.consumed("quad/attitude_cmd", msg->sequence);
+        lockstep.report();
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   std::vector<quad_grasp_msgs::AttitudeCommand> delivered;
-  ros::Timer timer = nh.createTimer(ros::Duration(1.0 / update_rate), [&](const ros::TimerEvent&) {
-    delivered.clear();
-    link.update(ros::Time::now().toSec(), &delivered);
-    for (const auto& m : delivered) out.publish(m);
-  });
+  ros::Timer timer;
+  if (lockstep.enabled()) {
+    lockstep.consumes("quad/attitude_cmd", [&] { return in.getNumPublishers() > 0; });
+    lockstep.produces("quad/onboard/attitude_cmd");
+    lockstep.onClock(forward);
+  } else {
+    timer = nh.createTimer(ros::Duration(1.0 / update_rate), [&](const ros::TimerEvent&) {
+      delivered.clear();
+      link.update(ros::Time::now().toSec(), &delivered);
+      for (const auto& m : delivered) out.publish(m);
+    });
+  }
   ros::Timer report = nh.createTimer(ros::Duration(10.0), [&](const ros::TimerEvent&) {
     ROS_INFO("radio_link: %ld sent, %ld delivered, %ld dropped (%ld overwritten), mean latency %.1f ms",
              link.sent(), link.delivered(), link.dropped(), link.overwritten(), 1e3 * link.meanLatency());

@@ -146,7 +146,7 @@ std::vector<std::string> warnUnknownSimKeys(const ros::NodeHandle& pnh) {
        "imu/gyro_bias_walk", "imu/accel_noise", "imu/accel_bias_walk", "gripper/closing_time",
        "gripper/position_tolerance", "gripper/velocity_tolerance", "gripper/target_mass", "seed",
        // SimRunnerParams
-       "physics_rate", "real_time_factor", "lockstep_timeout", "duration", "odom_rate", "gripper_state_rate",
+       "physics_rate", "real_time_factor", "lockstep_timeout", "lockstep_dead_after", "lockstep_slack", "lockstep_participants", "duration", "odom_rate", "gripper_state_rate",
        "clock_rate", "initial_yaw", "lockstep", "initial_position", "target/position", "target/velocity",
        "scenario_param", "scenario_wait",
        // frames
@@ -240,6 +240,8 @@ bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, 
                                        {{"physics_rate", &p.physics_rate},
                                         {"real_time_factor", &p.real_time_factor},
                                         {"lockstep_timeout", &p.lockstep_timeout},
+                                        {"lockstep_dead_after", &p.lockstep_dead_after},
+                                        {"lockstep_slack", &p.lockstep_slack},
                                         {"duration", &p.duration},
                                         {"odom_rate", &p.odom_rate},
                                         {"gripper_state_rate", &p.gripper_state_rate},
@@ -254,6 +256,10 @@ bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, 
       !quad_grasp_planner::readVector3(pnh, "target/position", &p.target.position, why) ||
       !quad_grasp_planner::readVector3(pnh, "target/velocity", &p.target.velocity, why)) {
     if (why->empty()) *why = pnh.resolveName("lockstep") + " must be a boolean";
+    return false;
+  }
+  if (pnh.hasParam("lockstep_participants") && !pnh.getParam("lockstep_participants", p.lockstep_participants)) {
+    *why = pnh.resolveName("lockstep_participants") + " must be a list of node names";
     return false;
   }
   std::string scenario_param;
@@ -272,6 +278,16 @@ bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, 
   }
   *out = p;
   return true;
+}
+
+LockstepReport fromMsg(const quad_grasp_msgs::LockstepAck& m) {
+  LockstepReport r;
+  r.node = m.node;
+  r.stamp = m.stamp.toSec();
+  r.next = m.next.toSec();
+  for (size_t i = 0; i < m.consumes.size() && i < m.consumed.size(); ++i) r.consumed[m.consumes[i]] = m.consumed[i];
+  for (size_t i = 0; i < m.produces.size() && i < m.produced.size(); ++i) r.produced[m.produces[i]] = m.produced[i];
+  return r;
 }
 
 }  // namespace quad_sim_ode

@@ -3,13 +3,16 @@
 // ground-truth topic, takes rotor and gripper commands, offers ~set_target. Parameters (README, "Parameters";
 // unknown ones are warned about): the vehicle map (vehicle.yaml), SimRunnerParams and SimWorldParams.
 #include <quad_grasp_msgs/GripperCommand.h>
+#include <quad_grasp_msgs/LockstepAck.h>
 #include <quad_grasp_msgs/RotorCommand.h>
 #include <quad_grasp_msgs/SetTarget.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
+#include <rosgraph_msgs/Clock.h>
 
 #include <vector>
 
+#include "quad_sim_ode/lockstep_barrier.h"
 #include "quad_sim_ode/ros_conversions.h"
 #include "quad_sim_ode/sim_runner.h"
 #include "sim_topics.h"
@@ -37,6 +40,34 @@ int main(int argc, char** argv) {
   qs::SimRunner sim(world_params, params);
   qs::SimWorld& world = sim.world();
   qs::SimTopics topics(nh, qs::loadSimFrames(pnh), world_params);
+  // Lockstep of the whole pipeline: the nodes that close the loop report on /lockstep/ack (lockstep_barrier.h).
+  qs::LockstepBarrier barrier(params.lockstep_dead_after, params.lockstep_slack);
+  long gripper_commands = 0;
+  const auto report_own = [&] {
+    qs::LockstepReport own;
+    own.node = ros::this_node::getName();
+    own.consumed["quad/gripper/command"] = static_cast<double>(gripper_commands);
+    barrier.report(own);
+  };
+  report_own();
+  ros::Subscriber ack_sub;
+  // The instants the reporters asked for, on a topic of their own: /clock's connections are roscpp's
+  // own, without TCP_NODELAY, and Nagle's algorithm holds such small messages for tens of milliseconds.
+  ros::Publisher instant_pub;
+  const auto publishInstant = [&](double t) {
+    rosgraph_msgs::Clock c;
+    c.clock = ros::Time(t);
+    instant_pub.publish(c);
+  };
+  if (params.lockstep) {
+    instant_pub = nh.advertise<rosgraph_msgs::Clock>("/lockstep/clock", 10);
+    ack_sub = nh.subscribe<quad_grasp_msgs::LockstepAck>(
+        "/lockstep/ack", 200,
+        [&](const quad_grasp_msgs::LockstepAck::ConstPtr& m) {
+          barrier.report(qs::fromMsg(*m));
+        },
+        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+  }
   ros::Subscriber rotor_sub = nh.subscribe<quad_grasp_msgs::RotorCommand>(
       "rotor_cmd", 10,
       [&](const quad_grasp_msgs::RotorCommand::ConstPtr& m) {
@@ -47,6 +78,8 @@ int main(int argc, char** argv) {
       "gripper/command", 10, [&](const quad_grasp_msgs::GripperCommand::ConstPtr& m) {
         const bool close = m->command == quad_grasp_msgs::GripperCommand::CLOSE;
         sim.gripperCommand(close);
+        ++gripper_commands;
+        report_own();
         ROS_INFO("quad_sim: gripper %s at t = %.3f s (error to target %.4f m)", close ? "closing" : "open", world.time(),
                  (world.quad().gripperPosition() - world.targetPosition()).norm());
       });
@@ -77,6 +110,17 @@ int main(int argc, char** argv) {
       queue->callAvailable(ros::WallDuration(0.01));
     }
     if (rotor_sub.getNumPublishers() == 0) ROS_WARN("quad_sim: lockstep: no rotor-command publisher after 30 s; stepping anyway");
+    // ... and once every node expected to hold it has reported (the mission, for one, holds t = 0 until
+    // it is ready, so that it plans at the same sim instants in every run).
+    const auto missing = [&] {
+      std::string who;
+      for (const std::string& name : params.lockstep_participants) {
+        if (!barrier.known(name)) who += (who.empty() ? "" : ", ") + name;
+      }
+      return who;
+    };
+    while (ros::ok() && !missing().empty() && ros::WallTime::now() < give_up) queue->callAvailable(ros::WallDuration(0.01));
+    if (!missing().empty()) ROS_WARN("quad_sim: lockstep: no report from %s after 30 s; stepping without", missing().c_str());
   }
   const ros::WallTime wall_start = ros::WallTime::now();
   const long report_every = static_cast<long>(10 * params.physics_rate);
@@ -84,6 +128,13 @@ int main(int argc, char** argv) {
     queue->callAvailable();
     const qs::SimTick tick = sim.step();
     topics.publish(tick, world);
+    barrier.setTime(tick.time);
+    if (params.lockstep && barrier.instantReached(tick.time)) publishInstant(tick.time);
+    if (params.lockstep) {
+      for (const qs::MocapSample& m : tick.sensors.mocap) barrier.produced("quad/mocap", m.stamp);
+      for (const qs::MocapSample& m : tick.sensors.target_mocap) barrier.produced("target/mocap", m.stamp);
+      if (tick.gripper) barrier.produced("quad/gripper/state", tick.time);
+    }
     if (tick.sensors.touchdown_speed) ROS_INFO("quad_sim: touchdown at t = %.3f s, %.3f m/s", tick.time, *tick.sensors.touchdown_speed);
     if (tick.sensors.grasped) {
       ROS_INFO("quad_sim: grasp succeeded at t = %.3f s (max error while closing %.4f m)", tick.time,
@@ -98,6 +149,27 @@ int main(int argc, char** argv) {
           break;
         }
         queue->callAvailable(ros::WallDuration(0.0002));
+      }
+    }
+    // Lockstep: every node that closes the loop has done what this instant asks of it.
+    if (params.lockstep) {
+      ros::WallTime since = ros::WallTime::now(), clock_again = since;
+      for (std::string who; !(who = barrier.blocking(tick.time, tick.time + sim.dt(), ros::WallTime::now().toSec())).empty() && ros::ok();) {
+        queue->callAvailable(ros::WallDuration(0.0002));
+        const ros::WallTime wall = ros::WallTime::now();
+        if (wall - clock_again > ros::WallDuration(0.02)) {
+          publishInstant(tick.time);  // for a node that joined after this instant was published
+          topics.publishClock(tick.time);  // and for one that waits for ROS time to move
+          clock_again = wall;
+        }
+        if (wall - since > ros::WallDuration(1.0)) {
+          ROS_WARN("quad_sim: lockstep: t = %.3f s, waiting for %s", tick.time, who.c_str());
+          since = wall;
+        }
+      }
+      for (const std::string& name : barrier.newlyDead()) {
+        ROS_WARN("quad_sim: lockstep: %s owed an answer for %.1f s wall: stepping without it until it reports again",
+                 name.c_str(), params.lockstep_dead_after);
       }
     }
     if (const std::optional<double> due = sim.wallDue(tick.time)) {
