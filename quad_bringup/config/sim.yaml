@@ -3,7 +3,10 @@ physics_rate: 1000.0          # [Hz] RK4 steps of the rigid-body ODE
 motor_time_constant: 0.02     # first-order rotor response [s]
 linear_drag: 0.0              # [N s/m]; the thesis neglects aerodynamics
 ground_height: 0.0            # [m]
-lockstep_timeout: 0.05        # [wall s] bounded wait for a rotor command in lockstep mode
+lockstep_timeout: 1.0         # [wall s] lockstep: longest wait for the rotor command answering an IMU sample (after a miss: none until one comes)
+lockstep_dead_after: 5.0      # [wall s] lockstep: a node owing an answer this long is stepped without until it reports again
+lockstep_slack: 0.0           # [s] lockstep: sim time a node may take to handle a message unless an instant comes first
+                              # (below the radio link latency: a forwarded command must be onboard before it is due)
 odom_rate: 200.0              # ground truth, target odometry and tf [Hz]
 gripper_state_rate: 50.0      # [Hz]
 mocap:                        # Vicon

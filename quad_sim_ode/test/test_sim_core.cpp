@@ -356,3 +356,42 @@ TEST(RadioLink, DelaysDropsAndRateLimitMatchTheirParameters) {
 
 }  // namespace
 }  // namespace quad_sim_ode
+
+// The lockstep radio link forwards each packet as soon as its arrival is drawn (transmit, at the send
+// and at the instants the channel frees); it must carry the same packets at the same instants as the
+// link delivering on a 1 kHz clock (update), up to that clock's step.
+TEST(RadioLink, TransmitAtOnceMatchesDeliveryOnAClock) {
+  quad_sim_ode::RadioLinkParams params;
+  params.max_rate = 150.0;  // the channel is busy at some sends: packets wait and are overwritten
+  quad_sim_ode::RadioLink<int> clocked(params, 11), at_once(params, 11);
+  std::vector<std::pair<double, int>> on_clock, forwarded;
+  std::vector<int> out;
+  double next_free = -1.0;
+  for (int k = 0; k <= 3000; ++k) {
+    const double t = 1e-3 * k;
+    if (k % 5 == 0) {  // a command every 5 ms
+      clocked.send(t, k);
+      at_once.send(t, k);
+      next_free = t;  // try at once
+    }
+    if (next_free >= 0.0 && t >= next_free - 1e-12) {
+      while (const auto sent = at_once.transmit(t)) forwarded.push_back(*sent);
+      const std::optional<double> free = at_once.nextTransmission();
+      next_free = free ? *free : -1.0;
+    }
+    out.clear();
+    clocked.update(t, &out);
+    for (int p : out) on_clock.emplace_back(t, p);
+  }
+  // The clocked link has not delivered yet what arrives after its last step.
+  while (!forwarded.empty() && forwarded.back().first > 3.0) forwarded.pop_back();
+  ASSERT_GT(on_clock.size(), 300u);
+  ASSERT_EQ(forwarded.size(), on_clock.size());
+  EXPECT_EQ(at_once.dropped(), clocked.dropped());
+  EXPECT_GT(clocked.overwritten(), 0);
+  for (size_t i = 0; i < on_clock.size(); ++i) {
+    EXPECT_EQ(forwarded[i].second, on_clock[i].second) << i;
+    EXPECT_LE(forwarded[i].first, on_clock[i].first + 1e-12) << i;  // delivered at the first clock step after it arrived
+    EXPECT_GT(forwarded[i].first, on_clock[i].first - 1e-3 - 1e-12) << i;
+  }
+}

@@ -82,11 +82,11 @@ void LockstepClient::clockReceived(double t) {
   if (!callback) return;
   const double next = callback(t);
   std::lock_guard<std::mutex> lock(mutex_);
-  const bool was_due = next_ > 0.0 && t >= next_ - 1e-9;
-  const bool changed = next != next_;
   stamp_ = t;
   next_ = next;
-  if (was_due || changed) publishLocked();
+  // Every instant is answered, also one this node had nothing to do at: an answer the simulator missed
+  // would otherwise hold it until it declares this node dead.
+  publishLocked();
 }
 
 void LockstepClient::publishLocked() {

@@ -58,6 +58,11 @@ int main(int argc, char** argv) {
       [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& m) {
         if (m->deliver_at.isZero()) {
           apply(*m, latest_imu);
+        } else if (m->deliver_at.toSec() < latest_imu - 1e-9) {
+          // Lockstep should never let this happen: the command was due before the IMU sample just answered.
+          ROS_WARN_THROTTLE(1.0, "onboard_attitude: command %u due at t = %.4f s arrived after the IMU sample at %.4f s",
+                            m->sequence, m->deliver_at.toSec(), latest_imu);
+          apply(*m, latest_imu);
         } else {
           in_flight.push_back(*m);
         }

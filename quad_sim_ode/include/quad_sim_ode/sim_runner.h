@@ -22,7 +22,7 @@ struct SimRunnerParams {
   // how long a node may owe an answer before it is declared dead and stepped without [wall s].
   std::vector<std::string> lockstep_participants;
   double lockstep_dead_after = 5.0;
-  double lockstep_slack = 0.004;     // sim time a node may take to handle a message, unless an instant comes first [s]
+  double lockstep_slack = 0.0;       // sim time a node may take to handle a message, unless an instant comes first [s]
   double duration = 0.0;             // stop after this sim time [s]; 0 = run until shut down
   double odom_rate = 200.0;          // ground truth, target and tf [Hz]
   double gripper_state_rate = 50.0;  // gripper state, and on every change [Hz]

@@ -124,6 +124,7 @@ int main(int argc, char** argv) {
   }
   const ros::WallTime wall_start = ros::WallTime::now();
   const long report_every = static_cast<long>(10 * params.physics_rate);
+  long commands_at_miss = -1;
   for (long k = 1; ros::ok(); ++k) {
     queue->callAvailable();
     const qs::SimTick tick = sim.step();
@@ -140,12 +141,17 @@ int main(int argc, char** argv) {
       ROS_INFO("quad_sim: grasp succeeded at t = %.3f s (max error while closing %.4f m)", tick.time,
                world.gripper().maxPositionErrorWhileClosing());
     }
-    // Lockstep: the rotor command that answers this step's IMU sample must arrive before going on.
-    if (tick.lockstep_wait_for) {
+    // Lockstep: the rotor command that answers this step's IMU sample must arrive before going on. After
+    // a miss the simulator steps without waiting until a rotor command comes again (an onboard loop that
+    // died must not slow the world down by a timeout per sample).
+    if (tick.lockstep_wait_for && sim.rotorCommands() != commands_at_miss) {
       const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params.lockstep_timeout);
       while (!sim.answered(*tick.lockstep_wait_for) && ros::ok()) {
         if (ros::WallTime::now() > give_up) {
           sim.lockstepMissed();
+          commands_at_miss = sim.rotorCommands();
+          ROS_WARN("quad_sim: lockstep: no rotor command for the IMU sample at t = %.3f s within %.3f s wall: "
+                   "stepping without until one comes", *tick.lockstep_wait_for, params.lockstep_timeout);
           break;
         }
         queue->callAvailable(ros::WallDuration(0.0002));
