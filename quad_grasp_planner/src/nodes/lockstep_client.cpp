@@ -9,16 +9,12 @@ LockstepClient::LockstepClient(ros::NodeHandle& nh, const std::string& node)
     : node_(node.empty() ? ros::this_node::getName() : node) {
   ros::param::param("/lockstep", enabled_, false);
   if (!enabled_) return;
-  pub_ = nh.advertise<quad_grasp_msgs::LockstepAck>("/lockstep/ack", 100, true);
+  pub_ = nh.advertise<quad_grasp_msgs::LockstepAck>("/lockstep/ack", 100);
   // The simulator publishes the instants nodes asked for on /lockstep/clock (with TCP_NODELAY, unlike
   // roscpp's own /clock connection).
   clock_sub_ = nh.subscribe<rosgraph_msgs::Clock>(
       "/lockstep/clock", 100, [this](const rosgraph_msgs::Clock::ConstPtr& m) { clockReceived(m->clock.toSec()); },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  // Latched: the simulator, waiting for the expected nodes before its first step, hears this one
-  // whenever it connects.
-  std::lock_guard<std::mutex> lock(mutex_);
-  publishLocked();
 }
 
 void LockstepClient::consumes(const std::string& stream, std::function<bool()> connected) {
@@ -77,9 +73,12 @@ void LockstepClient::clockReceived(double t) {
     callback = on_clock_;
   }
   clock_advanced_.notify_all();
-  // A node without periodic work reports from its callbacks and waitUntil() alone (the simulator
-  // publishes /clock every physics step).
-  if (!callback) return;
+  if (!callback) {
+    // Answered too (before its first step the simulator publishes t = 0 until every expected node has).
+    std::lock_guard<std::mutex> lock(mutex_);
+    publishLocked();
+    return;
+  }
   const double next = callback(t);
   std::lock_guard<std::mutex> lock(mutex_);
   stamp_ = t;

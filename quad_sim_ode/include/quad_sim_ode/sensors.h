@@ -131,7 +131,10 @@ class RadioLink {
   // When the channel is free at `now`, starts sending the waiting packet: its arrival instant and the
   // packet (the arrival is drawn here, so a caller may forward it at once with that instant).
   std::optional<std::pair<double, T>> transmit(double now) {
-    if (!has_waiting_ || now < channel_free_) return std::nullopt;
+    // 1 ns of slack: a channel that frees at a command's instant up to round-off is free (commands come
+    // at the rate the channel carries; with an exact comparison a lockstep run then depended on which
+    // of two messages arrived first).
+    if (!has_waiting_ || now < channel_free_ - 1e-9) return std::nullopt;
     const double slot = params_.max_rate > 0.0 ? 1.0 / params_.max_rate : 0.0;
     const double start = std::max(waiting_since_, channel_free_);
     channel_free_ = start + slot;

@@ -119,7 +119,10 @@ int main(int argc, char** argv) {
       }
       return who;
     };
-    while (ros::ok() && !missing().empty() && ros::WallTime::now() < give_up) queue->callAvailable(ros::WallDuration(0.01));
+    while (ros::ok() && !missing().empty() && ros::WallTime::now() < give_up) {
+      publishInstant(0.0);  // every node answers an instant
+      queue->callAvailable(ros::WallDuration(0.01));
+    }
     if (!missing().empty()) ROS_WARN("quad_sim: lockstep: no report from %s after 30 s; stepping without", missing().c_str());
   }
   const ros::WallTime wall_start = ros::WallTime::now();
