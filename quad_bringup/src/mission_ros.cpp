@@ -219,14 +219,19 @@ bool MissionFlight::fly(GraspOutcome* outcome) {
   }
   publishTrajectory(traj);
   if (free && config_.replan.enabled) replanner_.track(request, flown, mission_.startTime());
-  while (ros::ok() && this->now() < mission_.measureAt()) {
+  // Sim instants compare with 1 ns of round-off, as the simulator's (a next instant 1e-16 s ahead of now
+  // must not spin this loop at one instant).
+  while (ros::ok() && this->now() < mission_.measureAt() - 1e-9) {
     if (replanner_.tracking()) replan();
     if (!lockstep_.enabled()) {
       ros::WallDuration(0.002).sleep();
-    } else if (!lockstep_.waitUntil(replanner_.tracking() ? std::min(replanner_.nextDue(), mission_.measureAt())
-                                                           : mission_.measureAt())) {
-      return false;
+      continue;
     }
+    // The next check, or the next millisecond when the check is still due (a stale estimate): every
+    // instant the mission holds is ahead of the last.
+    double next = replanner_.tracking() ? std::min(replanner_.nextDue(), mission_.measureAt()) : mission_.measureAt();
+    next = std::max(next, this->now() + 1e-3);
+    if (!lockstep_.waitUntil(std::min(next, mission_.measureAt()))) return false;
   }
   if (!ros::ok()) return false;
   replanner_.stop();

@@ -73,7 +73,7 @@ void Replanner::track(const qgp::PlanRequest& request, const FlownPlan& plan, do
 }
 
 std::optional<qgp::PlanRequest> Replanner::due(double now, double* splice) {
-  if (!tracking_ || now < next_due_) return std::nullopt;
+  if (!tracking_ || now < next_due_ - 1e-9) return std::nullopt;  // 1 ns: round-off of sim instants
   // The splice on the flown plan's sample grid, splice_lead ahead.
   const double period = plan_.sample_period > 0.0 ? plan_.sample_period : 0.01;
   const double t = std::ceil((now + params_.splice_lead - start_) / period - 1e-9) * period;

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
   if (params.lockstep) {
     instant_pub = nh.advertise<rosgraph_msgs::Clock>("/lockstep/clock", 10);
     ack_sub = nh.subscribe<quad_grasp_msgs::LockstepAck>(
-        "/lockstep/ack", 200,
+        "/lockstep/ack", 2000,
         [&](const quad_grasp_msgs::LockstepAck::ConstPtr& m) {
           barrier.report(qs::fromMsg(*m));
         },
