@@ -87,22 +87,17 @@ if(CATKIN_ENABLE_TESTING)
   add_rostest(test/pipeline_thesis_7_2_moving_target.test DEPENDENCIES test_grasp_pipeline)
   add_rostest(test/pipeline_thesis_7_4_moving_target.test DEPENDENCIES test_grasp_pipeline)
   add_rostest(test/pipeline_pick_and_place.test DEPENDENCIES test_grasp_pipeline)
-  # A target that moves on its own and changes its motion: missed without re-planning (in the test command),
-  # held with it. The two re-planning flights run in real time and still fail under load (issue #14's note: 2 of
-  # 6 suite runs, late or dropped re-plans), so they are opt-in until lockstep (#15) and time-consistent re-plans:
-  # catkin_make -DQUAD_GRASP_REPLAN_ROSTESTS=ON, or rostest quad_bringup pipeline_moving_target_turns.test.
-  option(QUAD_GRASP_REPLAN_ROSTESTS "run the moving-target rostests with re-planning on in run_tests" OFF)
+  # A target that moves on its own and changes its motion: missed without re-planning, held with it. Every
+  # pipeline rostest flies in lockstep (#15): the simulator waits for each node, and for the mission while it
+  # re-plans, so the verdicts do not depend on the machine's load.
   add_rostest_gtest(test_moving_target_pipeline test/pipeline_moving_target_speeds_up_no_replan.test
     test/test_moving_target_pipeline.cpp)
   target_include_directories(test_moving_target_pipeline PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
   target_link_libraries(test_moving_target_pipeline ${catkin_LIBRARIES})
   add_dependencies(test_moving_target_pipeline ${catkin_EXPORTED_TARGETS})
-  add_rostest(test/pipeline_moving_target_turns_no_replan.test DEPENDENCIES test_moving_target_pipeline)
-  if(QUAD_GRASP_REPLAN_ROSTESTS)
-    foreach(t moving_target_speeds_up moving_target_turns)
-      add_rostest(test/pipeline_${t}.test DEPENDENCIES test_moving_target_pipeline)
-    endforeach()
-  endif()
+  foreach(t moving_target_turns_no_replan moving_target_speeds_up moving_target_turns)
+    add_rostest(test/pipeline_${t}.test DEPENDENCIES test_moving_target_pipeline)
+  endforeach()
   # Every shipped YAML through the parameter struct of each node that loads it, on a real master.
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(YAML_CPP REQUIRED yaml-cpp)
