@@ -35,7 +35,7 @@ target_include_directories(mission PRIVATE include ${catkin_INCLUDE_DIRS})
 target_link_libraries(mission quad_bringup_ros ${catkin_LIBRARIES})
 add_dependencies(mission ${catkin_EXPORTED_TARGETS})
 
-catkin_install_python(PROGRAMS scripts/inspect_grasp scripts/rviz_snapshot scripts/repeat_seed DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+catkin_install_python(PROGRAMS scripts/inspect_grasp scripts/rviz_snapshot scripts/repeat_seed scripts/campaign DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
 
@@ -62,6 +62,9 @@ if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_repeat_seed test/test_repeat_seed.cpp)
   target_link_libraries(test_repeat_seed gtest_main)
   add_dependencies(test_repeat_seed mission)
+  catkin_add_gtest(test_campaign test/test_campaign.cpp)
+  target_link_libraries(test_campaign gtest_main)
+  add_dependencies(test_campaign mission)
   catkin_add_gtest(test_split_hosts test/test_split_hosts.cpp)
   target_link_libraries(test_split_hosts gtest_main)
   target_compile_definitions(test_split_hosts PRIVATE
