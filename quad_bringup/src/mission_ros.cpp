@@ -135,7 +135,13 @@ MissionFlight::MissionFlight(ros::NodeHandle& nh, BagRecorder& bag, MissionViews
 double MissionFlight::now() const { return lockstep_.enabled() ? lockstep_.now() : ros::Time::now().toSec(); }
 
 bool MissionFlight::waitUntil(double t, const char* what) {
-  if (lockstep_.enabled()) return lockstep_.waitUntil(t);
+  if (lockstep_.enabled()) {
+    // An instant already reached: keep holding the one held now (the end of the previous grasp, say), so
+    // that the plan made next is made at it. Releasing it would let the simulator run on while the
+    // planner works: its trajectory would start late.
+    if (t <= now() + 1e-9) return ros::ok();
+    return lockstep_.waitUntil(t);
+  }
   return waitFor([&] { return ros::Time::now().toSec() >= t; }, config_.wait_timeout + t, what);
 }
 

@@ -59,6 +59,16 @@ class BagRecorder {
     write(topic, stamp, msg, latchedConnectionHeader<M>());
   }
 
+  // The recorded topics no publisher is connected to yet (messages published before they are connected
+  // are not in the bag: in lockstep the mission holds the simulator until there are none).
+  std::vector<std::string> unconnected() const {
+    std::vector<std::string> topics;
+    for (const ros::Subscriber& s : subscribers_) {
+      if (s.getNumPublishers() == 0) topics.push_back(s.getTopic());
+    }
+    return topics;
+  }
+
   // Stops the subscriptions (waiting for callbacks in flight) and closes the bag; idempotent.
   void close();
 

@@ -47,6 +47,12 @@ int main(int argc, char** argv) {
   quad_bringup::MissionViews views(nh, bag, vehicle);  // RViz: markers of vehicle, target and plans; flown paths
   ros::Timer flown_timer = nh.createTimer(ros::Duration(0.2), [&](const ros::TimerEvent&) { views.publishFlown(mission); });
   quad_bringup::MissionFlight flight(nh, bag, views, mission, replanner, config, lockstep);
+  if (lockstep.enabled() && !config.bag.empty()) {
+    // A recording that misses the first messages of a topic would make two runs' bags differ: the
+    // simulator is held at its first step until every recorded topic is connected (or 10 s wall).
+    quad_bringup::waitFor([&] { return bag.unconnected().empty(); }, 10.0, "every recorded topic's publisher");
+    for (const std::string& topic : bag.unconnected()) ROS_WARN("mission: recording %s: no publisher yet", topic.c_str());
+  }
   if (!quad_bringup::waitFor([] { return ros::Time::isValid() && !ros::Time::now().isZero(); }, wait_timeout, "/clock") ||
       !flight.waitForServices(wait_timeout) ||
       !quad_bringup::waitFor([&] { return mission.haveGroundTruth() && controller_ready; }, wait_timeout,
