@@ -83,6 +83,14 @@ std::string LockstepBarrier::blocking(double t, double t_next, double wall) {
   return who;
 }
 
+std::string LockstepBarrier::missing(const std::vector<std::string>& expected) const {
+  std::string who;
+  for (const std::string& name : expected) {
+    if (!known(name)) who += (who.empty() ? "" : ", ") + name;
+  }
+  return who;
+}
+
 std::vector<std::string> LockstepBarrier::newlyDead() {
   std::vector<std::string> dead;
   dead.swap(newly_dead_);

@@ -53,6 +53,12 @@ SimTick SimRunner::step() {
   return tick;
 }
 
+void SimRunner::reportProductions(const SimTick& tick, LockstepBarrier* barrier) const {
+  for (const MocapSample& m : tick.sensors.mocap) barrier->produced("quad/mocap", m.stamp);
+  for (const MocapSample& m : tick.sensors.target_mocap) barrier->produced("target/mocap", m.stamp);
+  if (tick.gripper) barrier->produced("quad/gripper/state", tick.time);
+}
+
 void SimRunner::rotorCommand(double stamp, const Eigen::Vector4d& forces) {
   world_.setRotorCommand(forces);
   last_rotor_stamp_ = stamp;

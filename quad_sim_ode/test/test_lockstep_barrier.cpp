@@ -119,3 +119,12 @@ TEST(LockstepBarrier, ADeadReporterIsNoLongerWaitedForAndCountsAgainWhenItReport
   }
   EXPECT_TRUE(barrier.newlyDead().empty());
 }
+
+TEST(LockstepBarrier, NamesTheExpectedNodesThatHaveNotReported) {
+  qs::LockstepBarrier barrier;
+  EXPECT_EQ(barrier.missing({"/mission", "/quad/base_station"}), "/mission, /quad/base_station");
+  barrier.report(report("/mission", 0.0, 0.001));
+  EXPECT_EQ(barrier.missing({"/mission", "/quad/base_station"}), "/quad/base_station");
+  barrier.report(report("/quad/base_station", 0.0, 0.0));
+  EXPECT_EQ(barrier.missing({"/mission", "/quad/base_station"}), "");
+}

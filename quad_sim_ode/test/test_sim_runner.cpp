@@ -68,6 +68,48 @@ TEST(SimRunner, LockstepWaitsForTheCommandAnsweringEachImuSample) {
   EXPECT_EQ(sim.lockstepMisses(), 1);
 }
 
+TEST(SimRunner, AfterAMissedAnswerItDoesNotWaitUntilARotorCommandComesAgain) {
+  SimRunnerParams p;
+  p.lockstep = true;
+  SimRunner sim(SimWorldParams(), p);
+  SimTick t;
+  while (!(t = sim.step()).lockstep_wait_for) {
+  }
+  EXPECT_TRUE(sim.awaitsAnswer(t));
+  sim.lockstepMissed();  // the onboard loop did not answer: it may have died
+  while (!(t = sim.step()).lockstep_wait_for) {
+  }
+  EXPECT_FALSE(sim.awaitsAnswer(t)) << "no timeout per sample while it is silent";
+  sim.rotorCommand(*t.lockstep_wait_for, Eigen::Vector4d::Constant(1.8));  // it answers again
+  while (!(t = sim.step()).lockstep_wait_for) {
+  }
+  EXPECT_TRUE(sim.awaitsAnswer(t));
+  EXPECT_FALSE(sim.awaitsAnswer(SimTick())) << "a tick without an IMU sample is not waited on";
+}
+
+TEST(SimRunner, ReportsWhatEachTickPublishedOnTheConsumedStreams) {
+  SimRunnerParams p;
+  p.lockstep = true;
+  SimRunner sim(SimWorldParams(), p);
+  LockstepBarrier barrier(5.0, 0.0);
+  LockstepReport tracker;
+  tracker.node = "target_tracker";
+  tracker.consumed["target/mocap"] = -1e300;
+  barrier.report(tracker);
+  double stamp = -1.0;
+  for (int k = 0; k < 50 && stamp < 0.0; ++k) {
+    const SimTick t = sim.step();
+    barrier.setTime(t.time);
+    sim.reportProductions(t, &barrier);
+    if (!t.sensors.target_mocap.empty()) stamp = t.sensors.target_mocap.back().stamp;
+  }
+  ASSERT_GE(stamp, 0.0) << "a target pose within 50 ms";
+  EXPECT_NE(barrier.blocking(0.05, 0.051, 0.0).find("target_tracker (target/mocap)"), std::string::npos);
+  tracker.consumed["target/mocap"] = stamp;
+  barrier.report(tracker);
+  EXPECT_EQ(barrier.blocking(0.05, 0.051, 0.0), "");
+}
+
 TEST(SimRunner, StopsAtTheDurationAndPacesAgainstTheWallClock) {
   SimRunnerParams p;
   p.duration = 0.25;

@@ -44,6 +44,8 @@ class LockstepBarrier {
   // then publishes /clock at t whatever its clock rate: that reporter runs on it.)
   bool instantReached(double t) const;
   bool known(const std::string& node) const { return nodes_.count(node) > 0; }
+  // Of `expected`, those that have not reported yet, comma-separated ("" when all have).
+  std::string missing(const std::vector<std::string>& expected) const;
   // Reporters declared dead since the last call (each once), for the log.
   std::vector<std::string> newlyDead();
 

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "quad_sim_ode/lockstep_barrier.h"
 #include "quad_sim_ode/sim_world.h"
 
 namespace quad_sim_ode {
@@ -65,7 +66,16 @@ class SimRunner {
   void gripperCommand(bool close);
   // Lockstep: has the command answering the IMU sample at `imu_stamp` arrived?
   bool answered(double imu_stamp) const { return last_rotor_stamp_ >= imu_stamp - 1e-9; }
-  void lockstepMissed() { ++lockstep_misses_; }
+  // Lockstep: must the node wait for the answer to this tick's IMU sample? Not after a missed answer
+  // until a rotor command comes again (an onboard loop that died must not cost a timeout per sample).
+  bool awaitsAnswer(const SimTick& tick) const { return tick.lockstep_wait_for && rotor_commands_ != commands_at_miss_; }
+  void lockstepMissed() {
+    ++lockstep_misses_;
+    commands_at_miss_ = rotor_commands_;
+  }
+  // Lockstep: tells `barrier` what this tick published on the streams nodes consume (capture stamps of
+  // the vehicle's and the target's poses, the gripper state's instant).
+  void reportProductions(const SimTick& tick, LockstepBarrier* barrier) const;
   // Wall seconds since the start at which sim time t is due (pacing); nothing when as fast as possible.
   std::optional<double> wallDue(double t) const;
 
@@ -80,7 +90,7 @@ class SimRunner {
   int last_gripper_state_ = -1;
   bool gripper_changed_ = true;
   double last_rotor_stamp_ = -1.0;
-  long rotor_commands_ = 0, lockstep_misses_ = 0;
+  long rotor_commands_ = 0, lockstep_misses_ = 0, commands_at_miss_ = -1;
 };
 
 }  // namespace quad_sim_ode

@@ -112,13 +112,7 @@ int main(int argc, char** argv) {
     if (rotor_sub.getNumPublishers() == 0) ROS_WARN("quad_sim: lockstep: no rotor-command publisher after 30 s; stepping anyway");
     // ... and once every node expected to hold it has reported (the mission, for one, holds t = 0 until
     // it is ready, so that it plans at the same sim instants in every run).
-    const auto missing = [&] {
-      std::string who;
-      for (const std::string& name : params.lockstep_participants) {
-        if (!barrier.known(name)) who += (who.empty() ? "" : ", ") + name;
-      }
-      return who;
-    };
+    const auto missing = [&] { return barrier.missing(params.lockstep_participants); };
     while (ros::ok() && !missing().empty() && ros::WallTime::now() < give_up) {
       publishInstant(0.0);  // every node answers an instant
       queue->callAvailable(ros::WallDuration(0.01));
@@ -127,32 +121,24 @@ int main(int argc, char** argv) {
   }
   const ros::WallTime wall_start = ros::WallTime::now();
   const long report_every = static_cast<long>(10 * params.physics_rate);
-  long commands_at_miss = -1;
   for (long k = 1; ros::ok(); ++k) {
     queue->callAvailable();
     const qs::SimTick tick = sim.step();
     topics.publish(tick, world);
     barrier.setTime(tick.time);
     if (params.lockstep && barrier.instantReached(tick.time)) publishInstant(tick.time);
-    if (params.lockstep) {
-      for (const qs::MocapSample& m : tick.sensors.mocap) barrier.produced("quad/mocap", m.stamp);
-      for (const qs::MocapSample& m : tick.sensors.target_mocap) barrier.produced("target/mocap", m.stamp);
-      if (tick.gripper) barrier.produced("quad/gripper/state", tick.time);
-    }
+    if (params.lockstep) sim.reportProductions(tick, &barrier);
     if (tick.sensors.touchdown_speed) ROS_INFO("quad_sim: touchdown at t = %.3f s, %.3f m/s", tick.time, *tick.sensors.touchdown_speed);
     if (tick.sensors.grasped) {
       ROS_INFO("quad_sim: grasp succeeded at t = %.3f s (max error while closing %.4f m)", tick.time,
                world.gripper().maxPositionErrorWhileClosing());
     }
-    // Lockstep: the rotor command that answers this step's IMU sample must arrive before going on. After
-    // a miss the simulator steps without waiting until a rotor command comes again (an onboard loop that
-    // died must not slow the world down by a timeout per sample).
-    if (tick.lockstep_wait_for && sim.rotorCommands() != commands_at_miss) {
+    // Lockstep: the rotor command that answers this step's IMU sample must arrive before going on.
+    if (sim.awaitsAnswer(tick)) {
       const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params.lockstep_timeout);
       while (!sim.answered(*tick.lockstep_wait_for) && ros::ok()) {
         if (ros::WallTime::now() > give_up) {
           sim.lockstepMissed();
-          commands_at_miss = sim.rotorCommands();
           ROS_WARN("quad_sim: lockstep: no rotor command for the IMU sample at t = %.3f s within %.3f s wall: "
                    "stepping without until one comes", *tick.lockstep_wait_for, params.lockstep_timeout);
           break;
