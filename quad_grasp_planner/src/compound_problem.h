@@ -138,7 +138,11 @@ class CompoundProblem {
         hint_approach_(std::max(0.0, request.grasp_time_guess)),
         hint_depart_(std::max(0.0, request.depart_duration_guess)) {}
 
-  bool outOfTime() const { return elapsed(start_) > options_.time_budget; }
+  // The wall-clock budget, or the budget in evaluations, is spent.
+  bool outOfTime() const {
+    return elapsed(start_) > options_.time_budget ||
+           (options_.max_evaluations > 0 && evaluations_ >= options_.max_evaluations);
+  }
   int evaluations() const { return evaluations_; }
   const Evaluation& best() const { return best_; }
   const std::vector<PlanResult::Improvement>& progress() const { return progress_; }

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <nlopt.hpp>
 #include <sstream>
 
@@ -38,6 +39,51 @@ void addTrajectorySamples(const VehicleParams& vehicle, PlanResult* r) {
   if (total - n * r->sample_period > 1e-9) r->samples.push_back(r->evaluate(vehicle, total));
 }
 
+// "" when the body origin and the gripper centre stay at least min_height above the floor (z = 0)
+// at every sample; else where the lowest of them goes.
+// Which budget stopped a search.
+std::string budgetSpent(const PlannerOptions& options, int evaluations) {
+  std::ostringstream s;
+  if (options.max_evaluations > 0 && evaluations >= options.max_evaluations) {
+    s << options.max_evaluations << "-evaluation planning budget";
+  } else {
+    s << options.time_budget << " s planning budget";
+  }
+  return s.str();
+}
+
+double lowestPoint(const VehicleParams& v, const TransferTrajectory& t, double dt) {
+  double z = std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d r_g_b = v.gripperOffsetBody();
+  for (double s = 0.0; s <= t.duration() + 1e-12; s += dt) {
+    const FlatOutput f = t.evaluate(std::min(s, t.duration()));
+    z = std::min(z, f.position.z());
+    VehicleState state;
+    if (flatToState(v, f, &state) == FlatMapStatus::kOk) z = std::min(z, (f.position + state.R_W_B * r_g_b).z());
+  }
+  return z;
+}
+
+std::string floorProblem(const PlanResult& r, double min_height) {
+  const TrajectorySample* lowest = nullptr;
+  double z = std::numeric_limits<double>::infinity();
+  bool gripper = false;
+  for (const TrajectorySample& s : r.samples) {
+    for (const auto& [height, is_gripper] : {std::pair<double, bool>{s.flat.position.z(), false}, {s.gripper_position.z(), true}}) {
+      if (height < z) {
+        z = height;
+        lowest = &s;
+        gripper = is_gripper;
+      }
+    }
+  }
+  if (!lowest || z >= min_height) return "";
+  std::ostringstream s;
+  s << "it takes the " << (gripper ? "gripper" : "body") << " to z = " << z << " m at t = " << lowest->time
+    << " s, below the floor clearance min_height = " << min_height << " m";
+  return s.str();
+}
+
 }  // namespace
 
 
@@ -46,6 +92,7 @@ const char* toString(PlanMode mode) {
     case PlanMode::kGlobal: return "global";
     case PlanMode::kLocal: return "local";
     case PlanMode::kFixed: return "fixed";
+    case PlanMode::kTransfer: return "transfer";
   }
   return "unknown";
 }
@@ -104,6 +151,8 @@ bool parsePlanMode(const std::string& name, PlanMode* out) {
     *out = PlanMode::kLocal;
   } else if (name == "fixed") {
     *out = PlanMode::kFixed;
+  } else if (name == "transfer") {
+    *out = PlanMode::kTransfer;
   } else {
     return false;
   }
@@ -120,7 +169,7 @@ TrajectorySample PlanResult::evaluate(const VehicleParams& vehicle, double t) co
   if (t < t_g) {
     s.phase = Phase::kApproach;
     s.flat = approach.evaluate(t);
-  } else if (t <= t_f) {
+  } else if (t <= t_f && grasp_duration > 0.0) {
     s.phase = Phase::kGrasp;
     s.flat = closure_trajectory.evaluate(t - t_g);
   } else {
@@ -131,7 +180,12 @@ TrajectorySample PlanResult::evaluate(const VehicleParams& vehicle, double t) co
   s.state.position = s.flat.position;
   s.state.velocity = s.flat.velocity;
   s.gripper_position = s.state.position + s.state.R_W_B * vehicle.gripperOffsetBody();
-  s.target_position = closure_trajectory.targetPosition(t - t_g);
+  // A transfer alone plans no target: it is where the gripper is while held, else where the request put it.
+  if (grasp_duration > 0.0) {
+    s.target_position = closure_trajectory.targetPosition(t - t_g);
+  } else {
+    s.target_position = depart_payload_mass > 0.0 ? s.gripper_position : meeting_point;
+  }
   return s;
 }
 
@@ -150,7 +204,8 @@ double GraspPlanner::marginFor(const PlanRequest& req) const {
     margin = std::min(margin, std::min(state.rotor_forces.minCoeff() - limits_.min_rotor_force,
                                        limits_.max_rotor_force - state.rotor_forces.maxCoeff()));
   };
-  const VehicleParams approach = limits_.withPayload(req.approach_payload_mass);
+  const VehicleParams approach =
+      limits_.withPayload(req.mode == PlanMode::kTransfer ? req.depart_payload_mass : req.approach_payload_mass);
   leave(approach, req.initial.toFlatOutput());
   leave(limits_.withPayload(req.depart_payload_mass), req.final.toFlatOutput());
   if (req.mode == PlanMode::kFixed) {
@@ -211,6 +266,21 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     r.time_budget = 0.0;
     return GraspPlanner(limits_, options).plan(r);
   }
+  if (req.max_evaluations > 0 && (options_.max_evaluations <= 0 || req.max_evaluations < options_.max_evaluations)) {
+    PlannerOptions options = options_;
+    options.max_evaluations = req.max_evaluations;
+    PlanRequest r = req;
+    r.max_evaluations = 0;
+    return GraspPlanner(limits_, options).plan(r);
+  }
+  if (req.extra_control_points != 0 && req.extra_control_points >= -1 &&
+      req.extra_control_points <= TransferTrajectory::kMaxExtraControlPoints) {
+    PlannerOptions options = options_;
+    options.shape.extra_control_points = std::max(0, req.extra_control_points);
+    PlanRequest r = req;
+    r.extra_control_points = 0;
+    return GraspPlanner(limits_, options).plan(r);
+  }
   // Boundaries that need the margin's band: plan with what they leave, and say so.
   const double margin = std::max(0.0, options_.rotor_force_margin);
   const double relaxed = marginFor(req);
@@ -232,8 +302,65 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     result.planning_time = elapsed(start);
     return result;
   }
+  if (req.mode == PlanMode::kTransfer) return planTransfer(req, start);
   if (req.meeting == Meeting::kFree && req.mode == PlanMode::kGlobal) return planFreeGlobal(req, start);
   return search(req, start);
+}
+
+PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point start) const {
+  PlanResult result;
+  result.meeting = req.meeting;
+  result.meeting_point = req.target_position;
+  result.sample_period = req.sample_period > 0.0 ? req.sample_period : 0.01;
+  result.approach_payload_mass = result.depart_payload_mass = req.depart_payload_mass;
+  result.rotor_force_margin = std::max(0.0, options_.rotor_force_margin);
+  const VehicleParams v = vehicle_.withPayload(req.depart_payload_mass);
+  FlatBoundary end = req.final;
+  end.yaw = unwrapNear(end.yaw, req.initial.yaw);
+  // The warm start finds the island near a previous duration; the cold scan the first feasible one. The
+  // shorter of the two.
+  MinTimeTransferResult best = minTimeTransfer(v, req.initial, end, options_.transfer);
+  if (req.depart_duration_guess > 0.0) {
+    const MinTimeTransferResult warm = minTimeTransfer(v, req.initial, end, options_.transfer, req.depart_duration_guess);
+    if (warm.feasible && (!best.feasible || warm.duration < best.duration)) best = warm;
+  }
+  if (best.feasible) best = repairTransfer(v, req.initial, end, options_.transfer, best, options_.verify_dt);
+  // The larger search space: extra control points shorten it, or make one feasible where no duration of
+  // the thesis' space is (ShapeResult::improved covers both).
+  if (options_.shape.extra_control_points > 0 && best.trajectory.duration() > 0.0) {
+    const ShapeResult shaped = optimiseTransferShape(v, req.initial, end, best.trajectory, options_.shape, options_.verify_dt);
+    if (shaped.improved) {
+      best.feasible = true;
+      best.trajectory = shaped.trajectory;
+      best.duration = shaped.trajectory.duration();
+      best.violation = shaped.violation;
+    }
+  }
+  result.search_time = elapsed(start);
+  if (!best.feasible) {
+    result.message = "no feasible transfer: " + best.message;
+    result.planning_time = elapsed(start);
+    return result;
+  }
+  result.depart = best.trajectory;
+  result.depart_duration = best.duration;
+  result.max_violation = denseTransferViolation(v, best.trajectory, options_.verify_dt).value;
+  result.grasp_start = result.grasp_end = best.trajectory.evaluate(0.0);
+  addTrajectorySamples(vehicle_, &result);
+  const std::string floor = floorProblem(result, options_.min_height);
+  if (!floor.empty()) {
+    result.message = "no feasible transfer: " + floor;
+    result.samples.clear();
+    result.planning_time = elapsed(start);
+    return result;
+  }
+  result.success = true;
+  std::ostringstream s;
+  s << "transfer plan: T = " << result.depart_duration << " s";
+  if (options_.shape.extra_control_points > 0) s << " (" << options_.shape.extra_control_points << " extra control points)";
+  result.message = s.str();
+  result.planning_time = elapsed(start);
+  return result;
 }
 
 PlanResult GraspPlanner::planFreeGlobal(const PlanRequest& req, Clock::time_point start) const {
@@ -266,6 +393,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   PlanResult result;
   const double margin = std::max(0.0, options_.rotor_force_margin);
   const PlanMode mode = req.mode;
+  bool island = false;  // the departure was an island, reshaped
   const double t_g_min = req.min_grasp_duration > 0.0 ? req.min_grasp_duration : vehicle_.min_grasp_duration;
   result.sample_period = req.sample_period > 0.0 ? req.sample_period : 0.01;
   result.approach_payload_mass = req.approach_payload_mass;
@@ -378,7 +506,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     if (mode == PlanMode::kFixed) s << " for the given closure";
     const std::string why = chosen.why.empty() ? problem.lastFailure() : chosen.why;
     s << ": " << (why.empty() ? "no closure evaluated" : why);
-    if (stop == StopReason::kTimeBudget) s << " (stopped by the " << options_.time_budget << " s planning budget)";
+    if (stop == StopReason::kTimeBudget) s << " (stopped by the " << budgetSpent(options_, problem.evaluations()) << ")";
     result.message = s.str();
     result.planning_time = elapsed(start);
     return result;
@@ -423,6 +551,27 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       result.message = "no feasible plan: the best closure's transfers fail the dense rotor-limit check";
       result.planning_time = elapsed(start);
       return result;
+    }
+    // A departure island (section 6.6): from a closure that moved (a re-plan after the target turned), the
+    // thesis' space may have no departure near the one flown, only one seconds longer whose shape wanders
+    // (20-28 s, tens of metres below the floor, were found where the flown one took 3 s). Extra control
+    // points reshape that one (island_extra_points), even when the planner's transfers are the thesis'.
+    if (!options_.thesis_reference && options_.island_extra_points > 0 && options_.shape.extra_control_points <= 0) {
+      const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration));
+      const bool longer = req.depart_duration_guess > 0.0 &&
+                          chosen.depart.duration > req.depart_duration_guess + options_.island_slack;
+      if (longer || lowestPoint(depart_vehicle, chosen.depart.trajectory, result.sample_period) < options_.min_height) {
+        ShapeOptions shape = options_.shape;
+        shape.extra_control_points = options_.island_extra_points;
+        const ShapeResult shaped = optimiseTransferShape(depart_vehicle, grasp_end, final_state, chosen.depart.trajectory,
+                                                         shape, options_.verify_dt);
+        if (shaped.improved) {
+          chosen.depart.trajectory = shaped.trajectory;
+          chosen.depart.duration = shaped.trajectory.duration();
+          chosen.depart.violation = shaped.violation;
+          island = true;
+        }
+      }
     }
     // The larger search space (options.shape): extra control points placed by the optimiser shorten
     // each transfer between the same boundary states; the closure stays the one chosen above.
@@ -469,6 +618,14 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
                                      vehicle_.min_rotor_force - state.rotor_forces.minCoeff()});
   }
   addTrajectorySamples(vehicle_, &result);
+  const std::string floor = floorProblem(result, options_.min_height);
+  if (!floor.empty()) {
+    // The search knows no floor: a plan into it is refused (a re-plan then keeps the flown one).
+    result.message = "no feasible plan: the best one found " + floor;
+    result.samples.clear();
+    result.planning_time = elapsed(start);
+    return result;
+  }
   result.success = true;
   std::ostringstream s;
   s << toString(mode) << " plan: " << toString(chosen.params.closure_class) << " closure";
@@ -482,7 +639,10 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       << result.meeting_point.y() << ", " << result.meeting_point.z() << "), ";
   }
   s
-    << result.evaluations << " evaluations (" << toString(stop) << ")";
+    << result.evaluations << " evaluations (" << (stop == StopReason::kTimeBudget && options_.max_evaluations > 0 && result.evaluations >= options_.max_evaluations
+            ? "evaluation budget"
+            : toString(stop)) << ")";
+  if (island) s << "; the departure was an island of the thesis' space, reshaped with " << options_.island_extra_points << " extra control points";
   result.message = s.str();
   result.planning_time = elapsed(start);
   return result;

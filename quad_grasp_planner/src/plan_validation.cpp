@@ -64,6 +64,11 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
     return s.str();
   }
   const PlanMode mode = req.mode;
+  if (req.extra_control_points < -1 || req.extra_control_points > TransferTrajectory::kMaxExtraControlPoints) {
+    s << "extra_control_points = " << req.extra_control_points << " is outside [-1, "
+      << TransferTrajectory::kMaxExtraControlPoints << "] (0: the planner's setting, -1: none)";
+    return s.str();
+  }
   if (!std::isfinite(req.sample_period) || (req.sample_period > 0.0 && (req.sample_period < 1e-4 ||
                                                                         req.sample_period > 1.0))) {
     s << "sample_period = " << req.sample_period << " s is outside [0.0001, 1] s (<= 0 means 0.01 s)";
@@ -88,7 +93,8 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
   }
   // Boundary states must be flyable: thrust direction defined and rotor forces within limits.
   for (const auto& [name, b, m] :
-       {std::tuple<const char*, const FlatBoundary*, double>{"initial", &req.initial, req.approach_payload_mass},
+       {std::tuple<const char*, const FlatBoundary*, double>{
+            "initial", &req.initial, mode == PlanMode::kTransfer ? req.depart_payload_mass : req.approach_payload_mass},
         {"final", &req.final, req.depart_payload_mass}}) {
     VehicleState state;
     const FlatMapStatus status = flatToState(limits_.withPayload(m), b->toFlatOutput(), &state);
@@ -109,7 +115,7 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
       return s.str();
     }
   }
-  if (mode != PlanMode::kGlobal) {
+  if (mode == PlanMode::kLocal || mode == PlanMode::kFixed) {
     const ClosureParams& g = req.guess;
     if (!std::isfinite(g.zeta) || !std::isfinite(g.xi) || !std::isfinite(g.xi_rate) ||
         !std::isfinite(g.duration)) {

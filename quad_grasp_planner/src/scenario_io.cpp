@@ -91,7 +91,7 @@ ScenarioGrasp grasp(const YAML::Node& node, const std::string& prefix, bool firs
   if (!parseClassChoice(closure_class, &r.closure_class)) {
     throw ParseError("'" + prefix + "closure_class' is '" + closure_class + "' (expected auto, horizontal or vertical)");
   }
-  if (!parsePlanMode(mode, &r.mode)) {
+  if (!parsePlanMode(mode, &r.mode) || r.mode == PlanMode::kTransfer) {
     throw ParseError("'" + prefix + "mode' is '" + mode + "' (expected global, local or fixed)");
   }
   r.min_grasp_duration = scalarOr(node, "min_grasp_duration", 0.0, prefix);

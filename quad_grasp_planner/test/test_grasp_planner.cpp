@@ -393,5 +393,97 @@ TEST(GraspPlanner, UnreachableTargetFailsWithAReason) {
   EXPECT_TRUE(r.samples.empty());
 }
 
+// MODE_TRANSFER: the departure of a pick, re-planned alone from the closure's end (what the mission asks
+// after a target turned): it starts and ends on the given states, flies with the payload within the
+// limits, and is never longer than the compound plan's own departure (its warm start is one candidate).
+TEST(GraspPlanner, ATransferAloneJoinsItsStatesWithinTheLimitsAndIsNoLongerThanTheDepartureItReplaces) {
+  const VehicleParams v;
+  PlannerOptions options;
+  options.rotor_force_margin = 1.0;
+  const double m_p = 0.02;
+  PlanRequest pick = thesisRequest(0.5, "global");
+  pick.depart_payload_mass = m_p;
+  const PlanResult grasp = GraspPlanner(v, options).plan(pick);
+  ASSERT_TRUE(grasp.success) << grasp.message;
+  PlanRequest leg;
+  leg.mode = PlanMode::kTransfer;
+  leg.initial = FlatBoundary::fromFlatOutput(grasp.grasp_end);
+  leg.final = pick.final;
+  leg.depart_payload_mass = m_p;
+  leg.depart_duration_guess = grasp.depart_duration;
+  for (const int extra : {-1, 4}) {
+    SCOPED_TRACE(extra);
+    leg.extra_control_points = extra;
+    const PlanResult t = GraspPlanner(v, options).plan(leg);
+    ASSERT_TRUE(t.success) << t.message;
+    EXPECT_GT(t.rotor_force_margin, 0.0) << t.message;
+    EXPECT_EQ(t.graspTime(), 0.0);
+    EXPECT_EQ(t.grasp_duration, 0.0);
+    EXPECT_LE(t.depart_duration, grasp.depart_duration + 1e-9);
+    EXPECT_LE(t.max_violation, 1e-9);
+    ASSERT_GE(t.samples.size(), 2u);
+    EXPECT_LT((t.samples.front().flat.position - leg.initial.position).norm(), 1e-9);
+    EXPECT_LT((t.samples.front().flat.velocity - leg.initial.velocity).norm(), 1e-9);
+    EXPECT_LT((t.samples.front().flat.jerk - leg.initial.jerk).norm(), 1e-6);
+    EXPECT_LT((t.samples.back().flat.position - leg.final.position).norm(), 1e-9);
+    EXPECT_LT(t.samples.back().flat.velocity.norm(), 1e-9);
+    for (const TrajectorySample& s : t.samples) {
+      EXPECT_EQ(s.phase, Phase::kDepart);
+      VehicleState loaded;
+      ASSERT_EQ(flatToState(v.withPayload(m_p), s.flat, &loaded), FlatMapStatus::kOk);
+      // Within the margin the plan keeps (the closure's end, flown loaded, may need less than 1 N of it).
+      EXPECT_GE(loaded.rotor_forces.minCoeff(), v.min_rotor_force + t.rotor_force_margin - 1e-6) << "t = " << s.time;
+      EXPECT_LE(loaded.rotor_forces.maxCoeff(), v.max_rotor_force - t.rotor_force_margin + 1e-6) << "t = " << s.time;
+      EXPECT_LT((s.target_position - s.gripper_position).norm(), 1e-12) << "the held target is on the gripper";
+    }
+    if (extra > 0) EXPECT_LT(t.depart_duration, grasp.depart_duration - 0.1) << "the extra points shorten it";
+  }
+  leg.extra_control_points = 13;
+  EXPECT_NE(GraspPlanner(v, options).plan(leg).message.find("extra_control_points = 13 is outside [-1, 12]"),
+            std::string::npos);
+}
+
+// A budget in evaluations (what lockstep re-plans use) stops the search at that count, whatever the
+// machine's speed: the same request gives the same plan, and a larger budget is never worse.
+TEST(GraspPlanner, ABudgetInEvaluationsStopsTheSearchTheSameWayEveryTime) {
+  const VehicleParams v;
+  PlannerOptions options;
+  options.time_budget = 1e3;  // the wall clock never binds here
+  PlanRequest req = thesisRequest(0.5, "local");
+  req.max_evaluations = 40;
+  const PlanResult a = GraspPlanner(v, options).plan(req), b = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(a.success) << a.message;
+  EXPECT_LE(a.evaluations, 40 + 2) << a.message;
+  EXPECT_NE(a.message.find("evaluation budget"), std::string::npos) << a.message;
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_EQ(a.totalDuration(), b.totalDuration()) << "bit for bit";
+  EXPECT_EQ(a.closure.zeta, b.closure.zeta);
+  req.max_evaluations = 400;
+  const PlanResult more = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(more.success) << more.message;
+  EXPECT_GT(more.evaluations, a.evaluations);
+  EXPECT_LE(more.totalDuration(), a.totalDuration() + 1e-9);
+}
+
+// The search knows no floor (z = 0): a plan that takes the body or the gripper below min_height is
+// refused with where it goes, not flown into the ground.
+TEST(GraspPlanner, APlanIntoTheFloorIsRefusedWithWhereItGoes) {
+  const VehicleParams v;
+  PlannerOptions options;
+  EXPECT_EQ(options.min_height, -std::numeric_limits<double>::infinity()) << "the thesis' world has no floor";
+  options.min_height = 0.05;  // the planner node's
+  const PlanResult ok = GraspPlanner(v, options).plan(thesisRequest(0.0, "global"));
+  ASSERT_TRUE(ok.success) << ok.message;
+  double lowest = 1e9;
+  for (const TrajectorySample& s : ok.samples) lowest = std::min({lowest, s.flat.position.z(), s.gripper_position.z()});
+  EXPECT_GE(lowest, 0.05);
+  options.min_height = lowest + 0.01;  // a floor 1 cm above the plan's lowest point
+  const PlanResult refused = GraspPlanner(v, options).plan(thesisRequest(0.0, "global"));
+  EXPECT_FALSE(refused.success);
+  EXPECT_TRUE(refused.samples.empty());
+  EXPECT_NE(refused.message.find("below the floor clearance min_height"), std::string::npos) << refused.message;
+  EXPECT_NE(refused.message.find("to z = "), std::string::npos) << refused.message;
+}
+
 }  // namespace
 }  // namespace quad_grasp_planner

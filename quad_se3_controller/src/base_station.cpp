@@ -144,9 +144,10 @@ qgp::FlatOutput BaseStation::referenceAt(double t, bool* active, int* phase) con
 }
 
 std::optional<double> BaseStation::gripperActionTime() const {
-  if (!pending_.empty()) {  // re-armed for the last splice's grasp
-    if (!(pending_.back().grasp_duration > 0.0)) return std::nullopt;
-    return pending_.back().start + pending_.back().grasp_time;
+  // Re-armed for the last waiting splice that has a closure (a departure leg, spliced after the closure,
+  // has none: the grasp of the plan before it stays armed).
+  for (auto p = pending_.rbegin(); p != pending_.rend(); ++p) {
+    if (p->grasp_duration > 0.0) return p->start + p->grasp_time;
   }
   if (!grasp_pending_) return std::nullopt;
   return trajectory_start_ + grasp_time_;

@@ -193,6 +193,20 @@ TEST(BaseStation, ASpliceOfAWaitingSpliceChainsOnIt) {
   EXPECT_NEAR(station.update(3.35)->reference.flat.position.x(), 1.35, 1e-9) << "then B from 3.3 s";
 }
 
+// A departure re-planned as a leg of its own (no closure) waits for its instant after the closure: the
+// grasp of the plan flown before it stays armed, and the leg arms nothing.
+TEST(BaseStation, ADepartureLegWaitingForItsInstantKeepsTheGraspArmed) {
+  BaseStation station = trackingALine(params());
+  ASSERT_EQ(station.trajectoryReceived(3.5, 4.3, line(Eigen::Vector3d(2.3, 0, 1), 1.0), 0.0, 0.0), "");
+  EXPECT_TRUE(station.splicePending());
+  ASSERT_TRUE(station.gripperActionTime());
+  EXPECT_DOUBLE_EQ(*station.gripperActionTime(), 4.0) << "the tracked plan's grasp";
+  EXPECT_EQ(station.takeGripperAction(4.0), GripperAction::kClose);
+  station.update(4.35);  // the leg is flown
+  EXPECT_FALSE(station.splicePending());
+  EXPECT_FALSE(station.gripperActionTime()) << "a leg without a closure arms no gripper action";
+}
+
 TEST(BaseStation, TheSnapAcrossASpliceIsARampNotAStep) {
   BaseStationParams p = params();
   p.snap_smoothing = 0.02;

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <chrono>
+#include <limits>
 #include <nlopt.hpp>
 #include <string>
 #include <vector>
@@ -19,9 +20,12 @@
 
 namespace quad_grasp_planner {
 
-enum class PlanMode { kGlobal, kLocal, kFixed };
+// kTransfer: no closure, one minimum-time transfer from `initial` to `final` for the vehicle holding
+// depart_payload_mass (a leg of its own: a departure re-planned after the grasp, a move between two
+// states). Its PlanResult has T_i = T_g = 0 and the transfer as its departure.
+enum class PlanMode { kGlobal, kLocal, kFixed, kTransfer };
 const char* toString(PlanMode mode);
-// "" and "global" -> kGlobal, "local", "fixed"; false otherwise.
+// "" and "global" -> kGlobal, "local", "fixed", "transfer"; false otherwise.
 bool parsePlanMode(const std::string& name, PlanMode* out);
 
 // Which closure classes a request allows (the strings of the PlanGrasp contract are parsed once, at the
@@ -46,6 +50,9 @@ const char* toString(StopReason reason);
 
 struct PlannerOptions {
   double time_budget = 1.0;          // wall-clock budget per plan [s]; best feasible so far wins
+  // A budget in compound evaluations per plan (0: none), which, unlike the wall clock, does not depend on
+  // the machine: in lockstep the same request gives the same plan in every run.
+  int max_evaluations = 0;
   MinTimeTransferOptions transfer;   // Alg. 2 search
   double max_grasp_duration = 2.0;   // upper bound on T_g [s]
   double max_xi_rate = 6.0;          // |xi_dot_g| bound for vertical closures [rad/s]
@@ -57,6 +64,16 @@ struct PlannerOptions {
   nlopt::algorithm explore_algorithm = nlopt::LN_SBPLX;  // global: local runs from the seeds
   bool polish = true;                // global: one more Sbplx run from the best closure found
   double verify_dt = 1e-3;           // independent dense check of the final plan [s]
+  // A departure island (thesis section 6.6): when the departure comes out more than island_slack longer
+  // than the request's depart_duration_guess (a re-plan: the flown one), or takes the vehicle below
+  // min_height, it is reshaped with island_extra_points extra control points (0: never; not in the
+  // thesis reference; with shape.extra_control_points > 0 every transfer is reshaped anyway).
+  int island_extra_points = 4;
+  double island_slack = 1.0;  // [s]
+  // The floor is z = 0: a plan that takes the body origin or the gripper centre below this height, at
+  // any sample, is refused (the search itself knows no floor) [m]. -inf, the default, is the thesis' world
+  // without a floor (its 7.2 plans take the gripper 9 cm below z = 0); the planner node sets 0.05 m.
+  double min_height = -std::numeric_limits<double>::infinity();
   // Planned rotor forces stay this far inside the vehicle's limits [N], leaving the rest to the
   // controller. Where the request's own boundary states (or, in fixed mode, its closure) need forces
   // inside that band, the plan is made with half the margin they leave (PlanResult::rotor_force_margin):
@@ -85,6 +102,12 @@ struct PlanRequest {
   // This request's wall-clock budget when below the planner's (PlannerOptions::time_budget): a re-plan
   // must answer before its splice instant. <= 0: the planner's.
   double time_budget = 0.0;  // [s]
+  // This request's budget in compound evaluations when below the planner's (PlannerOptions::max_evaluations).
+  // <= 0: the planner's.
+  int max_evaluations = 0;
+  // This request's extra transfer control points (PlannerOptions::shape): 0, the planner's setting; k > 0,
+  // k of them; -1, none (the thesis' transfers).
+  int extra_control_points = 0;
   ClassChoice closure_class = ClassChoice::kAuto;
   PlanMode mode = PlanMode::kGlobal;
   ClosureParams guess;                 // local / fixed
@@ -160,6 +183,8 @@ class GraspPlanner {
   PlanResult search(const PlanRequest& request, Clock::time_point start) const;
   // A free meeting in global mode: seeded with a closure from fixed-meeting searches (see there).
   PlanResult planFreeGlobal(const PlanRequest& request, Clock::time_point start) const;
+  // kTransfer: the transfer alone.
+  PlanResult planTransfer(const PlanRequest& request, Clock::time_point start) const;
 
   VehicleParams limits_;   // the vehicle as given: its rotor limits are the physical ones
   VehicleParams vehicle_;  // the vehicle the plans are made for: limits less the margin

@@ -3,7 +3,9 @@
 // ~max_transfer_duration [s], ~max_grasp_duration [s], ~rotor_force_margin [N] (planned forces stay
 // this far inside [F_min, F_max], leaving the rest to the controller; default 0),
 // ~transfer_extra_points (0: the thesis' transfers; k: k extra control points placed by the optimiser,
-// PlannerOptions::shape) and ~max_tilt [rad] (1.2, kept by those shaped transfers).
+// PlannerOptions::shape), ~max_tilt [rad] (1.2, kept by those shaped transfers) and ~min_height [m]
+// (0.05: a plan taking the body or gripper lower, the floor being z = 0, is refused), ~island_extra_points
+// (4: a departure island, PlannerOptions::island_extra_points, is reshaped with that many; 0: never).
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
@@ -25,24 +27,30 @@ int main(int argc, char** argv) {
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
   qgp::warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                             "transfer_extra_points", "max_tilt"},
+                             "transfer_extra_points", "max_tilt", "min_height", "island_extra_points"},
                        "plan_grasp_server");
-  double extra_points = 0.0;
+  double extra_points = 0.0, island_points = options.island_extra_points;
+  options.min_height = 0.05;  // the lab has a floor
   if (!qgp::readNumbers(pnh,
                         {{"time_budget", &options.time_budget},
                          {"max_transfer_duration", &options.transfer.max_duration},
                          {"max_grasp_duration", &options.max_grasp_duration},
                          {"rotor_force_margin", &margin},
                          {"transfer_extra_points", &extra_points},
-                         {"max_tilt", &options.shape.max_tilt}},
+                         {"max_tilt", &options.shape.max_tilt},
+                         {"min_height", &options.min_height},
+                         {"island_extra_points", &island_points}},
                         &why)) {
     ROS_FATAL("plan_grasp_server: %s", why.c_str());
     return 1;
   }
   options.shape.extra_control_points = static_cast<int>(extra_points);
+  options.island_extra_points = static_cast<int>(island_points);
   if (extra_points < 0 || extra_points > qgp::TransferTrajectory::kMaxExtraControlPoints ||
-      extra_points != options.shape.extra_control_points || !(options.shape.max_tilt > 0.0)) {
-    ROS_FATAL("plan_grasp_server: ~transfer_extra_points must be an integer in [0, %d] and ~max_tilt > 0",
+      extra_points != options.shape.extra_control_points || island_points < 0 ||
+      island_points > qgp::TransferTrajectory::kMaxExtraControlPoints || island_points != options.island_extra_points ||
+      !(options.shape.max_tilt > 0.0)) {
+    ROS_FATAL("plan_grasp_server: ~transfer_extra_points and ~island_extra_points must be integers in [0, %d] and ~max_tilt > 0",
               qgp::TransferTrajectory::kMaxExtraControlPoints);
     return 1;
   }

@@ -68,7 +68,7 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
     return false;
   }
   if (!parsePlanMode(msg.mode, &r->mode)) {
-    *why = "unknown mode '" + msg.mode + "' (expected global, local or fixed)";
+    *why = "unknown mode '" + msg.mode + "' (expected global, local, fixed or transfer)";
     return false;
   }
   if (!parseMeeting(msg.meeting, &r->meeting)) {
@@ -78,10 +78,13 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
   r->grasp_time_guess = msg.grasp_time_guess;
   r->depart_duration_guess = msg.depart_duration_guess;
   r->time_budget = msg.time_budget;
+  r->extra_control_points = msg.extra_control_points;
+  r->max_evaluations = msg.max_evaluations;
   r->min_grasp_duration = msg.min_grasp_duration;
   r->sample_period = msg.sample_period;
   r->approach_payload_mass = msg.approach_payload_mass;
   r->depart_payload_mass = msg.depart_payload_mass;
+  if (r->mode == PlanMode::kTransfer) return true;  // no closure: the guess is not read
   // A global request may leave the guess empty (all zeros): then it has no guess to refine.
   const bool empty_guess = msg.guess.closure_class.empty() && msg.guess.duration == 0.0 &&
                            msg.guess.zeta == 0.0 && msg.guess.xi == 0.0 && msg.guess.xi_rate == 0.0;
