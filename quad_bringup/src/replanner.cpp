@@ -13,6 +13,7 @@ std::string ReplanParams::validate() const {
   if (!(commit_time >= 0.0)) return "commit_time must be >= 0 s";
   if (!(splice_lead > 0.0)) return "splice_lead must be > 0 s";
   if (!(replan_budget > 0.0) || replan_budget >= splice_lead) return "replan_budget must be in (0, splice_lead) s";
+  if (replan_evaluations < 0) return "replan_evaluations must be >= 0 (0: the wall-clock replan_budget)";
   if (!(max_estimate_age > 0.0)) return "max_estimate_age must be > 0 s";
   if (!(max_estimate_jump > 0.0)) return "max_estimate_jump must be > 0 m";
   if (!(max_velocity_std > 0.0)) return "max_velocity_std must be > 0 m/s";
@@ -100,7 +101,11 @@ std::optional<qgp::PlanRequest> Replanner::due(double now, double* splice) {
   r.grasp_time_guess = plan_.grasp_time - t;
   r.depart_duration_guess = plan_.duration - plan_.grasp_time - plan_.grasp_duration;
   r.mode = params_.mode;
-  r.time_budget = params_.replan_budget;
+  if (params_.replan_evaluations > 0) {
+    r.max_evaluations = params_.replan_evaluations;  // the server's wall budget (1 s) stays as a backstop
+  } else {
+    r.time_budget = params_.replan_budget;
+  }
   r.guess = plan_.closure;
   r.closure_class = plan_.closure.closure_class == qgp::ClosureClass::kVertical ? qgp::ClassChoice::kVertical
                                                                                 : qgp::ClassChoice::kHorizontal;

@@ -19,6 +19,8 @@ quad_grasp_msgs::PlanGrasp::Request toMsg(const qgp::PlanRequest& r) {
   m.grasp_time_guess = r.grasp_time_guess;
   m.depart_duration_guess = r.depart_duration_guess;
   m.time_budget = r.time_budget;
+  m.extra_control_points = r.extra_control_points;
+  m.max_evaluations = r.max_evaluations;
   m.guess = qgp::toMsg(r.guess);
   m.min_grasp_duration = r.min_grasp_duration;
   m.sample_period = r.sample_period;
@@ -84,9 +86,11 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
   MissionNodeParams p = *params;
   qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "plan_ahead", "first_plan_at", "settle_time", "wait_timeout", "controller_ns",
                              "payload_mass", "replan", "replan_rate", "commit_time", "splice_lead", "replan_mode",
-                             "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift", "max_velocity_std"},
+                             "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift", "max_velocity_std",
+                             "replan_evaluations"},
                        "mission");
   std::string replan_mode = qgp::toString(p.replan.mode);
+  double replan_evaluations = p.replan.replan_evaluations;
   if ((pnh.hasParam("replan") && !pnh.getParam("replan", p.replan.enabled)) ||
       !readString(pnh, "replan_mode", &replan_mode, why) || !qgp::parsePlanMode(replan_mode, &p.replan.mode) ||
       !qgp::readNumbers(pnh,
@@ -99,9 +103,15 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
                          {"replan_budget", &p.replan.replan_budget},
                          {"max_grasp_shift", &p.replan.max_grasp_shift},
                          {"max_velocity_std", &p.replan.max_velocity_std},
+                         {"replan_evaluations", &replan_evaluations},
                          {"replan_sigmas", &p.replan.replan_sigmas}},
                         why)) {
     if (why->empty()) *why = pnh.resolveName("replan") + " must be a boolean, " + pnh.resolveName("replan_mode") + " fixed or local";
+    return false;
+  }
+  p.replan.replan_evaluations = static_cast<int>(replan_evaluations);
+  if (p.replan.replan_evaluations != replan_evaluations) {
+    *why = pnh.resolveName("replan_evaluations") + " must be an integer";
     return false;
   }
   if (!readString(pnh, "scenario_file", &p.scenario_file, why) || !readString(pnh, "bag", &p.bag, why) ||

@@ -121,7 +121,17 @@ TEST_F(ReplannerTest, AsksOnlyWhenTheFlownPlanMissesAndNeverWithinTheCommitTime)
   EXPECT_EQ(req->meeting, qgp::Meeting::kFree);
   EXPECT_EQ(req->mode, qgp::PlanMode::kFixed);
   EXPECT_NEAR(req->grasp_time_guess, plan_.grasp_time - (splice - start_), 1e-12);
-  EXPECT_GT(req->time_budget, 0.0);
+  EXPECT_EQ(req->max_evaluations, params.replan_evaluations) << "a budget in evaluations (lockstep's)";
+  EXPECT_EQ(req->time_budget, 0.0) << "the planner's wall budget stays only as a backstop";
+  ReplanParams wall = params;
+  wall.replan_evaluations = 0;  // real time: the answer must come before its splice
+  Replanner timed(wall);
+  timed.track(request_, plan_, start_);
+  timed.estimateReceived(observe(t, at_start + v * 1.0, Eigen::Vector3d(0, 1.3, 0)));
+  const std::optional<qgp::PlanRequest> timed_req = timed.due(t, &splice);
+  ASSERT_TRUE(timed_req);
+  EXPECT_EQ(timed_req->time_budget, wall.replan_budget);
+  EXPECT_EQ(timed_req->max_evaluations, 0);
   EXPECT_LT((req->target_position - (at_start + v * 1.0 + Eigen::Vector3d(0, 1.3, 0) * (splice - t))).norm(), 1e-9);
   EXPECT_FALSE(r.due(t + 0.05, &splice)) << "at most replan_rate";
   // Within the commit time of t_g it stops for good.
@@ -183,6 +193,68 @@ TEST_F(ReplannerTest, ReplansMeetTheTargetWhereItReallyIsAfterItSpeedsUp) {
   // Where the plan meets the target, and where the target really is then.
   EXPECT_LT((meetingPoint(last) - truth(t_g)).norm(), 0.003) << "t_g " << t_g << " s, " << r.stats().spliced
                                                              << " splices";
+}
+
+// Closed loop with the real planner, the moving_target_turns scenario: the target turns by 20 degrees
+// (to +x) at t = 3.94 s. For this first plan (the target 2 cm ahead of the demo's), the thesis' transfer
+// space has no short departure from the moved closure: the re-plan keeps its grasp instant but departs for
+// 28 s, diving far below the floor, and is dropped; the old plan misses by half a metre. With the planner's
+// island reshaping (PlannerOptions::island_extra_points, the default) the same re-plan departs in about
+// 3 s and the target is met where it really is.
+TEST_F(ReplannerTest, AfterATurnADepartureIslandIsReshapedAndTheTargetMet) {
+  const Eigen::Vector3d at_start(0, -2.98, 0.478), turned(0.34202, 0.93969, 0);
+  const qgp::PlanRequest request = demoRequest(at_start);
+  const qgp::PlanResult first = qgp::GraspPlanner(vehicle_, options_).plan(request);
+  ASSERT_TRUE(first.success) << first.message;
+  const double turn = 3.94;
+  const auto truth = [&](double t) -> Eigen::Vector3d {
+    if (t < turn) return at_start + Eigen::Vector3d(0, t - start_, 0);
+    return at_start + Eigen::Vector3d(0, turn - start_, 0) + turned * (t - turn);
+  };
+  for (const int island_points : {0, 4}) {
+    SCOPED_TRACE(island_points);
+    qgp::PlannerOptions options = options_;
+    options.island_extra_points = island_points;
+    const qgp::GraspPlanner planner(vehicle_, options);
+    Replanner r{ReplanParams()};
+    r.track(request, flown(first), start_);
+    int reshaped = 0;
+    for (double t = start_; r.tracking(); t += 0.01) {
+      r.estimateReceived(observe(t, truth(t), t < turn ? Eigen::Vector3d(0, 1, 0) : turned));
+      double splice = 0.0;
+      std::optional<qgp::PlanRequest> req = r.due(t, &splice);
+      if (!req) continue;
+      qgp::PlanResult answer = planner.plan(*req);
+      if (!answer.success) {
+        req->mode = qgp::PlanMode::kLocal;
+        answer = planner.plan(*req);
+      }
+      if (!answer.success) {
+        r.refused();
+        continue;
+      }
+      reshaped += answer.message.find("the departure was an island") != std::string::npos;
+      r.answered(t + 0.01, splice, flown(answer));
+      ASSERT_LT(t, 60.0) << "re-planning did not end";
+    }
+    const FlownPlan& last = r.flown();
+    const double t_g = r.flownStart() + last.grasp_time;
+    const double miss = (meetingPoint(last) - truth(t_g)).norm();
+    if (island_points == 0) {
+      EXPECT_EQ(r.stats().spliced, 0) << "every answer departs for over 20 s: dropped";
+      EXPECT_GT(r.stats().dropped + r.stats().failed, 0);
+      EXPECT_GT(miss, 0.3) << "the old plan misses";
+      continue;
+    }
+    EXPECT_GE(reshaped, 1);
+    EXPECT_GE(r.stats().spliced, 1);
+    EXPECT_LT(miss, 0.003) << "the target is met where it really is";
+    EXPECT_LT(r.flownStart() + last.duration, start_ + first.totalDuration() + 1.0)
+        << "the maneuver ends about when the first plan did";
+    double lowest = 1e9;
+    for (double t = 0.0; t <= last.duration; t += 0.01) lowest = std::min(lowest, last.body.at(t).position.z());
+    EXPECT_GT(lowest, 0.5) << "the body stays well above the floor";
+  }
 }
 
 }  // namespace

@@ -33,6 +33,9 @@ struct ReplanParams {
   double splice_lead = 0.3;        // the splice instant is this far ahead of the request [s]: under the test
                                    // command's load re-plans (fixed, then local) took up to 150 ms
   double replan_budget = 0.04;     // the planner's wall-clock budget per re-plan (< splice_lead) [s]
+  int replan_evaluations = 150;    // > 0: a budget in compound evaluations per re-plan call instead (the mission
+                                   // uses it in lockstep only, where the simulator waits while it plans: the
+                                   // same re-plans in every run, whatever the machine's load)
   double max_estimate_age = 0.2;   // a plan is made only from an estimate this fresh [s]
   double max_estimate_jump = 0.5;  // an estimate this far from the previous one's prediction is rejected [m]
   double max_velocity_std = 0.05;  // nor is a plan made from an estimate whose velocity is this uncertain (a new

@@ -32,10 +32,12 @@ int main(int argc, char** argv) {
   }
   const double wait_timeout = config.wait_timeout;
   quad_bringup::Mission mission(grasps, vehicle, config.mission);
-  quad_bringup::Replanner replanner(config.replan);
   // Lockstep: hold the simulator at its first step until this node is ready (the simulator waits for
-  // its first report), so that the mission's instants are the same in every run.
+  // its first report), so that the mission's instants are the same in every run. The simulator waits
+  // while the mission plans, so a re-plan's budget is counted in evaluations: the same plans every run.
   qgp::LockstepClient lockstep(nh);
+  if (!lockstep.enabled()) config.replan.replan_evaluations = 0;
+  quad_bringup::Replanner replanner(config.replan);
   lockstep.setNext(1e-3);
   lockstep.report();
   ros::AsyncSpinner spinner(2);
