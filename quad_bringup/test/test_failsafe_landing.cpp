@@ -1,7 +1,9 @@
 // rostest: kill the base station (SIGKILL, as a crash would) while the vehicle flies the default
-// maneuver; the vehicle side keeps running, the onboard failsafe lands it: within 1 s of entering the
-// failsafe the vertical speed is within 0.5 m/s of the 0.3 m/s descent, the tilt stays below 0.3 rad,
-// and it touches down (body or gripper) at <= 0.5 m/s.
+// maneuver, at the instant ~kill_at names on the first plan received: `fastest_descent` (the approach's
+// fastest downward speed) or `closure` (the middle of the closure, the gripper at the target's height);
+// or ~kill_after seconds into the maneuver. The vehicle side keeps running, the onboard failsafe lands it:
+// within 1 s of entering the failsafe the vertical speed is within 0.5 m/s of the 0.3 m/s descent, the
+// tilt stays below 0.3 rad, and it touches down (body or gripper) at <= 0.5 m/s.
 #include <XmlRpcClient.h>
 #include <geometry_msgs/Vector3Stamped.h>
 #include <gtest/gtest.h>
@@ -63,13 +65,34 @@ struct Watch {
 
 TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   ros::NodeHandle nh, pnh("~");
-  double kill_after = 2.0;
+  double kill_after = -1.0;
+  std::string kill_at;
   pnh.param("kill_after", kill_after, kill_after);
+  pnh.param("kill_at", kill_at, kill_at);
+  ASSERT_TRUE(kill_at == "fastest_descent" || kill_at == "closure" || (kill_at.empty() && kill_after >= 0.0))
+      << "~kill_at must be fastest_descent or closure, or ~kill_after >= 0 [s]";
   Watch w;
-  std::atomic<double> trajectory_at{-1.0};
+  std::atomic<double> kill_time{-1.0};
+  double descent = 0.0;  // the plan's vertical speed at the kill [m/s]
   ros::Subscriber traj = nh.subscribe<quad_grasp_msgs::GraspTrajectory>(
-      "/quad/trajectory", 1, [&](const quad_grasp_msgs::GraspTrajectory::ConstPtr&) {
-        if (trajectory_at < 0.0) trajectory_at = ros::Time::now().toSec();
+      "/quad/trajectory", 1, [&](const quad_grasp_msgs::GraspTrajectory::ConstPtr& m) {
+        if (kill_time >= 0.0 || m->points.empty()) return;
+        // The first plan: it starts at its stamp (the mission's start time; zero: on receipt + start_delay).
+        const double t0 = m->header.stamp.isZero() ? ros::Time::now().toSec() + 0.5 : m->header.stamp.toSec();
+        double at = kill_after;
+        if (kill_at == "closure") at = m->grasp_time + 0.5 * m->grasp_duration;
+        if (kill_at == "fastest_descent") {
+          double v_min = 0.0;
+          for (const auto& p : m->points) {
+            if (p.phase == quad_grasp_msgs::TrajectoryPoint::PHASE_APPROACH && p.velocity.z < v_min) {
+              v_min = p.velocity.z;
+              at = p.time_from_start.toSec();
+            }
+          }
+        }
+        const size_t k = std::min(m->points.size() - 1, static_cast<size_t>(std::max(0.0, at / m->sample_period)));
+        descent = m->points[k].velocity.z;
+        kill_time = t0 + at;
       });
   ros::Subscriber status = nh.subscribe<quad_grasp_msgs::OnboardStatus>(
       "/quad/onboard/status", 10, [&](const quad_grasp_msgs::OnboardStatus::ConstPtr& m) {
@@ -99,10 +122,11 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
         if (w.killed_at > 0.0 && w.touchdown_speed < 0.0) w.touchdown_speed = -m->vector.z;
       });
 
-  ASSERT_TRUE(waitUntil([&] { return trajectory_at >= 0.0; }, 120.0)) << "no trajectory from the mission";
-  // The plan starts start_delay (0.5 s) after it arrives; kill kill_after into the maneuver.
-  const double kill_time = trajectory_at + 0.5 + kill_after;
+  ASSERT_TRUE(waitUntil([&] { return kill_time >= 0.0; }, 120.0)) << "no trajectory from the mission";
   ASSERT_TRUE(waitUntil([&] { return ros::Time::now().toSec() >= kill_time; }, 60.0));
+  RecordProperty("kill_time", std::to_string(kill_time));
+  RecordProperty("planned_vertical_speed_at_kill", std::to_string(descent));
+  if (kill_at == "fastest_descent") EXPECT_LT(descent, -1.0) << "the kill falls where the plan descends fast [m/s]";
   const int pid = nodePid("/quad/base_station");
   ASSERT_GT(pid, 0) << "no pid for /quad/base_station";
   {

@@ -160,6 +160,37 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithExtraControlPoints) {
   EXPECT_LT((at_grasp.position + at_grasp.R_W_B * v.gripperOffsetBody() - req.target_position).norm(), 1e-6);
 }
 
+// And a transfer between two points of that closure circle (from its end back to its grasp point,
+// MODE_TRANSFER): no duration of the thesis' space keeps the limits (3.9 N beyond them at best), nor
+// do 4 extra points; 12 do.
+TEST(ShapeOptimisation, ATransferBetweenTwoPointsOfTheSection66CircleIsPlannedWithExtraControlPoints) {
+  const VehicleParams v;
+  ClosureParams p;
+  p.closure_class = ClosureClass::kHorizontal;
+  p.zeta = 0.0;
+  p.xi = 0.4;
+  p.duration = 0.2;
+  p.direction = 1;
+  ClosureTrajectory circle;
+  ASSERT_EQ(circle.create(v, p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "");
+  PlanRequest req;
+  req.mode = PlanMode::kTransfer;
+  req.initial = FlatBoundary::fromFlatOutput(circle.evaluate(p.duration));
+  req.final = FlatBoundary::fromFlatOutput(circle.evaluate(0.0));
+  PlannerOptions options;
+  options.shape.time_budget = 60.0;  // the evaluation limits decide, not the clock
+  req.extra_control_points = -1;
+  const PlanResult thesis = GraspPlanner(v, options).plan(req);
+  EXPECT_FALSE(thesis.success);
+  EXPECT_NE(thesis.message.find("no feasible transfer"), std::string::npos) << thesis.message;
+  req.extra_control_points = 12;
+  const PlanResult shaped = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(shaped.success) << shaped.message;
+  EXPECT_LE(shaped.max_violation, 1e-6);
+  expectBoundary(shaped.depart.evaluate(0.0), req.initial, 1e-8);
+  expectBoundary(shaped.depart.evaluate(shaped.depart_duration), req.final, 1e-8);
+}
+
 }  // namespace
 }  // namespace quad_grasp_planner
 
