@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "quad_bringup/replanner.h"
 
@@ -55,6 +56,37 @@ TargetObservation observe(double t, const Eigen::Vector3d& p, const Eigen::Vecto
   o.position_variance = 3e-6;
   o.velocity_variance = 3 * sigma_v * sigma_v;
   return o;
+}
+
+// Re-plans as the mission does (fixed, then local when refused; an answer comes 10 ms after its request,
+// and a late or far one is dropped) from `start` at 100 Hz of sim time until re-planning ends, the target
+// estimate exact. Returns how many answers had `marker` in their message.
+int replanUntilCommitted(Replanner& r, const qgp::GraspPlanner& planner, double start,
+                         const std::function<Eigen::Vector3d(double)>& truth,
+                         const std::function<Eigen::Vector3d(double)>& velocity, const std::string& marker = "") {
+  int marked = 0;
+  for (double t = start; r.tracking(); t += 0.01) {
+    r.estimateReceived(observe(t, truth(t), velocity(t)));
+    double splice = 0.0;
+    std::optional<qgp::PlanRequest> req = r.due(t, &splice);
+    if (!req) continue;
+    qgp::PlanResult answer = planner.plan(*req);
+    if (!answer.success) {
+      req->mode = qgp::PlanMode::kLocal;
+      answer = planner.plan(*req);
+    }
+    if (!answer.success) {
+      r.refused();
+      continue;
+    }
+    if (!marker.empty() && answer.message.find(marker) != std::string::npos) ++marked;
+    r.answered(t + 0.01, splice, flown(answer));
+    if (t > 60.0) {
+      ADD_FAILURE() << "re-planning did not end";
+      break;
+    }
+  }
+  return marked;
 }
 
 class ReplannerTest : public ::testing::Test {
@@ -168,23 +200,7 @@ TEST_F(ReplannerTest, ReplansMeetTheTargetWhereItReallyIsAfterItSpeedsUp) {
     return t < change ? at_start + Eigen::Vector3d(0, t - start_, 0)
                       : at_start + Eigen::Vector3d(0, change - start_ + 1.3 * (t - change), 0);
   };
-  for (double t = start_; r.tracking(); t += 0.01) {
-    r.estimateReceived(observe(t, truth(t), Eigen::Vector3d(0, t < change ? 1.0 : 1.3, 0)));
-    double splice = 0.0;
-    std::optional<qgp::PlanRequest> req = r.due(t, &splice);
-    if (!req) continue;
-    qgp::PlanResult answer = planner.plan(*req);
-    if (!answer.success) {
-      req->mode = qgp::PlanMode::kLocal;
-      answer = planner.plan(*req);
-    }
-    if (!answer.success) {
-      r.refused();
-      continue;
-    }
-    r.answered(t + 0.01, splice, flown(answer));  // as the mission does: a late or far answer is dropped
-    ASSERT_LT(t, 60.0) << "re-planning did not converge";
-  }
+  replanUntilCommitted(r, planner, start_, truth, [&](double t) { return Eigen::Vector3d(0, t < change ? 1.0 : 1.3, 0); });
   EXPECT_GE(r.stats().spliced, 1);
   RecordProperty("spliced", r.stats().spliced);
   RecordProperty("dropped", r.stats().dropped);
@@ -218,25 +234,9 @@ TEST_F(ReplannerTest, AfterATurnADepartureIslandIsReshapedAndTheTargetMet) {
     const qgp::GraspPlanner planner(vehicle_, options);
     Replanner r{ReplanParams()};
     r.track(request, flown(first), start_);
-    int reshaped = 0;
-    for (double t = start_; r.tracking(); t += 0.01) {
-      r.estimateReceived(observe(t, truth(t), t < turn ? Eigen::Vector3d(0, 1, 0) : turned));
-      double splice = 0.0;
-      std::optional<qgp::PlanRequest> req = r.due(t, &splice);
-      if (!req) continue;
-      qgp::PlanResult answer = planner.plan(*req);
-      if (!answer.success) {
-        req->mode = qgp::PlanMode::kLocal;
-        answer = planner.plan(*req);
-      }
-      if (!answer.success) {
-        r.refused();
-        continue;
-      }
-      reshaped += answer.message.find("the departure was an island") != std::string::npos;
-      r.answered(t + 0.01, splice, flown(answer));
-      ASSERT_LT(t, 60.0) << "re-planning did not end";
-    }
+    const int reshaped = replanUntilCommitted(r, planner, start_, truth,
+                                              [&](double t) { return t < turn ? Eigen::Vector3d(0, 1, 0) : turned; },
+                                              "the departure was an island");
     const FlownPlan& last = r.flown();
     const double t_g = r.flownStart() + last.grasp_time;
     const double miss = (meetingPoint(last) - truth(t_g)).norm();

@@ -41,6 +41,21 @@ void addTrajectorySamples(const VehicleParams& vehicle, PlanResult* r) {
 
 // "" when the body origin and the gripper centre stay at least min_height above the floor (z = 0)
 // at every sample; else where the lowest of them goes.
+std::string floorProblem(const PlanResult& r, double min_height);
+
+// Samples the plan (addTrajectorySamples); false, with `refusal` and where in its message and no samples,
+// when a sample goes below min_height.
+bool sampleAboveTheFloor(const VehicleParams& vehicle, double min_height, const std::string& refusal,
+                         Clock::time_point start, PlanResult* r) {
+  addTrajectorySamples(vehicle, r);
+  const std::string floor = floorProblem(*r, min_height);
+  if (floor.empty()) return true;
+  r->message = refusal + floor;
+  r->samples.clear();
+  r->planning_time = elapsed(start);
+  return false;
+}
+
 // Which budget stopped a search.
 std::string budgetSpent(const PlannerOptions& options, int evaluations) {
   std::ostringstream s;
@@ -346,14 +361,7 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   result.depart_duration = best.duration;
   result.max_violation = denseTransferViolation(v, best.trajectory, options_.verify_dt).value;
   result.grasp_start = result.grasp_end = best.trajectory.evaluate(0.0);
-  addTrajectorySamples(vehicle_, &result);
-  const std::string floor = floorProblem(result, options_.min_height);
-  if (!floor.empty()) {
-    result.message = "no feasible transfer: " + floor;
-    result.samples.clear();
-    result.planning_time = elapsed(start);
-    return result;
-  }
+  if (!sampleAboveTheFloor(vehicle_, options_.min_height, "no feasible transfer: ", start, &result)) return result;
   result.success = true;
   std::ostringstream s;
   s << "transfer plan: T = " << result.depart_duration << " s";
@@ -617,13 +625,8 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     result.max_violation = std::max({result.max_violation, state.rotor_forces.maxCoeff() - vehicle_.max_rotor_force,
                                      vehicle_.min_rotor_force - state.rotor_forces.minCoeff()});
   }
-  addTrajectorySamples(vehicle_, &result);
-  const std::string floor = floorProblem(result, options_.min_height);
-  if (!floor.empty()) {
-    // The search knows no floor: a plan into it is refused (a re-plan then keeps the flown one).
-    result.message = "no feasible plan: the best one found " + floor;
-    result.samples.clear();
-    result.planning_time = elapsed(start);
+  // The search knows no floor: a plan into it is refused (a re-plan then keeps the flown one).
+  if (!sampleAboveTheFloor(vehicle_, options_.min_height, "no feasible plan: the best one found ", start, &result)) {
     return result;
   }
   result.success = true;
