@@ -274,27 +274,29 @@ void restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
 }  // namespace
 
 PlanResult GraspPlanner::plan(const PlanRequest& req) const {
+  // The request's own budgets and transfer space, where it gives them, replace the planner's.
+  PlannerOptions own = options_;
+  bool overridden = false;
   if (std::isfinite(req.time_budget) && req.time_budget > 0.0 && req.time_budget < options_.time_budget) {
-    PlannerOptions options = options_;
-    options.time_budget = req.time_budget;
-    PlanRequest r = req;
-    r.time_budget = 0.0;
-    return GraspPlanner(limits_, options).plan(r);
+    own.time_budget = req.time_budget;
+    overridden = true;
   }
   if (req.max_evaluations > 0 && (options_.max_evaluations <= 0 || req.max_evaluations < options_.max_evaluations)) {
-    PlannerOptions options = options_;
-    options.max_evaluations = req.max_evaluations;
-    PlanRequest r = req;
-    r.max_evaluations = 0;
-    return GraspPlanner(limits_, options).plan(r);
+    own.max_evaluations = req.max_evaluations;
+    overridden = true;
   }
   if (req.extra_control_points != 0 && req.extra_control_points >= -1 &&
       req.extra_control_points <= TransferTrajectory::kMaxExtraControlPoints) {
-    PlannerOptions options = options_;
-    options.shape.extra_control_points = std::max(0, req.extra_control_points);
+    own.shape.extra_control_points = std::max(0, req.extra_control_points);
+    if (req.extra_control_points < 0) own.island_extra_points = 0;  // the thesis' transfers, islands too
+    overridden = true;
+  }
+  if (overridden) {
     PlanRequest r = req;
+    r.time_budget = 0.0;
+    r.max_evaluations = 0;
     r.extra_control_points = 0;
-    return GraspPlanner(limits_, options).plan(r);
+    return GraspPlanner(limits_, own).plan(r);
   }
   // Boundaries that need the margin's band: plan with what they leave, and say so.
   const double margin = std::max(0.0, options_.rotor_force_margin);

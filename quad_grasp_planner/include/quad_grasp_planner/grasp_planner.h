@@ -106,7 +106,7 @@ struct PlanRequest {
   // <= 0: the planner's.
   int max_evaluations = 0;
   // This request's extra transfer control points (PlannerOptions::shape): 0, the planner's setting; k > 0,
-  // k of them; -1, none (the thesis' transfers).
+  // k of them; -1, none (the thesis' transfers, departure islands not reshaped either).
   int extra_control_points = 0;
   ClassChoice closure_class = ClassChoice::kAuto;
   PlanMode mode = PlanMode::kGlobal;
