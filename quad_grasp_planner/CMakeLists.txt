@@ -110,6 +110,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_shape_optimisation.cpp
   )
   target_link_libraries(test_planner_core quad_grasp_planner_io gtest_main)
+  target_include_directories(test_planner_core PRIVATE src)  # the core's private headers
   if(IPOPT_FOUND)
     catkin_add_gtest(test_optimality test/test_optimality.cpp)
     target_link_libraries(test_optimality quad_grasp_planner_optimality quad_grasp_planner_core gtest_main)

@@ -11,6 +11,7 @@
   <arg name="lockstep" default="false" doc="every node that closes the loop holds the simulator: runs as fast as the machine allows, and a seed repeats (README, Lockstep)"/>
   <arg name="planning_time_budget" default="1.0"/>
   <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner"/>
+  <arg name="transfer_extra_yaw_points" default="0" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
   <arg name="link_drop_probability" default="0.01"/>
   <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
   <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>
@@ -33,6 +34,7 @@
   <include file="$(find quad_bringup)/launch/base_station.launch">
     <arg name="planning_time_budget" value="$(arg planning_time_budget)"/>
     <arg name="transfer_extra_points" value="$(arg transfer_extra_points)"/>
+    <arg name="transfer_extra_yaw_points" value="$(arg transfer_extra_yaw_points)"/>
     <arg name="load_vehicle" value="false"/>
   </include>
   <include file="$(find quad_bringup)/launch/onboard.launch">

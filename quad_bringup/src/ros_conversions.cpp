@@ -90,7 +90,7 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
                              "replan_evaluations"},
                        "mission");
   std::string replan_mode = qgp::toString(p.replan.mode);
-  double replan_evaluations = p.replan.replan_evaluations;
+  long replan_evaluations = p.replan.replan_evaluations;
   if ((pnh.hasParam("replan") && !pnh.getParam("replan", p.replan.enabled)) ||
       !readString(pnh, "replan_mode", &replan_mode, why) || !qgp::parsePlanMode(replan_mode, &p.replan.mode) ||
       !qgp::readNumbers(pnh,
@@ -103,17 +103,13 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
                          {"replan_budget", &p.replan.replan_budget},
                          {"max_grasp_shift", &p.replan.max_grasp_shift},
                          {"max_velocity_std", &p.replan.max_velocity_std},
-                         {"replan_evaluations", &replan_evaluations},
                          {"replan_sigmas", &p.replan.replan_sigmas}},
-                        why)) {
+                        why) ||
+      !qgp::readIntegers(pnh, {{"replan_evaluations", &replan_evaluations, -1, 100000000}}, why)) {
     if (why->empty()) *why = pnh.resolveName("replan") + " must be a boolean, " + pnh.resolveName("replan_mode") + " fixed or local";
     return false;
   }
   p.replan.replan_evaluations = static_cast<int>(replan_evaluations);
-  if (p.replan.replan_evaluations != replan_evaluations) {
-    *why = pnh.resolveName("replan_evaluations") + " must be an integer";
-    return false;
-  }
   if (!readString(pnh, "scenario_file", &p.scenario_file, why) || !readString(pnh, "bag", &p.bag, why) ||
       !readString(pnh, "controller_ns", &p.controller_ns, why) ||
       !qgp::readNumbers(pnh,

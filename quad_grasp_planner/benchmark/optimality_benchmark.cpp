@@ -1,6 +1,6 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
-//          [--no-lag] [--max-tilt RAD] [--margin N] [--extra K] [--verbose]
+//          [--no-lag] [--max-tilt RAD] [--margin N] [--extra K] [--extra-yaw J] [--verbose]
 // --extra K also plans every scenario with K extra transfer control points (PlannerOptions::shape) and
 // reports both search spaces side by side against the same reference.
 // Plans the benchmark's scenarios (global mode, the planner's default options and the launch files'
@@ -98,7 +98,7 @@ const char* mark(const OcpSolution& s) { return s.verified() ? "" : s.converged 
 }  // namespace
 
 int main(int argc, char** argv) {
-  int random_count = 6, first = 1 << 30, extra = 0;
+  int random_count = 6, first = 1 << 30, extra = 0, extra_yaw = 0;
   double margin = 1.0;  // [N], as base_station.launch's rotor_force_margin
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
@@ -111,13 +111,14 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--exact-hessian")) options.exact_hessian = true;
     else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) extra = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--extra-yaw") && i + 1 < argc) extra_yaw = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu_strategy = argv[++i];
     else if (!std::strcmp(argv[i], "--max-iter") && i + 1 < argc) options.max_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--extra K] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -133,6 +134,7 @@ int main(int argc, char** argv) {
   const GraspPlanner planner(vehicle, planner_options);
   PlannerOptions extended_options = planner_options;
   extended_options.shape.extra_control_points = extra;
+  extended_options.shape.extra_yaw_points = extra_yaw;
   extended_options.shape.max_tilt = options.max_tilt;
   const GraspPlanner extended(vehicle, extended_options);
 

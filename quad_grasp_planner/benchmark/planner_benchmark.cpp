@@ -32,7 +32,7 @@ struct Stats {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int random_count = 20, repeat = 1, extra = 0;
+  int random_count = 20, repeat = 1, extra = 0, extra_yaw = 0;
   bool reference = true, verbose = false;
   std::string only_mode;
   for (int i = 1; i < argc; ++i) {
@@ -42,10 +42,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--mode") && i + 1 < argc) only_mode = argv[++i];
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) extra = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--extra-yaw") && i + 1 < argc) extra_yaw = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--verbose]\n");
       return 2;
     }
   }
@@ -56,7 +57,8 @@ int main(int argc, char** argv) {
   PlannerOptions fast;
   fast.time_budget = 5.0;
   PlannerOptions thesis = fast;
-  fast.shape.extra_control_points = extra;  // ours only; the thesis reference keeps its transfers
+  fast.shape.extra_control_points = extra;
+  fast.shape.extra_yaw_points = extra_yaw;  // ours only; the thesis reference keeps its transfers
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
   const GraspPlanner ours(vehicle, fast), reference_planner(vehicle, thesis);

@@ -209,9 +209,10 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
   TransferTrajectory trial;
   // The shape is kept: a transfer with extra control points is lengthened with the same points.
   const TransferTrajectory::InteriorPoints interior = found.trajectory.interiorPoints();
+  const TransferTrajectory::InteriorYaw interior_yaw = found.trajectory.interiorYaw();
   const auto dense = [&](double T) {
     ++result.evaluations;
-    trial.create(start, end, T, interior);
+    trial.create(start, end, T, interior, interior_yaw);
     return denseTransferViolation(vehicle, trial, dt).value;
   };
   const double at_found = dense(found.duration);
@@ -242,7 +243,7 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
   }
   feasible = shrinkBracket(infeasible, g_infeasible, feasible, g_feasible, options.tolerance, dense, &g_feasible);
   result.duration = feasible;
-  result.trajectory.create(start, end, feasible, interior);
+  result.trajectory.create(start, end, feasible, interior, interior_yaw);
   result.violation = g_feasible;
   return result;
 }

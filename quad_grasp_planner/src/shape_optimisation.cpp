@@ -1,6 +1,8 @@
 // Transfers with extra control points, placed by SLSQP: see shape_optimisation.h.
 #include "quad_grasp_planner/shape_optimisation.h"
 
+#include "shape_constraints.h"
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -13,55 +15,9 @@
 namespace quad_grasp_planner {
 namespace {
 
-using Interior = TransferTrajectory::InteriorPoints;
-constexpr int kPerSample = 9;  // 4 upper, 4 lower rotor limits, tilt
-
-// The samples of the constraint: per span `per_span` uniform points, the left limit at each interior
-// knot, and the end.
-std::vector<double> sampleGrid(int spans, int per_span) {
-  std::vector<double> s;
-  for (int k = 0; k < spans; ++k) {
-    for (int i = 0; i < per_span; ++i) s.push_back((k + double(i) / per_span) / spans);
-    if (k + 1 < spans) s.push_back(double(k + 1) / spans - 1e-12);
-  }
-  s.push_back(1.0);
-  return s;
-}
-
-struct Problem {
-  const VehicleParams* vehicle;
-  const FlatBoundary *start, *end;
-  int extra;
-  std::vector<double> grid;
-  double cos_max_tilt;
-  double back_off = 0.0;  // the constraints hold this far inside the limits [N]
-  TransferTrajectory trial;
-  int iterations = 0;
-
-  void build(const double* z) {
-    Interior p(extra, 3);
-    for (int i = 0; i < extra; ++i) p.row(i) = Eigen::Vector3d(z[1 + 3 * i], z[2 + 3 * i], z[3 + 3 * i]).transpose();
-    trial.create(*start, *end, z[0], p);
-  }
-
-  // The constraint values c <= 0 at every sample, [N] (the tilt's in units of 10 N per unit of cos).
-  void constraints(const double* z, double* c) {
-    build(z);
-    for (size_t j = 0; j < grid.size(); ++j) {
-      VehicleState state;
-      double* out = c + kPerSample * j;
-      if (flatToState(*vehicle, trial.evaluateNormalised(grid[j]), &state) != FlatMapStatus::kOk) {
-        std::fill(out, out + kPerSample, kSingularViolation);
-        continue;
-      }
-      for (int i = 0; i < 4; ++i) {
-        out[i] = state.rotor_forces[i] - vehicle->max_rotor_force + back_off;
-        out[4 + i] = vehicle->min_rotor_force - state.rotor_forces[i] + back_off;
-      }
-      out[8] = 10.0 * (cos_max_tilt - state.R_W_B(2, 2)) + back_off;
-    }
-  }
-};
+using detail::kPerSample;
+using detail::ShapeConstraints;
+using detail::sampleGrid;
 
 double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t, double dt, double max_tilt) {
   const double rotor = denseTransferViolation(vehicle, t, dt).value;
@@ -70,6 +26,63 @@ double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t,
 
 ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,
                          const TransferTrajectory& initial, const ShapeOptions& options, double dt);
+
+// From an infeasible z, the minimax of the violation: min s over (z, s) s.t. c_i(z) <= s, until s is a
+// little below zero (the sampled constraints then hold with room) or the evaluations run out. A min-T
+// search from an infeasible start wanders (its merit function trades T against violation); this one
+// only looks for room.
+void restoreFeasibility(ShapeConstraints* problem, const std::vector<double>& lower, const std::vector<double>& upper,
+                        int max_evaluations, std::vector<double>* z) {
+  const unsigned n = static_cast<unsigned>(z->size());
+  const unsigned m = static_cast<unsigned>(kPerSample * problem->grid.size());
+  struct Data {
+    ShapeConstraints* problem;
+    std::vector<double> jacobian;
+  } data{problem, std::vector<double>(static_cast<size_t>(m) * n)};
+  nlopt::opt opt(nlopt::LD_SLSQP, n + 1);
+  opt.set_min_objective(
+      [](unsigned n1, const double* x, double* grad, void*) {
+        if (grad != nullptr) {
+          std::fill(grad, grad + n1, 0.0);
+          grad[n1 - 1] = 1.0;
+        }
+        return x[n1 - 1];
+      },
+      nullptr);
+  opt.add_inequality_mconstraint(
+      [](unsigned m, double* c, unsigned n1, const double* x, double* grad, void* raw) {
+        Data& d = *static_cast<Data*>(raw);
+        const unsigned n = n1 - 1;
+        ++d.problem->iterations;
+        d.problem->constraints(x, c, grad != nullptr ? d.jacobian.data() : nullptr);
+        for (unsigned r = 0; r < m; ++r) {
+          c[r] -= x[n];
+          if (grad == nullptr) continue;
+          std::copy_n(d.jacobian.data() + static_cast<size_t>(r) * n, n, grad + static_cast<size_t>(r) * n1);
+          grad[static_cast<size_t>(r) * n1 + n] = -1.0;
+        }
+      },
+      &data, std::vector<double>(m, 1e-6));
+  std::vector<double> lo = lower, hi = upper, x = *z;
+  lo.push_back(-HUGE_VAL);
+  hi.push_back(HUGE_VAL);
+  opt.set_lower_bounds(lo);
+  opt.set_upper_bounds(hi);
+  std::vector<double> c(m);
+  problem->constraints(z->data(), c.data());
+  x.push_back(*std::max_element(c.begin(), c.end()) + 0.1);
+  opt.set_stopval(-0.25);  // [N]: room for what happens between the samples
+  opt.set_maxeval(max_evaluations);
+  opt.set_xtol_rel(1e-9);
+  double s = x.back();
+  try {
+    opt.optimize(x, s);
+  } catch (const std::exception&) {
+    // x holds the last iterate: whatever room it found is kept
+  }
+
+  z->assign(x.begin(), x.end() - 1);
+}
 
 // The result that keeps `initial`, with its dense-check violation.
 ShapeResult unchanged(const VehicleParams& vehicle, const TransferTrajectory& initial, const ShapeOptions& options,
@@ -107,6 +120,7 @@ ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBounda
   if (extra > 2) {
     ShapeOptions coarse = options;
     coarse.extra_control_points = extra / 2;
+    coarse.extra_yaw_points = options.extra_yaw_points / 2;
     coarse.time_budget = 0.5 * options.time_budget;
     const ShapeResult first = optimiseTransferShape(vehicle, start, end, initial, coarse, dt);
     if (first.improved) {
@@ -129,15 +143,19 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
                          const TransferTrajectory& initial, const ShapeOptions& options, double dt) {
   ShapeResult result = unchanged(vehicle, initial, options, dt);
   const int extra = std::clamp(options.extra_control_points, 0, TransferTrajectory::kMaxExtraControlPoints);
-  Problem problem{&vehicle, &start, &end, extra, {}, std::cos(std::min(options.max_tilt, M_PI)), 0.0, {}, 0};
-  problem.grid = sampleGrid(TransferTrajectory::kPositionSpans + extra, std::max(2, options.samples_per_span));
-  const TransferTrajectory fitted = initial.withExtraPoints(extra);
-  const int n = 1 + 3 * extra;
+  const int extra_yaw = std::clamp(options.extra_yaw_points, 0, TransferTrajectory::kMaxExtraControlPoints);
+  ShapeConstraints problem{&vehicle, &start, &end, extra, extra_yaw, {}, std::cos(std::min(options.max_tilt, M_PI))};
+  problem.grid = sampleGrid(TransferTrajectory::kPositionSpans + extra, TransferTrajectory::kYawSpans + extra_yaw,
+                            std::max(2, options.samples_per_span));
+  problem.prepareBasis();
+  const TransferTrajectory fitted = initial.withExtraPoints(extra, extra_yaw);
+  const int n = 1 + 3 * extra + extra_yaw;
   std::vector<double> z(n);
   z[0] = 1.05 * initial.duration();  // the fitted shape is not quite the initial one: start with room
   for (int i = 0; i < extra; ++i) {
     for (int a = 0; a < 3; ++a) z[1 + 3 * i + a] = fitted.interiorPoints()(i, a);
   }
+  for (int i = 0; i < extra_yaw; ++i) z[1 + 3 * extra + i] = fitted.interiorYaw()(i);
   const unsigned m = static_cast<unsigned>(kPerSample * problem.grid.size());
   nlopt::opt opt(nlopt::LD_SLSQP, n);
   opt.set_min_objective(
@@ -150,19 +168,10 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       },
       nullptr);
   opt.add_inequality_mconstraint(
-      [](unsigned m, double* c, unsigned n, const double* x, double* grad, void* data) {
-        Problem& p = *static_cast<Problem*>(data);
+      [](unsigned, double* c, unsigned, const double* x, double* grad, void* data) {
+        ShapeConstraints& p = *static_cast<ShapeConstraints*>(data);
         ++p.iterations;
-        p.constraints(x, c);
-        if (grad == nullptr) return;
-        std::vector<double> xh(x, x + n), ch(m);
-        for (unsigned j = 0; j < n; ++j) {
-          const double h = 1e-7 * std::max(1.0, std::abs(x[j]));
-          xh[j] = x[j] + h;
-          p.constraints(xh.data(), ch.data());
-          xh[j] = x[j];
-          for (unsigned r = 0; r < m; ++r) grad[r * n + j] = (ch[r] - c[r]) / h;
-        }
+        p.constraints(x, c, grad);
       },
       &problem, std::vector<double>(m, 1e-6));
   std::vector<double> lower(n, -HUGE_VAL), upper(n, HUGE_VAL);
@@ -177,31 +186,53 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   // where it ended, with the constraints backed off by twice what the check found.
   const auto started = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
-  problem.back_off = 0.01;
-  for (int round = 0; round < 12 && elapsed() < options.time_budget; ++round) {
-    opt.set_maxtime(std::max(1e-3, options.time_budget - elapsed()));
-    double T = z[0];
-    try {
-      opt.optimize(z, T);
-    } catch (const std::exception& e) {
-      result.message = std::string("SLSQP: ") + e.what();  // z holds the last iterate
+  const std::vector<double> z_start = z;
+  const auto rounds = [&] {
+    problem.back_off = 0.01;
+    for (int round = 0; round < 12 && elapsed() < options.time_budget; ++round) {
+      opt.set_maxtime(std::max(1e-3, options.time_budget - elapsed()));
+      double T = z[0];
+      try {
+        opt.optimize(z, T);
+      } catch (const std::exception& e) {
+        result.message = std::string("SLSQP: ") + e.what();  // z holds the last iterate
+      }
+      problem.build(z.data());
+      const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);
+      if (g <= 0.0) {
+        // SLSQP often stops on a small step well before a local optimum: go on from there while it gains.
+        // From an infeasible start, any feasible answer is a gain.
+        const bool restored = result.violation > 0.0;
+        const bool gained = restored || problem.trial.duration() < result.trajectory.duration() * (1.0 - 1e-3);
+        if (restored || problem.trial.duration() < result.trajectory.duration() - 1e-6) {
+          result.trajectory = problem.trial;
+          result.violation = g;
+          result.improved = true;
+        }
+        if (!gained) break;
+        continue;
+      }
+      problem.back_off += 2.0 * g;
     }
+  };
+  rounds();
+  // From an infeasible start whose min-T search found nothing: first look for room (minimax of the
+  // violation), then search min T from there. Either path alone fails on some of the section 6.6
+  // transfers the other restores.
+  if (result.violation > 0.0 && elapsed() < options.time_budget) {
+    z = z_start;
+    problem.back_off = 0.01;
+    restoreFeasibility(&problem, lower, upper, 2 * options.max_iterations, &z);
     problem.build(z.data());
     const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);
     if (g <= 0.0) {
-      // SLSQP often stops on a small step well before a local optimum: go on from there while it gains.
-      // From an infeasible start, any feasible answer is a gain.
-      const bool restored = result.violation > 0.0;
-      const bool gained = restored || problem.trial.duration() < result.trajectory.duration() * (1.0 - 1e-3);
-      if (restored || problem.trial.duration() < result.trajectory.duration() - 1e-6) {
-        result.trajectory = problem.trial;
-        result.violation = g;
-        result.improved = true;
-      }
-      if (!gained) break;
-      continue;
+      result.trajectory = problem.trial;
+      result.violation = g;
+      result.improved = true;
+      upper[0] = 1.1 * z[0];
+      opt.set_upper_bounds(upper);
     }
-    problem.back_off += 2.0 * g;
+    rounds();
   }
   result.iterations = problem.iterations;
   if (result.message.empty()) {

@@ -53,41 +53,51 @@ const NormalisedShape& shape() {
   return instance;
 }
 
-// The position spline with 8 + extra control points on uniform knots in s: the first and last four
-// control points from the boundary data (derivatives 0-3 at s = 0 and s = 1 involve only those), and
-// per span the map from all control points to its Taylor coefficients.
+// A clamped spline of degree `degree` with 2 * fixed + extra control points on uniform knots in s: the
+// first and last `fixed` control points from the boundary data (derivatives 0..fixed-1 at s = 0 and
+// s = 1 involve only those), and per span the map from all control points to its Taylor coefficients.
+// The position uses (4, 4, k), the yaw (2, 2, k).
 struct ExtendedShape {
-  static constexpr int kP = TransferTrajectory::kPositionDegree;
-  int points = 0;
-  Eigen::Matrix4d head_inverse, tail_inverse;
-  std::vector<Eigen::MatrixXd> taylor;  // per span, (kP + 1) x points
+  int degree = 0, fixed = 0, points = 0;
+  Eigen::MatrixXd head_inverse, tail_inverse;
+  std::vector<Eigen::MatrixXd> taylor;  // per span, (degree + 1) x points
 
-  explicit ExtendedShape(int extra) : points(TransferTrajectory::kPositionControlPoints + extra) {
-    const BSpline spline(kP, BSpline::clampedUniformKnots(kP, points, 0.0, 1.0), Eigen::MatrixXd::Zero(points, 1));
-    const Eigen::MatrixXd A = spline.boundaryMatrix(4);
-    head_inverse = A.block<4, 4>(0, 0).inverse();
-    tail_inverse = A.block<4, 4>(4, points - 4).inverse();
-    const int spans = points - kP;
+  ExtendedShape(int degree_, int fixed_, int extra) : degree(degree_), fixed(fixed_), points(2 * fixed_ + extra) {
+    const BSpline spline(degree, BSpline::clampedUniformKnots(degree, points, 0.0, 1.0),
+                         Eigen::MatrixXd::Zero(points, 1));
+    const Eigen::MatrixXd A = spline.boundaryMatrix(fixed);
+    head_inverse = A.block(0, 0, fixed, fixed).inverse();
+    tail_inverse = A.block(fixed, points - fixed, fixed, fixed).inverse();
+    const int spans = points - degree;
     for (int k = 0; k < spans; ++k) {
       int span = 0;
-      const BSpline::BasisTable d = spline.basisDerivatives(double(k) / spans, kP, &span);
-      Eigen::MatrixXd map = Eigen::MatrixXd::Zero(kP + 1, points);
+      const BSpline::BasisTable d = spline.basisDerivatives(double(k) / spans, degree, &span);
+      Eigen::MatrixXd map = Eigen::MatrixXd::Zero(degree + 1, points);
       double factorial = 1.0;
-      for (int i = 0; i <= kP; ++i) {
+      for (int i = 0; i <= degree; ++i) {
         if (i > 0) factorial *= i;
-        map.row(i).segment(span - kP, kP + 1) = d.row(i).head(kP + 1) / factorial;
+        map.row(i).segment(span - degree, degree + 1) = d.row(i).head(degree + 1) / factorial;
       }
       taylor.push_back(map);
     }
   }
 };
 
+std::vector<ExtendedShape> allExtendedShapes(int degree, int fixed) {
+  std::vector<ExtendedShape> all;
+  for (int k = 0; k <= TransferTrajectory::kMaxExtraControlPoints; ++k) all.emplace_back(degree, fixed, k);
+  return all;
+}
+
 const ExtendedShape& extendedShape(int extra) {
-  static const std::vector<ExtendedShape> shapes = [] {
-    std::vector<ExtendedShape> all;
-    for (int k = 0; k <= TransferTrajectory::kMaxExtraControlPoints; ++k) all.emplace_back(k);
-    return all;
-  }();
+  static const std::vector<ExtendedShape> shapes =
+      allExtendedShapes(TransferTrajectory::kPositionDegree, TransferTrajectory::kPositionControlPoints / 2);
+  return shapes[extra];
+}
+
+const ExtendedShape& extendedYawShape(int extra) {
+  static const std::vector<ExtendedShape> shapes =
+      allExtendedShapes(TransferTrajectory::kYawDegree, TransferTrajectory::kYawControlPoints / 2);
   return shapes[extra];
 }
 
@@ -150,50 +160,76 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
   start_ = start;
   end_ = end;
   spans_ = kPositionSpans;
+  yaw_spans_ = kYawSpans;
   interior_.resize(0, 3);
+  interior_yaw_.resize(0);
   return true;
 }
 
-TransferTrajectory TransferTrajectory::withExtraPoints(int extra) const {
+TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw) const {
   TransferTrajectory out;
   extra = std::clamp(extra, 0, kMaxExtraControlPoints);
-  if (extra == 0 || duration_ <= 0.0) {
-    out.create(start_, end_, duration_);
-    return out;
-  }
-  // Positions are linear in the interior points: p(s) = p0(s) + B(s) P, with p0 the spline for P = 0.
-  InteriorPoints zero = InteriorPoints::Zero(extra, 3);
+  extra_yaw = std::clamp(extra_yaw, 0, kMaxExtraControlPoints);
+  if (duration_ <= 0.0) return out;
+  // Position and yaw are linear in the interior points: p(s) = p0(s) + B(s) P, with p0 the spline for
+  // P = 0; B's column i is the response to a unit point i.
+  const InteriorPoints zero = InteriorPoints::Zero(extra, 3);
+  const InteriorYaw zero_yaw = InteriorYaw::Zero(extra_yaw);
   TransferTrajectory base;
-  base.create(start_, end_, duration_, zero);
-  const int samples = 40 * (extra + kPositionSpans);
-  Eigen::MatrixXd B(samples + 1, extra), residual(samples + 1, 3);
+  base.create(start_, end_, duration_, zero, zero_yaw);
+  const int samples = 40 * (std::max(extra, extra_yaw) + kPositionSpans);
+  Eigen::MatrixXd B(samples + 1, extra), residual(samples + 1, 3), B_yaw(samples + 1, extra_yaw);
+  Eigen::VectorXd residual_yaw(samples + 1);
   for (int j = 0; j <= samples; ++j) {
     const double s = double(j) / samples;
-    residual.row(j) = (evaluateNormalised(s).position - base.evaluateNormalised(s).position).transpose();
+    const FlatOutput mine = evaluateNormalised(s), theirs = base.evaluateNormalised(s);
+    residual.row(j) = (mine.position - theirs.position).transpose();
+    residual_yaw(j) = mine.yaw - theirs.yaw;
   }
-  for (int i = 0; i < extra; ++i) {
+  for (int i = 0; i < std::max(extra, extra_yaw); ++i) {
     InteriorPoints unit = zero;
-    unit.row(i).setOnes();
+    InteriorYaw unit_yaw = zero_yaw;
+    if (i < extra) unit.row(i).setOnes();
+    if (i < extra_yaw) unit_yaw(i) = 1.0;
     TransferTrajectory probe;
-    probe.create(start_, end_, duration_, unit);
+    probe.create(start_, end_, duration_, unit, unit_yaw);
     for (int j = 0; j <= samples; ++j) {
       const double s = double(j) / samples;
-      B(j, i) = (probe.evaluateNormalised(s).position - base.evaluateNormalised(s).position).x();
+      const FlatOutput p = probe.evaluateNormalised(s), b = base.evaluateNormalised(s);
+      if (i < extra) B(j, i) = (p.position - b.position).x();
+      if (i < extra_yaw) B_yaw(j, i) = p.yaw - b.yaw;
     }
   }
-  const InteriorPoints fit = B.colPivHouseholderQr().solve(residual);
-  out.create(start_, end_, duration_, fit);
+  const InteriorPoints fit = extra > 0 ? InteriorPoints(B.colPivHouseholderQr().solve(residual)) : zero;
+  const InteriorYaw fit_yaw = extra_yaw > 0 ? InteriorYaw(B_yaw.colPivHouseholderQr().solve(residual_yaw)) : zero_yaw;
+  out.create(start_, end_, duration_, fit, fit_yaw);
   return out;
 }
 
 bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, double duration,
                                 const InteriorPoints& interior, std::string* why) {
-  if (interior.rows() == 0) return create(start, end, duration, why);
-  if (interior.rows() > kMaxExtraControlPoints || !interior.allFinite()) {
-    if (why != nullptr) *why = "at most 12 finite extra control points";
+  return create(start, end, duration, interior, InteriorYaw(), why);
+}
+
+bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, double duration,
+                                const InteriorPoints& interior, const InteriorYaw& interior_yaw, std::string* why) {
+  if (interior.rows() > kMaxExtraControlPoints || !interior.allFinite() ||
+      interior_yaw.rows() > kMaxExtraControlPoints || !interior_yaw.allFinite()) {
+    if (why != nullptr) *why = "at most 24 finite extra control points of the position, and 24 of the yaw";
     return false;
   }
-  if (!create(start, end, duration, why)) return false;  // validates; sets the yaw
+  if (!create(start, end, duration, why)) return false;  // validates; the thesis' splines
+  if (interior_yaw.rows() > 0) {
+    const ExtendedShape& e = extendedYawShape(static_cast<int>(interior_yaw.rows()));
+    Eigen::VectorXd control(e.points);
+    control.head<2>() = e.head_inverse * Eigen::Vector2d(start.yaw, duration * start.yaw_rate);
+    control.segment(2, interior_yaw.rows()) = interior_yaw;
+    control.tail<2>() = e.tail_inverse * Eigen::Vector2d(end.yaw, duration * end.yaw_rate);
+    yaw_spans_ = e.points - kYawDegree;
+    for (int k = 0; k < yaw_spans_; ++k) yaw_taylor_[k] = e.taylor[k] * control;
+    interior_yaw_ = interior_yaw;
+  }
+  if (interior.rows() == 0) return true;
   const ExtendedShape& e = extendedShape(static_cast<int>(interior.rows()));
   const double T = duration, T2 = T * T, T3 = T2 * T;
   Eigen::Matrix<double, 4, 3> head, tail;
@@ -217,8 +253,8 @@ FlatOutput TransferTrajectory::evaluateNormalised(double s) const {
   const int k = std::min(spans_ - 1, static_cast<int>(s * spans_));
   const double u = s - double(k) / spans_;
   const Eigen::Matrix<double, kPositionDegree + 1, 3>& c = position_taylor_[k];
-  const int j = std::min(kYawSpans - 1, static_cast<int>(s * kYawSpans));
-  const double v = s - double(j) / kYawSpans;
+  const int j = std::min(yaw_spans_ - 1, static_cast<int>(s * yaw_spans_));
+  const double v = s - double(j) / yaw_spans_;
   const Eigen::Vector3d& a = yaw_taylor_[j];
   const double inv = 1.0 / duration_, inv2 = inv * inv;
   FlatOutput f;  // Horner in u for each derivative of sum_i c_i u^i

@@ -438,8 +438,8 @@ TEST(GraspPlanner, ATransferAloneJoinsItsStatesWithinTheLimitsAndIsNoLongerThanT
     }
     if (extra > 0) EXPECT_LT(t.depart_duration, grasp.depart_duration - 0.1) << "the extra points shorten it";
   }
-  leg.extra_control_points = 13;
-  EXPECT_NE(GraspPlanner(v, options).plan(leg).message.find("extra_control_points = 13 is outside [-1, 12]"),
+  leg.extra_control_points = 25;
+  EXPECT_NE(GraspPlanner(v, options).plan(leg).message.find("extra_control_points = 25 is outside [-1, 24]"),
             std::string::npos);
 }
 

@@ -6,6 +6,7 @@
 #include "quad_grasp_planner/grasp_planner.h"
 #include "quad_grasp_planner/min_time_transfer.h"
 #include "quad_grasp_planner/shape_optimisation.h"
+#include "shape_constraints.h"
 #include "test_utils.h"
 
 namespace quad_grasp_planner {
@@ -61,7 +62,77 @@ TEST_P(ExtraControlPoints, KeepTheBoundaryDataAndAreC3WithAFiniteDifferenceDeriv
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Counts, ExtraControlPoints, ::testing::Values(1, 4, 12));
+INSTANTIATE_TEST_SUITE_P(Counts, ExtraControlPoints, ::testing::Values(1, 4, 12, 24));
+
+// Extra yaw points keep the yaw's boundary data; the yaw stays C^1 across its knots.
+TEST(ExtraControlPoints, OfTheYawKeepItsBoundaryDataAndAreC1) {
+  testing::Random rng(11);
+  const FlatBoundary a = movingState(rng), b = movingState(rng);
+  for (int extra_yaw : {1, 5, 24}) {
+    TransferTrajectory::InteriorYaw yaw(extra_yaw);
+    for (int i = 0; i < extra_yaw; ++i) yaw(i) = rng.uniform(-3, 3);
+    TransferTrajectory t;
+    ASSERT_TRUE(t.create(a, b, 2.0, TransferTrajectory::InteriorPoints::Zero(2, 3), yaw));
+    EXPECT_EQ(t.yawSpans(), TransferTrajectory::kYawSpans + extra_yaw);
+    expectBoundary(t.evaluate(0.0), a, 1e-9);
+    expectBoundary(t.evaluate(2.0), b, 1e-8);
+    for (int k = 1; k < t.yawSpans(); ++k) {
+      const double knot = 2.0 * k / t.yawSpans();
+      EXPECT_NEAR(t.evaluate(knot - 1e-9).yaw_rate, t.evaluate(knot + 1e-9).yaw_rate, 1e-5) << "at " << knot;
+    }
+    const double h = 1e-6, time = 0.77;
+    EXPECT_NEAR((t.evaluate(time + h).yaw - t.evaluate(time - h).yaw) / (2 * h), t.evaluate(time).yaw_rate, 1e-6);
+    EXPECT_NEAR((t.evaluate(time + h).yaw_rate - t.evaluate(time - h).yaw_rate) / (2 * h),
+                t.evaluate(time).yaw_acceleration, 1e-5);
+    // The refit of this transfer with as many yaw points is itself.
+    const TransferTrajectory refit = t.withExtraPoints(2, extra_yaw);
+    EXPECT_LT(std::abs(refit.evaluate(time).yaw - t.evaluate(time).yaw), 1e-8);
+  }
+}
+
+// The shape optimisation's constraint Jacobian (chain rule through the spline basis and the flat map)
+// against central differences of the constraint values in every variable.
+TEST(ShapeOptimisation, TheConstraintJacobianMatchesFiniteDifferences) {
+  const VehicleParams v;
+  testing::Random rng(5);
+  FlatBoundary a, b;
+  a.position = Eigen::Vector3d(0, 3, 2);
+  b.position = Eigen::Vector3d(1, -3, 2.5);
+  b.velocity = Eigen::Vector3d(0, -1, 0);
+  b.yaw = 0.8;
+  TransferTrajectory thesis;
+  ASSERT_TRUE(thesis.create(a, b, 2.5));
+  const int extra = 5, extra_yaw = 3;
+  const TransferTrajectory fitted = thesis.withExtraPoints(extra, extra_yaw);
+  detail::ShapeConstraints c{&v, &a, &b, extra, extra_yaw, {}, std::cos(1.2)};
+  c.grid = detail::sampleGrid(4 + extra, 2 + extra_yaw, 4);
+  c.prepareBasis();
+  const int n = 1 + 3 * extra + extra_yaw, m = detail::kPerSample * static_cast<int>(c.grid.size());
+  std::vector<double> z(n);
+  z[0] = 2.5;
+  for (int i = 0; i < extra; ++i) {
+    for (int k = 0; k < 3; ++k) z[1 + 3 * i + k] = fitted.interiorPoints()(i, k) + rng.uniform(-0.1, 0.1);
+  }
+  for (int i = 0; i < extra_yaw; ++i) z[1 + 3 * extra + i] = fitted.interiorYaw()(i) + rng.uniform(-0.2, 0.2);
+  std::vector<double> values(m), jacobian(static_cast<size_t>(m) * n), plus(m), minus(m);
+  c.constraints(z.data(), values.data(), jacobian.data());
+  double worst = 0.0, scale = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double h = 1e-5 * std::max(1.0, std::abs(z[j]));
+    std::vector<double> zp = z, zm = z;
+    zp[j] += h;
+    zm[j] -= h;
+    c.constraints(zp.data(), plus.data());
+    c.constraints(zm.data(), minus.data());
+    for (int r = 0; r < m; ++r) {
+      const double fd = (plus[r] - minus[r]) / (2 * h);
+      worst = std::max(worst, std::abs(fd - jacobian[static_cast<size_t>(r) * n + j]));
+      scale = std::max(scale, std::abs(fd));
+    }
+  }
+  EXPECT_GT(scale, 1.0) << "the constraints depend on the variables";
+  EXPECT_LT(worst, 1e-4 * scale) << "largest derivative " << scale;
+}
 
 // Uniform knots cannot hold the thesis' four spans exactly; the fit closes in as points are added.
 TEST(ExtraControlPoints, TheRefitOfAThesisTransferApproachesIt) {
@@ -161,8 +232,9 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithExtraControlPoints) {
 }
 
 // And a transfer between two points of that closure circle (from its end back to its grasp point,
-// MODE_TRANSFER): no duration of the thesis' space keeps the limits (3.9 N beyond them at best), nor
-// do 4 extra points; 12 do.
+// MODE_TRANSFER): no duration of the thesis' space keeps the limits (3.9 N beyond them at best). The
+// shape optimisation restores one from the least-violating transfer (minimax of the violation, then
+// min T); with 16 extra points it finds one.
 TEST(ShapeOptimisation, ATransferBetweenTwoPointsOfTheSection66CircleIsPlannedWithExtraControlPoints) {
   const VehicleParams v;
   ClosureParams p;
@@ -183,7 +255,7 @@ TEST(ShapeOptimisation, ATransferBetweenTwoPointsOfTheSection66CircleIsPlannedWi
   const PlanResult thesis = GraspPlanner(v, options).plan(req);
   EXPECT_FALSE(thesis.success);
   EXPECT_NE(thesis.message.find("no feasible transfer"), std::string::npos) << thesis.message;
-  req.extra_control_points = 12;
+  req.extra_control_points = 16;
   const PlanResult shaped = GraspPlanner(v, options).plan(req);
   ASSERT_TRUE(shaped.success) << shaped.message;
   EXPECT_LE(shaped.max_violation, 1e-6);

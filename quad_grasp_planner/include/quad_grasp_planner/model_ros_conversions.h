@@ -45,6 +45,14 @@ struct NumberParam {
 // Reads each key that is set; false, with the key's full name in *why, for one that is set but is
 // not a number (integers are accepted).
 bool readNumbers(const ros::NodeHandle& pnh, std::initializer_list<NumberParam> keys, std::string* why);
+struct IntegerParam {
+  const char* name;
+  long* value;  // kept when the key is not set
+  long min, max;
+};
+// Reads each key that is set; false, with the key's full name and range in *why, for one that is set
+// but is not an integer (2 and 2.0 are) within [min, max].
+bool readIntegers(const ros::NodeHandle& pnh, std::initializer_list<IntegerParam> keys, std::string* why);
 // A list of 3 numbers at `name`, if set; false (with why) when set but not such a list.
 bool readVector3(const ros::NodeHandle& pnh, const std::string& name, Eigen::Vector3d* value, std::string* why);
 

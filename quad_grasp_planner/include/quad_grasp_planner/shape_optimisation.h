@@ -18,6 +18,7 @@ namespace quad_grasp_planner {
 
 struct ShapeOptions {
   int extra_control_points = 0;  // k; 0 = the thesis' transfer, nothing is optimised
+  int extra_yaw_points = 0;      // of the yaw, placed with the k of the position (only when k > 0)
   int samples_per_span = 6;      // constraint samples per knot span
   double max_tilt = 1.2;         // [rad]; >= pi: none
   int max_iterations = 150;      // SLSQP evaluations per round (deterministic; the budget is a backstop)

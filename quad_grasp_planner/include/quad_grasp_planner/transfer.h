@@ -3,8 +3,9 @@
 // velocity, acceleration and jerk at both ends: C^3) and a degree-2 B-spline with 4 control points
 // for the yaw (yaw and yaw rate at both ends: C^1). There the duration T is the only free variable.
 // A transfer may also carry k extra interior control points of the position (8 + k in all, uniform
-// knots; the boundary data still fixes the first and last four): the larger search space of
-// shape_optimisation.h, where the points are placed by the optimiser.
+// knots; the boundary data still fixes the first and last four) and j of the yaw (4 + j, the first and
+// last two fixed): the larger search space of shape_optimisation.h, where the points are placed by the
+// optimiser.
 #pragma once
 
 #include <Eigen/Core>
@@ -42,12 +43,14 @@ class TransferTrajectory {
   static constexpr int kPositionDegree = 4;
   static constexpr int kPositionControlPoints = 8;
   static constexpr int kPositionSpans = kPositionControlPoints - kPositionDegree;  // 4, uniform in s
-  static constexpr int kMaxExtraControlPoints = 12;
+  static constexpr int kMaxExtraControlPoints = 24;
   static constexpr int kMaxPositionSpans = kPositionSpans + kMaxExtraControlPoints;
   using InteriorPoints = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxExtraControlPoints, 3>;
   static constexpr int kYawDegree = 2;
   static constexpr int kYawControlPoints = 4;
   static constexpr int kYawSpans = kYawControlPoints - kYawDegree;  // 2, uniform in s
+  static constexpr int kMaxYawSpans = kYawSpans + kMaxExtraControlPoints;
+  using InteriorYaw = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxExtraControlPoints, 1>;  // [rad]
 
   TransferTrajectory() = default;
 
@@ -58,12 +61,18 @@ class TransferTrajectory {
   // and the four the end fixes; at most kMaxExtraControlPoints. No rows: the thesis' transfer.
   bool create(const FlatBoundary& start, const FlatBoundary& end, double duration, const InteriorPoints& interior,
               std::string* why = nullptr);
-  // The transfer with `extra` interior control points, same boundary data and duration, whose position
-  // is the least-squares fit of this one's (on a fine grid): where a shape optimisation starts.
-  TransferTrajectory withExtraPoints(int extra) const;
+  // And interior_yaw.rows() extra control points of the yaw [rad] between the two each end fixes.
+  bool create(const FlatBoundary& start, const FlatBoundary& end, double duration, const InteriorPoints& interior,
+              const InteriorYaw& interior_yaw, std::string* why = nullptr);
+  // The transfer with `extra` interior control points of the position and `extra_yaw` of the yaw, same
+  // boundary data and duration, whose position and yaw are the least-squares fits of this one's (on a
+  // fine grid): where a shape optimisation starts.
+  TransferTrajectory withExtraPoints(int extra, int extra_yaw = 0) const;
   // The extra control points (none for the thesis' transfer).
   const InteriorPoints& interiorPoints() const { return interior_; }
+  const InteriorYaw& interiorYaw() const { return interior_yaw_; }
   int spans() const { return spans_; }
+  int yawSpans() const { return yaw_spans_; }
 
   // Flat outputs at time t in [0, duration] (t is clamped into the interval).
   FlatOutput evaluate(double t) const;
@@ -81,12 +90,14 @@ class TransferTrajectory {
   double duration_ = 0.0;
   FlatBoundary start_, end_;
   int spans_ = kPositionSpans;
+  int yaw_spans_ = kYawSpans;
   InteriorPoints interior_;
+  InteriorYaw interior_yaw_;
   Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kPositionControlPoints + kMaxExtraControlPoints, 3>
       position_control_;  // in s
   // Per span k, the coefficients of (s - k / spans)^0..degree, one column per axis (row i: order i).
   std::array<Eigen::Matrix<double, kPositionDegree + 1, 3>, kMaxPositionSpans> position_taylor_;
-  std::array<Eigen::Vector3d, kYawSpans> yaw_taylor_;
+  std::array<Eigen::Vector3d, kMaxYawSpans> yaw_taylor_;
 };
 
 }  // namespace quad_grasp_planner

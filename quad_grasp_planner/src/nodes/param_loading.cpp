@@ -4,6 +4,7 @@
 #include <ros/console.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace quad_grasp_planner {
 
@@ -13,6 +14,20 @@ bool readNumbers(const ros::NodeHandle& pnh, std::initializer_list<NumberParam> 
       *why = pnh.resolveName(k.name) + " must be a number";
       return false;
     }
+  }
+  return true;
+}
+
+bool readIntegers(const ros::NodeHandle& pnh, std::initializer_list<IntegerParam> keys, std::string* why) {
+  for (const IntegerParam& k : keys) {
+    if (!pnh.hasParam(k.name)) continue;
+    double v = 0.0;
+    if (!pnh.getParam(k.name, v) || v != std::floor(v) || v < k.min || v > k.max) {
+      *why = pnh.resolveName(k.name) + " must be an integer in [" + std::to_string(k.min) + ", " +
+             std::to_string(k.max) + "]";
+      return false;
+    }
+    *k.value = static_cast<long>(v);
   }
   return true;
 }

@@ -1,6 +1,6 @@
 // plan_grasp CLI: plans a scenario file (DESIGN.md section 3) without a ROS master.
 //   rosrun quad_grasp_planner plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json]
-//          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg] [--extra K]
+//          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J]
 //          [--meeting fixed|free]  (overrides the scenario's target.meeting)
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
@@ -20,7 +20,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--meeting fixed|free]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--meeting fixed|free]\n");
   return 2;
 }
 
@@ -29,7 +29,7 @@ int usage() {
 int main(int argc, char** argv) {
   std::string scenario, out, vehicle_path, meeting;
   double budget = 1.0, margin = 0.0, payload = 0.0;
-  int extra = 0;
+  int extra = 0, extra_yaw = 0;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       out = argv[++i];
@@ -37,6 +37,8 @@ int main(int argc, char** argv) {
       vehicle_path = argv[++i];
     } else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) {
       extra = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--extra-yaw") && i + 1 < argc) {
+      extra_yaw = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--meeting") && i + 1 < argc) {
       meeting = argv[++i];
     } else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) {
@@ -53,6 +55,7 @@ int main(int argc, char** argv) {
   }
   qgp::Meeting meeting_choice = qgp::Meeting::kFixed;
   if (scenario.empty() || !(budget > 0.0) || extra < 0 || extra > qgp::TransferTrajectory::kMaxExtraControlPoints ||
+      extra_yaw < 0 || extra_yaw > qgp::TransferTrajectory::kMaxExtraControlPoints ||
       !qgp::parseMeeting(meeting, &meeting_choice)) {
     return usage();
   }
@@ -85,6 +88,7 @@ int main(int argc, char** argv) {
   options.rotor_force_margin = margin;
   options.time_budget = budget;
   options.shape.extra_control_points = extra;
+  options.shape.extra_yaw_points = extra_yaw;
   const qgp::GraspPlanner planner(vehicle, options);
   qgp::FlatBoundary previous_end;
   for (size_t i = 0; i < grasps.size(); ++i) {

@@ -5,7 +5,8 @@
 // ~transfer_extra_points (0: the thesis' transfers; k: k extra control points placed by the optimiser,
 // PlannerOptions::shape), ~max_tilt [rad] (1.2, kept by those shaped transfers) and ~min_height [m]
 // (0.05: a plan taking the body or gripper lower, the floor being z = 0, is refused), ~island_extra_points
-// (4: a departure island, PlannerOptions::island_extra_points, is reshaped with that many; 0: never).
+// (4: a departure island, PlannerOptions::island_extra_points, is reshaped with that many; 0: never),
+// ~transfer_extra_yaw_points (0: with ~transfer_extra_points > 0, that many extra yaw control points too).
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
@@ -27,31 +28,33 @@ int main(int argc, char** argv) {
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
   qgp::warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                             "transfer_extra_points", "max_tilt", "min_height", "island_extra_points"},
+                             "transfer_extra_points", "transfer_extra_yaw_points", "max_tilt", "min_height",
+                             "island_extra_points"},
                        "plan_grasp_server");
-  double extra_points = 0.0, island_points = options.island_extra_points;
+  constexpr long kMaxPoints = qgp::TransferTrajectory::kMaxExtraControlPoints;
+  long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points;
   options.min_height = 0.05;  // the lab has a floor
   if (!qgp::readNumbers(pnh,
                         {{"time_budget", &options.time_budget},
                          {"max_transfer_duration", &options.transfer.max_duration},
                          {"max_grasp_duration", &options.max_grasp_duration},
                          {"rotor_force_margin", &margin},
-                         {"transfer_extra_points", &extra_points},
                          {"max_tilt", &options.shape.max_tilt},
-                         {"min_height", &options.min_height},
-                         {"island_extra_points", &island_points}},
-                        &why)) {
+                         {"min_height", &options.min_height}},
+                        &why) ||
+      !qgp::readIntegers(pnh,
+                         {{"transfer_extra_points", &extra_points, 0, kMaxPoints},
+                          {"transfer_extra_yaw_points", &extra_yaw_points, 0, kMaxPoints},
+                          {"island_extra_points", &island_points, 0, kMaxPoints}},
+                         &why)) {
     ROS_FATAL("plan_grasp_server: %s", why.c_str());
     return 1;
   }
   options.shape.extra_control_points = static_cast<int>(extra_points);
+  options.shape.extra_yaw_points = static_cast<int>(extra_yaw_points);
   options.island_extra_points = static_cast<int>(island_points);
-  if (extra_points < 0 || extra_points > qgp::TransferTrajectory::kMaxExtraControlPoints ||
-      extra_points != options.shape.extra_control_points || island_points < 0 ||
-      island_points > qgp::TransferTrajectory::kMaxExtraControlPoints || island_points != options.island_extra_points ||
-      !(options.shape.max_tilt > 0.0)) {
-    ROS_FATAL("plan_grasp_server: ~transfer_extra_points and ~island_extra_points must be integers in [0, %d] and ~max_tilt > 0",
-              qgp::TransferTrajectory::kMaxExtraControlPoints);
+  if (!(options.shape.max_tilt > 0.0)) {
+    ROS_FATAL("plan_grasp_server: ~max_tilt must be > 0");
     return 1;
   }
   if (!(options.time_budget > 0.0) || !(options.transfer.max_duration > options.transfer.min_duration) ||

@@ -94,7 +94,7 @@ bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, S
   p.vehicle = simParamsFrom(vehicle);
   SimParams& v = p.vehicle;
   p.gripper.closing_time = vehicle.min_grasp_duration;
-  double seed = 0.0;
+  long seed = 0;
   if (!quad_grasp_planner::readNumbers(
           pnh,
           {{"motor_time_constant", &v.motor_time_constant},
@@ -114,13 +114,9 @@ bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, S
            {"gripper/closing_time", &p.gripper.closing_time},
            {"gripper/position_tolerance", &p.gripper.position_tolerance},
            {"gripper/velocity_tolerance", &p.gripper.velocity_tolerance},
-           {"gripper/target_mass", &p.gripper.target_mass},
-           {"seed", &seed}},
-          why)) {
-    return false;
-  }
-  if (!(seed >= 0.0) || seed != std::floor(seed)) {
-    *why = pnh.resolveName("seed") + " must be an integer >= 0";
+           {"gripper/target_mass", &p.gripper.target_mass}},
+          why) ||
+      !quad_grasp_planner::readIntegers(pnh, {{"seed", &seed, 0, 4294967295L}}, why)) {
     return false;
   }
   p.seed = static_cast<unsigned>(seed);

@@ -1,0 +1,153 @@
+// The constraints of the transfer shape optimisation (shape_optimisation.cpp) and their Jacobian;
+// private to the planner core (a gtest checks the Jacobian against finite differences).
+#pragma once
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "quad_grasp_planner/flat_map.h"
+#include "quad_grasp_planner/min_time_transfer.h"
+#include "quad_grasp_planner/transfer.h"
+#include "quad_grasp_planner/vehicle_params.h"
+
+namespace quad_grasp_planner {
+namespace detail {
+
+using Interior = TransferTrajectory::InteriorPoints;
+inline constexpr int kPerSample = 9;  // 4 upper, 4 lower rotor limits, tilt
+
+// The samples of the constraint: per position span `per_span` uniform points, the left limit at each
+// interior knot of the position and of the yaw spline (snap and yaw acceleration jump there), and the end.
+inline std::vector<double> sampleGrid(int spans, int yaw_spans, int per_span) {
+  std::vector<double> s;
+  for (int k = 0; k < spans; ++k) {
+    for (int i = 0; i < per_span; ++i) s.push_back((k + double(i) / per_span) / spans);
+    if (k + 1 < spans) s.push_back(double(k + 1) / spans - 1e-12);
+  }
+  for (int k = 1; k < yaw_spans; ++k) s.push_back(double(k) / yaw_spans - 1e-12);
+  s.push_back(1.0);
+  std::sort(s.begin(), s.end());
+  return s;
+}
+
+// The constraints c(z) <= 0 of z = (T, P_1..P_k, psi_1..psi_j) at the samples, and their Jacobian by
+// the chain rule: c depends on z only through the flat outputs at each sample, which are linear in the
+// interior points (the B-spline basis: fixed in normalised time, divided by T^order), so
+// dc/dP = dc/dflat * basis. dc/dflat comes from forward differences of the flat map in its 12 inputs
+// that the forces and the tilt depend on (acceleration, jerk, snap, yaw and its two rates), dc/dT from
+// one more pass with T perturbed. That is 13 flat-map calls per sample whatever the number of points.
+struct ShapeConstraints {
+  static constexpr int kFlatInputs = 12;
+  const VehicleParams* vehicle;
+  const FlatBoundary *start, *end;
+  int extra, extra_yaw;
+  std::vector<double> grid;
+  double cos_max_tilt;
+  double back_off = 0.0;  // the constraints hold this far inside the limits [N]
+  TransferTrajectory trial, perturbed;
+  int iterations = 0;
+  // Per sample, the s-derivatives (orders 0..4) of the position, and (0..2) of the yaw, per unit of
+  // each interior point.
+  std::vector<Eigen::Matrix<double, 5, Eigen::Dynamic>> position_basis;
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> yaw_basis;
+
+  void prepareBasis() {
+    const FlatBoundary zero;
+    TransferTrajectory probe;
+    position_basis.assign(grid.size(), Eigen::Matrix<double, 5, Eigen::Dynamic>::Zero(5, extra));
+    yaw_basis.assign(grid.size(), Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, extra_yaw));
+    for (int i = 0; i < std::max(extra, extra_yaw); ++i) {
+      TransferTrajectory::InteriorPoints p = TransferTrajectory::InteriorPoints::Zero(extra, 3);
+      TransferTrajectory::InteriorYaw y = TransferTrajectory::InteriorYaw::Zero(extra_yaw);
+      if (i < extra) p(i, 0) = 1.0;
+      if (i < extra_yaw) y(i) = 1.0;
+      probe.create(zero, zero, 1.0, p, y);
+      for (size_t j = 0; j < grid.size(); ++j) {
+        const FlatOutput f = probe.evaluateNormalised(grid[j]);
+        if (i < extra) {
+          position_basis[j].col(i) << f.position.x(), f.velocity.x(), f.acceleration.x(), f.jerk.x(), f.snap.x();
+        }
+        if (i < extra_yaw) yaw_basis[j].col(i) << f.yaw, f.yaw_rate, f.yaw_acceleration;
+      }
+    }
+  }
+
+  void build(const double* z, double duration, TransferTrajectory* t) const {
+    Interior p(extra, 3);
+    for (int i = 0; i < extra; ++i) p.row(i) = Eigen::Vector3d(z[1 + 3 * i], z[2 + 3 * i], z[3 + 3 * i]).transpose();
+    const TransferTrajectory::InteriorYaw yaw = Eigen::Map<const Eigen::VectorXd>(z + 1 + 3 * extra, extra_yaw);
+    t->create(*start, *end, duration, p, yaw);
+  }
+  void build(const double* z) { build(z, z[0], &trial); }
+
+  // The nine constraint values at one flat output [N] (the tilt's in units of 10 N per unit of cos);
+  // false at a flat-map singularity.
+  bool pointConstraints(const FlatOutput& f, double* out) const {
+    VehicleState state;
+    if (flatToState(*vehicle, f, &state) != FlatMapStatus::kOk) {
+      std::fill(out, out + kPerSample, kSingularViolation);
+      return false;
+    }
+    for (int i = 0; i < 4; ++i) {
+      out[i] = state.rotor_forces[i] - vehicle->max_rotor_force + back_off;
+      out[4 + i] = vehicle->min_rotor_force - state.rotor_forces[i] + back_off;
+    }
+    out[8] = 10.0 * (cos_max_tilt - state.R_W_B(2, 2)) + back_off;
+    return true;
+  }
+
+  // The constraint values at every sample; with grad (row-major, m x n) their Jacobian.
+  void constraints(const double* z, double* c, double* grad = nullptr) {
+    build(z);
+    const unsigned n = 1 + 3 * extra + extra_yaw;
+    const double T = z[0];
+    const double h_T = 1e-7 * std::max(1.0, T);
+    if (grad != nullptr) {
+      std::fill(grad, grad + kPerSample * grid.size() * n, 0.0);
+      build(z, T + h_T, &perturbed);
+    }
+    const double inv[5] = {1.0, 1.0 / T, 1.0 / (T * T), 1.0 / (T * T * T), 1.0 / (T * T * T * T)};
+    for (size_t j = 0; j < grid.size(); ++j) {
+      double* out = c + kPerSample * j;
+      const FlatOutput f = trial.evaluateNormalised(grid[j]);
+      if (!pointConstraints(f, out) || grad == nullptr) continue;
+      // dc/dflat by forward differences in the 12 inputs.
+      Eigen::Matrix<double, kPerSample, kFlatInputs> D;
+      for (int q = 0; q < kFlatInputs; ++q) {
+        FlatOutput g = f;
+        double* x = q < 3 ? &g.acceleration[q] : q < 6 ? &g.jerk[q - 3] : q < 9 ? &g.snap[q - 6]
+                  : q == 9 ? &g.yaw : q == 10 ? &g.yaw_rate : &g.yaw_acceleration;
+        const double h = 1e-7 * std::max(1.0, std::abs(*x));
+        *x += h;
+        double ch[kPerSample];
+        if (!pointConstraints(g, ch)) {
+          D.col(q).setZero();
+          continue;
+        }
+        for (int r = 0; r < kPerSample; ++r) D(r, q) = (ch[r] - out[r]) / h;
+      }
+      double ct[kPerSample];
+      const bool t_ok = pointConstraints(perturbed.evaluateNormalised(grid[j]), ct);
+      const auto& B = position_basis[j];
+      const auto& Y = yaw_basis[j];
+      for (int r = 0; r < kPerSample; ++r) {
+        double* row = grad + (kPerSample * j + r) * n;
+        row[0] = t_ok ? (ct[r] - out[r]) / h_T : 0.0;
+        for (int i = 0; i < extra; ++i) {
+          for (int a = 0; a < 3; ++a) {
+            row[1 + 3 * i + a] = D(r, a) * B(2, i) * inv[2] + D(r, 3 + a) * B(3, i) * inv[3] +
+                                 D(r, 6 + a) * B(4, i) * inv[4];
+          }
+        }
+        for (int i = 0; i < extra_yaw; ++i) {
+          row[1 + 3 * extra + i] = D(r, 9) * Y(0, i) + D(r, 10) * Y(1, i) * inv[1] + D(r, 11) * Y(2, i) * inv[2];
+        }
+      }
+    }
+  }
+};
+
+}  // namespace detail
+}  // namespace quad_grasp_planner
