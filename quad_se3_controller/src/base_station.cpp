@@ -153,10 +153,26 @@ std::optional<double> BaseStation::gripperActionTime() const {
   return trajectory_start_ + grasp_time_;
 }
 
+bool BaseStation::gripperActionDue(double now) const {
+  const std::optional<double> due = gripperActionTime();
+  return due && now >= *due - 1e-9;  // a timer set for the instant may round below it
+}
+
+bool BaseStation::controlTickDue(double now) {
+  if (now < next_tick_ - 1e-9) return false;
+  const double period = 1.0 / params_.rate;
+  next_tick_ = (std::floor(now / period + 1e-6) + 1.0) * period;
+  return true;
+}
+
+double BaseStation::nextInstant() const {
+  const std::optional<double> due = gripperActionTime();
+  return due ? std::min(next_tick_, *due) : next_tick_;
+}
+
 std::optional<GripperAction> BaseStation::takeGripperAction(double now) {
   promoteSplice(now);
-  const std::optional<double> due = gripperActionTime();
-  if (!due || now < *due - 1e-9) return std::nullopt;  // a timer set for the instant may round below it
+  if (!gripperActionDue(now)) return std::nullopt;
   grasp_pending_ = false;
   return holding_ ? GripperAction::kOpen : GripperAction::kClose;
 }

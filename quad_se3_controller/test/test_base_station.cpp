@@ -139,6 +139,29 @@ TEST(BaseStation, TracksFromTheStartInstantAndClosesTheGripperAtTheGraspInstant)
   EXPECT_DOUBLE_EQ(station.payloadModel(), 0.0);
 }
 
+// In lockstep the station asks the simulator for its instants: the control ticks on the rate's grid of
+// sim time, and the gripper's instant between two of them.
+TEST(BaseStation, InLockstepRunsItsTicksOnTheRatesGridAndTheGripperAtItsInstant) {
+  BaseStationParams p = params();
+  p.rate = 100.0;
+  p.mocap_timeout = 10.0;
+  BaseStation station(VehicleParams(), ControllerGains(), p);
+  EXPECT_TRUE(station.controlTickDue(0.0));
+  EXPECT_NEAR(station.nextInstant(), 0.01, 1e-12);
+  EXPECT_FALSE(station.controlTickDue(0.004)) << "between two ticks";
+  EXPECT_TRUE(station.controlTickDue(0.0101)) << "late: it runs, and the grid stays the rate's";
+  EXPECT_NEAR(station.nextInstant(), 0.02, 1e-12);
+  station.mocapReceived(0.01, 0.01, Eigen::Vector3d(0, 0, 1), kLevel);
+  ASSERT_EQ(station.trajectoryReceived(0.01, 0.5, line(Eigen::Vector3d(0, 0, 1), 1.0), 0.0151, 0.1), "");
+  // Grasp at 0.5 + 0.0151 s: due before the tick at 0.52, after the one at 0.51.
+  for (double t = 0.02; t < 0.5101; t += 0.01) EXPECT_TRUE(station.controlTickDue(t)) << t;
+  EXPECT_NEAR(station.nextInstant(), 0.5151, 1e-9) << "the gripper's instant comes before the next tick";
+  EXPECT_FALSE(station.gripperActionDue(0.515));
+  EXPECT_TRUE(station.gripperActionDue(0.5151));
+  EXPECT_EQ(station.takeGripperAction(0.5151), GripperAction::kClose);
+  EXPECT_NEAR(station.nextInstant(), 0.52, 1e-9) << "taken: the next tick again";
+}
+
 // A station that saw the vehicle at (0, 0, 1) at t = 1 s and tracks a 3 s line along +x from t = 2 s
 // (grasp at +2 s), motion capture never stale: where the splice tests start.
 BaseStation trackingALine(BaseStationParams p) {

@@ -86,9 +86,17 @@ class BaseStation {
   // The pending gripper action once `now` has reached its instant (it is then no longer pending).
   std::optional<GripperAction> takeGripperAction(double now);
 
+  // True once `now` has reached the pending gripper action's instant (takeGripperAction then takes it).
+  bool gripperActionDue(double now) const;
+
   // One control tick. Nothing before the first pose, nor while the last pose is older than
   // mocap_timeout (stale() then says so).
   std::optional<BaseStationOutput> update(double now);
+  // Lockstep, where the simulator holds sim time for the station: whether a control tick is due at
+  // `now` (the ticks lie on the rate's grid of sim time; one due counts as run), and the next instant
+  // the station must run at (its next tick, or the gripper's instant if that comes first).
+  bool controlTickDue(double now);
+  double nextInstant() const;
   bool stale() const { return stale_; }
   double mocapAge(double now) const { return now - last_mocap_arrival_; }
 
@@ -123,6 +131,7 @@ class BaseStation {
   uint32_t sequence_ = 0;
   double last_thrust_ = 0.0;
   double last_update_ = -1.0;
+  double next_tick_ = 0.0;  // lockstep: the next control tick's instant [s]
 };
 
 }  // namespace quad_se3_controller

@@ -4,6 +4,7 @@
 #include <quad_grasp_msgs/AttitudeCommand.h>
 #include <nav_msgs/Odometry.h>
 #include <quad_grasp_msgs/GraspTrajectory.h>
+#include <quad_grasp_msgs/TrackingReference.h>
 #include <ros/node_handle.h>
 
 #include <string>
@@ -19,6 +20,10 @@ namespace quad_se3_controller {
 
 quad_grasp_msgs::AttitudeCommand toMsg(const AttitudeCommand& command, const Eigen::Quaterniond& measured);
 AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& msg, Eigen::Quaterniond* measured);
+// A base-station tick's outputs as sent at `now`: the command (stamped with the capture instant of the pose
+// it is computed from) and the reference with its tracking errors (stamped now).
+quad_grasp_msgs::AttitudeCommand commandMsg(const BaseStationOutput& out, double now);
+quad_grasp_msgs::TrackingReference referenceMsg(const BaseStationOutput& out, double now);
 
 // The trajectory's points as reference samples; "" or what is wrong with them.
 std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajectory* trajectory);

@@ -113,22 +113,9 @@ int main(int argc, char** argv) {
     }
     was_stale = station.stale();
     if (!out) return;
-    quad_grasp_msgs::AttitudeCommand msg = qsc::toMsg(out->command, out->measured_attitude);
-    msg.header.stamp = ros::Time(out->measurement_stamp);  // the motion-capture measurement it is computed from
-    msg.header.frame_id = "quad/base_link";
-    msg.sequence = out->sequence;
-    msg.sent = ros::Time(now);
-    cmd_pub.publish(msg);
+    cmd_pub.publish(qsc::commandMsg(*out, now));
     lockstep.produced("quad/attitude_cmd", out->sequence);
-    quad_grasp_msgs::TrackingReference r;
-    r.header.stamp = ros::Time(now);
-    r.header.frame_id = "world";
-    r.active = out->active;
-    r.point = qgp::toMsg(out->reference);
-    r.position_error = qgp::toVector3Msg(out->errors.position);
-    r.velocity_error = qgp::toVector3Msg(out->errors.velocity);
-    r.attitude_error = qgp::toVector3Msg(out->errors.attitude);
-    ref_pub.publish(r);
+    ref_pub.publish(qsc::referenceMsg(*out, now));
   };
   ros::Timer timer;
   if (lockstep.enabled()) {
@@ -137,17 +124,10 @@ int main(int argc, char** argv) {
     lockstep.consumes("quad/trajectory", [&] { return traj_sub.getNumPublishers() > 0; });
     lockstep.produces("quad/attitude_cmd");
     lockstep.produces("quad/gripper/command");
-    const double period = 1.0 / params.rate;
-    double next_tick = 0.0;
-    lockstep.onClock([&, period](double now) {
-      if (now >= next_tick - 1e-9) {
-        tick(now);
-        next_tick = (std::floor(now / period + 1e-6) + 1.0) * period;  // the rate's grid of sim time
-      }
-      const std::optional<double> due = station.gripperActionTime();
-      if (due && now >= *due - 1e-9) gripperAction(now);
-      const std::optional<double> still = station.gripperActionTime();
-      return still ? std::min(next_tick, *still) : next_tick;
+    lockstep.onClock([&](double now) {
+      if (station.controlTickDue(now)) tick(now);
+      if (station.gripperActionDue(now)) gripperAction(now);
+      return station.nextInstant();
     });
   } else {
     timer = nh.createTimer(ros::Duration(1.0 / params.rate), [&](const ros::TimerEvent&) { tick(ros::Time::now().toSec()); });

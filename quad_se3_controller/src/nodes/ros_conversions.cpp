@@ -64,6 +64,27 @@ quad_grasp_msgs::AttitudeCommand toMsg(const AttitudeCommand& c, const Eigen::Qu
   return m;
 }
 
+quad_grasp_msgs::AttitudeCommand commandMsg(const BaseStationOutput& out, double now) {
+  quad_grasp_msgs::AttitudeCommand m = toMsg(out.command, out.measured_attitude);
+  m.header.stamp = ros::Time(out.measurement_stamp);
+  m.header.frame_id = "quad/base_link";
+  m.sequence = out.sequence;
+  m.sent = ros::Time(now);
+  return m;
+}
+
+quad_grasp_msgs::TrackingReference referenceMsg(const BaseStationOutput& out, double now) {
+  quad_grasp_msgs::TrackingReference r;
+  r.header.stamp = ros::Time(now);
+  r.header.frame_id = "world";
+  r.active = out.active;
+  r.point = quad_grasp_planner::toMsg(out.reference);
+  r.position_error = toVector3Msg(out.errors.position);
+  r.velocity_error = toVector3Msg(out.errors.velocity);
+  r.attitude_error = toVector3Msg(out.errors.attitude);
+  return r;
+}
+
 AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& m, Eigen::Quaterniond* measured) {
   AttitudeCommand c;
   c.thrust = m.thrust;
