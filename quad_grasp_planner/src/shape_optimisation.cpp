@@ -19,9 +19,11 @@ using detail::kPerSample;
 using detail::ShapeConstraints;
 using detail::sampleGrid;
 
+// The dense check with the shape's own tilt limit.
 double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t, double dt, double max_tilt) {
-  const double rotor = denseTransferViolation(vehicle, t, dt).value;
-  return std::max(rotor, max_tilt < M_PI ? 10.0 * (maxTransferTilt(vehicle, t, dt) - max_tilt) : -1.0);
+  VehicleParams limited = vehicle;
+  limited.max_tilt = std::min(vehicle.max_tilt, max_tilt);
+  return denseTransferViolation(limited, t, dt).value;
 }
 
 ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "quad_grasp_planner/min_time_transfer.h"
@@ -17,13 +18,22 @@ struct PointViolation {
   double max_force;
 };
 
+// The violation at one flat point [N]: of the rotor limits, and of the tilt limit (v.max_tilt) at
+// kTiltViolationPerRad. z_B is the direction of a + g e3 (flat_map.h), so the tilt needs no more.
 inline PointViolation pointViolation(const VehicleParams& v, const FlatOutput& flat) {
   VehicleState state;
   if (flatToState(v, flat, &state) != FlatMapStatus::kOk) {
     return {kSingularViolation, 0.0, 0.0};
   }
   const double lo = state.rotor_forces.minCoeff(), hi = state.rotor_forces.maxCoeff();
-  return {std::max(hi - v.max_rotor_force, v.min_rotor_force - lo), lo, hi};
+  double value = std::max(hi - v.max_rotor_force, v.min_rotor_force - lo);
+  if (v.max_tilt < M_PI) {
+    const double cos_tilt = state.R_W_B(2, 2);
+    if (cos_tilt < std::cos(v.max_tilt)) {
+      value = std::max(value, kTiltViolationPerRad * (std::acos(std::clamp(cos_tilt, -1.0, 1.0)) - v.max_tilt));
+    }
+  }
+  return {value, lo, hi};
 }
 
 // The four knot spans of a transfer in normalised time: span k is [k / 4, spanEnd(k)], where spanEnd is
