@@ -36,6 +36,20 @@ inline PointViolation pointViolation(const VehicleParams& v, const FlatOutput& f
   return {value, lo, hi};
 }
 
+// The limits a transfer is held to: the planning model's, with its tilt limit raised to the tilt of the
+// transfer's own boundary states where they tilt more (a planning limit does not refuse what the request
+// asks for at its ends; the thrust direction there is fixed by the boundary accelerations, whatever T).
+inline VehicleParams transferLimits(const VehicleParams& v, const TransferTrajectory& transfer) {
+  VehicleParams limits = v;
+  if (v.max_tilt >= M_PI) return limits;
+  for (double s : {0.0, 1.0}) {
+    const Eigen::Vector3d thrust = transfer.evaluateNormalised(s).acceleration + Eigen::Vector3d(0.0, 0.0, v.gravity);
+    const double norm = thrust.norm();
+    if (norm > 0.0) limits.max_tilt = std::max(limits.max_tilt, std::acos(std::clamp(thrust.z() / norm, -1.0, 1.0)) + 1e-9);
+  }
+  return limits;
+}
+
 // The four knot spans of a transfer in normalised time: span k is [k / 4, spanEnd(k)], where spanEnd is
 // the left limit at its right knot (snap, hence torque and rotor forces, jump at the interior knots).
 constexpr int kSpans = TransferTrajectory::kPositionSpans;
@@ -45,7 +59,8 @@ inline double spanStart(int span) { return double(span) / kSpans; }
 inline double spanEnd(int span) { return double(span + 1) / kSpans - (span + 1 < kSpans ? 1e-12 : 0.0); }
 
 // The largest violation over n + 1 uniform samples and the left limits at the interior knots.
-inline double sampledViolation(const VehicleParams& v, const TransferTrajectory& transfer, int samples) {
+inline double sampledViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer, int samples) {
+  const VehicleParams v = transferLimits(vehicle, transfer);
   const int n = kSpans * std::max(1, samples / kSpans);
   double worst = -std::numeric_limits<double>::infinity();
   for (int i = 0; i <= n; ++i) worst = std::max(worst, pointViolation(v, transfer.evaluateNormalised(double(i) / n)).value);
