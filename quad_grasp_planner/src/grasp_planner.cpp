@@ -208,8 +208,6 @@ GraspPlanner::GraspPlanner(const VehicleParams& vehicle, const PlannerOptions& o
     : limits_(vehicle), vehicle_(vehicle), options_(options) {
   vehicle_.min_rotor_force += std::max(0.0, options.rotor_force_margin);
   vehicle_.max_rotor_force -= std::max(0.0, options.rotor_force_margin);
-  // The tilt limit holds along every transfer (the searches and the dense check); the thesis kept none.
-  vehicle_.max_tilt = options.thesis_reference ? M_PI : options.shape.max_tilt;
 }
 
 double GraspPlanner::marginFor(const PlanRequest& req) const {
@@ -293,16 +291,11 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     if (req.extra_control_points < 0) own.island_extra_points = 0;  // the thesis' transfers, islands too
     overridden = true;
   }
-  if (std::isfinite(req.max_tilt) && req.max_tilt > 0.0 && req.max_tilt < options_.shape.max_tilt) {
-    own.shape.max_tilt = req.max_tilt;
-    overridden = true;
-  }
   if (overridden) {
     PlanRequest r = req;
     r.time_budget = 0.0;
     r.max_evaluations = 0;
     r.extra_control_points = 0;
-    r.max_tilt = 0.0;
     return GraspPlanner(limits_, own).plan(r);
   }
   // Boundaries that need the margin's band: plan with what they leave, and say so.

@@ -69,10 +69,6 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
       << TransferTrajectory::kMaxExtraControlPoints << "] (0: the planner's setting, -1: none)";
     return s.str();
   }
-  if (!std::isfinite(req.max_tilt) || req.max_tilt > M_PI) {
-    s << "max_tilt = " << req.max_tilt << " rad must be finite and at most pi (<= 0: the planner's)";
-    return s.str();
-  }
   if (!std::isfinite(req.sample_period) || (req.sample_period > 0.0 && (req.sample_period < 1e-4 ||
                                                                         req.sample_period > 1.0))) {
     s << "sample_period = " << req.sample_period << " s is outside [0.0001, 1] s (<= 0 means 0.01 s)";

@@ -2,7 +2,6 @@
 #include "quad_grasp_planner/shape_optimisation.h"
 
 #include "shape_constraints.h"
-#include "transfer_sampling.h"
 
 #include <algorithm>
 #include <chrono>
@@ -20,15 +19,9 @@ using detail::kPerSample;
 using detail::ShapeConstraints;
 using detail::sampleGrid;
 
-// The vehicle with the shape's own tilt limit (the tighter of the two).
-VehicleParams limited(const VehicleParams& vehicle, double max_tilt) {
-  VehicleParams v = vehicle;
-  v.max_tilt = std::min(vehicle.max_tilt, max_tilt);
-  return v;
-}
-
 double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t, double dt, double max_tilt) {
-  return denseTransferViolation(limited(vehicle, max_tilt), t, dt).value;
+  const double rotor = denseTransferViolation(vehicle, t, dt).value;
+  return std::max(rotor, max_tilt < M_PI ? 10.0 * (maxTransferTilt(vehicle, t, dt) - max_tilt) : -1.0);
 }
 
 ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,
@@ -151,7 +144,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   ShapeResult result = unchanged(vehicle, initial, options, dt);
   const int extra = std::clamp(options.extra_control_points, 0, TransferTrajectory::kMaxExtraControlPoints);
   const int extra_yaw = std::clamp(options.extra_yaw_points, 0, TransferTrajectory::kMaxExtraControlPoints);
-  ShapeConstraints problem{&vehicle, &start, &end, extra, extra_yaw, {}, std::cos(std::min(detail::transferLimits(limited(vehicle, options.max_tilt), initial).max_tilt, M_PI))};
+  ShapeConstraints problem{&vehicle, &start, &end, extra, extra_yaw, {}, std::cos(std::min(options.max_tilt, M_PI))};
   problem.grid = sampleGrid(TransferTrajectory::kPositionSpans + extra, TransferTrajectory::kYawSpans + extra_yaw,
                             std::max(2, options.samples_per_span));
   problem.prepareBasis();

@@ -13,9 +13,8 @@ namespace quad_grasp_planner {
 
 using namespace detail;
 
-RotorViolation transferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
+RotorViolation transferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                  const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
-  const VehicleParams v = transferLimits(vehicle, transfer);
   if (peaks != nullptr) peaks->clear();
   const int n = gridSize(options);
   // Normalised sample grid: n + 1 uniform points, then the left limits at the three interior knots.
@@ -113,9 +112,8 @@ RotorViolation transferViolation(const VehicleParams& vehicle, const TransferTra
   return worst;
 }
 
-double trackedTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
+double trackedTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                 const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
-  const VehicleParams v = transferLimits(vehicle, transfer);
   const double h = 0.5 / gridSize(options);  // half the grid spacing
   double worst = -std::numeric_limits<double>::infinity();
   for (ViolationPeak& peak : *peaks) {
@@ -139,9 +137,8 @@ double trackedTransferViolation(const VehicleParams& vehicle, const TransferTraj
   return worst;
 }
 
-RotorViolation denseTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
+RotorViolation denseTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                       double dt) {
-  const VehicleParams v = transferLimits(vehicle, transfer);
   RotorViolation worst;
   worst.value = -std::numeric_limits<double>::infinity();
   worst.min_force = std::numeric_limits<double>::infinity();

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
-#include "quad_grasp_planner/shape_optimisation.h"
 #include "test_utils.h"
 
 namespace quad_grasp_planner {
@@ -484,39 +483,6 @@ TEST(GraspPlanner, APlanIntoTheFloorIsRefusedWithWhereItGoes) {
   EXPECT_TRUE(refused.samples.empty());
   EXPECT_NE(refused.message.find("below the floor clearance min_height"), std::string::npos) << refused.message;
   EXPECT_NE(refused.message.find("to z = "), std::string::npos) << refused.message;
-}
-
-}  // namespace
-}  // namespace quad_grasp_planner
-
-namespace quad_grasp_planner {
-namespace {
-
-// The tilt limit (PlannerOptions::shape.max_tilt, or a lower one in the request) holds along every
-// transfer of the thesis' space too: a tighter one lengthens them; the thesis reference keeps none.
-TEST(TiltLimit, HoldsAlongEveryTransferAndATighterOneLengthensThem) {
-  const VehicleParams v;
-  PlanRequest req = testing::thesisRequest(1.0, "global");
-  const PlanResult free_tilt = GraspPlanner(v).plan(req);
-  ASSERT_TRUE(free_tilt.success) << free_tilt.message;
-  const double flown = std::max(maxTransferTilt(v, free_tilt.approach, 1e-3), maxTransferTilt(v, free_tilt.depart, 1e-3));
-  ASSERT_GT(flown, 0.3);
-  req.max_tilt = 0.8 * flown;
-  const PlanResult tight = GraspPlanner(v).plan(req);
-  ASSERT_TRUE(tight.success) << tight.message;
-  EXPECT_LE(maxTransferTilt(v, tight.approach, 5e-4), req.max_tilt + 1e-3);
-  EXPECT_LE(maxTransferTilt(v, tight.depart, 5e-4), req.max_tilt + 1e-3);
-  EXPECT_GT(tight.totalDuration(), free_tilt.totalDuration());
-  req.max_tilt = 4.0;
-  EXPECT_NE(GraspPlanner(v).plan(req).message.find("max_tilt = 4 rad must be finite and at most pi"), std::string::npos);
-  // The thesis reference keeps no tilt limit: the same request gives its plan unchanged.
-  PlannerOptions thesis;
-  thesis.thesis_reference = true;
-  thesis.shape.max_tilt = 0.1;
-  req.max_tilt = 0.0;
-  PlannerOptions thesis_free = thesis;
-  thesis_free.shape.max_tilt = M_PI;
-  EXPECT_EQ(GraspPlanner(v, thesis).plan(req).totalDuration(), GraspPlanner(v, thesis_free).plan(req).totalDuration());
 }
 
 }  // namespace

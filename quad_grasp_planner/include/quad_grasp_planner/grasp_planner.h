@@ -80,9 +80,7 @@ struct PlannerOptions {
   // what the vehicle can fly is refused only by the vehicle's limits.
   double rotor_force_margin = 0.0;
   // The larger transfer search space (shape_optimisation.h): extra control points, placed after the
-  // closure is chosen. extra_control_points = 0 (the default) is the thesis' transfer. Its max_tilt
-  // (1.2 rad, the controller's) is kept along every transfer, the thesis' too: the dense check and its
-  // repair lengthen one that tilts more (not in the thesis reference).
+  // closure is chosen. extra_control_points = 0 (the default) is the thesis' transfer.
   ShapeOptions shape;
   // Thesis-faithful configuration (benchmark reference): Nelder-Mead on T with 10 ms sampling and
   // SLSQP with finite-difference gradients, no warm starts.
@@ -110,9 +108,6 @@ struct PlanRequest {
   // This request's extra transfer control points (PlannerOptions::shape): 0, the planner's setting; k > 0,
   // k of them; -1, none (the thesis' transfers, departure islands not reshaped either).
   int extra_control_points = 0;
-  // This request's tilt limit when below the planner's (PlannerOptions::shape.max_tilt) [rad]; <= 0: the
-  // planner's.
-  double max_tilt = 0.0;
   ClassChoice closure_class = ClassChoice::kAuto;
   PlanMode mode = PlanMode::kGlobal;
   ClosureParams guess;                 // local / fixed

@@ -37,8 +37,6 @@ struct RotorViolation {
   double max_force = 0.0;  // [N]
 };
 constexpr double kSingularViolation = 1e3;  // [N]
-// A tilt beyond VehicleParams::max_tilt counts as this much violation per radian over it [N / rad].
-constexpr double kTiltViolationPerRad = 10.0;
 
 // A local maximum of the violation along a transfer that came within refine_margin of the limit.
 struct ViolationPeak {
@@ -59,8 +57,7 @@ RotorViolation transferViolation(const VehicleParams& vehicle, const TransferTra
 double trackedTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
                                 const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks);
 
-// Independent dense check: the violation at every multiple of dt (and both ends), no refinement; with
-// vehicle.max_tilt < pi a tilt beyond it counts too.
+// Independent dense check: the violation at every multiple of dt (and both ends), no refinement.
 RotorViolation denseTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
                                       double dt);
 

@@ -19,10 +19,6 @@ struct VehicleParams {
   double drag_to_thrust = 0.0035;    // c = k_M / k_F: yaw torque per unit rotor force [m]
   double min_rotor_force = 0.0;      // F_i lower limit [N]
   double max_rotor_force = 10.0;     // F_i upper limit [N]
-  // Tilt (angle of z_B from vertical) the transfers may reach [rad]; >= pi: none. Not a property of the
-  // airframe but of its controller: the planner sets it on its planning model (PlannerOptions), and the
-  // rotor-limit checks of every transfer count a tilt beyond it as a violation.
-  double max_tilt = M_PI;
   double gripper_azimuth = M_PI / 4.0;       // alpha of B r_G [rad]
   double gripper_zenith = 3.0 * M_PI / 4.0;  // beta of B r_G [rad]
   double gripper_radius = 1.0;               // rho = |B r_G| [m]

@@ -79,7 +79,6 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
   r->depart_duration_guess = msg.depart_duration_guess;
   r->time_budget = msg.time_budget;
   r->extra_control_points = msg.extra_control_points;
-  r->max_tilt = msg.max_tilt;
   r->max_evaluations = msg.max_evaluations;
   r->min_grasp_duration = msg.min_grasp_duration;
   r->sample_period = msg.sample_period;
