@@ -29,7 +29,7 @@ add_library(quad_sim_ode_core src/quadrotor_sim.cpp src/sensors.cpp src/target_m
 target_include_directories(quad_sim_ode_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${Boost_INCLUDE_DIRS})
 
 # ---- nodes
-add_library(quad_sim_ode_ros src/nodes/ros_conversions.cpp src/nodes/sim_topics.cpp)
+add_library(quad_sim_ode_ros src/nodes/ros_conversions.cpp src/nodes/sim_topics.cpp src/nodes/sim_lockstep_link.cpp)
 target_include_directories(quad_sim_ode_ros PUBLIC include ${catkin_INCLUDE_DIRS} ${quad_grasp_planner_INCLUDE_DIRS})
 target_link_libraries(quad_sim_ode_ros PUBLIC quad_sim_ode_core ${quad_grasp_planner_MODEL_ROS_LIBRARIES}
   ${catkin_LIBRARIES})

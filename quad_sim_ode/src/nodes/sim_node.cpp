@@ -3,18 +3,18 @@
 // ground-truth topic, takes rotor and gripper commands, offers ~set_target. Parameters (README, "Parameters";
 // unknown ones are warned about): the vehicle map (vehicle.yaml), SimRunnerParams and SimWorldParams.
 #include <quad_grasp_msgs/GripperCommand.h>
-#include <quad_grasp_msgs/LockstepAck.h>
 #include <quad_grasp_msgs/RotorCommand.h>
 #include <quad_grasp_msgs/SetTarget.h>
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
-#include <rosgraph_msgs/Clock.h>
 
+#include <optional>
 #include <vector>
 
 #include "quad_sim_ode/lockstep_barrier.h"
 #include "quad_sim_ode/ros_conversions.h"
 #include "quad_sim_ode/sim_runner.h"
+#include "sim_lockstep_link.h"
 #include "sim_topics.h"
 
 namespace qs = quad_sim_ode;
@@ -50,24 +50,8 @@ int main(int argc, char** argv) {
     barrier.report(own);
   };
   report_own();
-  ros::Subscriber ack_sub;
-  // The instants the reporters asked for, on a topic of their own: /clock's connections are roscpp's
-  // own, without TCP_NODELAY, and Nagle's algorithm holds such small messages for tens of milliseconds.
-  ros::Publisher instant_pub;
-  const auto publishInstant = [&](double t) {
-    rosgraph_msgs::Clock c;
-    c.clock = ros::Time(t);
-    instant_pub.publish(c);
-  };
-  if (params.lockstep) {
-    instant_pub = nh.advertise<rosgraph_msgs::Clock>("/lockstep/clock", 10);
-    ack_sub = nh.subscribe<quad_grasp_msgs::LockstepAck>(
-        "/lockstep/ack", 2000,
-        [&](const quad_grasp_msgs::LockstepAck::ConstPtr& m) {
-          barrier.report(qs::fromMsg(*m));
-        },
-        ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
-  }
+  std::optional<qs::SimLockstepLink> link;
+  if (params.lockstep) link.emplace(nh, params, &barrier);
   ros::Subscriber rotor_sub = nh.subscribe<quad_grasp_msgs::RotorCommand>(
       "rotor_cmd", 10,
       [&](const quad_grasp_msgs::RotorCommand::ConstPtr& m) {
@@ -101,24 +85,7 @@ int main(int argc, char** argv) {
            params.initial_position.x(), params.initial_position.y(), params.initial_position.z(), params.physics_rate,
            params.real_time_factor, params.lockstep ? ", lockstep" : "", world_params.seed);
   topics.publishClock(0.0);
-  if (params.lockstep) {
-    // Lockstep needs its partner: start stepping once a rotor-command publisher and an IMU subscriber
-    // are connected, rather than spending a bounded wait on every IMU sample before they are.
-    const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
-    while (ros::ok() && (rotor_sub.getNumPublishers() == 0 || topics.imuSubscribers() == 0) &&
-           ros::WallTime::now() < give_up) {
-      queue->callAvailable(ros::WallDuration(0.01));
-    }
-    if (rotor_sub.getNumPublishers() == 0) ROS_WARN("quad_sim: lockstep: no rotor-command publisher after 30 s; stepping anyway");
-    // ... and once every node expected to hold it has reported (the mission, for one, holds t = 0 until
-    // it is ready, so that it plans at the same sim instants in every run).
-    const auto missing = [&] { return barrier.missing(params.lockstep_participants); };
-    while (ros::ok() && !missing().empty() && ros::WallTime::now() < give_up) {
-      publishInstant(0.0);  // every node answers an instant
-      queue->callAvailable(ros::WallDuration(0.01));
-    }
-    if (!missing().empty()) ROS_WARN("quad_sim: lockstep: no report from %s after 30 s; stepping without", missing().c_str());
-  }
+  if (link) link->waitForParticipants([&] { return rotor_sub.getNumPublishers() > 0 && topics.imuSubscribers() > 0; });
   const ros::WallTime wall_start = ros::WallTime::now();
   const long report_every = static_cast<long>(10 * params.physics_rate);
   for (long k = 1; ros::ok(); ++k) {
@@ -126,47 +93,12 @@ int main(int argc, char** argv) {
     const qs::SimTick tick = sim.step();
     topics.publish(tick, world);
     barrier.setTime(tick.time);
-    if (params.lockstep && barrier.instantReached(tick.time)) publishInstant(tick.time);
-    if (params.lockstep) sim.reportProductions(tick, &barrier);
     if (tick.sensors.touchdown_speed) ROS_INFO("quad_sim: touchdown at t = %.3f s, %.3f m/s", tick.time, *tick.sensors.touchdown_speed);
     if (tick.sensors.grasped) {
       ROS_INFO("quad_sim: grasp succeeded at t = %.3f s (max error while closing %.4f m)", tick.time,
                world.gripper().maxPositionErrorWhileClosing());
     }
-    // Lockstep: the rotor command that answers this step's IMU sample must arrive before going on.
-    if (sim.awaitsAnswer(tick)) {
-      const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params.lockstep_timeout);
-      while (!sim.answered(*tick.lockstep_wait_for) && ros::ok()) {
-        if (ros::WallTime::now() > give_up) {
-          sim.lockstepMissed();
-          ROS_WARN("quad_sim: lockstep: no rotor command for the IMU sample at t = %.3f s within %.3f s wall: "
-                   "stepping without until one comes", *tick.lockstep_wait_for, params.lockstep_timeout);
-          break;
-        }
-        queue->callAvailable(ros::WallDuration(0.0002));
-      }
-    }
-    // Lockstep: every node that closes the loop has done what this instant asks of it.
-    if (params.lockstep) {
-      ros::WallTime since = ros::WallTime::now(), clock_again = since;
-      for (std::string who; !(who = barrier.blocking(tick.time, tick.time + sim.dt(), ros::WallTime::now().toSec())).empty() && ros::ok();) {
-        queue->callAvailable(ros::WallDuration(0.0002));
-        const ros::WallTime wall = ros::WallTime::now();
-        if (wall - clock_again > ros::WallDuration(0.02)) {
-          publishInstant(tick.time);  // for a node that joined after this instant was published
-          topics.publishClock(tick.time);  // and for one that waits for ROS time to move
-          clock_again = wall;
-        }
-        if (wall - since > ros::WallDuration(1.0)) {
-          ROS_WARN("quad_sim: lockstep: t = %.3f s, waiting for %s", tick.time, who.c_str());
-          since = wall;
-        }
-      }
-      for (const std::string& name : barrier.newlyDead()) {
-        ROS_WARN("quad_sim: lockstep: %s owed an answer for %.1f s wall: stepping without it until it reports again",
-                 name.c_str(), params.lockstep_dead_after);
-      }
-    }
+    if (link) link->holdStep(tick, &sim, &topics);
     if (const std::optional<double> due = sim.wallDue(tick.time)) {
       const ros::WallDuration ahead = wall_start + ros::WallDuration(*due) - ros::WallTime::now();
       if (ahead > ros::WallDuration(0)) ahead.sleep();
