@@ -1,11 +1,14 @@
 // The larger search space for transfers (issue #12; the thesis' section 6.7 "direct inputs
-// minimisation", made to work): extra interior control points of the position spline, placed by the
-// optimiser, with the duration, to minimise T subject to the rotor limits and a tilt limit.
+// minimisation", made to work): extra interior control points of the position spline and of the yaw
+// spline, placed by the optimiser, with the duration, to minimise T subject to the rotor limits and a
+// tilt limit.
 //
-// min T over (T, P_1..P_k) s.t. F_min <= F_i(t) <= F_max and tilt(t) <= max_tilt at samples of every
-// knot span (the left limits at the knots included: snap, hence the forces, jump there). SLSQP (NLopt)
-// with forward-difference gradients of the rotor forces through the flat map. The answer is then held
-// to the dense check: a peak between the samples lengthens T, with the shape kept.
+// min T over (T, P_1..P_k, psi_1..psi_j) s.t. F_min <= F_i(t) <= F_max and tilt(t) <= max_tilt at samples
+// of every knot span (the left limits at the knots of both splines included: snap and yaw acceleration,
+// hence the forces, jump there). SLSQP (NLopt); the constraint Jacobian by the chain rule through the
+// spline basis and the flat map (shape_constraints.h). The answer is then held to the dense check: a peak
+// between the samples lengthens T, with the shape kept. A start that no duration makes feasible is
+// restored first (min T from it, else a minimax of the violation, then min T).
 #pragma once
 
 #include <string>
