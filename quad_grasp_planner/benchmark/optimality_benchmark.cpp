@@ -1,8 +1,10 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
-//          [--no-lag] [--max-tilt RAD] [--margin N] [--extra K] [--extra-yaw J] [--verbose]
-// --extra K also plans every scenario with K extra transfer control points (PlannerOptions::shape) and
-// reports both search spaces side by side against the same reference.
+//          [--no-lag] [--max-tilt RAD] [--margin N] [--extra K] [--extra-yaw J] [--compare K:J,...] [--verbose]
+// --extra K (and --extra-yaw J) also plans every scenario with K extra transfer control points of the
+// position (J of the yaw; PlannerOptions::shape) and reports both search spaces side by side against the
+// same reference, per transfer; --compare K:J,... adds more such configurations to the same run, each
+// summarised in one line (median ratio, median total, planning time).
 // Plans the benchmark's scenarios (global mode, the planner's default options and the launch files'
 // 1 N rotor-force margin), then, for each transfer of each plan, solves the minimum-time problem of the
 // full rigid-body model between the same two boundary states (position, velocity, attitude, body rates)
@@ -77,6 +79,7 @@ struct Leg {
   std::string name;
   double ours = 0.0, ours_tilt = 0.0;
   double shaped = NAN, shaped_tilt = NAN;  // with --extra: the extended search space's transfer
+  std::vector<double> compared;            // with --compare: each configuration's transfer (NaN: failed)
   OcpSolution planned, other, lagged;
   double free() const {
     const bool a = planned.verified(), b = other.verified();
@@ -99,6 +102,7 @@ const char* mark(const OcpSolution& s) { return s.verified() ? "" : s.converged 
 
 int main(int argc, char** argv) {
   int random_count = 6, first = 1 << 30, extra = 0, extra_yaw = 0;
+  std::vector<std::pair<int, int>> compare;  // --compare K:J,...: more configurations in the same run
   double margin = 1.0;  // [N], as base_station.launch's rotor_force_margin
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
@@ -112,6 +116,18 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--exact-hessian")) options.exact_hessian = true;
     else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) extra = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--extra-yaw") && i + 1 < argc) extra_yaw = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--compare") && i + 1 < argc) {
+      for (const char* c = argv[++i]; *c != '\0';) {
+        int k = 0, j = 0, used = 0;
+        if (std::sscanf(c, "%d:%d%n", &k, &j, &used) != 2 || k <= 0) {
+          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[,K:J...] with K > 0\n");
+          return 2;
+        }
+        compare.emplace_back(k, j);
+        c += used;
+        if (*c == ',') ++c;
+      }
+    }
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu_strategy = argv[++i];
     else if (!std::strcmp(argv[i], "--max-iter") && i + 1 < argc) options.max_iterations = std::atoi(argv[++i]);
@@ -137,6 +153,14 @@ int main(int argc, char** argv) {
   extended_options.shape.extra_yaw_points = extra_yaw;
   extended_options.shape.max_tilt = options.max_tilt;
   const GraspPlanner extended(vehicle, extended_options);
+  std::vector<GraspPlanner> compared_planners;
+  for (const auto& [k, j] : compare) {
+    PlannerOptions o = extended_options;
+    o.shape.extra_control_points = k;
+    o.shape.extra_yaw_points = j;
+    compared_planners.emplace_back(vehicle, o);
+  }
+  std::vector<std::vector<double>> compared_totals(compare.size()), compared_planning(compare.size());
 
   std::vector<benchmark::Scenario> scenarios;
   for (const benchmark::Scenario& s : benchmark::thesisScenarios(vehicle)) {
@@ -175,9 +199,19 @@ int main(int argc, char** argv) {
         extended_planning.push_back(shaped_plan.planning_time);
       }
     }
+    std::vector<PlanResult> compared_plans;
+    for (size_t c = 0; c < compare.size(); ++c) {
+      compared_plans.push_back(compared_planners[c].plan(request));
+      if (!compared_plans.back().success) continue;
+      compared_totals[c].push_back(compared_plans.back().totalDuration());
+      compared_planning[c].push_back(compared_plans.back().planning_time);
+    }
     for (int which = 0; which < 2; ++which) {
       const TransferTrajectory& transfer = which == 0 ? plan.approach : plan.depart;
       Leg leg;
+      for (const PlanResult& p : compared_plans) {
+        leg.compared.push_back(!p.success ? NAN : which == 0 ? p.approach.duration() : p.depart.duration());
+      }
       leg.name = s.name;
       leg.ours = transfer.duration();
       leg.ours_tilt = maxTilt(vehicle, transfer);
@@ -256,5 +290,15 @@ int main(int argc, char** argv) {
                 1e3 * median(extended_planning));
   }
   std::printf("\n");
+  // The configurations of --compare, side by side with the thesis' space of this same run.
+  for (size_t c = 0; c < compare.size(); ++c) {
+    std::vector<double> r;
+    for (const Leg& l : legs) r.push_back(l.compared[c] / l.free());
+    std::printf("%2d + %2d extra points (position + yaw): median ratio %.2f, median total %.3f s (%.0f %% shorter), "
+                "%zu of %zu plans, planning median %.0f ms\n",
+                compare[c].first, compare[c].second, median(r), median(compared_totals[c]),
+                100.0 * (1.0 - median(compared_totals[c]) / median(totals)), compared_totals[c].size(), totals.size(),
+                1e3 * median(compared_planning[c]));
+  }
   return 0;
 }

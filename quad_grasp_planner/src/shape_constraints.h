@@ -40,6 +40,8 @@ inline std::vector<double> sampleGrid(int spans, int yaw_spans, int per_span) {
 // one more pass with T perturbed. That is 13 flat-map calls per sample whatever the number of points.
 struct ShapeConstraints {
   static constexpr int kFlatInputs = 12;
+  ShapeConstraints(const VehicleParams* v, const FlatBoundary* a, const FlatBoundary* b, int k, int j, double cos_tilt)
+      : vehicle(v), start(a), end(b), extra(k), extra_yaw(j), cos_max_tilt(cos_tilt) {}
   const VehicleParams* vehicle;
   const FlatBoundary *start, *end;
   int extra, extra_yaw;

@@ -144,7 +144,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   ShapeResult result = unchanged(vehicle, initial, options, dt);
   const int extra = std::clamp(options.extra_control_points, 0, TransferTrajectory::kMaxExtraControlPoints);
   const int extra_yaw = std::clamp(options.extra_yaw_points, 0, TransferTrajectory::kMaxExtraControlPoints);
-  ShapeConstraints problem{&vehicle, &start, &end, extra, extra_yaw, {}, std::cos(std::min(options.max_tilt, M_PI))};
+  ShapeConstraints problem(&vehicle, &start, &end, extra, extra_yaw, std::cos(std::min(options.max_tilt, M_PI)));
   problem.grid = sampleGrid(TransferTrajectory::kPositionSpans + extra, TransferTrajectory::kYawSpans + extra_yaw,
                             std::max(2, options.samples_per_span));
   problem.prepareBasis();

@@ -104,7 +104,7 @@ TEST(ShapeOptimisation, TheConstraintJacobianMatchesFiniteDifferences) {
   ASSERT_TRUE(thesis.create(a, b, 2.5));
   const int extra = 5, extra_yaw = 3;
   const TransferTrajectory fitted = thesis.withExtraPoints(extra, extra_yaw);
-  detail::ShapeConstraints c{&v, &a, &b, extra, extra_yaw, {}, std::cos(1.2)};
+  detail::ShapeConstraints c(&v, &a, &b, extra, extra_yaw, std::cos(1.2));
   c.grid = detail::sampleGrid(4 + extra, 2 + extra_yaw, 4);
   c.prepareBasis();
   const int n = 1 + 3 * extra + extra_yaw, m = detail::kPerSample * static_cast<int>(c.grid.size());
