@@ -1,0 +1,183 @@
+// How short the planner's transfer space can get: min T over the shape of a transfer with K extra
+// position and J extra yaw control points, solved by IPOPT on exactly the shape optimisation's sampled
+// constraints and Jacobian (src/shape_constraints.h), from the thesis' shape. A benchmark of the search
+// space, not of our search: it tells how much a better solver than SLSQP could gain, and where the
+// uniform-knot spline space itself stops (issue #12).
+//   rosrun quad_grasp_planner spline_space_benchmark [--scenario I] [--leg approach|depart] [--margin N]
+//          [--points K:J,...] [--samples S]
+// Scenario I is the optimality benchmark's (0-3 the thesis state sets, 4-9 its random ones).
+#include <IpIpoptApplication.hpp>
+#include <IpTNLP.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "benchmark_scenarios.h"
+#include "quad_grasp_planner/grasp_planner.h"
+#include "quad_grasp_planner/min_time_transfer.h"
+#include "quad_grasp_planner/shape_optimisation.h"
+#include "shape_constraints.h"
+
+using namespace quad_grasp_planner;
+
+namespace {
+
+// min T s.t. c(z) <= 0: ShapeConstraints as an IPOPT problem (dense Jacobian, quasi-Newton Hessian).
+class SplineSpace : public Ipopt::TNLP {
+ public:
+  SplineSpace(detail::ShapeConstraints* c, std::vector<double> start) : c_(c), x_(std::move(start)) {}
+  const std::vector<double>& solution() const { return x_; }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_j, Ipopt::Index& nnz_h,
+                    IndexStyleEnum& style) override {
+    n = static_cast<Ipopt::Index>(x_.size());
+    m = rows();
+    nnz_j = n * m;
+    nnz_h = 0;
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m, Ipopt::Number* gl,
+                       Ipopt::Number* gu) override {
+    for (Ipopt::Index i = 0; i < n; ++i) xl[i] = -2e19, xu[i] = 2e19;
+    xl[0] = 0.05;
+    xu[0] = 30.0;
+    for (Ipopt::Index j = 0; j < m; ++j) gl[j] = -2e19, gu[j] = 0.0;
+    return true;
+  }
+  bool get_starting_point(Ipopt::Index n, bool, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*, Ipopt::Index,
+                          bool, Ipopt::Number*) override {
+    std::copy_n(x_.begin(), n, x);
+    return true;
+  }
+  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& f) override {
+    f = x[0];
+    return true;
+  }
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Number* g) override {
+    std::fill(g, g + n, 0.0);
+    g[0] = 1.0;
+    return true;
+  }
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
+    c_->constraints(x, g);
+    return true;
+  }
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index, Ipopt::Index* row,
+                  Ipopt::Index* col, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      for (Ipopt::Index r = 0; r < m; ++r) {
+        for (Ipopt::Index k = 0; k < n; ++k) row[r * n + k] = r, col[r * n + k] = k;
+      }
+      return true;
+    }
+    std::vector<double> g(m);
+    c_->constraints(x, g.data(), values);
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
+                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    x_.assign(x, x + n);
+  }
+
+ private:
+  Ipopt::Index rows() const { return static_cast<Ipopt::Index>(detail::kPerSample * c_->grid.size()); }
+  detail::ShapeConstraints* c_;
+  std::vector<double> x_;
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int scenario = 0, samples = 6;
+  bool depart = false;
+  double margin = 1.0;
+  std::vector<std::pair<int, int>> points = {{4, 0}, {4, 4}, {8, 8}, {12, 12}, {16, 8}};
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--scenario") && i + 1 < argc) scenario = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--leg") && i + 1 < argc) depart = !std::strcmp(argv[++i], "depart");
+    else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--points") && i + 1 < argc) {
+      points.clear();
+      for (const char* c = argv[++i]; *c != '\0';) {
+        int k = 0, j = 0, used = 0;
+        if (std::sscanf(c, "%d:%d%n", &k, &j, &used) != 2 || k < 0 || j < 0 ||
+            k > TransferTrajectory::kMaxExtraControlPoints || j > TransferTrajectory::kMaxExtraControlPoints) {
+          std::fprintf(stderr, "spline_space_benchmark: --points takes K:J[,K:J...] with K, J in [0, %d]\n",
+                       TransferTrajectory::kMaxExtraControlPoints);
+          return 2;
+        }
+        points.emplace_back(k, j);
+        c += used;
+        if (*c == ',') ++c;
+      }
+    } else {
+      std::fprintf(stderr, "usage: spline_space_benchmark [--scenario I] [--leg approach|depart] [--margin N] "
+                           "[--points K:J,...] [--samples S]\n");
+      return 2;
+    }
+  }
+  const VehicleParams vehicle;
+  PlannerOptions options;
+  options.rotor_force_margin = margin;
+  std::vector<benchmark::Scenario> scenarios;
+  for (const benchmark::Scenario& s : benchmark::thesisScenarios(vehicle)) {
+    if (s.name.find("hover-h") != std::string::npos) scenarios.push_back(s);
+  }
+  for (const benchmark::Scenario& s : benchmark::randomScenarios(vehicle, 6, 42)) scenarios.push_back(s);
+  if (scenario < 0 || scenario >= static_cast<int>(scenarios.size())) {
+    std::fprintf(stderr, "spline_space_benchmark: --scenario must be in [0, %zu]\n", scenarios.size() - 1);
+    return 2;
+  }
+  PlanRequest request = scenarios[scenario].request;
+  request.mode = PlanMode::kGlobal;
+  const PlanResult plan = GraspPlanner(vehicle, options).plan(request);
+  if (!plan.success) {
+    std::fprintf(stderr, "spline_space_benchmark: planning failed: %s\n", plan.message.c_str());
+    return 1;
+  }
+  const TransferTrajectory& thesis = depart ? plan.depart : plan.approach;
+  const FlatBoundary a = FlatBoundary::fromFlatOutput(thesis.evaluate(0.0));
+  const FlatBoundary b = FlatBoundary::fromFlatOutput(thesis.evaluate(thesis.duration()));
+  VehicleParams planning = vehicle;
+  planning.min_rotor_force += margin;
+  planning.max_rotor_force -= margin;
+  std::printf("%s, %s: thesis' space %.3f s (%.0f N margin; rotor limits and tilt <= 1.2 rad at %d samples per "
+              "span)\n\n%7s %7s %9s %7s %16s %s\n",
+              scenarios[scenario].name.c_str(), depart ? "depart" : "approach", thesis.duration(), margin, samples,
+              "points", "yaw", "T [s]", "ratio", "dense viol. [N]", "IPOPT");
+  for (const auto& [k, j] : points) {
+    detail::ShapeConstraints c(&planning, &a, &b, k, j, std::cos(1.2));
+    c.grid = detail::sampleGrid(TransferTrajectory::kPositionSpans + k, TransferTrajectory::kYawSpans + j, samples);
+    c.prepareBasis();
+    const TransferTrajectory fitted = thesis.withExtraPoints(k, j);
+    std::vector<double> z(1 + 3 * k + j);
+    z[0] = 1.05 * thesis.duration();
+    for (int i = 0; i < k; ++i) {
+      for (int q = 0; q < 3; ++q) z[1 + 3 * i + q] = fitted.interiorPoints()(i, q);
+    }
+    for (int i = 0; i < j; ++i) z[1 + 3 * k + i] = fitted.interiorYaw()(i);
+    Ipopt::SmartPtr<SplineSpace> nlp = new SplineSpace(&c, z);
+    Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
+    app->Options()->SetIntegerValue("print_level", 0);
+    app->Options()->SetStringValue("sb", "yes");
+    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    app->Options()->SetIntegerValue("max_iter", 1000);
+    app->Options()->SetNumericValue("tol", 1e-6);
+    app->Initialize();
+    const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
+    c.build(nlp->solution().data());
+    std::printf("%7d %7d %9.3f %7.2f %16.3f %d\n", k, j, c.trial.duration(), c.trial.duration() / thesis.duration(),
+                denseTransferViolation(planning, c.trial, 1e-3).value, static_cast<int>(status));
+    std::fflush(stdout);
+  }
+  std::printf("\nT is the sampled optimum from the thesis' shape; a dense violation > 0 means the transfer needs a\n"
+              "little more time than T to pass the 1 ms check. ratio: T / the thesis' space's T.\n");
+  return 0;
+}
