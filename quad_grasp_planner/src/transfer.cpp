@@ -180,11 +180,13 @@ TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw)
   const int samples = 40 * (std::max(extra, extra_yaw) + kPositionSpans);
   Eigen::MatrixXd B(samples + 1, extra), residual(samples + 1, 3), B_yaw(samples + 1, extra_yaw);
   Eigen::VectorXd residual_yaw(samples + 1);
+  std::vector<FlatOutput> at_base(samples + 1);  // p0 on the grid, evaluated once
   for (int j = 0; j <= samples; ++j) {
     const double s = double(j) / samples;
-    const FlatOutput mine = evaluateNormalised(s), theirs = base.evaluateNormalised(s);
-    residual.row(j) = (mine.position - theirs.position).transpose();
-    residual_yaw(j) = mine.yaw - theirs.yaw;
+    const FlatOutput mine = evaluateNormalised(s);
+    at_base[j] = base.evaluateNormalised(s);
+    residual.row(j) = (mine.position - at_base[j].position).transpose();
+    residual_yaw(j) = mine.yaw - at_base[j].yaw;
   }
   for (int i = 0; i < std::max(extra, extra_yaw); ++i) {
     InteriorPoints unit = zero;
@@ -195,9 +197,9 @@ TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw)
     probe.create(start_, end_, duration_, unit, unit_yaw);
     for (int j = 0; j <= samples; ++j) {
       const double s = double(j) / samples;
-      const FlatOutput p = probe.evaluateNormalised(s), b = base.evaluateNormalised(s);
-      if (i < extra) B(j, i) = (p.position - b.position).x();
-      if (i < extra_yaw) B_yaw(j, i) = p.yaw - b.yaw;
+      const FlatOutput p = probe.evaluateNormalised(s);
+      if (i < extra) B(j, i) = (p.position - at_base[j].position).x();
+      if (i < extra_yaw) B_yaw(j, i) = p.yaw - at_base[j].yaw;
     }
   }
   const InteriorPoints fit = extra > 0 ? InteriorPoints(B.colPivHouseholderQr().solve(residual)) : zero;
