@@ -51,10 +51,10 @@ target_link_libraries(quad_grasp_planner_io PUBLIC quad_grasp_planner_core ${YAM
 
 # ---- ROS layer: conversions (those of the vehicle model alone in a library of their own), the service
 # node and the CLI
-add_library(quad_grasp_planner_model_ros src/nodes/model_conversions.cpp src/nodes/param_loading.cpp
+add_library(quad_grasp_planner_model_ros src/nodes/model_conversions.cpp src/nodes/param_loading.cpp src/nodes/param_source.cpp
   src/nodes/lockstep_client.cpp)
 target_include_directories(quad_grasp_planner_model_ros PUBLIC include ${catkin_INCLUDE_DIRS})
-target_link_libraries(quad_grasp_planner_model_ros PUBLIC quad_grasp_planner_model ${catkin_LIBRARIES})
+target_link_libraries(quad_grasp_planner_model_ros PUBLIC quad_grasp_planner_model ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
 add_dependencies(quad_grasp_planner_model_ros ${catkin_EXPORTED_TARGETS})
 add_library(quad_grasp_planner_ros src/nodes/ros_conversions.cpp)
 target_include_directories(quad_grasp_planner_ros PUBLIC include ${catkin_INCLUDE_DIRS})

@@ -73,7 +73,7 @@ std::string fromMsg(const quad_grasp_msgs::PlanGrasp::Response& response, FlownP
 namespace {
 
 // A string parameter, if set; false (with why) when set to something else.
-bool readString(const ros::NodeHandle& pnh, const char* name, std::string* value, std::string* why) {
+bool readString(const quad_grasp_planner::ParamSource& pnh, const char* name, std::string* value, std::string* why) {
   if (!pnh.hasParam(name) || pnh.getParam(name, *value)) return true;
   *why = pnh.resolveName(name) + " must be a string";
   return false;
@@ -81,7 +81,7 @@ bool readString(const ros::NodeHandle& pnh, const char* name, std::string* value
 
 }  // namespace
 
-bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, MissionNodeParams* params,
+bool loadMissionNodeParams(const quad_grasp_planner::ParamSource& nh, const quad_grasp_planner::ParamSource& pnh, MissionNodeParams* params,
                            std::string* why) {
   MissionNodeParams p = *params;
   qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "plan_ahead", "first_plan_at", "settle_time", "wait_timeout", "controller_ns",
@@ -122,7 +122,7 @@ bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh
     return false;
   }
   // The payload the vehicle carries is the base station's belief unless the mission is told otherwise.
-  const ros::NodeHandle controller(nh, p.controller_ns);
+  const quad_grasp_planner::ParamSource controller = nh.at(p.controller_ns);
   if (!qgp::readNumbers(controller,
                         {{"believed_payload_mass", &p.mission.payload_mass},
                          {"max_splice_position_jump", &p.replan.max_splice_position_jump},

@@ -6,6 +6,8 @@
 
 #include <ros/node_handle.h>
 
+#include "quad_grasp_planner/param_source.h"
+
 #include <string>
 
 #include "quad_bringup/mission.h"
@@ -33,7 +35,7 @@ struct MissionNodeParams {
 // ~scenario_file, ~bag, ~start_delay, ~settle_time, ~wait_timeout, ~controller_ns, ~payload_mass and the
 // re-planning keys (the splice limits are the base station's, under ~controller_ns); unknown keys are
 // warned about. False, with why, for a key of the wrong type or values MissionParams refuses.
-bool loadMissionNodeParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, MissionNodeParams* params,
+bool loadMissionNodeParams(const quad_grasp_planner::ParamSource& nh, const quad_grasp_planner::ParamSource& pnh, MissionNodeParams* params,
                            std::string* why);
 
 }  // namespace quad_bringup

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "quad_grasp_planner/param_source.h"
 #include "quad_grasp_planner/trajectory_sample.h"
 #include "quad_grasp_planner/vehicle_params.h"
 
@@ -34,7 +35,7 @@ quad_grasp_msgs::TrajectoryPoint toMsg(const TrajectorySample& sample);
 // Reads the vehicle parameters (quad_bringup/config/vehicle.yaml) from the nearest `vehicle` map at or
 // above nh's namespace (vehicleNamespace(): the launch files load it once, at /vehicle). Every entry is
 // required: false, with the missing or invalid parameter's name in *why.
-bool loadVehicleParams(const ros::NodeHandle& nh, VehicleParams* vehicle, std::string* why);
+bool loadVehicleParams(const ParamSource& nh, VehicleParams* vehicle, std::string* why);
 
 // ---- parameters
 struct NumberParam {
@@ -44,7 +45,7 @@ struct NumberParam {
 
 // Reads each key that is set; false, with the key's full name in *why, for one that is set but is
 // not a number (integers are accepted).
-bool readNumbers(const ros::NodeHandle& pnh, std::initializer_list<NumberParam> keys, std::string* why);
+bool readNumbers(const ParamSource& pnh, std::initializer_list<NumberParam> keys, std::string* why);
 struct IntegerParam {
   const char* name;
   long* value;  // kept when the key is not set
@@ -52,17 +53,17 @@ struct IntegerParam {
 };
 // Reads each key that is set; false, with the key's full name and range in *why, for one that is set
 // but is not an integer (2 and 2.0 are) within [min, max].
-bool readIntegers(const ros::NodeHandle& pnh, std::initializer_list<IntegerParam> keys, std::string* why);
+bool readIntegers(const ParamSource& pnh, std::initializer_list<IntegerParam> keys, std::string* why);
 // A list of 3 numbers at `name`, if set; false (with why) when set but not such a list.
-bool readVector3(const ros::NodeHandle& pnh, const std::string& name, Eigen::Vector3d* value, std::string* why);
+bool readVector3(const ParamSource& pnh, const std::string& name, Eigen::Vector3d* value, std::string* why);
 
 // The keys set under pnh's namespace that are not in `known` (relative names, "mocap/rate" for a
 // nested key); each is logged once as a warning naming `node`. Returns them, in the master's order.
-std::vector<std::string> warnUnknownKeys(const ros::NodeHandle& pnh, const std::set<std::string>& known,
+std::vector<std::string> warnUnknownKeys(const ParamSource& pnh, const std::set<std::string>& known,
                                          const char* node);
 
 // The absolute name of the `vehicle` parameter map seen from nh: nh's namespace, then each parent
 // up to the root (as ros::NodeHandle::searchParam would). Empty when there is none.
-std::string vehicleNamespace(const ros::NodeHandle& nh);
+std::string vehicleNamespace(const ParamSource& nh);
 
 }  // namespace quad_grasp_planner

@@ -32,5 +32,10 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* reques
 // and a zero stamp: start on receipt).
 void toMsg(const PlanResult& plan, quad_grasp_msgs::PlanGrasp::Response* response);
 
+// The plan_grasp_server's options from its private namespace (~time_budget, ~max_transfer_duration,
+// ~max_grasp_duration, ~rotor_force_margin, ~transfer_extra_points, ~transfer_extra_yaw_points, ~max_tilt,
+// ~min_height, ~island_extra_points; unknown keys are warned about) for `vehicle`. False, with why, for
+// a key of the wrong type or a value out of range (a margin that leaves no rotor range, say).
+bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, PlannerOptions* options, std::string* why);
 
 }  // namespace quad_grasp_planner

@@ -53,7 +53,7 @@ quad_grasp_msgs::TrajectoryPoint toMsg(const TrajectorySample& s) {
   return p;
 }
 
-bool loadVehicleParams(const ros::NodeHandle& nh, VehicleParams* vehicle, std::string* why) {
+bool loadVehicleParams(const ParamSource& nh, VehicleParams* vehicle, std::string* why) {
   VehicleParams p;
   const std::string found = vehicleNamespace(nh);
   if (found.empty()) {

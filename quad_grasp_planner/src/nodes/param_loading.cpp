@@ -8,7 +8,7 @@
 
 namespace quad_grasp_planner {
 
-bool readNumbers(const ros::NodeHandle& pnh, std::initializer_list<NumberParam> keys, std::string* why) {
+bool readNumbers(const ParamSource& pnh, std::initializer_list<NumberParam> keys, std::string* why) {
   for (const NumberParam& k : keys) {
     if (pnh.hasParam(k.name) && !pnh.getParam(k.name, *k.value)) {
       *why = pnh.resolveName(k.name) + " must be a number";
@@ -18,7 +18,7 @@ bool readNumbers(const ros::NodeHandle& pnh, std::initializer_list<NumberParam> 
   return true;
 }
 
-bool readIntegers(const ros::NodeHandle& pnh, std::initializer_list<IntegerParam> keys, std::string* why) {
+bool readIntegers(const ParamSource& pnh, std::initializer_list<IntegerParam> keys, std::string* why) {
   for (const IntegerParam& k : keys) {
     if (!pnh.hasParam(k.name)) continue;
     double v = 0.0;
@@ -32,7 +32,7 @@ bool readIntegers(const ros::NodeHandle& pnh, std::initializer_list<IntegerParam
   return true;
 }
 
-bool readVector3(const ros::NodeHandle& pnh, const std::string& name, Eigen::Vector3d* value, std::string* why) {
+bool readVector3(const ParamSource& pnh, const std::string& name, Eigen::Vector3d* value, std::string* why) {
   if (!pnh.hasParam(name)) return true;
   std::vector<double> v;
   if (!pnh.getParam(name, v) || v.size() != 3) {
@@ -43,10 +43,10 @@ bool readVector3(const ros::NodeHandle& pnh, const std::string& name, Eigen::Vec
   return true;
 }
 
-std::vector<std::string> warnUnknownKeys(const ros::NodeHandle& pnh, const std::set<std::string>& known,
+std::vector<std::string> warnUnknownKeys(const ParamSource& pnh, const std::set<std::string>& known,
                                          const char* node) {
   std::vector<std::string> names, unknown;
-  ros::param::getParamNames(names);
+  names = pnh.names();
   const std::string prefix = pnh.getNamespace() + "/";
   for (const std::string& name : names) {
     if (name.compare(0, prefix.size(), prefix) != 0) continue;
@@ -58,12 +58,12 @@ std::vector<std::string> warnUnknownKeys(const ros::NodeHandle& pnh, const std::
   return unknown;
 }
 
-std::string vehicleNamespace(const ros::NodeHandle& nh) {
+std::string vehicleNamespace(const ParamSource& nh) {
   // What ros::NodeHandle::searchParam does, written out: it misses a key at the root from "/".
   std::string ns = nh.getNamespace();
   while (true) {
     const std::string candidate = (ns == "/" ? std::string() : ns) + "/vehicle";
-    if (ros::param::has(candidate)) return candidate;
+    if (nh.hasParam(candidate)) return candidate;
     if (ns == "/" || ns.empty()) return std::string();
     const size_t slash = ns.rfind('/');
     ns = slash == 0 || slash == std::string::npos ? "/" : ns.substr(0, slash);

@@ -24,53 +24,10 @@ int main(int argc, char** argv) {
     return 1;
   }
   qgp::PlannerOptions options;
-  // Leave part of every rotor's range to the controller: a time-optimal plan rides the limits, and a
-  // plan that uses all of them leaves nothing to correct tracking errors with.
-  double margin = 0.0;
-  qgp::warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                             "transfer_extra_points", "transfer_extra_yaw_points", "max_tilt", "min_height",
-                             "island_extra_points"},
-                       "plan_grasp_server");
-  constexpr long kMaxPoints = qgp::TransferTrajectory::kMaxExtraControlPoints;
-  long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points;
-  options.min_height = 0.05;  // the lab has a floor
-  if (!qgp::readNumbers(pnh,
-                        {{"time_budget", &options.time_budget},
-                         {"max_transfer_duration", &options.transfer.max_duration},
-                         {"max_grasp_duration", &options.max_grasp_duration},
-                         {"rotor_force_margin", &margin},
-                         {"max_tilt", &options.shape.max_tilt},
-                         {"min_height", &options.min_height}},
-                        &why) ||
-      !qgp::readIntegers(pnh,
-                         {{"transfer_extra_points", &extra_points, 0, kMaxPoints},
-                          {"transfer_extra_yaw_points", &extra_yaw_points, 0, kMaxPoints},
-                          {"island_extra_points", &island_points, 0, kMaxPoints}},
-                         &why)) {
+  if (!qgp::loadPlannerOptions(pnh, vehicle, &options, &why)) {
     ROS_FATAL("plan_grasp_server: %s", why.c_str());
     return 1;
   }
-  options.shape.extra_control_points = static_cast<int>(extra_points);
-  options.shape.extra_yaw_points = static_cast<int>(extra_yaw_points);
-  options.island_extra_points = static_cast<int>(island_points);
-  if (!(options.shape.max_tilt > 0.0)) {
-    ROS_FATAL("plan_grasp_server: ~max_tilt must be > 0");
-    return 1;
-  }
-  if (!(options.time_budget > 0.0) || !(options.transfer.max_duration > options.transfer.min_duration) ||
-      !(options.max_grasp_duration > 0.0)) {
-    ROS_FATAL("plan_grasp_server: ~time_budget, ~max_transfer_duration and ~max_grasp_duration must be > 0");
-    return 1;
-  }
-  qgp::VehicleParams planning_vehicle = vehicle;
-  planning_vehicle.min_rotor_force += margin;
-  planning_vehicle.max_rotor_force -= margin;
-  if (margin < 0.0 || !planning_vehicle.isValid()) {
-    ROS_FATAL("plan_grasp_server: ~rotor_force_margin = %.3f N leaves no usable rotor range: %s", margin,
-              planning_vehicle.validate().c_str());
-    return 1;
-  }
-  options.rotor_force_margin = margin;  // relaxed per request where its own boundaries need the band
   const qgp::GraspPlanner planner(vehicle, options);
 
   ros::ServiceServer server = nh.advertiseService<quad_grasp_msgs::PlanGrasp::Request,
@@ -99,8 +56,9 @@ int main(int argc, char** argv) {
       });
   ROS_INFO("plan_grasp_server: offering %s (budget %.2f s, vehicle m = %.4f kg, planning F in [%.2f, %.2f] N, "
            "%d extra transfer control points)",
-           server.getService().c_str(), options.time_budget, vehicle.mass, planning_vehicle.min_rotor_force,
-           planning_vehicle.max_rotor_force, options.shape.extra_control_points);
+           server.getService().c_str(), options.time_budget, vehicle.mass,
+           vehicle.min_rotor_force + options.rotor_force_margin, vehicle.max_rotor_force - options.rotor_force_margin,
+           options.shape.extra_control_points);
   ros::spin();
   return 0;
 }

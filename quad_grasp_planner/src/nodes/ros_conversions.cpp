@@ -114,4 +114,56 @@ void toMsg(const PlanResult& plan, quad_grasp_msgs::PlanGrasp::Response* res) {
   res->grasp_end = toFlatStateMsg(plan.grasp_end);
 }
 
+bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, PlannerOptions* out, std::string* why) {
+  PlannerOptions options = *out;
+  // Leave part of every rotor's range to the controller: a time-optimal plan rides the limits, and a
+  // plan that uses all of them leaves nothing to correct tracking errors with.
+  double margin = 0.0;
+  warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
+                        "transfer_extra_points", "transfer_extra_yaw_points", "max_tilt", "min_height",
+                        "island_extra_points"},
+                  "plan_grasp_server");
+  constexpr long kMaxPoints = TransferTrajectory::kMaxExtraControlPoints;
+  long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points;
+  options.min_height = 0.05;  // the lab has a floor
+  if (!readNumbers(pnh,
+                   {{"time_budget", &options.time_budget},
+                    {"max_transfer_duration", &options.transfer.max_duration},
+                    {"max_grasp_duration", &options.max_grasp_duration},
+                    {"rotor_force_margin", &margin},
+                    {"max_tilt", &options.shape.max_tilt},
+                    {"min_height", &options.min_height}},
+                   why) ||
+      !readIntegers(pnh,
+                    {{"transfer_extra_points", &extra_points, 0, kMaxPoints},
+                     {"transfer_extra_yaw_points", &extra_yaw_points, 0, kMaxPoints},
+                     {"island_extra_points", &island_points, 0, kMaxPoints}},
+                    why)) {
+    return false;
+  }
+  options.shape.extra_control_points = static_cast<int>(extra_points);
+  options.shape.extra_yaw_points = static_cast<int>(extra_yaw_points);
+  options.island_extra_points = static_cast<int>(island_points);
+  if (!(options.shape.max_tilt > 0.0)) {
+    *why = pnh.resolveName("max_tilt") + " must be > 0";
+    return false;
+  }
+  if (!(options.time_budget > 0.0) || !(options.transfer.max_duration > options.transfer.min_duration) ||
+      !(options.max_grasp_duration > 0.0)) {
+    *why = "~time_budget, ~max_transfer_duration and ~max_grasp_duration must be > 0";
+    return false;
+  }
+  VehicleParams planning_vehicle = vehicle;
+  planning_vehicle.min_rotor_force += margin;
+  planning_vehicle.max_rotor_force -= margin;
+  if (margin < 0.0 || !planning_vehicle.isValid()) {
+    *why = pnh.resolveName("rotor_force_margin") + " = " + std::to_string(margin) +
+           " N leaves no usable rotor range: " + planning_vehicle.validate();
+    return false;
+  }
+  options.rotor_force_margin = margin;  // relaxed per request where its own boundaries need the band
+  *out = options;
+  return true;
+}
+
 }  // namespace quad_grasp_planner

@@ -7,6 +7,8 @@
 #include <quad_grasp_msgs/TrackingReference.h>
 #include <ros/node_handle.h>
 
+#include "quad_grasp_planner/param_source.h"
+
 #include <string>
 #include <vector>
 
@@ -30,19 +32,19 @@ std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajec
 
 // Gains from the private namespace (quad_bringup/config/controller.yaml); keys missing keep the
 // defaults of ControllerGains, malformed ones fail with their name.
-bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* why);
+bool loadGains(const quad_grasp_planner::ParamSource& pnh, ControllerGains* gains, std::string* why);
 
 // The base station's parameters from its private namespace: a missing key keeps the documented default
 // of BaseStationParams; a key of the wrong type or an invalid value fails with its name.
-bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params, std::string* why);
+bool loadBaseStationParams(const quad_grasp_planner::ParamSource& pnh, BaseStationParams* params, std::string* why);
 
 // The onboard loop's parameters from its private namespace (defaults: OnboardParams); a key of the wrong
 // type or an invalid value fails with its name.
-bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::string* why);
+bool loadOnboardParams(const quad_grasp_planner::ParamSource& pnh, OnboardParams* params, std::string* why);
 
 // The target tracker's parameters (target_estimator/* in its private namespace; defaults:
 // TargetEstimatorParams); a key of the wrong type or an invalid value fails with its name.
-bool loadTargetEstimatorParams(const ros::NodeHandle& pnh, TargetEstimatorParams* params, std::string* why);
+bool loadTargetEstimatorParams(const quad_grasp_planner::ParamSource& pnh, TargetEstimatorParams* params, std::string* why);
 
 // The estimate as /target/estimate: position and velocity (world axes) with their per-axis variances on
 // the covariance diagonals (orientation: unknown, -1), stamped at the last accepted pose.
@@ -52,6 +54,6 @@ nav_msgs::Odometry toOdometryMsg(const TargetEstimate& estimate, const std::stri
 // Private parameters that no part of the controller reads (quad_bringup/config/controller.yaml is loaded
 // into both nodes' namespaces, so either node knows the other's keys): a misspelled gain is reported, not
 // silently replaced by its default. Returns them.
-std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, const char* node);
+std::vector<std::string> warnUnknownControllerKeys(const quad_grasp_planner::ParamSource& pnh, const char* node);
 
 }  // namespace quad_se3_controller

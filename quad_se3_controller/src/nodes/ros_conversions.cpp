@@ -122,7 +122,7 @@ std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajec
   return trajectory->set(std::move(samples));
 }
 
-bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* why) {
+bool loadGains(const quad_grasp_planner::ParamSource& pnh, ControllerGains* gains, std::string* why) {
   ControllerGains g = *gains;
   const std::pair<const char*, Eigen::Vector3d*> vectors[] = {
       {"kp", &g.kp}, {"kv", &g.kv}, {"ki", &g.ki}, {"kr", &g.kr}, {"kw", &g.kw}};
@@ -138,7 +138,7 @@ bool loadGains(const ros::NodeHandle& pnh, ControllerGains* gains, std::string* 
          accept(g, "controller gains", gains, why);
 }
 
-bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params, std::string* why) {
+bool loadBaseStationParams(const quad_grasp_planner::ParamSource& pnh, BaseStationParams* params, std::string* why) {
   BaseStationParams p = *params;
   return readNumbers(pnh,
                      {{"rate", &p.rate},
@@ -157,7 +157,7 @@ bool loadBaseStationParams(const ros::NodeHandle& pnh, BaseStationParams* params
          accept(p, "base station", params, why);
 }
 
-bool loadTargetEstimatorParams(const ros::NodeHandle& pnh, TargetEstimatorParams* params, std::string* why) {
+bool loadTargetEstimatorParams(const quad_grasp_planner::ParamSource& pnh, TargetEstimatorParams* params, std::string* why) {
   TargetEstimatorParams p = *params;
   return readNumbers(pnh,
                      {{"target_estimator/position_noise", &p.position_noise},
@@ -189,7 +189,7 @@ nav_msgs::Odometry toOdometryMsg(const TargetEstimate& e, const std::string& fra
   return m;
 }
 
-bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::string* why) {
+bool loadOnboardParams(const quad_grasp_planner::ParamSource& pnh, OnboardParams* params, std::string* why) {
   OnboardParams p = *params;
   return readNumbers(pnh,
                      {{"command_timeout", &p.command_timeout},
@@ -203,7 +203,7 @@ bool loadOnboardParams(const ros::NodeHandle& pnh, OnboardParams* params, std::s
          accept(p, "onboard", params, why);
 }
 
-std::vector<std::string> warnUnknownControllerKeys(const ros::NodeHandle& pnh, const char* node) {
+std::vector<std::string> warnUnknownControllerKeys(const quad_grasp_planner::ParamSource& pnh, const char* node) {
   static const std::set<std::string> known = {
       // gains (both nodes)
       "kp", "kv", "ki", "kr", "kw", "integral_limit", "max_tilt", "min_thrust_ratio", "max_yaw_error",

@@ -5,6 +5,8 @@
 #include <nav_msgs/Odometry.h>
 #include <quad_grasp_msgs/LockstepAck.h>
 #include <ros/node_handle.h>
+
+#include "quad_grasp_planner/param_source.h"
 #include <sensor_msgs/Imu.h>
 
 #include <string>
@@ -32,16 +34,23 @@ SimParams simParamsFrom(const quad_grasp_planner::VehicleParams& vehicle);
 // Vehicle parameters from the `vehicle` map (quad_bringup/config/vehicle.yaml, all required; found as
 // quad_grasp_planner::loadVehicleParams finds it) and the
 // simulator's own parameters from the private namespace (defaults documented in the README).
-bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimWorldParams* params,
+bool loadSimWorldParams(const quad_grasp_planner::ParamSource& nh, const quad_grasp_planner::ParamSource& pnh, SimWorldParams* params,
                         std::string* why);
 
 // The keys under pnh that neither loader (nor the frame names) reads, each warned about once.
-std::vector<std::string> warnUnknownSimKeys(const ros::NodeHandle& pnh);
+std::vector<std::string> warnUnknownSimKeys(const quad_grasp_planner::ParamSource& pnh);
 
 // The node's stepping parameters from the private namespace (defaults: SimRunnerParams). With
 // ~scenario_param set, the initial state comes from that scenario (its first grasp's `initial`), which
 // it waits for up to ~scenario_wait [wall s] (split across hosts, the base-station host loads it).
-bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimRunnerParams* params,
+bool loadSimRunnerParams(const quad_grasp_planner::ParamSource& nh, const quad_grasp_planner::ParamSource& pnh, SimRunnerParams* params,
                          std::string* why);
+
+// The radio_link node's parameters from its private namespace (~latency, ~jitter, ~drop_probability,
+// ~max_rate, ~seed, ~update_rate; unknown keys are warned about): the link model, the seed of its
+// generator (~seed + 7, so that it draws apart from the simulator's sources) and the update rate of
+// its real-time timer [Hz]. False, with why, for a wrong type or an out-of-range value.
+bool loadRadioLinkParams(const quad_grasp_planner::ParamSource& pnh, RadioLinkParams* params, unsigned* link_seed,
+                         double* update_rate, std::string* why);
 
 }  // namespace quad_sim_ode

@@ -12,33 +12,21 @@
 
 #include "quad_grasp_planner/lockstep_client.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
+#include "quad_sim_ode/ros_conversions.h"
 #include "quad_sim_ode/sensors.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "radio_link");
   ros::NodeHandle nh, pnh("~");
   quad_sim_ode::RadioLinkParams params;
-  double seed = 0.0, update_rate = 1000.0;
+  unsigned link_seed = 0;
+  double update_rate = 1000.0;
   std::string why;
-  quad_grasp_planner::warnUnknownKeys(pnh, {"latency", "jitter", "drop_probability", "max_rate", "seed", "update_rate"},
-                                      "radio_link");
-  if (!quad_grasp_planner::readNumbers(pnh,
-                                       {{"latency", &params.latency},
-                                        {"jitter", &params.jitter},
-                                        {"drop_probability", &params.drop_probability},
-                                        {"max_rate", &params.max_rate},
-                                        {"seed", &seed},
-                                        {"update_rate", &update_rate}},
-                                       &why)) {
+  if (!quad_sim_ode::loadRadioLinkParams(pnh, &params, &link_seed, &update_rate, &why)) {
     ROS_FATAL("radio_link: %s", why.c_str());
     return 1;
   }
-  if (seed < 0 || params.latency < 0 || params.jitter < 0 || params.drop_probability < 0 || params.drop_probability > 1 ||
-      params.max_rate < 0 || !(update_rate > 0)) {
-    ROS_FATAL("radio_link: seed, latency, jitter, max_rate >= 0, drop_probability in [0, 1], update_rate > 0");
-    return 1;
-  }
-  quad_sim_ode::RadioLink<quad_grasp_msgs::AttitudeCommand> link(params, static_cast<unsigned>(seed) + 7);
+  quad_sim_ode::RadioLink<quad_grasp_msgs::AttitudeCommand> link(params, link_seed);
   ros::Publisher out = nh.advertise<quad_grasp_msgs::AttitudeCommand>("onboard/attitude_cmd", 20);
   bool enabled = true;  // ~set_enabled false silences the link (tests the onboard failsafe)
   ros::ServiceServer enable_srv = pnh.advertiseService<std_srvs::SetBool::Request, std_srvs::SetBool::Response>(

@@ -84,7 +84,7 @@ SimParams simParamsFrom(const quad_grasp_planner::VehicleParams& vehicle) {
   return v;
 }
 
-bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimWorldParams* out,
+bool loadSimWorldParams(const quad_grasp_planner::ParamSource& nh, const quad_grasp_planner::ParamSource& pnh, SimWorldParams* out,
                         std::string* why) {
   // The vehicle: the same vehicle.yaml the planner and the controller read. What only the truth knows
   // (motor lag, drag, the target's mass) is the simulator's own, in sim.yaml.
@@ -133,7 +133,7 @@ bool loadSimWorldParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, S
   return true;
 }
 
-std::vector<std::string> warnUnknownSimKeys(const ros::NodeHandle& pnh) {
+std::vector<std::string> warnUnknownSimKeys(const quad_grasp_planner::ParamSource& pnh) {
   return quad_grasp_planner::warnUnknownKeys(
       pnh,
       {// SimWorldParams
@@ -197,7 +197,7 @@ void scenarioTarget(XmlRpc::XmlRpcValue& target, TargetMotionParams* out) {
 
 // The initial state of a scenario map (DESIGN.md section 3) at `param`: its first grasp's `initial`,
 // and its target when that moves on its own (`meeting: free`).
-bool scenarioInitialState(const ros::NodeHandle& nh, const std::string& param, double wait, SimRunnerParams* p,
+bool scenarioInitialState(const quad_grasp_planner::ParamSource& nh, const std::string& param, double wait, SimRunnerParams* p,
                           std::string* why) {
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(wait);
   if (!nh.hasParam(param)) {
@@ -228,7 +228,7 @@ bool scenarioInitialState(const ros::NodeHandle& nh, const std::string& param, d
 
 }  // namespace
 
-bool loadSimRunnerParams(const ros::NodeHandle& nh, const ros::NodeHandle& pnh, SimRunnerParams* out,
+bool loadSimRunnerParams(const quad_grasp_planner::ParamSource& nh, const quad_grasp_planner::ParamSource& pnh, SimRunnerParams* out,
                          std::string* why) {
   SimRunnerParams p = *out;
   double scenario_wait = 120.0;
@@ -284,6 +284,34 @@ LockstepReport fromMsg(const quad_grasp_msgs::LockstepAck& m) {
   for (size_t i = 0; i < m.consumes.size() && i < m.consumed.size(); ++i) r.consumed[m.consumes[i]] = m.consumed[i];
   for (size_t i = 0; i < m.produces.size() && i < m.produced.size(); ++i) r.produced[m.produces[i]] = m.produced[i];
   return r;
+}
+
+bool loadRadioLinkParams(const quad_grasp_planner::ParamSource& pnh, RadioLinkParams* out, unsigned* link_seed,
+                         double* update_rate, std::string* why) {
+  RadioLinkParams params = *out;
+  double seed = 0.0, rate = 1000.0;
+  quad_grasp_planner::warnUnknownKeys(pnh, {"latency", "jitter", "drop_probability", "max_rate", "seed", "update_rate"},
+                                      "radio_link");
+  if (!quad_grasp_planner::readNumbers(pnh,
+                                       {{"latency", &params.latency},
+                                        {"jitter", &params.jitter},
+                                        {"drop_probability", &params.drop_probability},
+                                        {"max_rate", &params.max_rate},
+                                        {"seed", &seed},
+                                        {"update_rate", &rate}},
+                                       why)) {
+    return false;
+  }
+  if (seed < 0 || params.latency < 0 || params.jitter < 0 || params.drop_probability < 0 || params.drop_probability > 1 ||
+      params.max_rate < 0 || !(rate > 0)) {
+    *why = "seed, latency, jitter, max_rate >= 0, drop_probability in [0, 1], update_rate > 0 (under " +
+           pnh.getNamespace() + ")";
+    return false;
+  }
+  *out = params;
+  *link_seed = static_cast<unsigned>(seed) + 7;
+  *update_rate = rate;
+  return true;
 }
 
 }  // namespace quad_sim_ode
