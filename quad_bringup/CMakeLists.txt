@@ -20,7 +20,7 @@ catkin_package(
 )
 
 # ---- ROS-free core: grasp metrics (the bag tools and the integration tests use them) and the Mission
-add_library(quad_bringup_core src/grasp_metrics.cpp src/mission.cpp src/replanner.cpp)
+add_library(quad_bringup_core src/grasp_metrics.cpp src/mission.cpp src/mission_flight.cpp src/replanner.cpp)
 target_include_directories(quad_bringup_core PUBLIC include ${EIGEN3_INCLUDE_DIRS} ${catkin_INCLUDE_DIRS})
 target_link_libraries(quad_bringup_core PUBLIC ${quad_grasp_planner_LIBRARIES} ${quad_se3_controller_LIBRARIES})
 

@@ -117,13 +117,10 @@ namespace quad_bringup {
 
 namespace qgp = quad_grasp_planner;
 
-MissionFlight::MissionFlight(ros::NodeHandle& nh, BagRecorder& bag, MissionViews& views, Mission& mission,
-                             Replanner& replanner, const MissionNodeParams& config,
-                             quad_grasp_planner::LockstepClient& lockstep)
+RosMissionWorld::RosMissionWorld(ros::NodeHandle& nh, BagRecorder& bag, MissionViews& views,
+                                 const MissionNodeParams& config, quad_grasp_planner::LockstepClient& lockstep)
     : bag_(bag),
       views_(views),
-      mission_(mission),
-      replanner_(replanner),
       config_(config),
       planner_(nh.serviceClient<qgm::PlanGrasp>("/plan_grasp")),
       set_target_(nh.serviceClient<qgm::SetTarget>("/quad/sim/set_target")),
@@ -132,9 +129,9 @@ MissionFlight::MissionFlight(ros::NodeHandle& nh, BagRecorder& bag, MissionViews
   lockstep_.produces("quad/trajectory");
 }
 
-double MissionFlight::now() const { return lockstep_.enabled() ? lockstep_.now() : ros::Time::now().toSec(); }
+double RosMissionWorld::now() const { return lockstep_.enabled() ? lockstep_.now() : ros::Time::now().toSec(); }
 
-bool MissionFlight::waitUntil(double t, const char* what) {
+bool RosMissionWorld::waitUntil(double t, const char* what) {
   if (lockstep_.enabled()) {
     // An instant already reached: keep holding the one held now (the end of the previous grasp, say), so
     // that the plan made next is made at it. Releasing it would let the simulator run on while the
@@ -142,138 +139,57 @@ bool MissionFlight::waitUntil(double t, const char* what) {
     if (t <= now() + 1e-9) return ros::ok();
     return lockstep_.waitUntil(t);
   }
-  return waitFor([&] { return ros::Time::now().toSec() >= t; }, config_.wait_timeout + t, what);
+  return quad_bringup::waitFor([&] { return ros::Time::now().toSec() >= t; }, config_.wait_timeout + t, what);
 }
 
-void MissionFlight::publishTrajectory(const qgm::GraspTrajectory& trajectory) {
-  trajectory_.publish(trajectory);
-  lockstep_.produced("quad/trajectory", static_cast<double>(++trajectories_));
+bool RosMissionWorld::advance(double t) {
+  if (lockstep_.enabled()) return lockstep_.waitUntil(t) && ros::ok();
+  ros::WallDuration(0.002).sleep();
+  return ros::ok();
 }
 
-bool MissionFlight::waitForServices(double timeout) {
-  return waitFor([&] { return planner_.exists() && set_target_.exists(); }, timeout, "/plan_grasp and /quad/sim/set_target");
+bool RosMissionWorld::waitFor(const std::function<bool()>& condition, const char* what) {
+  return quad_bringup::waitFor(condition, config_.wait_timeout, what, &lockstep_);
 }
 
-std::string MissionFlight::plan(const qgp::PlanRequest& request, qgm::PlanGrasp::Response* response, FlownPlan* flown) {
+bool RosMissionWorld::waitForServices(double timeout) {
+  return quad_bringup::waitFor([&] { return planner_.exists() && set_target_.exists(); }, timeout,
+                               "/plan_grasp and /quad/sim/set_target");
+}
+
+std::string RosMissionWorld::plan(const qgp::PlanRequest& request, FlownPlan* flown) {
   qgm::PlanGrasp srv;
   srv.request = toMsg(request);
   if (!planner_.call(srv)) return "service call failed";
-  *response = srv.response;
+  last_ = srv.response;
+  flown->planning_time = srv.response.planning_time;
   if (!srv.response.success) return srv.response.message;
   return fromMsg(srv.response, flown);
 }
 
-bool MissionFlight::fly(GraspOutcome* outcome) {
-  const qgp::ScenarioGrasp& grasp = mission_.current();
-  qgp::PlanRequest request = mission_.request();
-  const bool free = request.meeting == qgp::Meeting::kFree && !grasp.place;
-  const double wait = config_.wait_timeout;
-  // A maneuver start in sim time: plan plan_ahead before it.
-  if (grasp.start_time > 0.0) {
-    const double plan_at = grasp.start_time - config_.mission.plan_ahead;
-    if (now() > plan_at) {
-      ROS_WARN("mission: start_time %.3f s is less than plan_ahead (%.3f s) ahead of now (t = %.3f s)",
-               grasp.start_time, config_.mission.plan_ahead, now());
-    }
-    if (!waitUntil(plan_at, "the maneuver's start time")) return false;
-  } else if (!waitUntil(config_.mission.first_plan_at, "first_plan_at")) {
-    return false;
-  }
-  double now = 0.0, start = 0.0;
-  qgm::PlanGrasp::Response response;
-  FlownPlan flown;
-  for (int attempt = 1;; ++attempt) {
-    now = this->now();
-    start = std::max(grasp.start_time, now + config_.mission.start_delay);
-    if (free) {
-      // The target where the estimate says it will be at the maneuver's start: never the scenario's numbers.
-      if (!waitFor([&] { return replanner_.estimate(this->now()).has_value(); }, wait, "a fresh /target/estimate", &lockstep_)) {
-        *outcome = mission_.planningFailed("no fresh target estimate (/target/estimate)");
-        return true;
-      }
-      now = this->now();
-      start = std::max(grasp.start_time, now + config_.mission.start_delay);
-      const TargetObservation target = *replanner_.estimate(now);
-      request.target_position = target.at(start);
-      request.target_velocity = target.velocity;
-    }
-    const std::string problem = plan(request, &response, &flown);
-    if (!problem.empty()) {
-      *outcome = mission_.planningFailed(problem);
-      return true;
-    }
-    // A plan for a free meeting must arrive before its start (its meeting is timed from it).
-    if (!free || this->now() < start) break;
-    if (attempt == 3) {
-      *outcome = mission_.planningFailed("three plans in a row arrived after their start (start_delay too short?)");
-      return true;
-    }
-    ROS_WARN("mission: the plan arrived at t = %.3f s, after its start %.3f s (planning %.0f ms): planning again",
-             this->now(), start, 1e3 * response.planning_time);
-  }
-  bag_.writeLatched("/mission/plan", ros::Time(this->now()), response);
-  views_.addPlan(response, mission_.index());
-  mission_.planned(now, flown, start);
-  qgm::GraspTrajectory traj = response.trajectory;
-  traj.header.stamp = ros::Time(mission_.startTime());
-  if (!grasp.place && !free) {
-    qgm::SetTarget st;  // the thesis' meeting: the carrier places the target to meet the plan
-    st.request.stamp = ros::Time(mission_.startTime() + traj.grasp_time);
-    st.request.position = qgp::toPointMsg(request.target_position);
-    st.request.velocity = qgp::toVector3Msg(request.target_velocity);
-    if (!set_target_.call(st) || !st.response.success) ROS_WARN("mission: could not place the target");
-  }
-  publishTrajectory(traj);
-  if (free && config_.replan.enabled) replanner_.track(request, flown, mission_.startTime());
-  // Sim instants compare with 1 ns of round-off, as the simulator's (a next instant 1e-16 s ahead of now
-  // must not spin this loop at one instant).
-  while (ros::ok() && this->now() < mission_.measureAt() - 1e-9) {
-    if (replanner_.tracking()) replan();
-    if (!lockstep_.enabled()) {
-      ros::WallDuration(0.002).sleep();
-      continue;
-    }
-    // The next check, or the next millisecond when the check is still due (a stale estimate): every
-    // instant the mission holds is ahead of the last.
-    double next = replanner_.tracking() ? std::min(replanner_.nextDue(), mission_.measureAt()) : mission_.measureAt();
-    next = std::max(next, this->now() + 1e-3);
-    if (!lockstep_.waitUntil(std::min(next, mission_.measureAt()))) return false;
-  }
-  if (!ros::ok()) return false;
-  replanner_.stop();
-  *outcome = mission_.finish(free && config_.replan.enabled ? &replanner_.stats() : nullptr);
-  return true;
+void RosMissionWorld::placeTarget(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
+  qgm::SetTarget st;
+  st.request.stamp = ros::Time(stamp);
+  st.request.position = qgp::toPointMsg(position);
+  st.request.velocity = qgp::toVector3Msg(velocity);
+  if (!set_target_.call(st) || !st.response.success) ROS_WARN("mission: could not place the target");
 }
 
-void MissionFlight::replan() {
-  double splice = 0.0;
-  std::optional<qgp::PlanRequest> request = replanner_.due(now(), &splice);
-  if (!request) return;
-  qgm::PlanGrasp::Response response;
-  FlownPlan flown;
-  std::string problem = plan(*request, &response, &flown);
-  double planning = response.planning_time;
-  if (!problem.empty() && request->mode == qgp::PlanMode::kFixed) {
-    request->mode = qgp::PlanMode::kLocal;  // the flown closure no longer works here: re-optimise it
-    problem = plan(*request, &response, &flown);
-    flown.planning_time += planning;  // the latency is both calls'
+void RosMissionWorld::send(double start, bool splice, size_t grasp) {
+  if (!splice) {
+    bag_.writeLatched("/mission/plan", ros::Time(now()), last_);
+    views_.addPlan(last_, grasp);
   }
-  if (!problem.empty()) {
-    replanner_.refused();
-    ROS_WARN("mission: re-plan for a splice at t = %.3f s refused (%s): flying the last good plan", splice, problem.c_str());
-    return;
+  qgm::GraspTrajectory traj = last_.trajectory;
+  traj.header.stamp = ros::Time(start);
+  trajectory_.publish(traj);
+  lockstep_.produced("quad/trajectory", static_cast<double>(++trajectories_));
+  if (splice) {
+    bag_.writeLatched("/mission/replan", ros::Time(now()), last_);
+    ROS_DEBUG("mission: re-plan spliced at t = %.3f s, grasp at t = %.3f s", start, start + last_.trajectory.grasp_time);
   }
-  const std::string dropped = replanner_.answered(now(), splice, flown);
-  if (!dropped.empty()) {
-    ROS_WARN("mission: re-plan dropped: %s", dropped.c_str());
-    return;
-  }
-  qgm::GraspTrajectory traj = response.trajectory;
-  traj.header.stamp = ros::Time(splice);
-  publishTrajectory(traj);
-  mission_.spliced(splice, flown);
-  bag_.writeLatched("/mission/replan", ros::Time(now()), response);
-  ROS_DEBUG("mission: re-plan spliced at t = %.3f s, grasp at t = %.3f s", splice, splice + flown.grasp_time);
 }
+
+void RosMissionWorld::warn(const std::string& message) { ROS_WARN("%s", message.c_str()); }
 
 }  // namespace quad_bringup

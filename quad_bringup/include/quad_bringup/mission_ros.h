@@ -12,6 +12,7 @@
 #include "quad_bringup/bag_recorder.h"
 #include "quad_grasp_planner/lockstep_client.h"
 #include "quad_bringup/mission.h"
+#include "quad_bringup/mission_flight.h"
 #include "quad_bringup/replanner.h"
 #include "quad_bringup/ros_conversions.h"
 
@@ -47,38 +48,34 @@ class MissionViews {
   ros::Publisher markers_pub_, flown_pub_, flown_gripper_pub_;
 };
 
-// One grasp of the mission, flown through the services and topics: plan (from the target estimate at
-// the instant it plans for a free meeting; placing the target through /quad/sim/set_target for a fixed
-// one), send the trajectory, re-plan in flight (Replanner) until the commit time, and measure.
-class MissionFlight {
+// The mission's world over ROS (MissionFlight flies each grasp through it): the /plan_grasp service,
+// the carrier's /quad/sim/set_target, the trajectory on /quad/trajectory (the plan and each re-plan
+// recorded in the bag as /mission/plan and /mission/replan, the plans drawn in RViz), and sim time: in
+// lockstep (`lockstep` enabled) every decision is taken at a sim instant the simulator holds while the
+// mission plans, so that a seed flies the same flight in every run.
+class RosMissionWorld : public MissionWorld {
  public:
-  // In lockstep (`lockstep` enabled) every decision is taken at a sim instant the simulator holds while
-  // the mission plans: the same instants, and so the same flight, in every run of a seed.
-  MissionFlight(ros::NodeHandle& nh, BagRecorder& bag, MissionViews& views, Mission& mission, Replanner& replanner,
-                const MissionNodeParams& config, quad_grasp_planner::LockstepClient& lockstep);
+  RosMissionWorld(ros::NodeHandle& nh, BagRecorder& bag, MissionViews& views, const MissionNodeParams& config,
+                  quad_grasp_planner::LockstepClient& lockstep);
   bool waitForServices(double timeout);
-  // Flies the current grasp; false when ROS shut down or a wait timed out (the outcome is then unset).
-  bool fly(GraspOutcome* outcome);
+
+  double now() const override;
+  bool waitUntil(double t, const char* what) override;
+  bool advance(double t) override;
+  bool waitFor(const std::function<bool()>& condition, const char* what) override;
+  std::string plan(const quad_grasp_planner::PlanRequest& request, FlownPlan* plan) override;
+  void placeTarget(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) override;
+  void send(double start, bool splice, size_t grasp) override;
+  void warn(const std::string& message) override;
 
  private:
-  // The answer to a request, or why there is none.
-  std::string plan(const quad_grasp_planner::PlanRequest& request, quad_grasp_msgs::PlanGrasp::Response* response,
-                   FlownPlan* flown);
-  void replan();
-  // Sim time: in lockstep the instant held, else ROS time.
-  double now() const;
-  // Waits (holding the simulator there in lockstep) until sim time t; false when ROS shut down or the wait timed out.
-  bool waitUntil(double t, const char* what);
-  void publishTrajectory(const quad_grasp_msgs::GraspTrajectory& trajectory);
-
   BagRecorder& bag_;
   MissionViews& views_;
-  Mission& mission_;
-  Replanner& replanner_;
   const MissionNodeParams& config_;
   ros::ServiceClient planner_, set_target_;
   ros::Publisher trajectory_;
   quad_grasp_planner::LockstepClient& lockstep_;
+  quad_grasp_msgs::PlanGrasp::Response last_;
   long trajectories_ = 0;
 };
 

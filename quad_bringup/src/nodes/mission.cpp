@@ -1,6 +1,7 @@
 // mission: flies a scenario end to end (DESIGN.md section 3), a thin adapter of quad_bringup::Mission
 // (mission.h: sequencing and measurement) and Replanner (replanner.h: re-planning in flight), through
-// MissionFlight (mission_ros.h: the service calls). Waits for the simulator, the planner and the
+// MissionFlight (mission_flight.h: the flight of each grasp) in a RosMissionWorld (mission_ros.h: the
+// service calls, topics and lockstep). Waits for the simulator, the planner and the
 // controller; for each grasp plans (a fixed meeting: places the target to meet the plan; a free one:
 // plans from /target/estimate and re-plans while the approach is flown), sends the trajectory, waits for
 // it to be flown, publishes the MissionResult and prints one summary line. Records the bag (every topic
@@ -48,7 +49,8 @@ int main(int argc, char** argv) {
   ros::Publisher result_pub = nh.advertise<qgm::MissionResult>("/mission/result", 10, true);
   quad_bringup::MissionViews views(nh, bag, vehicle);  // RViz: markers of vehicle, target and plans; flown paths
   ros::Timer flown_timer = nh.createTimer(ros::Duration(0.2), [&](const ros::TimerEvent&) { views.publishFlown(mission); });
-  quad_bringup::MissionFlight flight(nh, bag, views, mission, replanner, config, lockstep);
+  quad_bringup::RosMissionWorld world(nh, bag, views, config, lockstep);
+  quad_bringup::MissionFlight flight(world, mission, replanner, {config.mission, config.replan.enabled});
   if (lockstep.enabled() && !config.bag.empty()) {
     // A recording that misses the first messages of a topic would make two runs' bags differ: the
     // simulator is held at its first step until every recorded topic is connected (or 10 s wall).
@@ -56,7 +58,7 @@ int main(int argc, char** argv) {
     for (const std::string& topic : bag.unconnected()) ROS_WARN("mission: recording %s: no publisher yet", topic.c_str());
   }
   if (!quad_bringup::waitFor([] { return ros::Time::isValid() && !ros::Time::now().isZero(); }, wait_timeout, "/clock") ||
-      !flight.waitForServices(wait_timeout) ||
+      !world.waitForServices(wait_timeout) ||
       !quad_bringup::waitFor([&] { return mission.haveGroundTruth() && controller_ready; }, wait_timeout,
                              "the simulator and controller", &lockstep)) {
     return 1;
