@@ -35,6 +35,15 @@ target_include_directories(mission PRIVATE include ${catkin_INCLUDE_DIRS})
 target_link_libraries(mission quad_bringup_ros ${catkin_LIBRARIES})
 add_dependencies(mission ${catkin_EXPORTED_TARGETS})
 
+# ---- the whole pipeline in one process, without a master (in_process.h): the cores, the nodes' message
+# conversions and parameter loaders; fly_in_process and campaign --in-process
+add_library(quad_bringup_in_process src/in_process.cpp)
+target_include_directories(quad_bringup_in_process PUBLIC include ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
+target_link_libraries(quad_bringup_in_process quad_bringup_ros ${quad_sim_ode_LIBRARIES} ${catkin_LIBRARIES})
+add_dependencies(quad_bringup_in_process ${catkin_EXPORTED_TARGETS})
+add_executable(fly_in_process src/nodes/fly_in_process.cpp)
+target_link_libraries(fly_in_process quad_bringup_in_process)
+
 catkin_install_python(PROGRAMS scripts/inspect_grasp scripts/rviz_snapshot scripts/repeat_seed scripts/campaign DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 
 install(DIRECTORY config launch scenarios DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
@@ -64,7 +73,7 @@ if(CATKIN_ENABLE_TESTING)
   add_dependencies(test_repeat_seed mission)
   catkin_add_gtest(test_campaign test/test_campaign.cpp)
   target_link_libraries(test_campaign gtest_main)
-  add_dependencies(test_campaign mission)
+  add_dependencies(test_campaign mission fly_in_process)
   catkin_add_gtest(test_split_hosts test/test_split_hosts.cpp)
   target_link_libraries(test_split_hosts gtest_main)
   target_compile_definitions(test_split_hosts PRIVATE

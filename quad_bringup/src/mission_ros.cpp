@@ -39,13 +39,7 @@ void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Repl
     mission->targetTruth(m.header.stamp.toSec(), quad_grasp_planner::toEigen(m.pose.pose.position));
   });
   const ros::Subscriber estimates = bag->record<nav_msgs::Odometry>(nh, "/target/estimate", [replanner, lockstep](const nav_msgs::Odometry& m) {
-    const auto& v = m.twist.twist.linear;
-    TargetObservation e;
-    e.stamp = m.header.stamp.toSec();
-    e.position = quad_grasp_planner::toEigen(m.pose.pose.position);
-    e.velocity = Eigen::Vector3d(v.x, v.y, v.z);
-    e.position_variance = m.pose.covariance[0] + m.pose.covariance[7] + m.pose.covariance[14];
-    e.velocity_variance = m.twist.covariance[0] + m.twist.covariance[7] + m.twist.covariance[14];
+    const TargetObservation e = observationFromMsg(m);
     const std::string rejected = replanner->estimateReceived(e);
     if (!rejected.empty()) ROS_WARN_THROTTLE(1.0, "mission: rejected %s", rejected.c_str());
     lockstep->consumed("target/estimate", e.stamp);

@@ -70,6 +70,17 @@ std::string fromMsg(const quad_grasp_msgs::PlanGrasp::Response& response, FlownP
   return "";
 }
 
+TargetObservation observationFromMsg(const nav_msgs::Odometry& m) {
+  const auto& v = m.twist.twist.linear;
+  TargetObservation e;
+  e.stamp = m.header.stamp.toSec();
+  e.position = qgp::toEigen(m.pose.pose.position);
+  e.velocity = Eigen::Vector3d(v.x, v.y, v.z);
+  e.position_variance = m.pose.covariance[0] + m.pose.covariance[7] + m.pose.covariance[14];
+  e.velocity_variance = m.twist.covariance[0] + m.twist.covariance[7] + m.twist.covariance[14];
+  return e;
+}
+
 namespace {
 
 // A string parameter, if set; false (with why) when set to something else.

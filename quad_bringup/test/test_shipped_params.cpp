@@ -5,6 +5,7 @@
 #include <ros/ros.h>
 #include <yaml-cpp/yaml.h>
 
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -131,6 +132,34 @@ TEST(ShippedParams, AMisspelledKeyIsReportedAndAWronglyTypedOneNamed) {
   mission.setParam("settle_tme", 1.0);
   EXPECT_EQ(quad_grasp_planner::warnUnknownKeys(mission, {"scenario_file", "settle_time"}, "test"),
             std::vector<std::string>{"settle_tme"});
+}
+
+// The in-process pipeline (in_process.h) reads a launch's parameters from `roslaunch --dump-params`: every
+// parameter this launch sets reads back from the dump with the master's value and type.
+TEST(ShippedParams, ADumpOfTheLaunchHoldsWhatTheMasterHolds) {
+  const char* ros_home = std::getenv("ROS_HOME");
+  const std::string path = std::string(ros_home ? ros_home : "/tmp") + "/shipped_params_dump.yaml";
+  const std::string command = "roslaunch --dump-params quad_bringup shipped_params.test > " + path;
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  std::string why;
+  const std::optional<quad_grasp_planner::ParamSource> dump = quad_grasp_planner::loadParamDump(path, &why);
+  ASSERT_TRUE(dump) << why;
+  const quad_grasp_planner::ParamSource master{ros::NodeHandle()};
+  size_t compared = 0;
+  for (const std::string& name : dump->names()) {
+    if (name.rfind("/test_", 0) == 0 || name.rfind("/shipped_params/", 0) == 0) continue;  // other tests' keys
+    XmlRpc::XmlRpcValue from_dump, from_master;
+    ASSERT_TRUE(dump->getParam(name, from_dump)) << name;
+    ASSERT_TRUE(master.getParam(name, from_master)) << name << " is in the dump, not on the master";
+    EXPECT_EQ(from_dump.toXml(), from_master.toXml()) << name;
+    ++compared;
+  }
+  EXPECT_GT(compared, 100u) << "the shipped files set over a hundred parameters";
+  quad_se3_controller::ControllerGains from_dump, from_master;
+  ASSERT_TRUE(quad_se3_controller::loadGains(dump->at("/quad/base_station"), &from_dump, &why)) << why;
+  ASSERT_TRUE(quad_se3_controller::loadGains(ros::NodeHandle("/quad/base_station"), &from_master, &why)) << why;
+  EXPECT_EQ(from_dump.kp, from_master.kp);
+  EXPECT_EQ(from_dump.kw, from_master.kw);
 }
 
 TEST(ShippedParams, NoVehicleAnywhereIsAClearError) {

@@ -1,6 +1,7 @@
 // The mission's types <-> ROS messages and parameters (the ROS-facing conversions of quad_bringup).
 #pragma once
 
+#include <nav_msgs/Odometry.h>
 #include <quad_grasp_msgs/MissionResult.h>
 #include <quad_grasp_msgs/PlanGrasp.h>
 
@@ -19,6 +20,10 @@ quad_grasp_msgs::PlanGrasp::Request toMsg(const quad_grasp_planner::PlanRequest&
 quad_grasp_msgs::MissionResult toMsg(const GraspOutcome& outcome);
 // The plan as the mission flies it; "" or what is wrong with its trajectory.
 std::string fromMsg(const quad_grasp_msgs::PlanGrasp::Response& response, FlownPlan* plan);
+
+// A /target/estimate (the target tracker's Odometry) as the re-planner takes it: the covariance diagonals
+// summed over the axes.
+TargetObservation observationFromMsg(const nav_msgs::Odometry& m);
 
 // Everything the mission node reads from its private namespace.
 struct MissionNodeParams {

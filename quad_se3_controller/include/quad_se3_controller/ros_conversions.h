@@ -9,6 +9,7 @@
 
 #include "quad_grasp_planner/param_source.h"
 
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,29 @@ AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& msg, Eigen::Quat
 // it is computed from) and the reference with its tracking errors (stamped now).
 quad_grasp_msgs::AttitudeCommand commandMsg(const BaseStationOutput& out, double now);
 quad_grasp_msgs::TrackingReference referenceMsg(const BaseStationOutput& out, double now);
+
+// The onboard loop's end of the radio link, on the message types (the onboard_attitude node and the
+// in-process pipeline): a command with deliver_at set (the link emulator in lockstep) is held until the
+// IMU clock reaches it, one without is applied at once; non-finite commands are ignored; commands
+// missing from the sequence are counted lost.
+class OnboardInbox {
+ public:
+  explicit OnboardInbox(OnboardController* controller) : controller_(controller) {}
+  // A command arrived; "" or why it was ignored or applied late (for the log).
+  std::string received(const quad_grasp_msgs::AttitudeCommand& m);
+  // The IMU sample at `now` [s]: the held commands due by then are applied, then the loop runs.
+  OnboardOutput imu(double now, const Eigen::Vector3d& gyro_B, const Eigen::Vector3d& specific_force_B,
+                    std::string* warning);
+  long commands() const { return commands_; }
+  long lost() const { return lost_; }
+
+ private:
+  std::string apply(const quad_grasp_msgs::AttitudeCommand& m, double now);
+  OnboardController* controller_;
+  std::deque<quad_grasp_msgs::AttitudeCommand> in_flight_;
+  long last_sequence_ = -1, commands_ = 0, lost_ = 0;
+  double latest_imu_ = 0.0;
+};
 
 // The trajectory's points as reference samples; "" or what is wrong with them.
 std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajectory* trajectory);

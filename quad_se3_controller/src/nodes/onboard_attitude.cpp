@@ -9,8 +9,6 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 
-#include <deque>
-
 #include "quad_grasp_planner/lockstep_client.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
@@ -35,37 +33,13 @@ int main(int argc, char** argv) {
   ros::Publisher rotor_pub = nh.advertise<quad_grasp_msgs::RotorCommand>("rotor_cmd", 10);
   ros::Publisher status_pub = nh.advertise<quad_grasp_msgs::OnboardStatus>("onboard/status", 10, true);
   quad_grasp_msgs::OnboardStatus status;
-  long last_sequence = -1;
-  double latest_imu = 0.0;
-
-  const auto apply = [&](const quad_grasp_msgs::AttitudeCommand& m, double now) {
-    Eigen::Quaterniond measured;
-    const qsc::AttitudeCommand cmd = qsc::fromMsg(m, &measured);
-    if (!std::isfinite(cmd.thrust) || !cmd.attitude_error_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
-        !cmd.omega_dot_ref_B.allFinite()) {
-      ROS_WARN_THROTTLE(1.0, "onboard_attitude: ignoring a command with non-finite values");
-      return;
-    }
-    if (last_sequence >= 0 && m.sequence > last_sequence + 1) status.commands_lost += m.sequence - last_sequence - 1;
-    last_sequence = m.sequence;
-    ++status.commands;
-    controller.commandReceived(now, cmd, measured, m.header.stamp.toSec());
-  };
+  qsc::OnboardInbox inbox(&controller);
   quad_grasp_planner::LockstepClient lockstep(nh);
-  std::deque<quad_grasp_msgs::AttitudeCommand> in_flight;  // deliver_at set: held until the IMU clock gets there
   ros::Subscriber cmd_sub = nh.subscribe<quad_grasp_msgs::AttitudeCommand>(
       "onboard/attitude_cmd", 10,
       [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& m) {
-        if (m->deliver_at.isZero()) {
-          apply(*m, latest_imu);
-        } else if (m->deliver_at.toSec() < latest_imu - 1e-9) {
-          // Lockstep should never let this happen: the command was due before the IMU sample just answered.
-          ROS_WARN_THROTTLE(1.0, "onboard_attitude: command %u due at t = %.4f s arrived after the IMU sample at %.4f s",
-                            m->sequence, m->deliver_at.toSec(), latest_imu);
-          apply(*m, latest_imu);
-        } else {
-          in_flight.push_back(*m);
-        }
+        const std::string warning = inbox.received(*m);
+        if (!warning.empty()) ROS_WARN_THROTTLE(1.0, "onboard_attitude: %s", warning.c_str());
         lockstep.consumed("quad/onboard/attitude_cmd", m->sequence);
         lockstep.report();
       },
@@ -78,14 +52,10 @@ int main(int argc, char** argv) {
       "imu", 10,
       [&](const sensor_msgs::Imu::ConstPtr& imu) {
         const double now = imu->header.stamp.toSec();
-        latest_imu = now;
-        while (!in_flight.empty() && in_flight.front().deliver_at.toSec() <= now + 1e-9) {
-          apply(in_flight.front(), in_flight.front().deliver_at.toSec());
-          in_flight.pop_front();
-        }
-        const Eigen::Vector3d gyro = qgp::toEigen(imu->angular_velocity);
-        const Eigen::Vector3d accel = qgp::toEigen(imu->linear_acceleration);
-        const qsc::OnboardOutput out = controller.update(now, gyro, accel);
+        std::string warning;
+        const qsc::OnboardOutput out =
+            inbox.imu(now, qgp::toEigen(imu->angular_velocity), qgp::toEigen(imu->linear_acceleration), &warning);
+        if (!warning.empty()) ROS_WARN_THROTTLE(1.0, "onboard_attitude: %s", warning.c_str());
         quad_grasp_msgs::RotorCommand cmd;
         cmd.header.stamp = imu->header.stamp;
         cmd.header.frame_id = "quad/base_link";
@@ -103,6 +73,8 @@ int main(int argc, char** argv) {
           status.mode = static_cast<uint8_t>(out.mode);
           status.command_age = out.command_age;
           status.saturated = out.saturated;
+          status.commands = inbox.commands();
+          status.commands_lost = inbox.lost();
           status_pub.publish(status);
           last_status = now;
         }

@@ -2,7 +2,9 @@
 
 #include <ros/ros.h>
 
+#include <cmath>
 #include <set>
+#include <sstream>
 #include <utility>
 #include <vector>
 
@@ -120,6 +122,45 @@ std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajec
     samples.push_back(s);
   }
   return trajectory->set(std::move(samples));
+}
+
+std::string OnboardInbox::apply(const quad_grasp_msgs::AttitudeCommand& m, double now) {
+  Eigen::Quaterniond measured;
+  const AttitudeCommand cmd = fromMsg(m, &measured);
+  if (!std::isfinite(cmd.thrust) || !cmd.attitude_error_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
+      !cmd.omega_dot_ref_B.allFinite()) {
+    return "ignoring a command with non-finite values";
+  }
+  if (last_sequence_ >= 0 && m.sequence > last_sequence_ + 1) lost_ += m.sequence - last_sequence_ - 1;
+  last_sequence_ = m.sequence;
+  ++commands_;
+  controller_->commandReceived(now, cmd, measured, m.header.stamp.toSec());
+  return "";
+}
+
+std::string OnboardInbox::received(const quad_grasp_msgs::AttitudeCommand& m) {
+  if (m.deliver_at.isZero()) return apply(m, latest_imu_);
+  if (m.deliver_at.toSec() < latest_imu_ - 1e-9) {
+    // Lockstep should never let this happen: the command was due before the IMU sample just answered.
+    std::ostringstream why;
+    why << "command " << m.sequence << " due at t = " << m.deliver_at.toSec() << " s arrived after the IMU sample at "
+        << latest_imu_ << " s";
+    const std::string ignored = apply(m, latest_imu_);
+    return ignored.empty() ? why.str() : ignored;
+  }
+  in_flight_.push_back(m);
+  return "";
+}
+
+OnboardOutput OnboardInbox::imu(double now, const Eigen::Vector3d& gyro_B, const Eigen::Vector3d& specific_force_B,
+                                std::string* warning) {
+  latest_imu_ = now;
+  while (!in_flight_.empty() && in_flight_.front().deliver_at.toSec() <= now + 1e-9) {
+    const std::string ignored = apply(in_flight_.front(), in_flight_.front().deliver_at.toSec());
+    if (!ignored.empty()) *warning = ignored;
+    in_flight_.pop_front();
+  }
+  return controller_->update(now, gyro_B, specific_force_B);
 }
 
 bool loadGains(const quad_grasp_planner::ParamSource& pnh, ControllerGains* gains, std::string* why) {
