@@ -175,6 +175,7 @@ std::string InProcessPipeline::plan(const qgp::PlanRequest& request, FlownPlan* 
   last_ = quad_grasp_msgs::PlanGrasp::Response();
   qgp::toMsg(result, &last_);
   flown->planning_time = last_.planning_time;
+  counts_.planning_wall += last_.planning_time;
   if (!last_.success) return last_.message;
   return fromMsg(last_, flown);
 }

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "quad_grasp_planner/model_ros_conversions.h"
-#include "quad_grasp_planner/param_source.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 
 namespace {
 

@@ -21,7 +21,7 @@
 #include "quad_bringup/mission_flight.h"
 #include "quad_bringup/ros_conversions.h"
 #include "quad_grasp_planner/grasp_planner.h"
-#include "quad_grasp_planner/param_source.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/base_station.h"
 #include "quad_se3_controller/onboard_controller.h"
 #include "quad_se3_controller/ros_conversions.h"
@@ -54,7 +54,8 @@ bool loadInProcessConfig(const quad_grasp_planner::ParamSource& root, InProcessC
 
 struct InProcessCounts {
   long physics_steps = 0, rotor_commands = 0, link_sent = 0, link_dropped = 0, failsafe_entries = 0;
-  double sim_time = 0.0;  // [s]
+  double sim_time = 0.0;       // [s]
+  double planning_wall = 0.0;  // the planner's own time over every call [wall s]
 };
 
 class InProcessPipeline : public MissionWorld {

@@ -69,9 +69,10 @@ int main(int argc, char** argv) {
   }
   for (const std::string& w : pipeline.warnings()) std::fprintf(stderr, "[warn] %s\n", w.c_str());
   const quad_bringup::InProcessCounts& n = pipeline.counts();
-  std::printf("fly_in_process: %.3f s of sim time in %.3f s wall (real-time factor %.1f), %ld physics steps, "
-              "%ld rotor commands, link %ld sent / %ld dropped, %ld failsafe entries; %s\n",
-              n.sim_time, wall, n.sim_time / std::max(wall, 1e-9), n.physics_steps, n.rotor_commands, n.link_sent,
-              n.link_dropped, n.failsafe_entries, all ? "all grasps succeeded" : "FAILED");
+  std::printf("fly_in_process: %.3f s of sim time in %.3f s wall (real-time factor %.1f; %.0f without the planner's "
+              "%.3f s), %ld physics steps, %ld rotor commands, link %ld sent / %ld dropped, %ld failsafe entries; %s\n",
+              n.sim_time, wall, n.sim_time / std::max(wall, 1e-9), n.sim_time / std::max(wall - n.planning_wall, 1e-9),
+              n.planning_wall, n.physics_steps, n.rotor_commands, n.link_sent, n.link_dropped, n.failsafe_entries,
+              all ? "all grasps succeeded" : "FAILED");
   return all ? 0 : 1;
 }

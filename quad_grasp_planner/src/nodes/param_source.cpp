@@ -1,4 +1,4 @@
-#include "quad_grasp_planner/param_source.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 
 #include <ros/param.h>
 #include <yaml-cpp/yaml.h>

@@ -7,7 +7,7 @@
 #include <quad_grasp_msgs/TrackingReference.h>
 #include <ros/node_handle.h>
 
-#include "quad_grasp_planner/param_source.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 
 #include <deque>
 #include <string>

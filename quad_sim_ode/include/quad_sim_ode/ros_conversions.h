@@ -6,7 +6,7 @@
 #include <quad_grasp_msgs/LockstepAck.h>
 #include <ros/node_handle.h>
 
-#include "quad_grasp_planner/param_source.h"
+#include "quad_grasp_planner/model_ros_conversions.h"
 #include <sensor_msgs/Imu.h>
 
 #include <string>
