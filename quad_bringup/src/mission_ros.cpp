@@ -1,6 +1,7 @@
 #include "quad_bringup/mission_ros.h"
 
 #include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Vector3Stamped.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <quad_grasp_msgs/AttitudeCommand.h>
@@ -52,6 +53,7 @@ void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Repl
   for (const char* topic : {"/quad/attitude_cmd", "/quad/onboard/attitude_cmd"}) bag->record<qgm::AttitudeCommand>(nh, topic);
   bag->record<qgm::GripperCommand>(nh, "/quad/gripper/command");
   bag->record<qgm::OnboardStatus>(nh, "/quad/onboard/status");
+  bag->record<geometry_msgs::Vector3Stamped>(nh, "/quad/sim/touchdown");
   bag->record<qgm::GraspTrajectory>(nh, "/quad/trajectory");
   for (const char* topic : {"/tf", "/tf_static"}) bag->record<tf2_msgs::TFMessage>(nh, topic);
 }

@@ -3,7 +3,9 @@
 // fastest downward speed) or `closure` (the middle of the closure, the gripper at the target's height);
 // or ~kill_after seconds into the maneuver. The vehicle side keeps running, the onboard failsafe lands it:
 // within 1 s of entering the failsafe the vertical speed is within 0.5 m/s of the 0.3 m/s descent, the
-// tilt stays below 0.3 rad, and it touches down (body or gripper) at <= 0.5 m/s.
+// tilt stays below 0.3 rad, and it touches down (body or gripper) at <= 0.5 m/s. Judged from the bag the
+// mission records (~bag: the onboard status, ground truth and the simulator's touchdown report), read once
+// the mission has ended and closed it.
 #include <XmlRpcClient.h>
 #include <geometry_msgs/Vector3Stamped.h>
 #include <gtest/gtest.h>
@@ -13,12 +15,13 @@
 #include <ros/master.h>
 #include <ros/network.h>
 #include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <signal.h>
 
 #include <Eigen/Geometry>
 #include <atomic>
 #include <cmath>
-#include <mutex>
 #include <string>
 
 namespace {
@@ -52,16 +55,49 @@ int nodePid(const std::string& node) {
   return int(response[2]);
 }
 
-struct Watch {
-  std::mutex mutex;
-  int mode = -1;
+// What the bag says about the landing after the kill at sim time `killed_at`.
+struct Landing {
   double failsafe_since = -1.0;   // sim time the onboard loop entered its failsafe
-  double worst_speed_error = 0.0; // |v_z + 0.3| from 1 s after that, while airborne [m/s]
-  double worst_tilt = 0.0;        // from 0.5 s after that [rad]
+  double worst_speed_error = 0.0; // |v_z + 0.3| from 1 s after that, until touchdown [m/s]
+  double worst_tilt = 0.0;        // from 0.5 s after that, until touchdown [rad]
   double touchdown_speed = -1.0;  // first touchdown after the kill [m/s]
-  double killed_at = -1.0;
-  double last_odom = 0.0;
+  double touchdown_at = -1.0;     // [s]
+  double last_odom = 0.0;         // last ground-truth sample [s]
+  size_t odom_samples = 0;        // between the failsafe and the touchdown
 };
+
+Landing landingFromBag(const std::string& path, double killed_at) {
+  Landing l;
+  rosbag::Bag bag(path, rosbag::bagmode::Read);
+  // First the instants: the failsafe's entry and the touchdown; then the flight between them.
+  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(std::vector<std::string>{"/quad/onboard/status", "/quad/sim/touchdown"}))) {
+    if (const auto s = m.instantiate<quad_grasp_msgs::OnboardStatus>()) {
+      const double t = s->header.stamp.toSec();
+      if (s->mode == quad_grasp_msgs::OnboardStatus::MODE_FAILSAFE && t > killed_at && l.failsafe_since < 0.0) l.failsafe_since = t;
+    } else if (const auto d = m.instantiate<geometry_msgs::Vector3Stamped>()) {
+      const double t = d->header.stamp.toSec();
+      if (t > killed_at && l.touchdown_speed < 0.0) {
+        l.touchdown_speed = -d->vector.z;
+        l.touchdown_at = t;
+      }
+    }
+  }
+  for (const rosbag::MessageInstance& m : rosbag::View(bag, rosbag::TopicQuery(std::string("/quad/ground_truth/odom")))) {
+    const auto o = m.instantiate<nav_msgs::Odometry>();
+    if (!o) continue;
+    const double t = o->header.stamp.toSec();
+    l.last_odom = std::max(l.last_odom, t);
+    if (l.failsafe_since < 0.0 || t < l.failsafe_since || (l.touchdown_at >= 0.0 && t >= l.touchdown_at)) continue;
+    ++l.odom_samples;
+    const Eigen::Quaterniond q(o->pose.pose.orientation.w, o->pose.pose.orientation.x, o->pose.pose.orientation.y,
+                               o->pose.pose.orientation.z);
+    const Eigen::Vector3d v_W = q * Eigen::Vector3d(o->twist.twist.linear.x, o->twist.twist.linear.y, o->twist.twist.linear.z);
+    const double tilt = std::acos(std::clamp((q * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+    if (t > l.failsafe_since + 0.5) l.worst_tilt = std::max(l.worst_tilt, tilt);
+    if (t > l.failsafe_since + 1.0) l.worst_speed_error = std::max(l.worst_speed_error, std::abs(v_W.z() + 0.3));
+  }
+  return l;
+}
 
 TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   ros::NodeHandle nh, pnh("~");
@@ -71,7 +107,6 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   pnh.param("kill_at", kill_at, kill_at);
   ASSERT_TRUE(kill_at == "fastest_descent" || kill_at == "closure" || (kill_at.empty() && kill_after >= 0.0))
       << "~kill_at must be fastest_descent or closure, or ~kill_after >= 0 [s]";
-  Watch w;
   std::atomic<double> kill_time{-1.0};
   double descent = 0.0;  // the plan's vertical speed at the kill [m/s]
   ros::Subscriber traj = nh.subscribe<quad_grasp_msgs::GraspTrajectory>(
@@ -94,34 +129,6 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
         descent = m->points[k].velocity.z;
         kill_time = t0 + at;
       });
-  ros::Subscriber status = nh.subscribe<quad_grasp_msgs::OnboardStatus>(
-      "/quad/onboard/status", 10, [&](const quad_grasp_msgs::OnboardStatus::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(w.mutex);
-        if (m->mode == quad_grasp_msgs::OnboardStatus::MODE_FAILSAFE && w.mode != m->mode && w.killed_at > 0.0) {
-          w.failsafe_since = m->header.stamp.toSec();
-        }
-        w.mode = m->mode;
-      });
-  ros::Subscriber odom = nh.subscribe<nav_msgs::Odometry>(
-      "/quad/ground_truth/odom", 50, [&](const nav_msgs::Odometry::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(w.mutex);
-        const double t = m->header.stamp.toSec();
-        w.last_odom = t;
-        if (w.failsafe_since < 0.0 || w.touchdown_speed >= 0.0) return;
-        const Eigen::Quaterniond q(m->pose.pose.orientation.w, m->pose.pose.orientation.x,
-                                   m->pose.pose.orientation.y, m->pose.pose.orientation.z);
-        const Eigen::Vector3d v_W = q * Eigen::Vector3d(m->twist.twist.linear.x, m->twist.twist.linear.y,
-                                                        m->twist.twist.linear.z);
-        const double tilt = std::acos(std::clamp((q * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
-        if (t > w.failsafe_since + 0.5) w.worst_tilt = std::max(w.worst_tilt, tilt);
-        if (t > w.failsafe_since + 1.0) w.worst_speed_error = std::max(w.worst_speed_error, std::abs(v_W.z() + 0.3));
-      });
-  ros::Subscriber touchdown = nh.subscribe<geometry_msgs::Vector3Stamped>(
-      "/quad/sim/touchdown", 10, [&](const geometry_msgs::Vector3Stamped::ConstPtr& m) {
-        std::lock_guard<std::mutex> lock(w.mutex);
-        if (w.killed_at > 0.0 && w.touchdown_speed < 0.0) w.touchdown_speed = -m->vector.z;
-      });
-
   ASSERT_TRUE(waitUntil([&] { return kill_time >= 0.0; }, 120.0)) << "no trajectory from the mission";
   ASSERT_TRUE(waitUntil([&] { return ros::Time::now().toSec() >= kill_time; }, 60.0));
   RecordProperty("kill_time", std::to_string(kill_time));
@@ -129,24 +136,24 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   if (kill_at == "fastest_descent") EXPECT_LT(descent, -1.0) << "the kill falls where the plan descends fast [m/s]";
   const int pid = nodePid("/quad/base_station");
   ASSERT_GT(pid, 0) << "no pid for /quad/base_station";
-  {
-    std::lock_guard<std::mutex> lock(w.mutex);
-    w.killed_at = ros::Time::now().toSec();
-  }
+  const double killed_at = ros::Time::now().toSec();
   ASSERT_EQ(kill(pid, SIGKILL), 0);
-
-  ASSERT_TRUE(waitUntil([&] {
-    std::lock_guard<std::mutex> lock(w.mutex);
-    return w.touchdown_speed >= 0.0;
-  }, 90.0)) << "no touchdown after the kill";
-  std::lock_guard<std::mutex> lock(w.mutex);
-  ASSERT_GT(w.failsafe_since, 0.0) << "the onboard loop never entered its failsafe";
-  EXPECT_LT(w.failsafe_since - w.killed_at, 0.3) << "failsafe entered [s after the kill]";
+  // The mission records until its grasp's measurement (the launch gives it a settle time past the
+  // touchdown), then closes the bag and exits.
+  ASSERT_TRUE(waitUntil([] { return nodePid("/mission") < 0; }, 150.0)) << "the mission did not end";
+  std::string bag;
+  ASSERT_TRUE(pnh.getParam("bag", bag)) << "~bag: the mission's bag";
+  const Landing w = landingFromBag(bag, killed_at);
+  ASSERT_GT(w.failsafe_since, 0.0) << "the onboard loop never entered its failsafe (bag " << bag << ")";
+  ASSERT_GE(w.touchdown_speed, 0.0) << "no touchdown after the kill in the bag " << bag;
+  EXPECT_LT(w.failsafe_since - killed_at, 0.3) << "failsafe entered [s after the kill]";
   EXPECT_LE(w.touchdown_speed, 0.5) << "touchdown speed [m/s]";
+  EXPECT_GT(w.odom_samples, 100u) << "ground truth between the failsafe and the touchdown (200 Hz)";
   EXPECT_LT(w.worst_speed_error, 0.5) << "|v_z - (-0.3)| from 1 s after entering the failsafe [m/s]";
   EXPECT_LT(w.worst_tilt, 0.3) << "tilt from 0.5 s after entering the failsafe [rad]";
-  EXPECT_GT(w.last_odom, w.killed_at + 1.0) << "the simulator kept running after the base station died";
+  EXPECT_GT(w.last_odom, w.touchdown_at) << "the simulator kept running after the base station died";
   RecordProperty("touchdown_speed", std::to_string(w.touchdown_speed));
+  RecordProperty("touchdown_after_kill", std::to_string(w.touchdown_at - killed_at));
 }
 
 }  // namespace
