@@ -17,6 +17,7 @@ std::string MissionParams::validate() const {
   if (!(first_plan_at >= 0.0)) return "first_plan_at must be >= 0 s";
   if (!(settle_time >= 0.0)) return "settle_time must be >= 0 s";
   if (!(payload_mass >= 0.0)) return "payload_mass must be >= 0 kg";
+  if (plan_evaluations < 0) return "plan_evaluations must be >= 0 (0: the server's wall-clock budget)";
   return "";
 }
 

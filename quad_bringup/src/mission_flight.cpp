@@ -20,6 +20,7 @@ std::string format(const char* fmt, double a, double b, double c) {
 bool MissionFlight::fly(GraspOutcome* outcome) {
   const qgp::ScenarioGrasp& grasp = mission_.current();
   qgp::PlanRequest request = mission_.request();
+  if (params_.mission.plan_evaluations > 0) request.max_evaluations = params_.mission.plan_evaluations;
   const bool free = request.meeting == qgp::Meeting::kFree && !grasp.place;
   // A maneuver start in sim time: plan plan_ahead before it.
   if (grasp.start_time > 0.0) {

@@ -98,10 +98,10 @@ bool loadMissionNodeParams(const quad_grasp_planner::ParamSource& nh, const quad
   qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "plan_ahead", "first_plan_at", "settle_time", "wait_timeout", "controller_ns",
                              "payload_mass", "replan", "replan_rate", "commit_time", "splice_lead", "replan_mode",
                              "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift", "max_velocity_std",
-                             "replan_evaluations"},
+                             "replan_evaluations", "plan_evaluations"},
                        "mission");
   std::string replan_mode = qgp::toString(p.replan.mode);
-  long replan_evaluations = p.replan.replan_evaluations;
+  long replan_evaluations = p.replan.replan_evaluations, plan_evaluations = p.mission.plan_evaluations;
   if ((pnh.hasParam("replan") && !pnh.getParam("replan", p.replan.enabled)) ||
       !readString(pnh, "replan_mode", &replan_mode, why) || !qgp::parsePlanMode(replan_mode, &p.replan.mode) ||
       !qgp::readNumbers(pnh,
@@ -116,11 +116,15 @@ bool loadMissionNodeParams(const quad_grasp_planner::ParamSource& nh, const quad
                          {"max_velocity_std", &p.replan.max_velocity_std},
                          {"replan_sigmas", &p.replan.replan_sigmas}},
                         why) ||
-      !qgp::readIntegers(pnh, {{"replan_evaluations", &replan_evaluations, -1, 100000000}}, why)) {
+      !qgp::readIntegers(pnh,
+                         {{"replan_evaluations", &replan_evaluations, -1, 100000000},
+                          {"plan_evaluations", &plan_evaluations, 0, 100000000}},
+                         why)) {
     if (why->empty()) *why = pnh.resolveName("replan") + " must be a boolean, " + pnh.resolveName("replan_mode") + " fixed or local";
     return false;
   }
   p.replan.replan_evaluations = static_cast<int>(replan_evaluations);
+  p.mission.plan_evaluations = static_cast<int>(plan_evaluations);
   if (!readString(pnh, "scenario_file", &p.scenario_file, why) || !readString(pnh, "bag", &p.bag, why) ||
       !readString(pnh, "controller_ns", &p.controller_ns, why) ||
       !qgp::readNumbers(pnh,

@@ -379,20 +379,29 @@ PlanResult GraspPlanner::planFreeGlobal(const PlanRequest& req, Clock::time_poin
   // target's position now and then where it will be at that plan's t_g, give a closure near the free
   // optimum, which a local free search refines (of the same quality as a free global search after it in
   // every case measured, in half the time). Without a fixed-meeting plan the free search explores alone.
+  // With a budget in evaluations (lockstep, in process: plans that must not depend on the machine's load)
+  // the seeding searches share it, a quarter each, under the whole wall budget as a backstop; a quarter of
+  // the wall budget each would bind first on a loaded machine (each takes 0.1-0.25 s here).
+  const bool counted = options_.max_evaluations > 0;
   PlannerOptions quarter = options_;
-  quarter.time_budget = options_.time_budget / 4;
+  quarter.time_budget = counted ? options_.time_budget : options_.time_budget / 4;
+  if (counted) quarter.max_evaluations = std::max(1, options_.max_evaluations / 4);
   const GraspPlanner seeding(limits_, quarter);
+  int seeding_evaluations = 0;
   PlanRequest fixed = req;
   fixed.meeting = Meeting::kFixed;
   PlanRequest seeded = req;
   const PlanResult now = seeding.search(fixed, Clock::now());
+  seeding_evaluations += now.evaluations;
   if (now.success) {
     fixed.target_position = req.target_position + req.target_velocity * now.graspTime();
     const PlanResult then = seeding.search(fixed, Clock::now());
+    seeding_evaluations += then.evaluations;
     seeded.guess = then.success ? then.closure : now.closure;
   }
   PlannerOptions rest = options_;
   rest.time_budget = std::max(0.0, options_.time_budget - elapsed(start));
+  if (counted) rest.max_evaluations = std::max(quarter.max_evaluations, options_.max_evaluations - seeding_evaluations);
   if (now.success) seeded.mode = PlanMode::kLocal;  // else: the free search explores on its own
   PlanResult result = GraspPlanner(limits_, rest).search(seeded, Clock::now());
   result.planning_time = elapsed(start);

@@ -25,6 +25,10 @@ struct MissionParams {
                               // the mission is ready before: the plan, and so the flight, starts at the same instant in every run)
   double settle_time = 2.0;   // measured this long after the maneuver's end [s]
   double payload_mass = 0.0;  // what a pick departs with and a place arrives with [kg]
+  int plan_evaluations = 10000;  // > 0: each grasp's first plan is budgeted in compound evaluations (the mission
+                                 // uses it where sim time stands still while it plans: lockstep, in process;
+                                 // a free global plan takes about 2 200 here), so that the machine's load
+                                 // cannot change it; the server's wall budget stays as a backstop
   std::string validate() const;
 };
 

@@ -35,9 +35,10 @@ int main(int argc, char** argv) {
   quad_bringup::Mission mission(grasps, vehicle, config.mission);
   // Lockstep: hold the simulator at its first step until this node is ready (the simulator waits for
   // its first report), so that the mission's instants are the same in every run. The simulator waits
-  // while the mission plans, so a re-plan's budget is counted in evaluations: the same plans every run.
+  // while the mission plans, so a plan's and a re-plan's budgets are counted in evaluations: the same plans
+  // every run, however busy the machine.
   qgp::LockstepClient lockstep(nh);
-  if (!lockstep.enabled()) config.replan.replan_evaluations = 0;
+  if (!lockstep.enabled()) config.replan.replan_evaluations = config.mission.plan_evaluations = 0;
   quad_bringup::Replanner replanner(config.replan);
   lockstep.setNext(1e-3);
   lockstep.report();
