@@ -76,7 +76,9 @@ void InProcessPipeline::step() {
     const geometry_msgs::PoseStamped m = qs::toPoseMsg(s, "world");
     if (!estimator_.update(m.header.stamp.toSec(), qgp::toEigen(m.pose.position)).empty()) continue;
     const nav_msgs::Odometry e = qsc::toOdometryMsg(estimator_.estimate(), "world", "target_estimate");
-    replanner_.estimateReceived(observationFromMsg(e));
+    const TargetObservation seen = observationFromMsg(e);
+    station_.targetEstimateReceived(seen.stamp, seen.position, seen.velocity);
+    replanner_.estimateReceived(seen);
   }
   if (tick.odometry) {
     const qs::SimState& s = world.quad().state();
@@ -193,7 +195,7 @@ void InProcessPipeline::send(double start, bool, size_t) {
   std::string problem = qsc::fromMsg(traj, &candidate);
   if (problem.empty()) {
     problem = station_.trajectoryReceived(instant_, traj.header.stamp.toSec(), candidate, traj.grasp_time,
-                                          traj.grasp_duration);
+                                          traj.grasp_duration, qsc::plannedTarget(traj));
   }
   if (!problem.empty()) warn("base_station: refusing trajectory: " + problem);
 }

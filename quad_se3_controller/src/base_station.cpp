@@ -24,6 +24,9 @@ std::string BaseStationParams::validate() const {
   if (!(snap_smoothing >= 0.0)) return "snap_smoothing must be >= 0 s";
   if (!(max_splice_position_jump >= 0.0)) return "max_splice_position_jump must be >= 0 m";
   if (!(max_splice_velocity_jump >= 0.0)) return "max_splice_velocity_jump must be >= 0 m/s";
+  if (!(target_feedback_lead >= 0.0)) return "target_feedback_lead must be >= 0 s (0: off)";
+  if (!(max_target_correction >= 0.0)) return "max_target_correction must be >= 0 m";
+  if (!(target_estimate_timeout > 0.0)) return "target_estimate_timeout must be > 0 s";
   return "";
 }
 
@@ -32,6 +35,20 @@ double closureGainScale(double t, double grasp_time, double grasp_duration, doub
   const double s = soft_lead > 0.0 ? std::clamp((t - grasp_time + soft_lead) / soft_lead, 0.0, 1.0)
                                    : (t >= grasp_time ? 1.0 : 0.0);
   return 1.0 + (scale - 1.0) * s * s * (3.0 - 2.0 * s);
+}
+
+double targetFeedbackWeight(double t, double tg, double tgd, double lead, double d[3]) {
+  d[0] = d[1] = d[2] = 0.0;
+  if (!(lead > 0.0) || t <= tg - lead || t >= tg + tgd + lead) return 0.0;
+  if (t >= tg && t <= tg + tgd) return 1.0;
+  // Quintic smoothstep s(x) = 10x^3 - 15x^4 + 6x^5 on the rise, mirrored on the fall.
+  const bool rise = t < tg;
+  const double x = rise ? (t - (tg - lead)) / lead : 1.0 - (t - (tg + tgd)) / lead;
+  const double sign = rise ? 1.0 : -1.0;
+  d[0] = sign * 30.0 * x * x * (1.0 - x) * (1.0 - x) / lead;
+  d[1] = (60.0 * x - 180.0 * x * x + 120.0 * x * x * x) / (lead * lead);
+  d[2] = sign * (60.0 - 360.0 * x + 360.0 * x * x) / (lead * lead * lead);
+  return x * x * x * (10.0 - 15.0 * x + 6.0 * x * x);
 }
 
 BaseStation::BaseStation(const VehicleParams& vehicle, const ControllerGains& gains, const BaseStationParams& params)
@@ -68,11 +85,12 @@ bool BaseStation::gripperStateReceived(bool holding) {
 }
 
 std::string BaseStation::trajectoryReceived(double now, double start, const ReferenceTrajectory& trajectory,
-                                            double grasp_time, double grasp_duration) {
+                                            double grasp_time, double grasp_duration,
+                                            const std::optional<PlannedTarget>& target) {
   if (trajectory.empty()) return "it has no points";
   if (!estimator_.initialised()) return "no motion-capture pose yet";
   promoteSplice(now);
-  Plan plan{trajectory, start > 0.0 ? start : now, grasp_time, grasp_duration};
+  Plan plan{trajectory, start > 0.0 ? start : now, grasp_time, grasp_duration, target};
   const bool splice = !trajectory_.empty() && start > 0.0 && plan.start >= trajectory_start_ &&
                       plan.start <= trajectory_start_ + trajectory_.duration();
   if (splice) {
@@ -115,12 +133,84 @@ void BaseStation::track(const Plan& plan) {
   grasp_time_ = plan.grasp_time;
   grasp_duration_ = plan.grasp_duration;
   grasp_pending_ = plan.grasp_duration > 0.0;
+  planned_target_ = plan.target;
+}
+
+bool BaseStation::targetEstimateReceived(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
+  if (!std::isfinite(stamp) || !position.allFinite() || !velocity.allFinite()) return false;
+  target_estimate_.stamp = stamp;
+  target_estimate_.position = position;
+  target_estimate_.velocity = velocity;
+  return true;
+}
+
+void BaseStation::correctForTarget(double t, qgp::FlatOutput* ref) {
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();  // this tick's correction of the position reference
+  const double tg = trajectory_start_ + grasp_time_;
+  double d[3] = {0.0, 0.0, 0.0};
+  const double w = planned_target_ && grasp_duration_ > 0.0
+                       ? targetFeedbackWeight(t, tg, grasp_duration_, params_.target_feedback_lead, d)
+                       : 0.0;
+  if (w == 0.0 && d[0] == 0.0 && t <= tg) {
+    correction_.setZero();
+    correction_rate_.setZero();
+  } else if (planned_target_ && grasp_duration_ > 0.0) {
+    // Until the closure ends, and while the target is free (not in a place, not once held) and seen: the
+    // predicted miss; otherwise the last one, held.
+    const bool fresh = target_estimate_.stamp >= 0.0 && t - target_estimate_.stamp <= params_.target_estimate_timeout;
+    if (t <= tg + grasp_duration_ && !holding_ && fresh) {
+      const PlannedTarget& p = *planned_target_;
+      correction_ = target_estimate_.position + target_estimate_.velocity * (t - target_estimate_.stamp) -
+                    (p.position_at_grasp + p.velocity * (t - tg));
+      correction_rate_ = target_estimate_.velocity - p.velocity;
+      const double norm = correction_.norm();
+      if (norm > params_.max_target_correction) {
+        const double scale = params_.max_target_correction / norm;
+        correction_ *= scale;
+        correction_rate_ *= scale;
+      }
+    } else if (t > tg + grasp_duration_) {
+      correction_rate_.setZero();
+    }
+    // r + w c: its derivatives by the product rule (c'' = 0).
+    shift = w * correction_;
+    ref->position += shift;
+    ref->velocity += w * correction_rate_ + d[0] * correction_;
+    ref->acceleration += 2.0 * d[0] * correction_rate_ + d[1] * correction_;
+    ref->jerk += 3.0 * d[1] * correction_rate_ + d[2] * correction_;
+  }
+  // A splice replaces the plan, and with it the target path the correction is measured from (the new
+  // plan was made from the estimate, so its miss is about nought): the correction the old plan had
+  // reached is carried over and taken back as the new one's weight rises, reaching none at t_g, so
+  // the reference has no step. The new plan's body path already heads for the new meeting point.
+  if (residual_pending_) {
+    residual_pending_ = false;
+    residual_ = last_shift_ - shift;
+    residual_weight_ = w;
+    residual_active_ = residual_.norm() > 0.0 && w < 1.0 - 1e-6 && t < tg;
+  }
+  if (residual_active_) {
+    if (t >= tg) {
+      residual_active_ = false;
+    } else {
+      const double k = 1.0 / (1.0 - residual_weight_);  // (1 - w(t)) k: 1 at the splice, 0 at t_g
+      const Eigen::Vector3d r = residual_ * (1.0 - w) * k;
+      ref->position += r;
+      ref->velocity -= residual_ * d[0] * k;
+      ref->acceleration -= residual_ * d[1] * k;
+      ref->jerk -= residual_ * d[2] * k;
+      shift += r;
+    }
+  }
+  applied_correction_ = shift;
+  last_shift_ = shift;
 }
 
 void BaseStation::promoteSplice(double now) {
   while (!pending_.empty() && now + params_.reference_lead >= pending_.front().start - 1e-9) {
-    previous_ = Plan{trajectory_, trajectory_start_, grasp_time_, grasp_duration_};
+    previous_ = Plan{trajectory_, trajectory_start_, grasp_time_, grasp_duration_, planned_target_};
     track(pending_.front());
+    residual_pending_ = true;  // the target feedback carries its correction over (correctForTarget)
     pending_.pop_front();
   }
 }
@@ -190,6 +280,7 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
     t_rel = now - trajectory_start_ + params_.reference_lead;
     // Before its start: its first point, held.
     ref = referenceAt(now + params_.reference_lead, &out.active, &phase);
+    if (out.active) correctForTarget(now + params_.reference_lead, &ref);
   }
   controller_.setPositionGainScale(
       out.active ? closureGainScale(t_rel, grasp_time_, grasp_duration_, params_.closure_soft_lead,

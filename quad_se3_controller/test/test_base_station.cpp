@@ -338,5 +338,84 @@ TEST(OnboardParams, ValidateNamesTheBadParameter) {
   EXPECT_NE(p.validate().find("believed_motor_time_constant"), std::string::npos);
 }
 
+
+// The target feedback's weight: none before the lead, all of it during the closure, none after the
+// lead that follows it; its derivatives are those of the weight (central differences).
+TEST(TargetFeedback, TheWeightRisesAndFallsSmoothlyWithItsDerivatives) {
+  const double tg = 3.0, tgd = 0.1, lead = 1.5;
+  double d[3];
+  EXPECT_EQ(targetFeedbackWeight(tg - lead - 0.01, tg, tgd, lead, d), 0.0);
+  EXPECT_EQ(targetFeedbackWeight(tg + 0.05, tg, tgd, lead, d), 1.0);
+  EXPECT_EQ(targetFeedbackWeight(tg + tgd + lead + 0.01, tg, tgd, lead, d), 0.0);
+  EXPECT_EQ(targetFeedbackWeight(tg, tg, tgd, 0.0, d), 0.0) << "lead 0: off";
+  const double h = 1e-4;
+  for (const double t : {2.0, 2.6, 2.99, 3.3, 4.0}) {
+    SCOPED_TRACE(t);
+    double dm[3], dp[3];
+    const double wm = targetFeedbackWeight(t - h, tg, tgd, lead, dm), wp = targetFeedbackWeight(t + h, tg, tgd, lead, dp);
+    targetFeedbackWeight(t, tg, tgd, lead, d);
+    EXPECT_NEAR(d[0], (wp - wm) / (2 * h), 1e-5);
+    EXPECT_NEAR(d[1], (dp[0] - dm[0]) / (2 * h), 1e-4);
+    EXPECT_NEAR(d[2], (dp[1] - dm[1]) / (2 * h), 1e-3);
+  }
+}
+
+// A vehicle flying the line with a grasp at t = 2 s (trajectory time), the plan's target 3 cm from where
+// the estimate sees it: the reference is the plan alone before the lead, the plan plus the predicted miss
+// during the closure, and a splice of the same line inside the lead window changes the reference by no
+// more than a tick's worth of its motion.
+TEST(TargetFeedback, TheClosureReferenceIsShiftedByThePredictedMissAndASpliceKeepsItContinuous) {
+  const VehicleParams v;
+  BaseStationParams p = params();
+  p.target_feedback_lead = 1.0;
+  p.max_target_correction = 0.05;
+  BaseStation station(v, ControllerGains(), p);
+  const Eigen::Vector3d start(0, 0, 1);
+  ASSERT_TRUE(station.mocapReceived(1.0, 1.0, start, kLevel));
+  PlannedTarget target;
+  target.position_at_grasp = start + Eigen::Vector3d(2.0, 0, -0.7);  // the line's point at t = 2 s, 0.7 m below
+  target.velocity = Eigen::Vector3d(1, 0, 0);
+  ASSERT_EQ(station.trajectoryReceived(1.0, 1.0, line(start, 4.0), 2.0, 0.1, target), "");
+  const Eigen::Vector3d miss(0, 0.03, 0);
+  const auto reference = [&](double t) {
+    ASSERT_TRUE(station.mocapReceived(t, t, start + Eigen::Vector3d(t - 1.0, 0, 0), kLevel));
+    // The estimate: the target 3 cm off the plan's path, moving as planned.
+    ASSERT_TRUE(station.targetEstimateReceived(t, target.position_at_grasp + miss + target.velocity * (t - 3.0), target.velocity));
+  };
+  double last_y = 0.0;
+  for (int k = 0; k <= 250; ++k) {
+    const double t = 1.0 + 0.01 * k;
+    reference(t);
+    if (k == 160) {
+      // A splice at t = 2.7 s (inside the lead window), the same line from there with its target 1 cm closer.
+      PlannedTarget closer = target;
+      closer.position_at_grasp += Eigen::Vector3d(0, 0.02, 0);
+      ReferenceTrajectory rest;
+      std::vector<ReferenceSample> samples;
+      for (int i = 0; i * 0.01 <= 2.0; ++i) {
+        ReferenceSample s;
+        s.time = 0.01 * i;
+        s.flat.position = start + Eigen::Vector3d(1.7 + s.time, 0, 0);
+        s.flat.velocity = Eigen::Vector3d(1, 0, 0);
+        samples.push_back(s);
+      }
+      ASSERT_EQ(rest.set(samples), "");
+      ASSERT_EQ(station.trajectoryReceived(t, 2.7, rest, 0.3, 0.1, closer), "");
+    }
+    const auto out = station.update(t);
+    ASSERT_TRUE(out);
+    const double y = out->reference.flat.position.y();
+    EXPECT_LT(std::abs(y - last_y), 2e-3) << "t = " << t << ": the reference steps";
+    last_y = y;
+    if (t < 2.0 - 1e-9) {
+      EXPECT_NEAR(y, 0.0, 1e-12) << "before the lead: the plan alone (t = " << t << ")";
+    }
+    if (t > 3.02 && t < 3.09) {
+      // During the closure: the new plan's miss (1 cm), the splice's carried-over part gone at t_g.
+      EXPECT_NEAR(y, 0.01, 1e-3) << "t = " << t;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace quad_se3_controller

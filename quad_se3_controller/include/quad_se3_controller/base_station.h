@@ -32,6 +32,13 @@ struct BaseStationParams {
   double snap_smoothing = 0.0;         // reference snap as central differences of jerk over +-h [s]
   double max_splice_position_jump = 0.001;  // a re-plan must start this close to the tracked reference [m]
   double max_splice_velocity_jump = 0.01;   // and its velocity this close [m/s]
+  // Closing the loop on the target for the grasp: over this lead before t_g the reference is shifted by
+  // the difference between where the target estimate predicts the target and where the plan put it, in
+  // full during the closure and back to none over the same time after it [s]; 0: off (the plan alone).
+  // Keep it below the mission's commit_time, so that no splice falls within it.
+  double target_feedback_lead = 0.0;
+  double max_target_correction = 0.05;      // that shift, at most [m]
+  double target_estimate_timeout = 0.2;     // an estimate older than this is not used (the shift is held) [s]
 
   // Empty when usable, else which parameter and what it must be.
   std::string validate() const;
@@ -43,6 +50,18 @@ struct BaseStationParams {
 double closureGainScale(double t, double grasp_time, double grasp_duration, double soft_lead, double scale);
 
 enum class GripperAction { kClose, kOpen };
+
+// Where a plan put the target: at its grasp instant, moving at `velocity` (the plan translates the
+// closure with the target's velocity, so this line is the plan's whole target path).
+struct PlannedTarget {
+  Eigen::Vector3d position_at_grasp = Eigen::Vector3d::Zero();  // [m]
+  Eigen::Vector3d velocity = Eigen::Vector3d::Zero();           // [m/s]
+};
+
+// The weight of the target feedback at absolute time t for a grasp at tg lasting tgd with lead L: a
+// quintic rise over [tg - L, tg], 1 during the closure, a quintic fall over [tgd end, + L]; with its
+// first three time derivatives in d[0..2]. 0 (and zero derivatives) for L <= 0.
+double targetFeedbackWeight(double t, double tg, double tgd, double lead, double d[3]);
 
 struct BaseStationOutput {
   AttitudeCommand command;
@@ -75,8 +94,13 @@ class BaseStation {
   // one, or a splice still waiting for its instant (splices chain; a waiting one that starts later is
   // superseded). It takes over when the reference reaches `start`, so the command has no step, and the
   // gripper is re-armed for its grasp.
+  // `target`: where the plan put the target (for the target feedback; none: the plan alone).
   std::string trajectoryReceived(double now, double start, const ReferenceTrajectory& trajectory, double grasp_time,
-                                 double grasp_duration);
+                                 double grasp_duration, const std::optional<PlannedTarget>& target = std::nullopt);
+  // The latest target estimate (the target tracker's), captured at `stamp` [s]; false when non-finite.
+  bool targetEstimateReceived(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity);
+  // The shift the target feedback applied to the last reference [m].
+  const Eigen::Vector3d& targetCorrection() const { return applied_correction_; }
   // The start of the trajectory tracked, or of an accepted splice still waiting for its instant [s].
   double trajectoryStart() const { return pending_.empty() ? trajectory_start_ : pending_.back().start; }
   bool splicePending() const { return !pending_.empty(); }
@@ -111,7 +135,10 @@ class BaseStation {
   struct Plan {
     ReferenceTrajectory trajectory;
     double start = 0.0, grasp_time = 0.0, grasp_duration = 0.0;
+    std::optional<PlannedTarget> target;
   };
+  // The target feedback's shift of the reference at absolute time t (added to ref's derivatives too).
+  void correctForTarget(double t, quad_grasp_planner::FlatOutput* ref);
   // An accepted splice takes over once the reference instant (now + reference_lead) reaches its start.
   void promoteSplice(double now);
   void track(const Plan& plan);
@@ -124,6 +151,16 @@ class BaseStation {
 
   ReferenceTrajectory trajectory_;
   double trajectory_start_ = 0.0, grasp_time_ = 0.0, grasp_duration_ = 0.0;
+  std::optional<PlannedTarget> planned_target_;
+  struct {
+    double stamp = -1.0;
+    Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();
+  } target_estimate_;
+  Eigen::Vector3d correction_ = Eigen::Vector3d::Zero(), correction_rate_ = Eigen::Vector3d::Zero();  // held shift
+  Eigen::Vector3d applied_correction_ = Eigen::Vector3d::Zero(), last_shift_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d residual_ = Eigen::Vector3d::Zero();  // the correction a splice carried over [m]
+  double residual_weight_ = 0.0;                         // the new plan's feedback weight at the splice
+  bool residual_pending_ = false, residual_active_ = false;
   std::deque<Plan> pending_;     // splices waiting for their instants, in order (each starts on the one before)
   std::optional<Plan> previous_;  // the plan the last splice replaced (for the smoothing across it)
   long splices_ = 0;

@@ -10,6 +10,7 @@
 #include "quad_grasp_planner/model_ros_conversions.h"
 
 #include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -50,6 +51,10 @@ class OnboardInbox {
   long last_sequence_ = -1, commands_ = 0, lost_ = 0;
   double latest_imu_ = 0.0;
 };
+
+// Where a plan put the target (its points' target positions): at the grasp instant, and its velocity.
+// None for a trajectory without a closure or with fewer than two points.
+std::optional<PlannedTarget> plannedTarget(const quad_grasp_msgs::GraspTrajectory& msg);
 
 // The trajectory's points as reference samples; "" or what is wrong with them.
 std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajectory* trajectory);

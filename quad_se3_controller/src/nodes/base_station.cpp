@@ -1,6 +1,7 @@
 // base_station: motion capture -> AttitudeCommand at ~rate (thesis ch. 9), a thin adapter of BaseStation
 // (base_station.h: what the vehicle does). Subscribes `mocap/pose`, `gripper/state`, `trajectory` (tracked
-// from header.stamp, 0: on receipt; within the tracked one: a splice); publishes `attitude_cmd`,
+// from header.stamp, 0: on receipt; within the tracked one: a splice), `/target/estimate` (the target
+// feedback during the grasp); publishes `attitude_cmd`,
 // `reference` (TrackingReference) and `gripper/command` (re-armed by a splice).
 #include <geometry_msgs/PoseStamped.h>
 #include <quad_grasp_msgs/GraspTrajectory.h>
@@ -63,6 +64,17 @@ int main(int argc, char** argv) {
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
 
+  // The target tracker's estimate: the target feedback during the grasp (~target_feedback_lead).
+  ros::Subscriber estimate_sub = nh.subscribe<nav_msgs::Odometry>(
+      "/target/estimate", 20,
+      [&](const nav_msgs::Odometry::ConstPtr& m) {
+        const auto& v = m->twist.twist.linear;
+        station.targetEstimateReceived(m->header.stamp.toSec(), qgp::toEigen(m->pose.pose.position), Eigen::Vector3d(v.x, v.y, v.z));
+        lockstep.consumed("target/estimate", m->header.stamp.toSec());
+        lockstep.report();
+      },
+      ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
+
   // The gripper command goes out at the grasp instant (sim time), not at the next control tick.
   const auto gripperAction = [&](double t) {
     const auto action = station.takeGripperAction(t);
@@ -81,7 +93,8 @@ int main(int argc, char** argv) {
     qsc::ReferenceTrajectory candidate;
     std::string problem = qsc::fromMsg(m, &candidate);
     if (problem.empty()) {
-      problem = station.trajectoryReceived(now, m.header.stamp.toSec(), candidate, m.grasp_time, m.grasp_duration);
+      problem = station.trajectoryReceived(now, m.header.stamp.toSec(), candidate, m.grasp_time, m.grasp_duration,
+                                           qsc::plannedTarget(m));
     }
     if (!problem.empty()) {
       ROS_ERROR("base_station: refusing trajectory: %s", problem.c_str());
@@ -122,6 +135,7 @@ int main(int argc, char** argv) {
     lockstep.consumes("quad/mocap", [&] { return mocap_sub.getNumPublishers() > 0; });
     lockstep.consumes("quad/gripper/state", [&] { return gripper_sub.getNumPublishers() > 0; });
     lockstep.consumes("quad/trajectory", [&] { return traj_sub.getNumPublishers() > 0; });
+    lockstep.consumes("target/estimate", [&] { return estimate_sub.getNumPublishers() > 0; });
     lockstep.produces("quad/attitude_cmd");
     lockstep.produces("quad/gripper/command");
     lockstep.onClock([&](double now) {

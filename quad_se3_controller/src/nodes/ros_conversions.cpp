@@ -104,6 +104,22 @@ AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& m, Eigen::Quater
   return c;
 }
 
+std::optional<PlannedTarget> plannedTarget(const quad_grasp_msgs::GraspTrajectory& msg) {
+  if (!(msg.grasp_duration > 0.0) || msg.points.size() < 2) return std::nullopt;
+  // The point at (or just after) the grasp instant, and the velocity over its sample interval.
+  size_t k = 1;
+  while (k + 1 < msg.points.size() && msg.points[k].time_from_start.toSec() < msg.grasp_time) ++k;
+  const auto& a = msg.points[k - 1];
+  const auto& b = msg.points[k];
+  const double dt = b.time_from_start.toSec() - a.time_from_start.toSec();
+  if (!(dt > 0.0)) return std::nullopt;
+  PlannedTarget t;
+  t.velocity = (quad_grasp_planner::toEigen(b.target_position) - quad_grasp_planner::toEigen(a.target_position)) / dt;
+  t.position_at_grasp = quad_grasp_planner::toEigen(b.target_position) + t.velocity * (msg.grasp_time - b.time_from_start.toSec());
+  if (!t.position_at_grasp.allFinite() || !t.velocity.allFinite()) return std::nullopt;
+  return t;
+}
+
 std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajectory* trajectory) {
   std::vector<ReferenceSample> samples;
   samples.reserve(msg.points.size());
@@ -193,7 +209,10 @@ bool loadBaseStationParams(const quad_grasp_planner::ParamSource& pnh, BaseStati
                       {"closure_soft_lead", &p.closure_soft_lead},
                       {"snap_smoothing", &p.snap_smoothing},
                       {"max_splice_position_jump", &p.max_splice_position_jump},
-                      {"max_splice_velocity_jump", &p.max_splice_velocity_jump}},
+                      {"max_splice_velocity_jump", &p.max_splice_velocity_jump},
+                      {"target_feedback_lead", &p.target_feedback_lead},
+                      {"max_target_correction", &p.max_target_correction},
+                      {"target_estimate_timeout", &p.target_estimate_timeout}},
                      why) &&
          accept(p, "base station", params, why);
 }
@@ -251,7 +270,7 @@ std::vector<std::string> warnUnknownControllerKeys(const quad_grasp_planner::Par
       // base station
       "rate", "velocity_filter_alpha", "velocity_filter_beta", "max_start_distance", "mocap_timeout", "reference_lead",
       "believed_payload_mass", "closure_gain_scale", "closure_soft_lead", "snap_smoothing", "max_splice_position_jump",
-      "max_splice_velocity_jump",
+      "max_splice_velocity_jump", "target_feedback_lead", "max_target_correction", "target_estimate_timeout",
       // onboard
       "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "believed_motor_time_constant", "motor_lead_filter",
       "accel_correction_gain", "failsafe_ground_height",
