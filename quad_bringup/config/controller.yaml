@@ -25,7 +25,7 @@ snap_smoothing: 0.02       # the reference's snap and yaw acceleration are centr
                            # the transfers' snap steps at spline knots become ramps (0 = off)
 max_splice_position_jump: 0.001  # a re-plan in flight must start this close to the tracked reference [m]
 max_splice_velocity_jump: 0.01   # and this close in velocity [m/s]; else it is refused and the old plan flown
-target_feedback_lead: 0.0   # the grasp closes the loop on the target estimate: over this lead before t_g the
+target_feedback_lead: 1.5   # the grasp closes the loop on the target estimate: over this lead before t_g the
                             # reference is shifted by the predicted miss (estimate minus the plan's target path),
                             # in full during the closure, back to none over the same time after it [s]; a
                             # splice carries the shift over; 0: the plan alone (campaign: closure p95 17.5 -> 9.3 mm)

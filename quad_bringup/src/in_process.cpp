@@ -102,6 +102,7 @@ void InProcessPipeline::step() {
     instant_ = t;
     if (const std::optional<qsc::BaseStationOutput> out = station_.update(t)) {
       reference_ = true;
+      mission_.referenceShift(t, out->target_correction);
       quad_grasp_msgs::AttitudeCommand cmd = qsc::commandMsg(*out, t);
       link_.send(cmd.sent.isZero() ? t : cmd.sent.toSec(), cmd);
     }

@@ -21,6 +21,16 @@ std::string MissionParams::validate() const {
   return "";
 }
 
+namespace {
+
+// The shift held at time t (each sample holds until the next one; none before the first).
+Eigen::Vector3d shiftAt(const std::vector<TimedPoint>& shifts, double t) {
+  const auto after = std::upper_bound(shifts.begin(), shifts.end(), t, [](double x, const TimedPoint& p) { return x < p.t; });
+  return after == shifts.begin() ? Eigen::Vector3d::Zero() : (after - 1)->value;
+}
+
+}  // namespace
+
 Mission::Mission(std::vector<qgp::ScenarioGrasp> grasps, const qgp::VehicleParams& vehicle, const MissionParams& params)
     : grasps_(std::move(grasps)), vehicle_(vehicle), params_(params), r_g_b_(vehicle.gripperOffsetBody()) {
   for (qgp::ScenarioGrasp& g : grasps_) qgp::setPayload(params.payload_mass, &g);
@@ -65,6 +75,14 @@ void Mission::flownPaths(std::vector<TimedPoint>* body, std::vector<TimedPoint>*
 void Mission::targetTruth(double t, const Eigen::Vector3d& position) {
   std::lock_guard<std::mutex> lock(mutex_);
   target_truth_.push_back({t, position});
+}
+
+void Mission::referenceShift(double t, const Eigen::Vector3d& shift) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  // Samples in time order; a run of zeros is kept as its first sample only.
+  if (!shifts_.empty() && t < shifts_.back().t) return;
+  if (shift.isZero(0.0) && (shifts_.empty() || shifts_.back().value.isZero(0.0))) return;
+  shifts_.push_back({t, shift});
 }
 
 void Mission::planned(double now, FlownPlan plan, double start) {
@@ -114,11 +132,12 @@ GraspOutcome Mission::finish(const ReplanStats* replans) {
     }
     o.meeting_shift = replans->meeting_shift;
   }
-  std::vector<TimedPoint> body, gripper, target;
+  std::vector<TimedPoint> body, gripper, target, shifts;
   flownPaths(&body, &gripper);
   {
     std::lock_guard<std::mutex> lock(mutex_);
     target = target_truth_;
+    shifts = shifts_;
   }
   // A pick is measured against the target's ground truth; a place against where it was to put the target
   // (the held target moves with the gripper), and so is a pick without ground truth in the closure window
@@ -144,7 +163,7 @@ GraspOutcome Mission::finish(const ReplanStats* replans) {
     while (k + 1 < flown_.size() && flown_[k + 1].first <= p.t) ++k;
     const auto& [start, plan] = flown_.empty() ? std::pair<double, FlownPlan>{t0_, plan_} : flown_[k];
     flown.push_back(p.value);
-    reference.push_back(plan.body.at(p.t - start).position);
+    reference.push_back(plan.body.at(p.t - start).position + shiftAt(shifts, p.t));
   }
   o.max_closure_error = maxErrorInWindow(gripper, target, t_g, t_end);
   o.rms_tracking_error = rmsError(flown, reference);

@@ -31,8 +31,10 @@ void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Repl
   });
   bag->record<qgm::GripperState>(nh, "/quad/gripper/state",
                                  [mission](const qgm::GripperState& m) { mission->gripperState(m.holding); });
-  bag->record<qgm::TrackingReference>(nh, "/quad/reference",
-                                      [controller_ready](const qgm::TrackingReference&) { *controller_ready = true; });
+  bag->record<qgm::TrackingReference>(nh, "/quad/reference", [controller_ready, mission](const qgm::TrackingReference& m) {
+    *controller_ready = true;
+    mission->referenceShift(m.header.stamp.toSec(), quad_grasp_planner::toEigen(m.target_correction));
+  });
   bag->record<qgm::RotorCommand>(nh, "/quad/rotor_cmd", [mission](const qgm::RotorCommand& m) {
     mission->rotorCommand(m.header.stamp.toSec(), Eigen::Vector4d(m.forces[0], m.forces[1], m.forces[2], m.forces[3]));
   });

@@ -134,6 +134,8 @@ void BaseStation::track(const Plan& plan) {
   grasp_duration_ = plan.grasp_duration;
   grasp_pending_ = plan.grasp_duration > 0.0;
   planned_target_ = plan.target;
+  // Picks only: a place releases the target it holds (once open, the estimate sees it where it was let go).
+  feedback_on_ = plan.target && plan.grasp_duration > 0.0 && !holding_;
 }
 
 bool BaseStation::targetEstimateReceived(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
@@ -148,13 +150,11 @@ void BaseStation::correctForTarget(double t, qgp::FlatOutput* ref) {
   Eigen::Vector3d shift = Eigen::Vector3d::Zero();  // this tick's correction of the position reference
   const double tg = trajectory_start_ + grasp_time_;
   double d[3] = {0.0, 0.0, 0.0};
-  const double w = planned_target_ && grasp_duration_ > 0.0
-                       ? targetFeedbackWeight(t, tg, grasp_duration_, params_.target_feedback_lead, d)
-                       : 0.0;
+  const double w = feedback_on_ ? targetFeedbackWeight(t, tg, grasp_duration_, params_.target_feedback_lead, d) : 0.0;
   if (w == 0.0 && d[0] == 0.0 && t <= tg) {
     correction_.setZero();
     correction_rate_.setZero();
-  } else if (planned_target_ && grasp_duration_ > 0.0) {
+  } else if (feedback_on_) {
     // Until the closure ends, and while the target is free (not in a place, not once held) and seen: the
     // predicted miss; otherwise the last one, held.
     const bool fresh = target_estimate_.stamp >= 0.0 && t - target_estimate_.stamp <= params_.target_estimate_timeout;
@@ -280,6 +280,7 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
     t_rel = now - trajectory_start_ + params_.reference_lead;
     // Before its start: its first point, held.
     ref = referenceAt(now + params_.reference_lead, &out.active, &phase);
+    applied_correction_.setZero();
     if (out.active) correctForTarget(now + params_.reference_lead, &ref);
   }
   controller_.setPositionGainScale(
@@ -301,6 +302,7 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
   out.reference.time = t_rel;
   out.reference.flat = ref;
   out.reference.phase = static_cast<qgp::Phase>(phase);
+  out.target_correction = applied_correction_;
   return out;
 }
 

@@ -85,6 +85,9 @@ class Mission {
   // The target's ground truth (any thread): closure errors are measured against it when it is there
   // (against the planned target path otherwise: the carrier agrees).
   void targetTruth(double t, const Eigen::Vector3d& position);
+  // The base station's target feedback shifted the reference at time t by `shift` (any thread): the
+  // tracking error is measured against the plan plus that shift, the reference the vehicle was given.
+  void referenceShift(double t, const Eigen::Vector3d& shift);
 
   // The current grasp was planned at `now`: its trajectory starts start_delay later, or at `start` when
   // that is given (> 0: a maneuver start in sim time).
@@ -109,6 +112,7 @@ class Mission {
   double t0_ = 0.0;
   std::vector<std::pair<double, FlownPlan>> flown_;  // (start, plan) of the current grasp: its first plan and splices
   std::vector<TimedPoint> target_truth_;
+  std::vector<TimedPoint> shifts_;  // the target feedback's (only the non-zero ones, and the first zero after)
   mutable std::mutex mutex_;
   std::vector<TimedPoint> body_;
   std::vector<Eigen::Quaterniond> attitude_;

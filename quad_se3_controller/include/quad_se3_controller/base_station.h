@@ -35,7 +35,8 @@ struct BaseStationParams {
   // Closing the loop on the target for the grasp: over this lead before t_g the reference is shifted by
   // the difference between where the target estimate predicts the target and where the plan put it, in
   // full during the closure and back to none over the same time after it [s]; 0: off (the plan alone).
-  // Keep it below the mission's commit_time, so that no splice falls within it.
+  // Picks only (a place releases the target the gripper holds). A splice inside the lead carries the
+  // shift over and takes it back by t_g.
   double target_feedback_lead = 0.0;
   double max_target_correction = 0.05;      // that shift, at most [m]
   double target_estimate_timeout = 0.2;     // an estimate older than this is not used (the shift is held) [s]
@@ -71,6 +72,7 @@ struct BaseStationOutput {
   quad_grasp_planner::TrajectorySample reference;  // time = trajectory time (0 when holding)
   bool active = false;                             // a trajectory is being tracked
   TrackingErrors errors;
+  Eigen::Vector3d target_correction = Eigen::Vector3d::Zero();  // the target feedback's shift, in reference [m]
 };
 
 class BaseStation {
@@ -152,6 +154,7 @@ class BaseStation {
   ReferenceTrajectory trajectory_;
   double trajectory_start_ = 0.0, grasp_time_ = 0.0, grasp_duration_ = 0.0;
   std::optional<PlannedTarget> planned_target_;
+  bool feedback_on_ = false;  // the plan tracked is a pick with a target path
   struct {
     double stamp = -1.0;
     Eigen::Vector3d position = Eigen::Vector3d::Zero(), velocity = Eigen::Vector3d::Zero();

@@ -84,6 +84,7 @@ quad_grasp_msgs::TrackingReference referenceMsg(const BaseStationOutput& out, do
   r.position_error = toVector3Msg(out.errors.position);
   r.velocity_error = toVector3Msg(out.errors.velocity);
   r.attitude_error = toVector3Msg(out.errors.attitude);
+  r.target_correction = toVector3Msg(out.target_correction);
   return r;
 }
 
