@@ -166,17 +166,7 @@ bool InProcessPipeline::waitFor(const std::function<bool()>& condition, const ch
 
 std::string InProcessPipeline::plan(const qgp::PlanRequest& request, FlownPlan* flown) {
   // Through the service's messages, as the mission and the planner node convert them.
-  const quad_grasp_msgs::PlanGrasp::Request msg = toMsg(request);
-  qgp::PlanRequest parsed;
-  qgp::PlanResult result;
-  std::string parse_error;
-  if (!qgp::fromMsg(msg, &parsed, &parse_error)) {
-    result.message = parse_error;
-  } else {
-    result = planner_.plan(parsed);
-  }
-  last_ = quad_grasp_msgs::PlanGrasp::Response();
-  qgp::toMsg(result, &last_);
+  qgp::answerPlanGrasp(planner_, toMsg(request), &last_);
   flown->planning_time = last_.planning_time;
   counts_.planning_wall += last_.planning_time;
   if (!last_.success) return last_.message;

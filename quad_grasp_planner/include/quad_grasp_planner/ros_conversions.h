@@ -32,6 +32,11 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* reques
 // and a zero stamp: start on receipt).
 void toMsg(const PlanResult& plan, quad_grasp_msgs::PlanGrasp::Response* response);
 
+// The plan_grasp service's answer to `req` by `planner` (a request that does not parse is answered with
+// success = false and why); the plan, for the caller's log.
+PlanResult answerPlanGrasp(const GraspPlanner& planner, const quad_grasp_msgs::PlanGrasp::Request& req,
+                           quad_grasp_msgs::PlanGrasp::Response* res);
+
 // The plan_grasp_server's options from its private namespace (~time_budget, ~max_transfer_duration,
 // ~max_grasp_duration, ~rotor_force_margin, ~transfer_extra_points, ~transfer_extra_yaw_points, ~max_tilt,
 // ~min_height, ~island_extra_points; unknown keys are warned about) for `vehicle`. False, with why, for

@@ -33,15 +33,7 @@ int main(int argc, char** argv) {
   ros::ServiceServer server = nh.advertiseService<quad_grasp_msgs::PlanGrasp::Request,
                                                   quad_grasp_msgs::PlanGrasp::Response>(
       "plan_grasp", [&](quad_grasp_msgs::PlanGrasp::Request& req, quad_grasp_msgs::PlanGrasp::Response& res) {
-        qgp::PlanRequest request;
-        std::string parse_error;
-        qgp::PlanResult plan;
-        if (!qgp::fromMsg(req, &request, &parse_error)) {
-          plan.message = parse_error;
-        } else {
-          plan = planner.plan(request);
-        }
-        qgp::toMsg(plan, &res);
+        const qgp::PlanResult plan = qgp::answerPlanGrasp(planner, req, &res);
         const std::string mode = req.mode.empty() ? "global" : req.mode;
         const std::string cls = req.closure_class.empty() ? "auto" : req.closure_class;
         if (plan.success) {

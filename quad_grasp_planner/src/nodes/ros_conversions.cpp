@@ -114,6 +114,21 @@ void toMsg(const PlanResult& plan, quad_grasp_msgs::PlanGrasp::Response* res) {
   res->grasp_end = toFlatStateMsg(plan.grasp_end);
 }
 
+PlanResult answerPlanGrasp(const GraspPlanner& planner, const quad_grasp_msgs::PlanGrasp::Request& req,
+                           quad_grasp_msgs::PlanGrasp::Response* res) {
+  PlanRequest request;
+  std::string parse_error;
+  PlanResult plan;
+  if (!fromMsg(req, &request, &parse_error)) {
+    plan.message = parse_error;
+  } else {
+    plan = planner.plan(request);
+  }
+  *res = quad_grasp_msgs::PlanGrasp::Response();
+  toMsg(plan, res);
+  return plan;
+}
+
 bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, PlannerOptions* out, std::string* why) {
   PlannerOptions options = *out;
   // Leave part of every rotor's range to the controller: a time-optimal plan rides the limits, and a
