@@ -9,7 +9,7 @@
   <arg name="seed" default="0"/>
   <arg name="real_time_factor" default="1.0"/>
   <arg name="lockstep" default="false" doc="every node that closes the loop holds the simulator: runs as fast as the machine allows, and a seed repeats (README, Lockstep)"/>
-  <arg name="planning_time_budget" default="1.0"/>
+  <arg name="planning_time_budget" default="$(eval 10.0 if arg('lockstep') else 1.0)" doc="planner wall-clock budget per request [s]; in lockstep 10 s, a backstop only: plans are budgeted in evaluations there, and the simulator waits while the mission plans"/>
   <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner"/>
   <arg name="transfer_extra_yaw_points" default="0" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
   <arg name="link_drop_probability" default="0.01"/>

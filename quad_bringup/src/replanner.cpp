@@ -102,7 +102,7 @@ std::optional<qgp::PlanRequest> Replanner::due(double now, double* splice) {
   r.depart_duration_guess = plan_.duration - plan_.grasp_time - plan_.grasp_duration;
   r.mode = params_.mode;
   if (params_.replan_evaluations > 0) {
-    r.max_evaluations = params_.replan_evaluations;  // the server's wall budget (1 s) stays as a backstop
+    r.max_evaluations = params_.replan_evaluations;  // the server's wall budget stays as a backstop (10 s in lockstep)
   } else {
     r.time_budget = params_.replan_budget;
   }
