@@ -2,6 +2,7 @@
 // scenarios): both runs fly through the whole pipeline in lockstep and hold the target, the CSV has one
 // row per grasp with its figures, and the histogram is written. The same campaign --in-process (the
 // cores in one process, no master) flies the same flights: the same outcome and figures, grasp by grasp.
+// A pick-and-place sequence whose pick meets the turning target is re-planned in flight and then placed.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -76,6 +77,35 @@ TEST(Campaign, TwoSeedsOfTheDefaultScenarioThroughThePipelineAndInProcessFlyTheS
     EXPECT_NEAR(std::stod(in_process[i][8]), std::stod(ros[i][8]), 1e-3) << "time at a rotor limit [s]";
     EXPECT_NEAR(std::stod(in_process[i][9]), std::stod(ros[i][9]), 1e-3) << "maneuver time [s]";
   }
+}
+
+// The sequence of issue #14 ("pick-and-place sequences re-plan each leg the same way"), in process: the
+// pick of the turning target is re-planned in flight and holds it, the place (a fixed point) releases it.
+TEST(Campaign, APickAndPlaceOfTheTurningTargetIsReplannedInFlightThenPlaced) {
+  const std::string dir = campaignDir("test_campaign_pick_and_place");
+  const std::string report = dir + ".txt";
+  const std::string command = "rosrun quad_bringup campaign --scenario moving_target_pick_and_place --seeds 1 --in-process --out " +
+                              dir + " > " + report + " 2>&1";
+  EXPECT_EQ(std::system(command.c_str()), 0) << readFile(report);
+  std::istringstream csv(readFile(dir + "/campaign.csv"));
+  std::vector<std::vector<std::string>> rows;
+  for (std::string line; std::getline(csv, line);) {
+    std::vector<std::string> cells;
+    std::istringstream row(line);
+    for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+    rows.push_back(cells);
+  }
+  ASSERT_EQ(rows.size(), 3u) << "a header, the pick and the place\n" << readFile(report);
+  ASSERT_GE(rows[1].size(), 11u);
+  ASSERT_GE(rows[2].size(), 11u);
+  EXPECT_EQ(rows[1][3], "False") << "grasp 1 is the pick";
+  EXPECT_EQ(rows[1][4], "True") << "the pick holds the target";
+  EXPECT_GE(std::stoi(rows[1][10]), 1) << "the pick is re-planned in flight";
+  EXPECT_GT(std::stod(rows[1][5]), 0.0);
+  EXPECT_LT(std::stod(rows[1][5]), 0.015) << "pick closure error [m]";
+  EXPECT_EQ(rows[2][3], "True") << "grasp 2 is the place";
+  EXPECT_EQ(rows[2][4], "True") << "the place releases it";
+  EXPECT_LT(std::stod(rows[2][5]), 0.040) << "place error [m]";
 }
 
 }  // namespace
