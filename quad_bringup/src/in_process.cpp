@@ -96,8 +96,8 @@ void InProcessPipeline::step() {
     station_.gripperStateReceived(holding);
     mission_.gripperState(holding);
   }
-  // The base station at its instants: control ticks on the rate's grid, the gripper's instant.
-  if (t >= station_.nextInstant() - 1e-9) instant_ = t;
+  // The base station at its instants (each one is the nodes' "now" until the next): control ticks on the
+  // rate's grid, the gripper's instant.
   if (station_.controlTickDue(t)) {
     instant_ = t;
     if (const std::optional<qsc::BaseStationOutput> out = station_.update(t)) {
