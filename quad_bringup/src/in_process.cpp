@@ -67,10 +67,7 @@ void InProcessPipeline::step() {
   qs::SimWorld& world = sim_.world();
   // What the step published, to its consumers, in the simulator's order of publishing.
   for (const qs::MocapSample& s : tick.sensors.mocap) {
-    const geometry_msgs::PoseStamped m = qs::toPoseMsg(s, "world");
-    const auto& o = m.pose.orientation;
-    station_.mocapReceived(instant_, m.header.stamp.toSec(), qgp::toEigen(m.pose.position),
-                           Eigen::Quaterniond(o.w, o.x, o.y, o.z));
+    qsc::mocapReceived(&station_, instant_, qs::toPoseMsg(s, "world"));
   }
   for (const qs::MocapSample& s : tick.sensors.target_mocap) {
     const geometry_msgs::PoseStamped m = qs::toPoseMsg(s, "world");
@@ -182,12 +179,7 @@ void InProcessPipeline::placeTarget(double stamp, const Eigen::Vector3d& positio
 void InProcessPipeline::send(double start, bool, size_t) {
   quad_grasp_msgs::GraspTrajectory traj = last_.trajectory;
   traj.header.stamp = ros::Time(start);
-  qsc::ReferenceTrajectory candidate;
-  std::string problem = qsc::fromMsg(traj, &candidate);
-  if (problem.empty()) {
-    problem = station_.trajectoryReceived(instant_, traj.header.stamp.toSec(), candidate, traj.grasp_time,
-                                          traj.grasp_duration, qsc::plannedTarget(traj));
-  }
+  const std::string problem = qsc::trajectoryReceived(&station_, instant_, traj);
   if (!problem.empty()) warn("base_station: refusing trajectory: " + problem);
 }
 

@@ -45,8 +45,7 @@ void recordMission(ros::NodeHandle& nh, BagRecorder* bag, Mission* mission, Repl
     const TargetObservation e = observationFromMsg(m);
     const std::string rejected = replanner->estimateReceived(e);
     if (!rejected.empty()) ROS_WARN_THROTTLE(1.0, "mission: rejected %s", rejected.c_str());
-    lockstep->consumed("target/estimate", e.stamp);
-    lockstep->report();
+    lockstep->handled("target/estimate", e.stamp);
   });
   lockstep->consumes("target/estimate", [estimates] { return estimates.getNumPublishers() > 0; });
   bag->record<geometry_msgs::PoseStamped>(nh, "/target/mocap/pose");

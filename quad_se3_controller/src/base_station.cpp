@@ -269,7 +269,9 @@ std::optional<GripperAction> BaseStation::takeGripperAction(double now) {
 
 std::optional<BaseStationOutput> BaseStation::update(double now) {
   if (!estimator_.initialised() || !hold_) return std::nullopt;
+  const bool was_stale = stale_;
   stale_ = now - last_mocap_arrival_ > params_.mocap_timeout;
+  went_stale_ = stale_ && !was_stale;
   if (stale_) return std::nullopt;
   promoteSplice(now);
   BaseStationOutput out;

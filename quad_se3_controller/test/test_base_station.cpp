@@ -93,11 +93,16 @@ TEST(BaseStation, StopsCommandingWhenMotionCaptureGoesStale) {
   station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel);
   EXPECT_TRUE(station.update(1.05));
   EXPECT_FALSE(station.stale());
+  EXPECT_FALSE(station.wentStale());
   EXPECT_FALSE(station.update(1.15)) << "the onboard failsafe must take over";
   EXPECT_TRUE(station.stale());
+  EXPECT_TRUE(station.wentStale()) << "the tick where it went stale (the node warns once)";
+  EXPECT_FALSE(station.update(1.16));
+  EXPECT_FALSE(station.wentStale()) << "still stale, not again";
   station.mocapReceived(1.2, 1.2, Eigen::Vector3d(0, 0, 1), kLevel);
   EXPECT_TRUE(station.update(1.21));
   EXPECT_FALSE(station.stale());
+  EXPECT_FALSE(station.wentStale());
 }
 
 TEST(BaseStation, RefusesATrajectoryStartingAwayFromTheVehicleAndKeepsHolding) {

@@ -10,7 +10,7 @@
 #include <functional>
 
 #include "quad_bringup/bag_recorder.h"
-#include "quad_grasp_planner/lockstep_client.h"
+#include "quad_grasp_planner/nodes/lockstep_client.h"
 #include "quad_bringup/mission.h"
 #include "quad_bringup/mission_flight.h"
 #include "quad_bringup/replanner.h"

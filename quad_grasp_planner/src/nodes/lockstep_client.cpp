@@ -1,4 +1,4 @@
-#include "quad_grasp_planner/lockstep_client.h"
+#include "quad_grasp_planner/nodes/lockstep_client.h"
 
 #include <quad_grasp_msgs/LockstepAck.h>
 #include <rosgraph_msgs/Clock.h>
@@ -34,6 +34,11 @@ void LockstepClient::consumed(const std::string& stream, double mark) {
   std::lock_guard<std::mutex> lock(mutex_);
   const auto m = consumed_.emplace(stream, mark).first;
   m->second = std::max(m->second, mark);
+}
+
+void LockstepClient::handled(const std::string& stream, double mark) {
+  consumed(stream, mark);
+  report();
 }
 
 void LockstepClient::produced(const std::string& stream, double mark) {

@@ -124,6 +124,8 @@ class BaseStation {
   bool controlTickDue(double now);
   double nextInstant() const;
   bool stale() const { return stale_; }
+  // Whether the last update() is the one where motion capture went stale (worth one warning).
+  bool wentStale() const { return went_stale_; }
   double mocapAge(double now) const { return now - last_mocap_arrival_; }
 
  private:
@@ -167,7 +169,7 @@ class BaseStation {
   std::deque<Plan> pending_;     // splices waiting for their instants, in order (each starts on the one before)
   std::optional<Plan> previous_;  // the plan the last splice replaced (for the smoothing across it)
   long splices_ = 0;
-  bool grasp_pending_ = false, holding_ = false, stale_ = false;
+  bool grasp_pending_ = false, holding_ = false, stale_ = false, went_stale_ = false;
   uint32_t sequence_ = 0;
   double last_thrust_ = 0.0;
   double last_update_ = -1.0;

@@ -1,9 +1,11 @@
 // Controller types <-> ROS messages and parameters (the one ROS-facing file of quad_se3_controller).
 #pragma once
 
-#include <quad_grasp_msgs/AttitudeCommand.h>
+#include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <quad_grasp_msgs/AttitudeCommand.h>
 #include <quad_grasp_msgs/GraspTrajectory.h>
+#include <quad_grasp_msgs/GripperCommand.h>
 #include <quad_grasp_msgs/TrackingReference.h>
 #include <ros/node_handle.h>
 
@@ -28,6 +30,15 @@ AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& msg, Eigen::Quat
 // it is computed from) and the reference with its tracking errors (stamped now).
 quad_grasp_msgs::AttitudeCommand commandMsg(const BaseStationOutput& out, double now);
 quad_grasp_msgs::TrackingReference referenceMsg(const BaseStationOutput& out, double now);
+// The base station's inputs from their messages (the base_station node and the in-process pipeline):
+// a motion-capture pose received at `now` (BaseStation::mocapReceived's answer) and the target estimate.
+bool mocapReceived(BaseStation* station, double now, const geometry_msgs::PoseStamped& pose);
+void targetEstimateReceived(BaseStation* station, const nav_msgs::Odometry& estimate);
+// A trajectory received at `now`, tracked from its header.stamp: "" when the station takes it, else why
+// not (the message's own problems, then BaseStation::trajectoryReceived's).
+std::string trajectoryReceived(BaseStation* station, double now, const quad_grasp_msgs::GraspTrajectory& msg);
+// The gripper command of an action taken at sim time t.
+quad_grasp_msgs::GripperCommand gripperCommandMsg(GripperAction action, double t);
 
 // The onboard loop's end of the radio link, on the message types (the onboard_attitude node and the
 // in-process pipeline): a command with deliver_at set (the link emulator in lockstep) is held until the

@@ -9,7 +9,7 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Imu.h>
 
-#include "quad_grasp_planner/lockstep_client.h"
+#include "quad_grasp_planner/nodes/lockstep_client.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
@@ -40,8 +40,7 @@ int main(int argc, char** argv) {
       [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& m) {
         const std::string warning = inbox.received(*m);
         if (!warning.empty()) ROS_WARN_THROTTLE(1.0, "onboard_attitude: %s", warning.c_str());
-        lockstep.consumed("quad/onboard/attitude_cmd", m->sequence);
-        lockstep.report();
+        lockstep.handled("quad/onboard/attitude_cmd", m->sequence);
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   lockstep.consumes("quad/onboard/attitude_cmd", [&] { return cmd_sub.getNumPublishers() > 0; });

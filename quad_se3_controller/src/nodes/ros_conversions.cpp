@@ -75,6 +75,33 @@ quad_grasp_msgs::AttitudeCommand commandMsg(const BaseStationOutput& out, double
   return m;
 }
 
+bool mocapReceived(BaseStation* station, double now, const geometry_msgs::PoseStamped& pose) {
+  const auto& o = pose.pose.orientation;
+  return station->mocapReceived(now, pose.header.stamp.toSec(), quad_grasp_planner::toEigen(pose.pose.position),
+                                Eigen::Quaterniond(o.w, o.x, o.y, o.z));
+}
+
+void targetEstimateReceived(BaseStation* station, const nav_msgs::Odometry& estimate) {
+  const auto& v = estimate.twist.twist.linear;
+  station->targetEstimateReceived(estimate.header.stamp.toSec(), quad_grasp_planner::toEigen(estimate.pose.pose.position),
+                                  Eigen::Vector3d(v.x, v.y, v.z));
+}
+
+std::string trajectoryReceived(BaseStation* station, double now, const quad_grasp_msgs::GraspTrajectory& msg) {
+  ReferenceTrajectory candidate;
+  const std::string problem = fromMsg(msg, &candidate);
+  if (!problem.empty()) return problem;
+  return station->trajectoryReceived(now, msg.header.stamp.toSec(), candidate, msg.grasp_time, msg.grasp_duration,
+                                     plannedTarget(msg));
+}
+
+quad_grasp_msgs::GripperCommand gripperCommandMsg(GripperAction action, double t) {
+  quad_grasp_msgs::GripperCommand g;
+  g.header.stamp = ros::Time(t);
+  g.command = action == GripperAction::kOpen ? quad_grasp_msgs::GripperCommand::OPEN : quad_grasp_msgs::GripperCommand::CLOSE;
+  return g;
+}
+
 quad_grasp_msgs::TrackingReference referenceMsg(const BaseStationOutput& out, double now) {
   quad_grasp_msgs::TrackingReference r;
   r.header.stamp = ros::Time(now);

@@ -7,7 +7,7 @@
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/ros.h>
 
-#include "quad_grasp_planner/lockstep_client.h"
+#include "quad_grasp_planner/nodes/lockstep_client.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
@@ -48,8 +48,7 @@ int main(int argc, char** argv) {
       "/target/mocap/pose", 20,
       [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
         handle(*m);
-        lockstep.consumed("target/mocap", m->header.stamp.toSec());
-        lockstep.report();
+        lockstep.handled("target/mocap", m->header.stamp.toSec());
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   lockstep.consumes("target/mocap", [&] { return sub.getNumPublishers() > 0; });

@@ -10,7 +10,7 @@
 
 #include <string>
 
-#include "quad_grasp_planner/lockstep_client.h"
+#include "quad_grasp_planner/nodes/lockstep_client.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_sim_ode/ros_conversions.h"
 #include "quad_sim_ode/sensors.h"
@@ -60,8 +60,7 @@ int main(int argc, char** argv) {
         const double sent = msg->sent.isZero() ? lockstep.now() : msg->sent.toSec();
         if (enabled) link.send(sent, *msg);
         lockstep.setNext(forward(std::max(sent, lockstep.now())));
-        lockstep.consumed("quad/attitude_cmd", msg->sequence);
-        lockstep.report();
+        lockstep.handled("quad/attitude_cmd", msg->sequence);
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   std::vector<quad_grasp_msgs::AttitudeCommand> delivered;

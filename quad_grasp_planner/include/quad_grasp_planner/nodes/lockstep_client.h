@@ -32,6 +32,8 @@ class LockstepClient {
   // The mark (stamp or sequence number) of the last message handled / published on `stream`.
   void consumed(const std::string& stream, double mark);
   void produced(const std::string& stream, double mark);
+  // consumed(stream, mark), then report(): the end of a subscription callback.
+  void handled(const std::string& stream, double mark);
 
   // Periodic work: `callback(now)` runs on every instant the simulator publishes (/lockstep/clock: each
   // instant some node asked for) and returns the next sim instant this node must run at (<= 0: none);
