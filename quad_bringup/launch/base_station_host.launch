@@ -6,7 +6,7 @@
      mission; Ctrl-C ends it (mission_required:=true ends it with the mission instead). -->
 <launch>
   <arg name="scenario" default="default" doc="name in quad_bringup/scenarios/ or a YAML path"/>
-  <arg name="bag" default="$(optenv ROS_HOME /tmp)/grasp_demo.bag" doc="bag the mission records"/>
+  <arg name="bag" default="$(optenv ROS_HOME /tmp)/grasp_demo.bag" doc="bag the mission records (none: no bag; the mission then subscribes only to what it measures)"/>
   <arg name="planning_time_budget" default="1.0"/>
   <arg name="mission_required" default="false" doc="end this launch (and so the base station) with the mission"/>
   <arg name="lockstep" default="false" doc="the split in lockstep (README, Lockstep): sets /lockstep before these nodes start; run sim.launch with lockstep:=true real_time_factor:=0 and its participants"/>

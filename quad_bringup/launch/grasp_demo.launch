@@ -4,7 +4,7 @@
      onboard.launch, one per host (README, "Split across hosts"). -->
 <launch>
   <arg name="scenario" default="default" doc="name in quad_bringup/scenarios/ or a YAML path"/>
-  <arg name="bag" default="$(optenv ROS_HOME /tmp)/grasp_demo.bag" doc="bag the mission records"/>
+  <arg name="bag" default="$(optenv ROS_HOME /tmp)/grasp_demo.bag" doc="bag the mission records (none: no bag; the mission then subscribes only to what it measures)"/>
   <arg name="rviz" default="false"/>
   <arg name="seed" default="0"/>
   <arg name="real_time_factor" default="1.0"/>

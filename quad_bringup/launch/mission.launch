@@ -3,7 +3,7 @@
      sends the trajectory, measures, records the bag, prints one line per grasp. -->
 <launch>
   <arg name="scenario" default="default" doc="name in quad_bringup/scenarios/ or a YAML path"/>
-  <arg name="bag" default="$(optenv ROS_HOME /tmp)/grasp_demo.bag" doc="bag the mission records"/>
+  <arg name="bag" default="$(optenv ROS_HOME /tmp)/grasp_demo.bag" doc="bag the mission records (none: no bag; the mission then subscribes only to what it measures)"/>
   <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
   <arg name="machine" default="localhost"/>
   <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>
@@ -17,7 +17,7 @@
   <node machine="$(arg machine)" name="mission" pkg="quad_bringup" type="mission" output="screen"
         required="$(arg mission_required)">
     <param name="scenario_file" value="$(arg scenario_file)"/>
-    <param name="bag" value="$(arg bag)"/>
+    <param name="bag" value="$(eval '' if arg('bag') == 'none' else arg('bag'))"/>
     <param name="replan" value="$(arg replan)"/>
     <param name="replan_rate" value="$(arg replan_rate)"/>
     <param name="commit_time" value="$(arg commit_time)"/>

@@ -53,7 +53,7 @@ def fly_in_process(scenario, seed, directory, name, timeout, launch_args=()):
     params = os.path.join(directory, name + ".params.yaml")
     log = os.path.join(directory, name + ".log")
     dump = ["roslaunch", "--dump-params", "quad_bringup", "grasp_demo.launch", "lockstep:=true", "real_time_factor:=0",
-            "seed:=%d" % seed, "scenario:=" + scenario, "bag:="] + list(launch_args)
+            "seed:=%d" % seed, "scenario:=" + scenario, "bag:=none"] + list(launch_args)
     with open(params, "w") as out, open(log, "w") as err:
         status = subprocess.run(dump, stdout=out, stderr=err).returncode
     if status != 0:

@@ -32,7 +32,8 @@ boost::shared_ptr<ros::M_string> latchedConnectionHeader() {
 
 class BagRecorder {
  public:
-  // An empty path records nothing (every call is then a no-op).
+  // An empty path records nothing: record() then subscribes only where `also` needs the messages (a
+  // topic recorded for the bag alone costs a delivery per message: the IMU's 500 Hz, tf, mocap).
   explicit BagRecorder(const std::string& path);
   ~BagRecorder() { close(); }
   BagRecorder(const BagRecorder&) = delete;
@@ -42,6 +43,7 @@ class BagRecorder {
   // connection header; `also` (optional) sees each message too. Returns the subscription.
   template <class M>
   ros::Subscriber record(ros::NodeHandle& nh, const std::string& topic, std::function<void(const M&)> also = nullptr) {
+    if (!open_ && !also) return ros::Subscriber();
     ros::SubscribeOptions options;
     options.template initByFullCallbackType<const ros::MessageEvent<M const>&>(
         topic, 2000, [this, topic, also](const ros::MessageEvent<M const>& event) {
