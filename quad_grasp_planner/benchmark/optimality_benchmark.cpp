@@ -1,6 +1,10 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
-//          [--no-lag] [--max-tilt RAD] [--margin N] [--extra K] [--extra-yaw J] [--compare K:J,...] [--verbose]
+//          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
+//          [--compare K:J,...] [--verbose]
+// --reference-margin N solves the reference with the rotor limits shrunk by N at both ends (the planner's
+// margin is --margin): the vehicle's minimum under the margin a plan keeps, which splits our ratio into
+// what the margin costs and what the search space does.
 // --extra K (and --extra-yaw J) also plans every scenario with K extra transfer control points of the
 // position (J of the yaw; PlannerOptions::shape) and reports both search spaces side by side against the
 // same reference, per transfer; --compare K:J,... adds more such configurations to the same run, each
@@ -104,6 +108,7 @@ int main(int argc, char** argv) {
   int random_count = 6, first = 1 << 30, extra = 0, extra_yaw = 0;
   std::vector<std::pair<int, int>> compare;  // --compare K:J,...: more configurations in the same run
   double margin = 1.0;  // [N], as base_station.launch's rotor_force_margin
+  double reference_margin = 0.0;  // [N] the reference's limits: the vehicle's, shrunk by this at both ends
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -129,12 +134,13 @@ int main(int argc, char** argv) {
       }
     }
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--reference-margin") && i + 1 < argc) reference_margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu_strategy = argv[++i];
     else if (!std::strcmp(argv[i], "--max-iter") && i + 1 < argc) options.max_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -142,9 +148,16 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "optimality_benchmark: --intervals must be >= 4\n");
     return 2;
   }
+  const VehicleParams vehicle;
+  VehicleParams reference_vehicle = vehicle;  // the limits the reference keeps
+  reference_vehicle.min_rotor_force += reference_margin;
+  reference_vehicle.max_rotor_force -= reference_margin;
+  if (!(reference_margin >= 0.0) || reference_vehicle.max_rotor_force <= reference_vehicle.min_rotor_force) {
+    std::fprintf(stderr, "optimality_benchmark: --reference-margin must be >= 0 and leave a force range\n");
+    return 2;
+  }
   if (verbose) options.print_level = 5;
 
-  const VehicleParams vehicle;
   PlannerOptions planner_options;
   planner_options.rotor_force_margin = margin;
   const GraspPlanner planner(vehicle, planner_options);
@@ -172,8 +185,8 @@ int main(int argc, char** argv) {
 
   std::printf("quad_grasp optimality benchmark: %zu scenarios (global plans, %.0f N margin), reference by multiple "
               "shooting (%d intervals, RK4 x%d, IPOPT), rotor forces [%.0f, %.0f] N, tilt <= %.2f rad\n\n",
-              scenarios.size(), margin, options.intervals, options.substeps, vehicle.min_rotor_force,
-              vehicle.max_rotor_force, options.max_tilt);
+              scenarios.size(), margin, options.intervals, options.substeps, reference_vehicle.min_rotor_force,
+              reference_vehicle.max_rotor_force, options.max_tilt);
   std::printf("columns: our transfer's T and largest tilt (thesis search space%s); the minimum T with our\n"
               "winding, the other one, the better (free); our T / free%s; with the motor lag; solve times\n\n",
               extra > 0 ? ", then with the extra control points" : "", extra > 0 ? " for both" : "");
@@ -225,7 +238,7 @@ int main(int argc, char** argv) {
       BodyState end = guess.nodes.back();
       OcpOptions no_lag = options;
       no_lag.motor_time_constant = 0.0;
-      leg.planned = optimality::solveMinTime(vehicle, start, end, guess, no_lag);
+      leg.planned = optimality::solveMinTime(reference_vehicle, start, end, guess, no_lag);
       // The other winding: our spline with the end yaw a turn further, as the starting point.
       FlatBoundary a = FlatBoundary::fromFlatOutput(transfer.evaluate(0.0));
       FlatBoundary b = FlatBoundary::fromFlatOutput(transfer.evaluate(transfer.duration()));
@@ -234,7 +247,7 @@ int main(int argc, char** argv) {
       wound.create(a, b, transfer.duration());
       OcpGuess other_guess = guessFrom(vehicle, wound, options.intervals);
       BodyState other_end = other_guess.nodes.back();
-      leg.other = optimality::solveMinTime(vehicle, start, other_end, other_guess, no_lag);
+      leg.other = optimality::solveMinTime(reference_vehicle, start, other_end, other_guess, no_lag);
       if (lag) {
         OcpOptions with_lag = options;
         with_lag.motor_time_constant = kMotorTimeConstant;
@@ -253,7 +266,7 @@ int main(int argc, char** argv) {
         }
         lag_guess.nodes.front().rotor_forces = start.rotor_forces;
         lag_guess.nodes.back().rotor_forces = lag_end.rotor_forces;
-        leg.lagged = optimality::solveMinTime(vehicle, start, lag_end, lag_guess, with_lag);
+        leg.lagged = optimality::solveMinTime(reference_vehicle, start, lag_end, lag_guess, with_lag);
       }
       const double free = leg.free();
       std::printf("%-20s %-8s %7.3f %5.2f %7.3f %5.2f | %7.3f %7.3f %7.3f | %5.2f %5.2f | %7.3f %5.2f | "

@@ -51,6 +51,7 @@ bool sampleAboveTheFloor(const VehicleParams& vehicle, double min_height, const 
   const std::string floor = floorProblem(*r, min_height);
   if (floor.empty()) return true;
   r->message = refusal + floor;
+  r->below_floor = true;
   r->samples.clear();
   r->planning_time = elapsed(start);
   return false;
@@ -208,6 +209,16 @@ GraspPlanner::GraspPlanner(const VehicleParams& vehicle, const PlannerOptions& o
     : limits_(vehicle), vehicle_(vehicle), options_(options) {
   vehicle_.min_rotor_force += std::max(0.0, options.rotor_force_margin);
   vehicle_.max_rotor_force -= std::max(0.0, options.rotor_force_margin);
+  // The searches and the dense check keep the plan's tilt limit, and the floor clearance when asked to
+  // (floor_in_search); the thesis reference neither.
+  options_.transfer.max_tilt = tiltLimit();
+  options_.transfer.min_height =
+      options.thesis_reference || !options.floor_in_search ? -std::numeric_limits<double>::infinity() : options.min_height;
+}
+
+double GraspPlanner::tiltLimit() const {
+  const double limit = options_.max_tilt;
+  return options_.thesis_reference || !(limit > 0.0 && limit < kNoTiltLimit) ? kNoTiltLimit : limit;
 }
 
 double GraspPlanner::marginFor(const PlanRequest& req) const {
@@ -291,11 +302,17 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     if (req.extra_control_points < 0) own.island_extra_points = 0;  // the thesis' transfers, islands too
     overridden = true;
   }
+  if (req.max_tilt > 0.0 && req.max_tilt <= M_PI && req.max_tilt != options_.max_tilt) {
+    own.max_tilt = req.max_tilt;
+    own.shape.max_tilt = std::min(own.shape.max_tilt, req.max_tilt);
+    overridden = true;
+  }
   if (overridden) {
     PlanRequest r = req;
     r.time_budget = 0.0;
     r.max_evaluations = 0;
     r.extra_control_points = 0;
+    r.max_tilt = 0.0;
     return GraspPlanner(limits_, own).plan(r);
   }
   // Boundaries that need the margin's band: plan with what they leave, and say so.
@@ -319,9 +336,18 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     result.planning_time = elapsed(start);
     return result;
   }
-  if (req.mode == PlanMode::kTransfer) return planTransfer(req, start);
-  if (req.meeting == Meeting::kFree && req.mode == PlanMode::kGlobal) return planFreeGlobal(req, start);
-  return search(req, start);
+  const PlanResult planned = req.mode == PlanMode::kTransfer ? planTransfer(req, start)
+                             : req.meeting == Meeting::kFree && req.mode == PlanMode::kGlobal ? planFreeGlobal(req, start)
+                                                                                               : search(req, start);
+  if (!planned.below_floor || options_.floor_in_search || options_.thesis_reference) return planned;
+  // The best plan without the floor goes into it: search again with the floor in every check.
+  PlannerOptions with_floor = options_;
+  with_floor.floor_in_search = true;
+  PlanResult again = GraspPlanner(limits_, with_floor).plan(req);
+  again.message += "; searched again with the floor clearance in the transfer checks (without it, " +
+                   planned.message + ")";
+  again.planning_time = elapsed(start);
+  return again;
 }
 
 PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point start) const {
@@ -361,7 +387,9 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   }
   result.depart = best.trajectory;
   result.depart_duration = best.duration;
-  result.max_violation = denseTransferViolation(v, best.trajectory, options_.verify_dt).value;
+  const RotorViolation dense = denseTransferViolation(v, best.trajectory, options_.verify_dt);
+  result.max_violation = dense.value;
+  result.max_tilt = dense.max_tilt;
   result.grasp_start = result.grasp_end = best.trajectory.evaluate(0.0);
   if (!sampleAboveTheFloor(vehicle_, options_.min_height, "no feasible transfer: ", start, &result)) return result;
   result.success = true;
@@ -531,7 +559,9 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     return result;
   }
 
-  // Guarantee the limits at the dense check's resolution (see repairTransfer), then publish.
+  // Guarantee the limits at the dense check's resolution (see repairTransfer), the tilt limit with them,
+  // then publish.
+  const double tilt_limit = options_.transfer.max_tilt;
   {
     FlatBoundary final_state = req.final;
     final_state.yaw = unwrapNear(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
@@ -546,7 +576,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
                               : found;
       };
       const detail::TransferCheck check = [&](const TransferTrajectory& t) {
-        return denseTransferViolation(approach_vehicle, t, options_.verify_dt).value;
+        return denseTransferViolation(approach_vehicle, t, options_.verify_dt, options_.transfer).value;
       };
       const std::string why =
           detail::meetMovingTarget(req, chosen.approach.duration, search, check, &chosen.closure, &chosen.approach);
@@ -568,6 +598,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
                                    final_state, options_.transfer, chosen.depart, options_.verify_dt);
     if (!chosen.approach.feasible || !chosen.depart.feasible) {
       result.message = "no feasible plan: the best closure's transfers fail the dense rotor-limit check";
+      if (tilt_limit < kNoTiltLimit) result.message += " (tilt at most " + std::to_string(tilt_limit) + " rad)";
       result.planning_time = elapsed(start);
       return result;
     }
@@ -627,6 +658,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   // Dense check of the whole plan at verify_dt, independent of the search's sampling: the transfers'
   // is repairTransfer's, the closure's follows.
   result.max_violation = std::max(chosen.approach.violation, chosen.depart.violation);
+  double closure_tilt = 0.0;
   for (double tau = 0.0; tau <= result.grasp_duration + 1e-12; tau += options_.verify_dt) {
     VehicleState state;
     if (flatToState(approach_vehicle, result.closure_trajectory.evaluate(tau), &state) != FlatMapStatus::kOk) {
@@ -635,6 +667,18 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     }
     result.max_violation = std::max({result.max_violation, state.rotor_forces.maxCoeff() - vehicle_.max_rotor_force,
                                      vehicle_.min_rotor_force - state.rotor_forces.minCoeff()});
+    closure_tilt = std::max(closure_tilt, std::acos(std::clamp(state.R_W_B(2, 2), -1.0, 1.0)));
+  }
+  result.max_tilt = std::max({closure_tilt,
+                              denseTransferViolation(approach_vehicle, result.approach, options_.verify_dt).max_tilt,
+                              denseTransferViolation(depart_vehicle, result.depart, options_.verify_dt).max_tilt});
+  if (closure_tilt > tilt_limit + 1e-9) {
+    std::ostringstream m;
+    m << "no feasible plan: the best closure tilts " << closure_tilt << " rad, over the tilt limit " << tilt_limit
+      << " rad (max_tilt)";
+    result.message = m.str();
+    result.planning_time = elapsed(start);
+    return result;
   }
   // The search knows no floor: a plan into it is refused (a re-plan then keeps the flown one).
   if (!sampleAboveTheFloor(vehicle_, options_.min_height, "no feasible plan: the best one found ", start, &result)) {
@@ -655,7 +699,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   s
     << result.evaluations << " evaluations (" << (stop == StopReason::kTimeBudget && options_.max_evaluations > 0 && result.evaluations >= options_.max_evaluations
             ? "evaluation budget"
-            : toString(stop)) << ")";
+            : toString(stop)) << "), largest tilt " << result.max_tilt << " rad";
   if (island) s << "; the departure was an island of the thesis' space, reshaped with " << options_.island_extra_points << " extra control points";
   result.message = s.str();
   result.planning_time = elapsed(start);

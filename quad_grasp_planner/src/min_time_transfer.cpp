@@ -113,7 +113,7 @@ class DurationSearch {
       ts[k] = lo() * std::pow(ratio, k);
       ++result_.evaluations;
       trial_.create(start_, end_, ts[k]);
-      gs[k] = sampledViolation(vehicle_, trial_, options_.scan_samples);
+      gs[k] = sampledViolation(vehicle_, trial_, options_.scan_samples, StateLimits(vehicle_, options_));
       if (gs[k] < options_.refine_margin) gs[k] = full(ts[k]);
       if (gs[k] < best_g_) {
         best_g_ = gs[k];
@@ -213,7 +213,7 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
   const auto dense = [&](double T) {
     ++result.evaluations;
     trial.create(start, end, T, interior, interior_yaw);
-    return denseTransferViolation(vehicle, trial, dt).value;
+    return denseTransferViolation(vehicle, trial, dt, options).value;
   };
   const double at_found = dense(found.duration);
   if (at_found <= 0.0) {

@@ -56,6 +56,10 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
   if (!(why = checkVector("target_velocity", req.target_velocity, kMaxVelocity, "m/s")).empty()) return why;
   std::ostringstream s;
   if (!std::isfinite(req.time_budget)) return "time_budget must be finite (<= 0: the planner's)";
+  if (!(req.max_tilt <= M_PI)) {
+    s << "max_tilt = " << req.max_tilt << " rad must be at most pi (<= 0: the planner's)";
+    return s.str();
+  }
   if (!std::isfinite(req.depart_duration_guess) || req.depart_duration_guess > 1e3) {
     return "depart_duration_guess must be finite and at most 1000 s";
   }

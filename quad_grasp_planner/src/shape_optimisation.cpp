@@ -20,8 +20,9 @@ using detail::ShapeConstraints;
 using detail::sampleGrid;
 
 double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t, double dt, double max_tilt) {
-  const double rotor = denseTransferViolation(vehicle, t, dt).value;
-  return std::max(rotor, max_tilt < M_PI ? 10.0 * (maxTransferTilt(vehicle, t, dt) - max_tilt) : -1.0);
+  MinTimeTransferOptions limits;
+  limits.max_tilt = max_tilt < M_PI ? max_tilt : kNoTiltLimit;
+  return denseTransferViolation(vehicle, t, dt, limits).value;
 }
 
 ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "quad_grasp_planner/min_time_transfer.h"
@@ -17,13 +18,35 @@ struct PointViolation {
   double max_force;
 };
 
-inline PointViolation pointViolation(const VehicleParams& v, const FlatOutput& flat) {
+// What a check keeps besides the rotor limits: a tilt limit [rad] (kNoTiltLimit: none) and a floor
+// clearance for the body origin and the gripper centre [m] (-inf: none), with the gripper's body-frame offset.
+struct StateLimits {
+  double max_tilt = kNoTiltLimit;
+  double min_height = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d gripper_offset = Eigen::Vector3d::Zero();  // B r_G [m]
+
+  StateLimits() = default;
+  StateLimits(const VehicleParams& v, const MinTimeTransferOptions& options)
+      : max_tilt(options.max_tilt), min_height(options.min_height), gripper_offset(v.gripperOffsetBody()) {}
+};
+
+// The violation at one flat point [N]: the rotor limits', and the tilt's (kTiltWeight per rad over it) and
+// the floor's (kFloorWeight per m under it) when `limits` has them.
+inline PointViolation pointViolation(const VehicleParams& v, const FlatOutput& flat, const StateLimits& limits = {}) {
   VehicleState state;
   if (flatToState(v, flat, &state) != FlatMapStatus::kOk) {
     return {kSingularViolation, 0.0, 0.0};
   }
   const double lo = state.rotor_forces.minCoeff(), hi = state.rotor_forces.maxCoeff();
-  return {std::max(hi - v.max_rotor_force, v.min_rotor_force - lo), lo, hi};
+  double value = std::max(hi - v.max_rotor_force, v.min_rotor_force - lo);
+  if (limits.max_tilt < kNoTiltLimit) {
+    value = std::max(value, kTiltWeight * (std::acos(std::clamp(state.R_W_B(2, 2), -1.0, 1.0)) - limits.max_tilt));
+  }
+  if (limits.min_height > -std::numeric_limits<double>::infinity()) {
+    const double z = std::min(flat.position.z(), flat.position.z() + state.R_W_B.row(2).dot(limits.gripper_offset));
+    value = std::max(value, kFloorWeight * (limits.min_height - z));
+  }
+  return {value, lo, hi};
 }
 
 // The four knot spans of a transfer in normalised time: span k is [k / 4, spanEnd(k)], where spanEnd is
@@ -35,11 +58,13 @@ inline double spanStart(int span) { return double(span) / kSpans; }
 inline double spanEnd(int span) { return double(span + 1) / kSpans - (span + 1 < kSpans ? 1e-12 : 0.0); }
 
 // The largest violation over n + 1 uniform samples and the left limits at the interior knots.
-inline double sampledViolation(const VehicleParams& v, const TransferTrajectory& transfer, int samples) {
+inline double sampledViolation(const VehicleParams& v, const TransferTrajectory& transfer, int samples,
+                               const StateLimits& limits = {}) {
   const int n = kSpans * std::max(1, samples / kSpans);
   double worst = -std::numeric_limits<double>::infinity();
-  for (int i = 0; i <= n; ++i) worst = std::max(worst, pointViolation(v, transfer.evaluateNormalised(double(i) / n)).value);
-  for (int k = 0; k + 1 < kSpans; ++k) worst = std::max(worst, pointViolation(v, transfer.evaluateNormalised(spanEnd(k))).value);
+  const auto at = [&](double s) { return pointViolation(v, transfer.evaluateNormalised(s), limits).value; };
+  for (int i = 0; i <= n; ++i) worst = std::max(worst, at(double(i) / n));
+  for (int k = 0; k + 1 < kSpans; ++k) worst = std::max(worst, at(spanEnd(k)));
   return worst;
 }
 

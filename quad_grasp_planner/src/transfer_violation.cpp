@@ -16,6 +16,7 @@ using namespace detail;
 RotorViolation transferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                  const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
   if (peaks != nullptr) peaks->clear();
+  const StateLimits limits(v, options);
   const int n = gridSize(options);
   // Normalised sample grid: n + 1 uniform points, then the left limits at the three interior knots.
   std::vector<double> grid(n + kSpans);
@@ -35,7 +36,7 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
     }
   };
   for (size_t i = 0; i < grid.size(); ++i) {
-    const PointViolation p = pointViolation(v, transfer.evaluateNormalised(grid[i]));
+    const PointViolation p = pointViolation(v, transfer.evaluateNormalised(grid[i]), limits);
     values[i] = p.value;
     account(p, grid[i]);
   }
@@ -46,7 +47,7 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
   ViolationPeak peak;  // the one being refined: its best point so far
   double peak_value = 0.0;
   const auto f = [&](double x) {
-    const PointViolation p = pointViolation(v, transfer.evaluateNormalised(x));
+    const PointViolation p = pointViolation(v, transfer.evaluateNormalised(x), limits);
     account(p, x);
     if (p.value > peak_value) {
       peak_value = p.value;
@@ -115,10 +116,11 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
 double trackedTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                 const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
   const double h = 0.5 / gridSize(options);  // half the grid spacing
+  const StateLimits limits(v, options);
   double worst = -std::numeric_limits<double>::infinity();
   for (ViolationPeak& peak : *peaks) {
     const double lo = spanStart(peak.span), hi = spanEnd(peak.span);
-    const auto f = [&](double x) { return pointViolation(v, transfer.evaluateNormalised(x)).value; };
+    const auto f = [&](double x) { return pointViolation(v, transfer.evaluateNormalised(x), limits).value; };
     double a = std::max(lo, peak.s - h), b = std::clamp(peak.s, lo, hi), c = std::min(hi, peak.s + h);
     double fa = f(a), fb = f(b), fc = f(c);
     double best = b, f_best = fb;
@@ -139,6 +141,12 @@ double trackedTransferViolation(const VehicleParams& v, const TransferTrajectory
 
 RotorViolation denseTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                       double dt) {
+  return denseTransferViolation(v, transfer, dt, MinTimeTransferOptions());
+}
+
+RotorViolation denseTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
+                                      double dt, const MinTimeTransferOptions& options) {
+  const StateLimits limits(v, options);
   RotorViolation worst;
   worst.value = -std::numeric_limits<double>::infinity();
   worst.min_force = std::numeric_limits<double>::infinity();
@@ -146,12 +154,17 @@ RotorViolation denseTransferViolation(const VehicleParams& v, const TransferTraj
   const int n = std::max(1, static_cast<int>(std::ceil(transfer.duration() / dt)));
   for (int i = 0; i <= n; ++i) {
     const double t = std::min(transfer.duration(), i * dt);
-    const PointViolation p = pointViolation(v, transfer.evaluate(t));
+    const FlatOutput flat = transfer.evaluate(t);
+    const PointViolation p = pointViolation(v, flat, limits);
     worst.min_force = std::min(worst.min_force, p.min_force);
     worst.max_force = std::max(worst.max_force, p.max_force);
     if (p.value > worst.value) {
       worst.value = p.value;
       worst.time = t;
+    }
+    VehicleState state;  // the tilt, reported whatever the limit
+    if (p.value < kSingularViolation && flatToState(v, flat, &state) == FlatMapStatus::kOk) {
+      worst.max_tilt = std::max(worst.max_tilt, std::acos(std::clamp(state.R_W_B(2, 2), -1.0, 1.0)));
     }
   }
   return worst;

@@ -487,3 +487,59 @@ TEST(GraspPlanner, APlanIntoTheFloorIsRefusedWithWhereItGoes) {
 
 }  // namespace
 }  // namespace quad_grasp_planner
+
+namespace quad_grasp_planner {
+namespace {
+
+// A tilt limit along the whole plan (PlannerOptions::max_tilt, the request's max_tilt): every transfer
+// check and the dense check's repair keep it, and the plan reports its largest tilt.
+TEST(GraspPlanner, ARequestsTiltLimitHoldsAlongTheWholePlan) {
+  const VehicleParams v;
+  const PlanResult free_tilt = GraspPlanner(v).plan(thesisRequest(0.0, "global"));
+  ASSERT_TRUE(free_tilt.success) << free_tilt.message;
+  ASSERT_GT(free_tilt.max_tilt, 0.3);
+  PlanRequest req = thesisRequest(0.0, "global");
+  req.max_tilt = free_tilt.max_tilt - 0.15;
+  const PlanResult limited = GraspPlanner(v).plan(req);
+  ASSERT_TRUE(limited.success) << limited.message;
+  EXPECT_LE(limited.max_tilt, req.max_tilt + 1e-9);
+  for (const TrajectorySample& s : limited.samples) {
+    EXPECT_LE(std::acos(std::clamp(s.state.R_W_B(2, 2), -1.0, 1.0)), req.max_tilt + 1e-9) << "t = " << s.time;
+  }
+  EXPECT_GE(limited.totalDuration(), free_tilt.totalDuration() - 1e-6) << "a limit cannot shorten the optimum found";
+  EXPECT_LE(limited.max_violation, 0.0);
+  req.max_tilt = 4.0;
+  const PlanResult refused = GraspPlanner(v).plan(req);
+  EXPECT_FALSE(refused.success);
+  EXPECT_NE(refused.message.find("max_tilt = 4 rad must be at most pi"), std::string::npos) << refused.message;
+}
+
+// The searches know no floor at first; a best plan into it is searched again with the floor in every
+// transfer check, and that plan keeps the clearance.
+TEST(GraspPlanner, APlanIntoTheFloorIsSearchedAgainWithTheFloor) {
+  const VehicleParams v;
+  PlannerOptions options;  // the planner node's (launch files: 1 N margin), and the controller's tilt
+  options.min_height = 0.05;
+  options.rotor_force_margin = 1.0;
+  options.max_tilt = 1.2;
+  PlanRequest req = thesisRequest(0.0, "global");  // the section 7.1 pick of the pipeline rostest
+  req.depart_payload_mass = 0.02;
+  const PlanResult plan = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(plan.success) << plan.message;
+  EXPECT_LE(plan.max_tilt, 1.2 + 1e-9);
+  for (const TrajectorySample& s : plan.samples) {
+    EXPECT_GE(std::min(s.flat.position.z(), s.gripper_position.z()), 0.05) << "t = " << s.time;
+  }
+  options.floor_in_search = true;  // the same search with the floor from the start
+  const PlanResult with_floor = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(with_floor.success) << with_floor.message;
+  for (const TrajectorySample& s : with_floor.samples) {
+    EXPECT_GE(std::min(s.flat.position.z(), s.gripper_position.z()), 0.05) << "t = " << s.time;
+  }
+  EXPECT_NE(plan.message.find("searched again with the floor clearance"), std::string::npos) << plan.message;
+  EXPECT_NE(plan.message.find("takes the gripper to z = "), std::string::npos) << "says what the first one did";
+  EXPECT_EQ(with_floor.message.find("searched again"), std::string::npos) << with_floor.message;
+}
+
+}  // namespace
+}  // namespace quad_grasp_planner

@@ -71,14 +71,22 @@ struct PlannerOptions {
   int island_extra_points = 4;
   double island_slack = 1.0;  // [s]
   // The floor is z = 0: a plan that takes the body origin or the gripper centre below this height, at
-  // any sample, is refused (the search itself knows no floor) [m]. -inf, the default, is the thesis' world
-  // without a floor (its 7.2 plans take the gripper 9 cm below z = 0); the planner node sets 0.05 m.
+  // any sample, is refused [m]. -inf, the default, is the thesis' world without a floor (its 7.2 plans
+  // take the gripper 9 cm below z = 0); the planner node sets 0.05 m. The searches know no floor at first
+  // (it cuts the thesis space's free meetings into islands the meeting search misses); when the best plan
+  // goes below it, the request is searched again with the floor in every transfer check
+  // (floor_in_search, which also makes that the first search).
   double min_height = -std::numeric_limits<double>::infinity();
+  bool floor_in_search = false;
   // Planned rotor forces stay this far inside the vehicle's limits [N], leaving the rest to the
   // controller. Where the request's own boundary states (or, in fixed mode, its closure) need forces
   // inside that band, the plan is made with half the margin they leave (PlanResult::rotor_force_margin):
   // what the vehicle can fly is refused only by the vehicle's limits.
   double rotor_force_margin = 0.0;
+  // A tilt limit (body z from vertical) the whole plan keeps [rad]: every transfer check of the searches,
+  // the dense check's repair and the closure. kNoTiltLimit, the default, keeps none (the shaped transfers
+  // keep shape.max_tilt anyway). A request's max_tilt sets it for that request.
+  double max_tilt = kNoTiltLimit;
   // The larger transfer search space (shape_optimisation.h): extra control points, placed after the
   // closure is chosen. extra_control_points = 0 (the default) is the thesis' transfer.
   ShapeOptions shape;
@@ -108,6 +116,8 @@ struct PlanRequest {
   // This request's extra transfer control points (PlannerOptions::shape): 0, the planner's setting; k > 0,
   // k of them; -1, none (the thesis' transfers, departure islands not reshaped either).
   int extra_control_points = 0;
+  // This request's tilt limit along the whole plan [rad], at most pi; <= 0: the planner's (PlannerOptions::max_tilt).
+  double max_tilt = 0.0;
   ClassChoice closure_class = ClassChoice::kAuto;
   PlanMode mode = PlanMode::kGlobal;
   ClosureParams guess;                 // local / fixed
@@ -150,6 +160,8 @@ struct PlanResult {
   double max_violation = 0.0;  // worst rotor-limit violation of the plan, dense check [N], against the
                                // limits it was planned for (the vehicle's less rotor_force_margin)
   double rotor_force_margin = 0.0;  // the margin the plan keeps [N]: the option's, or less (see there)
+  double max_tilt = 0.0;             // the plan's largest tilt (z_B from vertical), dense check [rad]
+  bool below_floor = false;          // refused because the best plan went below min_height
   double sample_period = 0.01;
   double approach_payload_mass = 0.0;  // as requested [kg]: approach and closure
   double depart_payload_mass = 0.0;    // [kg]: departure
@@ -170,6 +182,9 @@ class GraspPlanner {
   // The planning margin the request leaves [N]: options().rotor_force_margin, or, where its boundary
   // states (and, in fixed mode, its closure) need rotor forces within it, half of what they leave.
   double marginFor(const PlanRequest& request) const;
+  // The tilt limit the whole plan keeps [rad]: options().max_tilt (kNoTiltLimit: none; the thesis
+  // reference keeps none).
+  double tiltLimit() const;
 
   // "" when the request is acceptable, else what is wrong with it.
   std::string validate(const PlanRequest& request) const;

@@ -10,6 +10,7 @@
 // previous T instead of scanning.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,12 @@
 #include "quad_grasp_planner/vehicle_params.h"
 
 namespace quad_grasp_planner {
+
+// A tilt limit's violation in the rotor limits' unit: kTiltWeight * (tilt - max_tilt) [N].
+constexpr double kTiltWeight = 10.0;  // [N/rad]
+constexpr double kNoTiltLimit = 4.0;  // [rad], above any tilt: no limit
+// The floor clearance's violation in the same unit: kFloorWeight * (min_height - lowest z) [N].
+constexpr double kFloorWeight = 10.0;  // [N/m]
 
 struct MinTimeTransferOptions {
   double min_duration = 0.05;  // T_lo [s]
@@ -27,6 +34,12 @@ struct MinTimeTransferOptions {
   int samples = 40;            // uniform samples of g on a transfer (plus knot limits)
   double refine_margin = 0.2;  // local maxima within this of the limit are refined [N]
   bool track_peaks = true;     // walks and brackets check only the peaks of the last full check
+  // The tilt limit (z_B from vertical) every check keeps with the rotor limits [rad]; GraspPlanner sets
+  // its own (PlannerOptions::shape.max_tilt). kNoTiltLimit: none.
+  double max_tilt = kNoTiltLimit;
+  // The floor clearance every check keeps [m]: the body origin and the gripper centre at least this high
+  // (kFloorWeight per m under it counts as violation). -inf: none. GraspPlanner sets its min_height.
+  double min_height = -std::numeric_limits<double>::infinity();
 };
 
 // Worst rotor-limit violation along a transfer [N] (<= 0: feasible) and where it occurs.
@@ -35,6 +48,7 @@ struct RotorViolation {
   double time = 0.0;      // [s]
   double min_force = 0.0;  // over the samples [N]
   double max_force = 0.0;  // [N]
+  double max_tilt = 0.0;   // the largest tilt (z_B from vertical) over the samples [rad] (dense check only)
 };
 constexpr double kSingularViolation = 1e3;  // [N]
 
@@ -57,9 +71,12 @@ RotorViolation transferViolation(const VehicleParams& vehicle, const TransferTra
 double trackedTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
                                 const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks);
 
-// Independent dense check: the violation at every multiple of dt (and both ends), no refinement.
+// Independent dense check: the violation at every multiple of dt (and both ends), no refinement; the
+// rotor limits alone, or with the tilt limit and floor clearance of `options` (as the searches keep them).
 RotorViolation denseTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
                                       double dt);
+RotorViolation denseTransferViolation(const VehicleParams& vehicle, const TransferTrajectory& transfer,
+                                      double dt, const MinTimeTransferOptions& options);
 
 struct MinTimeTransferResult {
   bool feasible = false;
@@ -87,6 +104,7 @@ MinTimeTransferResult thesisMinTimeTransfer(const VehicleParams& vehicle, const 
 // Either way the result's violation is the dense check's, at its duration.
 // The fast search samples g; a narrow peak between its samples is rare but possible, and this is the
 // guarantee that a returned plan never exceeds the limits at the control rate.
+// The dense check keeps the tilt limit and floor clearance of `options` too.
 MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
                                      const FlatBoundary& end, const MinTimeTransferOptions& options,
                                      const MinTimeTransferResult& found, double dt);

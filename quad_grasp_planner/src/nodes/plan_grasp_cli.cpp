@@ -103,11 +103,11 @@ int main(int argc, char** argv) {
     }
     std::printf("grasp %zu: %s closure (zeta %.3f, xi %.3f, xi_dot %.3f, direction %+d), %s meeting at "
                 "(%.3f, %.3f, %.3f), t_g = %.3f s, T_g = %.3f s, total %.3f s, planning %.1f ms, max rotor-limit "
-                "violation %.2e N\n",
+                "violation %.2e N, max tilt %.2f rad\n",
                 i + 1, qgp::toString(plan.closure.closure_class), plan.closure.zeta, plan.closure.xi,
                 plan.closure.xi_rate, plan.closure.direction, qgp::toString(plan.meeting), plan.meeting_point.x(),
                 plan.meeting_point.y(), plan.meeting_point.z(), plan.graspTime(), plan.grasp_duration,
-                plan.totalDuration(), 1e3 * plan.planning_time, plan.max_violation);
+                plan.totalDuration(), 1e3 * plan.planning_time, plan.max_violation, plan.max_tilt);
     if (!out.empty()) {
       std::string path = out;
       if (grasps.size() > 1) {

@@ -80,6 +80,7 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
   r->time_budget = msg.time_budget;
   r->extra_control_points = msg.extra_control_points;
   r->max_evaluations = msg.max_evaluations;
+  r->max_tilt = msg.max_tilt;
   r->min_grasp_duration = msg.min_grasp_duration;
   r->sample_period = msg.sample_period;
   r->approach_payload_mass = msg.approach_payload_mass;
@@ -135,18 +136,20 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                        "transfer_extra_points", "transfer_extra_yaw_points", "max_tilt", "min_height",
-                        "island_extra_points"},
+                        "transfer_extra_points", "transfer_extra_yaw_points", "max_tilt", "plan_max_tilt",
+                        "min_height", "island_extra_points"},
                   "plan_grasp_server");
   constexpr long kMaxPoints = TransferTrajectory::kMaxExtraControlPoints;
   long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points;
   options.min_height = 0.05;  // the lab has a floor
+  double plan_max_tilt = 0.0;  // 0: none along the whole plan (the shaped transfers keep ~max_tilt)
   if (!readNumbers(pnh,
                    {{"time_budget", &options.time_budget},
                     {"max_transfer_duration", &options.transfer.max_duration},
                     {"max_grasp_duration", &options.max_grasp_duration},
                     {"rotor_force_margin", &margin},
                     {"max_tilt", &options.shape.max_tilt},
+                    {"plan_max_tilt", &plan_max_tilt},
                     {"min_height", &options.min_height}},
                    why) ||
       !readIntegers(pnh,
@@ -163,6 +166,11 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
     *why = pnh.resolveName("max_tilt") + " must be > 0";
     return false;
   }
+  if (!(plan_max_tilt >= 0.0 && plan_max_tilt <= M_PI)) {
+    *why = pnh.resolveName("plan_max_tilt") + " must be in [0, pi] rad (0: none)";
+    return false;
+  }
+  options.max_tilt = plan_max_tilt > 0.0 ? plan_max_tilt : kNoTiltLimit;
   if (!(options.time_budget > 0.0) || !(options.transfer.max_duration > options.transfer.min_duration) ||
       !(options.max_grasp_duration > 0.0)) {
     *why = "~time_budget, ~max_transfer_duration and ~max_grasp_duration must be > 0";
