@@ -112,6 +112,9 @@ TEST_F(PlanGraspService, InvalidRequestsAreRefusedWithAReason) {
   srv = thesisRequest();
   srv.request.approach_payload_mass = 5.0;  // (0.75 + 5) g > 4 F_max
   expectRefused(srv, "cannot hover");
+  srv = thesisRequest();
+  srv.request.max_tilt = std::numeric_limits<double>::quiet_NaN();
+  expectRefused(srv, "max_tilt = nan rad must be at most pi");
   // Still serving afterwards.
   srv = thesisRequest();
   srv.request.mode = "fixed";
