@@ -2,6 +2,8 @@
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
 //          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
 //          [--compare K:J,...] [--verbose]
+// --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
+// max_iterations (how far SLSQP gets when given more).
 // --reference-margin N solves the reference with the rotor limits shrunk by N at both ends (the planner's
 // margin is --margin): the vehicle's minimum under the margin a plan keeps, which splits our ratio into
 // what the margin costs and what the search space does.
@@ -109,6 +111,8 @@ int main(int argc, char** argv) {
   std::vector<std::pair<int, int>> compare;  // --compare K:J,...: more configurations in the same run
   double margin = 1.0;  // [N], as base_station.launch's rotor_force_margin
   double reference_margin = 0.0;  // [N] the reference's limits: the vehicle's, shrunk by this at both ends
+  double shape_budget = 0.0;      // > 0: ShapeOptions::time_budget [s] of the extended spaces
+  int shape_iterations = 0;       // > 0: ShapeOptions::max_iterations
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -135,12 +139,14 @@ int main(int argc, char** argv) {
     }
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reference-margin") && i + 1 < argc) reference_margin = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--shape-iterations") && i + 1 < argc) shape_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu_strategy = argv[++i];
     else if (!std::strcmp(argv[i], "--max-iter") && i + 1 < argc) options.max_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -165,6 +171,8 @@ int main(int argc, char** argv) {
   extended_options.shape.extra_control_points = extra;
   extended_options.shape.extra_yaw_points = extra_yaw;
   extended_options.shape.max_tilt = options.max_tilt;
+  if (shape_budget > 0.0) extended_options.shape.time_budget = shape_budget;
+  if (shape_iterations > 0) extended_options.shape.max_iterations = shape_iterations;
   const GraspPlanner extended(vehicle, extended_options);
   std::vector<GraspPlanner> compared_planners;
   for (const auto& [k, j] : compare) {
