@@ -562,9 +562,53 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   // Guarantee the limits at the dense check's resolution (see repairTransfer), the tilt limit with them,
   // then publish.
   const double tilt_limit = options_.transfer.max_tilt;
+  std::string winding;  // which transfers took the other yaw winding, for the message
   {
+    // The yaw's winding (psi + 2 pi k): the search took each transfer's nearest turn. For the chosen
+    // closure, the other way round is tried too, and kept when it is shorter (the approach's only with a
+    // fixed meeting: a free one's duration moves the meeting point).
+    const auto otherWay = [](double yaw, double from) {
+      const double turn = wrapToPi(yaw - from);
+      return from + turn - std::copysign(2.0 * M_PI, turn);
+    };
+    const auto shortened = [&](const char* which) {  // the anytime profile ends on the shorter plan
+      result.search_time = elapsed(start);  // the winding's search is part of the search
+      result.progress.push_back({result.search_time, chosen.approach.duration + chosen.params.duration + chosen.depart.duration});
+      winding += winding.empty() ? "; " : " and ";
+      winding += which;
+    };
+    if (!options_.thesis_reference && req.meeting == Meeting::kFixed) {
+      ClosureTrajectory wound = chosen.closure;
+      wound.setYawReference(otherWay(chosen.closure.evaluate(0.0).yaw, req.initial.yaw));
+      const MinTimeTransferResult other = minTimeTransfer(approach_vehicle, req.initial,
+                                                          FlatBoundary::fromFlatOutput(wound.evaluate(0.0)),
+                                                          options_.transfer, chosen.approach.duration);
+      if (other.feasible && other.duration < chosen.approach.duration - options_.transfer.tolerance) {
+        // The closure and everything after it turn by 2 pi: the same departure, its yaw shifted.
+        const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(wound.evaluate(chosen.params.duration));
+        FlatBoundary end = req.final;
+        end.yaw = unwrapNear(end.yaw, grasp_end.yaw);
+        chosen.closure = wound;
+        chosen.approach = other;
+        chosen.depart.trajectory.create(grasp_end, end, chosen.depart.duration);
+        shortened("the approach");
+      }
+    }
     FlatBoundary final_state = req.final;
     final_state.yaw = unwrapNear(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
+    if (!options_.thesis_reference) {
+      FlatBoundary wound = final_state;
+      wound.yaw = otherWay(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
+      const MinTimeTransferResult other =
+          minTimeTransfer(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
+                          wound, options_.transfer, chosen.depart.duration);
+      if (other.feasible && other.duration < chosen.depart.duration - options_.transfer.tolerance) {
+        final_state = wound;
+        chosen.depart = other;
+        shortened("the departure");
+      }
+    }
+    if (!winding.empty()) winding += " turned the yaw the other way round (shorter than the nearest turn)";
     if (req.meeting == Meeting::kFree) {
       // The dense check may lengthen the approach, which moves the meeting point: solve the meeting
       // again with the check inside, from the search's answer.
@@ -700,6 +744,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     << result.evaluations << " evaluations (" << (stop == StopReason::kTimeBudget && options_.max_evaluations > 0 && result.evaluations >= options_.max_evaluations
             ? "evaluation budget"
             : toString(stop)) << "), largest tilt " << result.max_tilt << " rad";
+  s << winding;
   if (island) s << "; the departure was an island of the thesis' space, reshaped with " << options_.island_extra_points << " extra control points";
   result.message = s.str();
   result.planning_time = elapsed(start);

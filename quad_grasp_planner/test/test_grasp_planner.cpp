@@ -2,6 +2,7 @@
 // the target during the closure, continuity at the junctions, fixed mode, bad input.
 #include <gtest/gtest.h>
 
+#include "quad_grasp_planner/geometry.h"
 #include "quad_grasp_planner/grasp_planner.h"
 #include "test_utils.h"
 
@@ -71,7 +72,8 @@ TEST(GraspPlanner, FixedModeReproducesTheGivenClosure) {
   const FlatOutput f = expected.evaluate(0.0);
   EXPECT_LT((plan.grasp_start.position - f.position).norm(), 1e-12);
   EXPECT_LT((plan.grasp_start.velocity - f.velocity).norm(), 1e-12);
-  EXPECT_NEAR(plan.grasp_start.yaw, f.yaw, 1e-12);
+  // The same closure; its yaw may be a turn away (the approach's winding is chosen).
+  EXPECT_NEAR(wrapToPi(plan.grasp_start.yaw - f.yaw), 0.0, 1e-12);
 }
 
 TEST(GraspPlanner, LocalAndGlobalPlansAreFeasibleAndGlobalIsNoWorse) {
@@ -539,6 +541,40 @@ TEST(GraspPlanner, APlanIntoTheFloorIsSearchedAgainWithTheFloor) {
   EXPECT_NE(plan.message.find("searched again with the floor clearance"), std::string::npos) << plan.message;
   EXPECT_NE(plan.message.find("takes the gripper to z = "), std::string::npos) << "says what the first one did";
   EXPECT_EQ(with_floor.message.find("searched again"), std::string::npos) << with_floor.message;
+}
+
+}  // namespace
+}  // namespace quad_grasp_planner
+
+namespace quad_grasp_planner {
+namespace {
+
+// The yaw's winding is chosen, not assumed to be the nearest turn: for the thesis' 7.3 moving horizontal
+// closure, turning the heading a full turn the other way makes the thesis-space approach shorter.
+TEST(GraspPlanner, EachTransfersYawWindingIsChosen) {
+  const VehicleParams v;
+  const GraspPlanner planner(v);
+  PlanRequest req = thesisRequest(1.0, "fixed");
+  req.guess.xi = M_PI - 0.75 * M_PI - 0.3;
+  const PlanResult plan = planner.plan(req);
+  ASSERT_TRUE(plan.success) << plan.message;
+  EXPECT_NE(plan.message.find("; the approach"), std::string::npos) << plan.message;
+  EXPECT_NE(plan.message.find("turned the yaw the other way round"), std::string::npos) << plan.message;
+  EXPECT_GT(std::abs(plan.grasp_start.yaw - req.initial.yaw), M_PI) << "not the nearest turn";
+  // The nearest turn's own minimum (the same closure, the same search) is longer.
+  ClosureTrajectory nearest;
+  ASSERT_EQ(nearest.create(v, req.guess, req.target_position, req.target_velocity), "");
+  nearest.setYawReference(req.initial.yaw);
+  const MinTimeTransferResult near_turn =
+      minTimeTransfer(v, req.initial, FlatBoundary::fromFlatOutput(nearest.evaluate(0.0)), planner.options().transfer);
+  ASSERT_TRUE(near_turn.feasible) << near_turn.message;
+  EXPECT_LT(plan.approach_duration, near_turn.duration - 1e-3);
+  // The thesis reference keeps the nearest turn.
+  PlannerOptions thesis;
+  thesis.thesis_reference = true;
+  const PlanResult reference = GraspPlanner(v, thesis).plan(req);
+  ASSERT_TRUE(reference.success) << reference.message;
+  EXPECT_LT(std::abs(wrapToPi(reference.grasp_start.yaw - req.initial.yaw) - (reference.grasp_start.yaw - req.initial.yaw)), 1e-9);
 }
 
 }  // namespace
