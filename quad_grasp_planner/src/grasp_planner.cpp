@@ -48,6 +48,9 @@ std::string floorProblem(const PlanResult& r, double min_height);
 bool sampleAboveTheFloor(const VehicleParams& vehicle, double min_height, const std::string& refusal,
                          Clock::time_point start, PlanResult* r) {
   addTrajectorySamples(vehicle, r);
+  for (const TrajectorySample& s : r->samples) {
+    r->max_tilt = std::max(r->max_tilt, std::acos(std::clamp(s.state.R_W_B(2, 2), -1.0, 1.0)));
+  }
   const std::string floor = floorProblem(*r, min_height);
   if (floor.empty()) return true;
   r->message = refusal + floor;
@@ -387,9 +390,7 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   }
   result.depart = best.trajectory;
   result.depart_duration = best.duration;
-  const RotorViolation dense = denseTransferViolation(v, best.trajectory, options_.verify_dt);
-  result.max_violation = dense.value;
-  result.max_tilt = dense.max_tilt;
+  result.max_violation = denseTransferViolation(v, best.trajectory, options_.verify_dt).value;
   result.grasp_start = result.grasp_end = best.trajectory.evaluate(0.0);
   if (!sampleAboveTheFloor(vehicle_, options_.min_height, "no feasible transfer: ", start, &result)) return result;
   result.success = true;
@@ -713,9 +714,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
                                      vehicle_.min_rotor_force - state.rotor_forces.minCoeff()});
     closure_tilt = std::max(closure_tilt, std::acos(std::clamp(state.R_W_B(2, 2), -1.0, 1.0)));
   }
-  result.max_tilt = std::max({closure_tilt,
-                              denseTransferViolation(approach_vehicle, result.approach, options_.verify_dt).max_tilt,
-                              denseTransferViolation(depart_vehicle, result.depart, options_.verify_dt).max_tilt});
+  result.max_tilt = closure_tilt;  // the transfers' follow from the samples (sampleAboveTheFloor)
   if (closure_tilt > tilt_limit + 1e-9) {
     std::ostringstream m;
     m << "no feasible plan: the best closure tilts " << closure_tilt << " rad, over the tilt limit " << tilt_limit

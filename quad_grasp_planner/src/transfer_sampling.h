@@ -16,6 +16,7 @@ struct PointViolation {
   double value;
   double min_force;
   double max_force;
+  double tilt = 0.0;  // of z_B from vertical [rad]
 };
 
 // What a check keeps besides the rotor limits: a tilt limit [rad] (kNoTiltLimit: none) and a floor
@@ -39,14 +40,13 @@ inline PointViolation pointViolation(const VehicleParams& v, const FlatOutput& f
   }
   const double lo = state.rotor_forces.minCoeff(), hi = state.rotor_forces.maxCoeff();
   double value = std::max(hi - v.max_rotor_force, v.min_rotor_force - lo);
-  if (limits.max_tilt < kNoTiltLimit) {
-    value = std::max(value, kTiltWeight * (std::acos(std::clamp(state.R_W_B(2, 2), -1.0, 1.0)) - limits.max_tilt));
-  }
+  const double tilt = std::acos(std::clamp(state.R_W_B(2, 2), -1.0, 1.0));
+  if (limits.max_tilt < kNoTiltLimit) value = std::max(value, kTiltWeight * (tilt - limits.max_tilt));
   if (limits.min_height > -std::numeric_limits<double>::infinity()) {
     const double z = std::min(flat.position.z(), flat.position.z() + state.R_W_B.row(2).dot(limits.gripper_offset));
     value = std::max(value, kFloorWeight * (limits.min_height - z));
   }
-  return {value, lo, hi};
+  return {value, lo, hi, tilt};
 }
 
 // The four knot spans of a transfer in normalised time: span k is [k / 4, spanEnd(k)], where spanEnd is

@@ -154,17 +154,13 @@ RotorViolation denseTransferViolation(const VehicleParams& v, const TransferTraj
   const int n = std::max(1, static_cast<int>(std::ceil(transfer.duration() / dt)));
   for (int i = 0; i <= n; ++i) {
     const double t = std::min(transfer.duration(), i * dt);
-    const FlatOutput flat = transfer.evaluate(t);
-    const PointViolation p = pointViolation(v, flat, limits);
+    const PointViolation p = pointViolation(v, transfer.evaluate(t), limits);
     worst.min_force = std::min(worst.min_force, p.min_force);
     worst.max_force = std::max(worst.max_force, p.max_force);
+    worst.max_tilt = std::max(worst.max_tilt, p.tilt);
     if (p.value > worst.value) {
       worst.value = p.value;
       worst.time = t;
-    }
-    VehicleState state;  // the tilt, reported whatever the limit
-    if (p.value < kSingularViolation && flatToState(v, flat, &state) == FlatMapStatus::kOk) {
-      worst.max_tilt = std::max(worst.max_tilt, std::acos(std::clamp(state.R_W_B(2, 2), -1.0, 1.0)));
     }
   }
   return worst;

@@ -160,7 +160,8 @@ struct PlanResult {
   double max_violation = 0.0;  // worst rotor-limit violation of the plan, dense check [N], against the
                                // limits it was planned for (the vehicle's less rotor_force_margin)
   double rotor_force_margin = 0.0;  // the margin the plan keeps [N]: the option's, or less (see there)
-  double max_tilt = 0.0;             // the plan's largest tilt (z_B from vertical), dense check [rad]
+  double max_tilt = 0.0;             // the plan's largest tilt (z_B from vertical) [rad]: the closure's at
+                                     // 1 ms, the transfers' at the samples (a tilt limit is kept at 1 ms)
   bool below_floor = false;          // refused because the best plan went below min_height
   double sample_period = 0.01;
   double approach_payload_mass = 0.0;  // as requested [kg]: approach and closure
