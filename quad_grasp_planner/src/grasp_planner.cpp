@@ -71,6 +71,12 @@ std::string budgetSpent(const PlannerOptions& options, int evaluations) {
   return s.str();
 }
 
+// The yaw equal to `yaw` modulo 2 pi that turns from `from` the other way round from the nearest turn.
+double otherWinding(double yaw, double from) {
+  const double turn = wrapToPi(yaw - from);
+  return from + turn - std::copysign(2.0 * M_PI, turn);
+}
+
 double lowestPoint(const VehicleParams& v, const TransferTrajectory& t, double dt) {
   double z = std::numeric_limits<double>::infinity();
   const Eigen::Vector3d r_g_b = v.gripperOffsetBody();
@@ -370,6 +376,19 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
     const MinTimeTransferResult warm = minTimeTransfer(v, req.initial, end, options_.transfer, req.depart_duration_guess);
     if (warm.feasible && (!best.feasible || warm.duration < best.duration)) best = warm;
   }
+  // The yaw's winding: the other way round too, kept when it is shorter or the only feasible one (the
+  // section 6.6 circle's end back to its grasp point: no duration the nearest way, 1.76 s the other).
+  std::string winding;
+  if (!options_.thesis_reference) {
+    FlatBoundary wound = end;
+    wound.yaw = otherWinding(end.yaw, req.initial.yaw);
+    const MinTimeTransferResult other = minTimeTransfer(v, req.initial, wound, options_.transfer);
+    if (other.feasible && (!best.feasible || other.duration < best.duration - options_.transfer.tolerance)) {
+      best = other;
+      end = wound;
+      winding = ", the yaw turned the other way round (shorter than the nearest turn)";
+    }
+  }
   if (best.feasible) best = repairTransfer(v, req.initial, end, options_.transfer, best, options_.verify_dt);
   // The larger search space: extra control points shorten it, or make one feasible where no duration of
   // the thesis' space is (ShapeResult::improved covers both).
@@ -397,6 +416,7 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   std::ostringstream s;
   s << "transfer plan: T = " << result.depart_duration << " s";
   if (options_.shape.extra_control_points > 0) s << " (" << options_.shape.extra_control_points << " extra control points)";
+  s << winding;
   result.message = s.str();
   result.planning_time = elapsed(start);
   return result;
@@ -568,10 +588,6 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     // The yaw's winding (psi + 2 pi k): the search took each transfer's nearest turn. For the chosen
     // closure, the other way round is tried too, and kept when it is shorter (the approach's only with a
     // fixed meeting: a free one's duration moves the meeting point).
-    const auto otherWay = [](double yaw, double from) {
-      const double turn = wrapToPi(yaw - from);
-      return from + turn - std::copysign(2.0 * M_PI, turn);
-    };
     const auto shortened = [&](const char* which) {  // the anytime profile ends on the shorter plan
       result.search_time = elapsed(start);  // the winding's search is part of the search
       result.progress.push_back({result.search_time, chosen.approach.duration + chosen.params.duration + chosen.depart.duration});
@@ -580,7 +596,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     };
     if (!options_.thesis_reference && req.meeting == Meeting::kFixed) {
       ClosureTrajectory wound = chosen.closure;
-      wound.setYawReference(otherWay(chosen.closure.evaluate(0.0).yaw, req.initial.yaw));
+      wound.setYawReference(otherWinding(chosen.closure.evaluate(0.0).yaw, req.initial.yaw));
       const MinTimeTransferResult other = minTimeTransfer(approach_vehicle, req.initial,
                                                           FlatBoundary::fromFlatOutput(wound.evaluate(0.0)),
                                                           options_.transfer, chosen.approach.duration);
@@ -599,7 +615,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     final_state.yaw = unwrapNear(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
     if (!options_.thesis_reference) {
       FlatBoundary wound = final_state;
-      wound.yaw = otherWay(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
+      wound.yaw = otherWinding(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
       const MinTimeTransferResult other =
           minTimeTransfer(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
                           wound, options_.transfer, chosen.depart.duration);

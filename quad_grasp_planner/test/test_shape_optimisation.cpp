@@ -1,8 +1,14 @@
+#include "quad_grasp_planner/geometry.h"
 // The larger transfer search space: transfers with extra control points keep their boundary data, the
+#include "quad_grasp_planner/geometry.h"
 // least-squares refit reproduces a transfer, and the shape optimisation shortens a minimum-time transfer
+#include "quad_grasp_planner/geometry.h"
 // of the thesis' space while every rotor force stays within the limits and the tilt within its bound.
+#include "quad_grasp_planner/geometry.h"
 #include <gtest/gtest.h>
+#include "quad_grasp_planner/geometry.h"
 
+#include "quad_grasp_planner/geometry.h"
 #include "quad_grasp_planner/grasp_planner.h"
 #include "quad_grasp_planner/min_time_transfer.h"
 #include "quad_grasp_planner/shape_optimisation.h"
@@ -232,9 +238,9 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithExtraControlPoints) {
 }
 
 // And a transfer between two points of that closure circle (from its end back to its grasp point,
-// MODE_TRANSFER): no duration of the thesis' space keeps the limits (3.9 N beyond them at best). The
-// shape optimisation restores one from the least-violating transfer (minimax of the violation, then
-// min T); with 16 extra points it finds one.
+// MODE_TRANSFER): with the nearest yaw turn no duration of the thesis' space keeps the limits (3.9 N beyond
+// them at best), and the shape optimisation restores one with 16 extra points (13.6 s). With the yaw turned
+// the other way round the thesis' space flies it in 1.76 s, and the planner chooses that winding.
 TEST(ShapeOptimisation, ATransferBetweenTwoPointsOfTheSection66CircleIsPlannedWithExtraControlPoints) {
   const VehicleParams v;
   ClosureParams p;
@@ -252,15 +258,29 @@ TEST(ShapeOptimisation, ATransferBetweenTwoPointsOfTheSection66CircleIsPlannedWi
   PlannerOptions options;
   options.shape.time_budget = 60.0;  // the evaluation limits decide, not the clock
   req.extra_control_points = -1;
-  const PlanResult thesis = GraspPlanner(v, options).plan(req);
+  PlannerOptions nearest = options;  // the thesis' search keeps the nearest yaw turn
+  nearest.thesis_reference = true;
+  const PlanResult thesis = GraspPlanner(v, nearest).plan(req);
   EXPECT_FALSE(thesis.success);
   EXPECT_NE(thesis.message.find("no feasible transfer"), std::string::npos) << thesis.message;
+  // The yaw turned the other way round: the thesis' own space flies it.
+  const PlanResult wound = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(wound.success) << wound.message;
+  EXPECT_NE(wound.message.find("the yaw turned the other way round"), std::string::npos) << wound.message;
+  EXPECT_LT(wound.depart_duration, 2.0);
+  EXPECT_LE(wound.max_violation, 1e-6);
+  expectBoundary(wound.depart.evaluate(0.0), req.initial, 1e-8);
+  EXPECT_NEAR(wrapToPi(wound.depart.evaluate(wound.depart_duration).yaw - req.final.yaw), 0.0, 1e-8);
+  EXPECT_GT(std::abs(wound.depart.evaluate(wound.depart_duration).yaw - req.initial.yaw), M_PI);
   req.extra_control_points = 16;
   const PlanResult shaped = GraspPlanner(v, options).plan(req);
   ASSERT_TRUE(shaped.success) << shaped.message;
   EXPECT_LE(shaped.max_violation, 1e-6);
   expectBoundary(shaped.depart.evaluate(0.0), req.initial, 1e-8);
-  expectBoundary(shaped.depart.evaluate(shaped.depart_duration), req.final, 1e-8);
+  FlatBoundary end = req.final;  // modulo the winding
+  end.yaw = unwrapNear(end.yaw, shaped.depart.evaluate(shaped.depart_duration).yaw);
+  expectBoundary(shaped.depart.evaluate(shaped.depart_duration), end, 1e-8);
+  EXPECT_LE(shaped.depart_duration, wound.depart_duration + 1e-9) << "the shape starts from the wound transfer";
 }
 
 }  // namespace
