@@ -122,6 +122,7 @@ struct Evaluation {
   ClosureTrajectory closure;
   MinTimeTransferResult approach;
   MinTimeTransferResult depart;
+  double final_yaw = 0.0;  // the departure's end yaw: the request's, wound (the closure's yaw is its own)
 };
 
 class CompoundProblem {
@@ -183,6 +184,29 @@ class CompoundProblem {
       meeting_failure = meetMovingTarget(request_, from, search, check, &e.closure, &e.approach);
       if (!meeting_failure.empty()) e.approach.feasible = false;
     }
+    // In fixed mode (the closure given, nothing searched), an approach that no duration makes feasible
+    // with the nearest yaw turn may be with a turn more or less, and so may a departure (the yaw's winding;
+    // the finalisation tries them for feasible ones too). Not in the searches: there they change which
+    // infeasible closures look nearly feasible, and the global plans of the shipped scenarios came out
+    // 0.1-1.9 s longer.
+    const bool wind = !options_.thesis_reference && request_.mode == PlanMode::kFixed &&
+                      request_.meeting == Meeting::kFixed && closure_violation <= 0.0;
+    if (wind) {
+      e.approach = minTimeTransfer(vehicle_, request_.initial, FlatBoundary::fromFlatOutput(e.closure.evaluate(0.0)),
+                                   options_.transfer, warm ? warm_approach_ : hint_approach_);
+      const ClosureTrajectory nearest = e.closure;
+      for (const double turn : {2.0 * M_PI, -2.0 * M_PI}) {
+        if (e.approach.feasible) break;
+        ClosureTrajectory wound = nearest;
+        wound.setYawReference(nearest.evaluate(0.0).yaw + turn);
+        const MinTimeTransferResult other = minTimeTransfer(vehicle_, request_.initial,
+                                                            FlatBoundary::fromFlatOutput(wound.evaluate(0.0)), options_.transfer);
+        if (other.feasible || other.violation < e.approach.violation) {
+          e.closure = wound;
+          e.approach = other;
+        }
+      }
+    }
     const FlatBoundary grasp_start = FlatBoundary::fromFlatOutput(e.closure.evaluate(0.0));
     const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(e.closure.evaluate(p.duration));
     FlatBoundary final_state = request_.final;
@@ -202,11 +226,26 @@ class CompoundProblem {
       e.approach = thesisMinTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer);
       e.depart = thesisMinTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer);
     } else {
-      e.approach = minTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer,
-                                   warm ? warm_approach_ : hint_approach_);
+      if (!wind) {
+        e.approach = minTimeTransfer(vehicle_, request_.initial, grasp_start, options_.transfer,
+                                     warm ? warm_approach_ : hint_approach_);
+      }
       e.depart = minTimeTransfer(depart_vehicle_, grasp_end, final_state, options_.transfer,
                                  warm ? warm_depart_ : hint_depart_);
     }
+    // A departure that no duration makes feasible with the nearest turn: a turn more or less.
+    const double nearest_final_yaw = final_state.yaw;
+    for (const double turn : {2.0 * M_PI, -2.0 * M_PI}) {
+      if (!wind || e.depart.feasible || !(e.depart.trajectory.duration() > 0.0)) break;
+      FlatBoundary wound = final_state;
+      wound.yaw = nearest_final_yaw + turn;
+      const MinTimeTransferResult other = minTimeTransfer(depart_vehicle_, grasp_end, wound, options_.transfer);
+      if (other.feasible || other.violation < e.depart.violation) {
+        e.depart = other;
+        final_state = wound;
+      }
+    }
+    e.final_yaw = final_state.yaw;
     e.cost = e.approach.duration + p.duration + e.depart.duration;
     e.violation = std::max({closure_violation, e.approach.feasible ? 0.0 : e.approach.violation,
                             e.depart.feasible ? 0.0 : e.depart.violation});

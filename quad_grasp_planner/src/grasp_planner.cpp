@@ -71,11 +71,8 @@ std::string budgetSpent(const PlannerOptions& options, int evaluations) {
   return s.str();
 }
 
-// The yaw equal to `yaw` modulo 2 pi that turns from `from` the other way round from the nearest turn.
-double otherWinding(double yaw, double from) {
-  const double turn = wrapToPi(yaw - from);
-  return from + turn - std::copysign(2.0 * M_PI, turn);
-}
+// What a plan's message says of a transfer whose yaw winding is not the nearest turn's.
+constexpr const char* kOtherWinding = "took another winding of the yaw (a turn more or less than the nearest)";
 
 double lowestPoint(const VehicleParams& v, const TransferTrajectory& t, double dt) {
   double z = std::numeric_limits<double>::infinity();
@@ -270,7 +267,7 @@ void restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
   const FlatBoundary grasp_start = FlatBoundary::fromFlatOutput(e->closure.evaluate(0.0));
   const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(e->closure.evaluate(e->params.duration));
   FlatBoundary final_state = req.final;
-  final_state.yaw = unwrapNear(final_state.yaw, grasp_end.yaw);
+  final_state.yaw = e->final_yaw;  // the evaluation's winding
   const auto restore = [&](const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                            MinTimeTransferResult* t) {
     if (t->feasible) return;
@@ -376,17 +373,19 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
     const MinTimeTransferResult warm = minTimeTransfer(v, req.initial, end, options_.transfer, req.depart_duration_guess);
     if (warm.feasible && (!best.feasible || warm.duration < best.duration)) best = warm;
   }
-  // The yaw's winding: the other way round too, kept when it is shorter or the only feasible one (the
-  // section 6.6 circle's end back to its grasp point: no duration the nearest way, 1.76 s the other).
+  // The yaw's winding: a turn more and a turn less too, kept when shorter or the only feasible one (the
+  // section 6.6 circle's end back to its grasp point: no duration the nearest way, 1.76 s a turn more).
   std::string winding;
-  if (!options_.thesis_reference) {
+  const double nearest_yaw = end.yaw;
+  for (const double turn : {2.0 * M_PI, -2.0 * M_PI}) {
+    if (options_.thesis_reference) break;
     FlatBoundary wound = end;
-    wound.yaw = otherWinding(end.yaw, req.initial.yaw);
+    wound.yaw = nearest_yaw + turn;
     const MinTimeTransferResult other = minTimeTransfer(v, req.initial, wound, options_.transfer);
     if (other.feasible && (!best.feasible || other.duration < best.duration - options_.transfer.tolerance)) {
       best = other;
       end = wound;
-      winding = ", the yaw turned the other way round (shorter than the nearest turn)";
+      winding = ", " + std::string(kOtherWinding);
     }
   }
   if (best.feasible) best = repairTransfer(v, req.initial, end, options_.transfer, best, options_.verify_dt);
@@ -591,12 +590,15 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     const auto shortened = [&](const char* which) {  // the anytime profile ends on the shorter plan
       result.search_time = elapsed(start);  // the winding's search is part of the search
       result.progress.push_back({result.search_time, chosen.approach.duration + chosen.params.duration + chosen.depart.duration});
+      if (winding.find(which) != std::string::npos) return;
       winding += winding.empty() ? "; " : " and ";
       winding += which;
     };
-    if (!options_.thesis_reference && req.meeting == Meeting::kFixed) {
+    const double approach_yaw = chosen.closure.evaluate(0.0).yaw;
+    for (const double turn : {2.0 * M_PI, -2.0 * M_PI}) {
+      if (options_.thesis_reference || req.meeting != Meeting::kFixed) break;
       ClosureTrajectory wound = chosen.closure;
-      wound.setYawReference(otherWinding(chosen.closure.evaluate(0.0).yaw, req.initial.yaw));
+      wound.setYawReference(approach_yaw + turn);
       const MinTimeTransferResult other = minTimeTransfer(approach_vehicle, req.initial,
                                                           FlatBoundary::fromFlatOutput(wound.evaluate(0.0)),
                                                           options_.transfer, chosen.approach.duration);
@@ -604,7 +606,8 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
         // The closure and everything after it turn by 2 pi: the same departure, its yaw shifted.
         const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(wound.evaluate(chosen.params.duration));
         FlatBoundary end = req.final;
-        end.yaw = unwrapNear(end.yaw, grasp_end.yaw);
+        end.yaw = chosen.final_yaw + (wound.evaluate(0.0).yaw - chosen.closure.evaluate(0.0).yaw);
+        chosen.final_yaw = end.yaw;
         chosen.closure = wound;
         chosen.approach = other;
         chosen.depart.trajectory.create(grasp_end, end, chosen.depart.duration);
@@ -612,10 +615,12 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       }
     }
     FlatBoundary final_state = req.final;
-    final_state.yaw = unwrapNear(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
-    if (!options_.thesis_reference) {
+    final_state.yaw = chosen.final_yaw;  // the search's winding
+    const double depart_yaw = final_state.yaw;
+    for (const double turn : {2.0 * M_PI, -2.0 * M_PI}) {
+      if (options_.thesis_reference) break;
       FlatBoundary wound = final_state;
-      wound.yaw = otherWinding(final_state.yaw, chosen.closure.evaluate(chosen.params.duration).yaw);
+      wound.yaw = depart_yaw + turn;
       const MinTimeTransferResult other =
           minTimeTransfer(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
                           wound, options_.transfer, chosen.depart.duration);
@@ -625,7 +630,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
         shortened("the departure");
       }
     }
-    if (!winding.empty()) winding += " turned the yaw the other way round (shorter than the nearest turn)";
+    if (!winding.empty()) winding += std::string(" ") + kOtherWinding;
     if (req.meeting == Meeting::kFree) {
       // The dense check may lengthen the approach, which moves the meeting point: solve the meeting
       // again with the check inside, from the search's answer.

@@ -559,7 +559,7 @@ TEST(GraspPlanner, EachTransfersYawWindingIsChosen) {
   const PlanResult plan = planner.plan(req);
   ASSERT_TRUE(plan.success) << plan.message;
   EXPECT_NE(plan.message.find("; the approach"), std::string::npos) << plan.message;
-  EXPECT_NE(plan.message.find("turned the yaw the other way round"), std::string::npos) << plan.message;
+  EXPECT_NE(plan.message.find("took another winding of the yaw"), std::string::npos) << plan.message;
   EXPECT_GT(std::abs(plan.grasp_start.yaw - req.initial.yaw), M_PI) << "not the nearest turn";
   // The nearest turn's own minimum (the same closure, the same search) is longer.
   ClosureTrajectory nearest;

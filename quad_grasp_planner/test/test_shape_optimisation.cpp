@@ -266,7 +266,7 @@ TEST(ShapeOptimisation, ATransferBetweenTwoPointsOfTheSection66CircleIsPlannedWi
   // The yaw turned the other way round: the thesis' own space flies it.
   const PlanResult wound = GraspPlanner(v, options).plan(req);
   ASSERT_TRUE(wound.success) << wound.message;
-  EXPECT_NE(wound.message.find("the yaw turned the other way round"), std::string::npos) << wound.message;
+  EXPECT_NE(wound.message.find("took another winding of the yaw"), std::string::npos) << wound.message;
   EXPECT_LT(wound.depart_duration, 2.0);
   EXPECT_LE(wound.max_violation, 1e-6);
   expectBoundary(wound.depart.evaluate(0.0), req.initial, 1e-8);
