@@ -1,5 +1,7 @@
 #include "quad_grasp_planner/ros_conversions.h"
 
+#include "quad_grasp_planner/geometry.h"
+
 #include <Eigen/Geometry>
 #include <vector>
 
@@ -113,6 +115,10 @@ void toMsg(const PlanResult& plan, quad_grasp_msgs::PlanGrasp::Response* res) {
   res->closure = toMsg(plan.closure);
   res->grasp_start = toFlatStateMsg(plan.grasp_start);
   res->grasp_end = toFlatStateMsg(plan.grasp_end);
+  // The heading in (-pi, pi], whatever turn the plan took to get there (the trajectory's points keep
+  // the unwrapped yaw it flies).
+  res->grasp_start.yaw = wrapToPi(res->grasp_start.yaw);
+  res->grasp_end.yaw = wrapToPi(res->grasp_end.yaw);
 }
 
 PlanResult answerPlanGrasp(const GraspPlanner& planner, const quad_grasp_msgs::PlanGrasp::Request& req,
