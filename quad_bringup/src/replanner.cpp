@@ -131,6 +131,14 @@ std::string Replanner::answered(double now, double splice, const FlownPlan& plan
     why << "it starts " << 1e3 * dp << " mm and " << 1e2 * dv << " cm/s from the flown plan at its splice";
     return why.str();
   }
+  if (plan.grasp_time < params_.commit_time) {
+    // No re-plan within commit_time of t_g: the new plan's t_g counts as much as the flown one's (a
+    // re-plan that moved the meeting earlier left the gripper 0.49 s to settle: 26 mm).
+    ++stats_.dropped;
+    why << "it grasps " << plan.grasp_time << " s after its splice, within commit_time (" << params_.commit_time
+        << " s)";
+    return why.str();
+  }
   const double shift = splice + plan.grasp_time - (start_ + plan_.grasp_time);
   const double longer = splice + plan.duration - (start_ + plan_.duration);
   if (std::abs(shift) > params_.max_grasp_shift || longer > params_.max_grasp_shift) {

@@ -582,11 +582,12 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   // Guarantee the limits at the dense check's resolution (see repairTransfer), the tilt limit with them,
   // then publish.
   const double tilt_limit = options_.transfer.max_tilt;
-  std::string winding;  // which transfers took the other yaw winding, for the message
+  std::string winding;  // which transfers took another yaw winding, for the message
   {
-    // The yaw's winding (psi + 2 pi k): the search took each transfer's nearest turn. For the chosen
-    // closure, the other way round is tried too, and kept when it is shorter (the approach's only with a
-    // fixed meeting: a free one's duration moves the meeting point).
+    // The yaw's winding (psi + 2 pi k): the search took each transfer's nearest turn (in fixed mode, the
+    // less violating of three where it could fly none). For the chosen closure, a turn more and a turn
+    // less are tried too, and kept when shorter (the approach's only with a fixed meeting: a free one's
+    // duration moves the meeting point).
     const auto shortened = [&](const char* which) {  // the anytime profile ends on the shorter plan
       result.search_time = elapsed(start);  // the winding's search is part of the search
       result.progress.push_back({result.search_time, chosen.approach.duration + chosen.params.duration + chosen.depart.duration});
