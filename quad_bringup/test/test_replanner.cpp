@@ -173,14 +173,19 @@ TEST_F(ReplannerTest, AsksOnlyWhenTheFlownPlanMissesAndNeverWithinTheCommitTime)
   EXPECT_FALSE(r.tracking());
 }
 
-TEST_F(ReplannerTest, DropsLateJumpingAndFarAnswersAndARefusalKeepsTheLastGoodPlan) {
+TEST_F(ReplannerTest, DropsLateJumpingFarAndHastyAnswersAndARefusalKeepsTheLastGoodPlan) {
   Replanner r{ReplanParams()};
   r.track(request_, plan_, start_);
   FlownPlan other = plan_;  // the same plan, as if re-planned from t = 0 (so it does not start on the flown one)
   EXPECT_NE(r.answered(3.0, 2.9, plan_).find("after its splice"), std::string::npos);
   EXPECT_NE(r.answered(3.0, 3.1, other).find("from the flown plan"), std::string::npos);
+  // One that starts on the flown plan but grasps within commit_time of its splice (a re-plan that moved
+  // the meeting earlier): the gripper would have no time to settle.
+  FlownPlan hasty = plan_;
+  hasty.grasp_time = 0.5 * ReplanParams().commit_time;
+  EXPECT_NE(r.answered(start_ - 0.1, start_, hasty).find("within commit_time"), std::string::npos);
   r.refused();
-  EXPECT_EQ(r.stats().dropped, 2);
+  EXPECT_EQ(r.stats().dropped, 3);
   EXPECT_EQ(r.stats().failed, 1);
   EXPECT_EQ(r.stats().spliced, 0);
   EXPECT_DOUBLE_EQ(r.flownStart(), start_) << "the last good plan is still flown";
