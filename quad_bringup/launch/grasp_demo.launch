@@ -12,7 +12,7 @@
   <arg name="planning_time_budget" default="$(eval 10.0 if arg('lockstep') else 1.0)" doc="planner wall-clock budget per request [s]; in lockstep 10 s, a backstop only: plans are budgeted in evaluations there, and the simulator waits while the mission plans"/>
   <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner"/>
   <arg name="transfer_extra_yaw_points" default="0" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
-  <arg name="plan_max_tilt" default="1.2" doc="the tilt limit the whole plan keeps [rad]: the controller's max_tilt (0: none; see the README, Optimality)"/>
+  <arg name="plan_max_tilt" default="0.0" doc="a tilt limit the whole plan keeps [rad] (0: none; 1.2, the controller's max_tilt, is what it is for: see the README, Optimality)"/>
   <arg name="link_drop_probability" default="0.01"/>
   <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
   <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>
