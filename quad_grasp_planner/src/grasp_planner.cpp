@@ -448,7 +448,9 @@ PlanResult GraspPlanner::planFreeGlobal(const PlanRequest& req, Clock::time_poin
     seeded.guess = then.success ? then.closure : now.closure;
   }
   PlannerOptions rest = options_;
-  rest.time_budget = std::max(0.0, options_.time_budget - elapsed(start));
+  // With an evaluation budget the wall budget is a backstop for each search, the free one included: a
+  // loaded machine whose seeding searches used it all must not leave the free search 0 s (it then failed).
+  rest.time_budget = counted ? options_.time_budget : std::max(0.0, options_.time_budget - elapsed(start));
   if (counted) rest.max_evaluations = std::max(quarter.max_evaluations, options_.max_evaluations - seeding_evaluations);
   if (now.success) seeded.mode = PlanMode::kLocal;  // else: the free search explores on its own
   PlanResult result = GraspPlanner(limits_, rest).search(seeded, Clock::now());
