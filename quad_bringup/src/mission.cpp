@@ -167,7 +167,11 @@ GraspOutcome Mission::finish(const ReplanStats* replans) {
   }
   o.max_closure_error = maxErrorInWindow(gripper, target, t_g, t_end);
   o.rms_tracking_error = rmsError(flown, reference);
-  o.final_hover_error = body.empty() ? 0.0 : (body.back().value - g.request.final.position).norm();
+  // The hover error 0.1 s before the measuring instant, not at the last sample received: ground truth still in
+  // flight at that instant made two lockstep runs of one seed differ by a sample (0.6 um).
+  const auto settled = std::find_if(body.rbegin(), body.rend(), [&](const TimedPoint& p) { return p.t <= measureAt() - 0.1; });
+  const TimedPoint* hover = settled != body.rend() ? &*settled : body.empty() ? nullptr : &body.back();
+  o.final_hover_error = hover == nullptr ? 0.0 : (hover->value - g.request.final.position).norm();
   // No data is no measurement: a grasp whose figures could not be computed has failed, and says why.
   std::string missing;
   if (o.max_closure_error < 0.0) missing = "no ground truth during the closure";
