@@ -51,6 +51,8 @@ PACKAGES=(
   rosbash python3-rosnode python3-rosservice python3-rosmsg python3-rosparam
   python3-geometry-msgs python3-nav-msgs python3-sensor-msgs python3-visualization-msgs
   python3-tf2-msgs python3-std-srvs python3-std-msgs python3-rosgraph-msgs
+  # nodelets: the pipeline's nodes in one process (lockstep runs; README, "Nodelets")
+  libnodeletlib-dev libnodeletlib-tools
   # numerics and tests
   libroslib-dev
   libeigen3-dev libnlopt-cxx-dev libboost-dev libyaml-cpp-dev libgtest-dev libbenchmark-dev

@@ -21,7 +21,7 @@ catkin_package(
     quad_grasp_planner_ros
   CATKIN_DEPENDS roscpp rosgraph_msgs quad_grasp_msgs
   DEPENDS EIGEN3 Boost
-  CFG_EXTRAS quad_grasp_planner-extras.cmake  # quad_grasp_planner_MODEL(_ROS)_LIBRARIES
+  CFG_EXTRAS quad_grasp_planner-extras.cmake quad_grasp_nodes.cmake  # quad_grasp_planner_MODEL(_ROS)_LIBRARIES; quad_grasp_add_node
 )
 
 # ---- ROS-free vehicle model and flat map (Eigen only): what the controller needs of the planner
@@ -52,7 +52,7 @@ target_link_libraries(quad_grasp_planner_io PUBLIC quad_grasp_planner_core ${YAM
 # ---- ROS layer: conversions (those of the vehicle model alone in a library of their own), the service
 # node and the CLI
 add_library(quad_grasp_planner_model_ros src/nodes/model_conversions.cpp src/nodes/param_loading.cpp src/nodes/param_source.cpp
-  src/nodes/lockstep_client.cpp)
+  src/nodes/lockstep_client.cpp src/nodes/node_context.cpp)
 target_include_directories(quad_grasp_planner_model_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(quad_grasp_planner_model_ros PUBLIC quad_grasp_planner_model ${catkin_LIBRARIES} ${YAML_CPP_LIBRARIES})
 add_dependencies(quad_grasp_planner_model_ros ${catkin_EXPORTED_TARGETS})

@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp geometry_msgs sensor_msgs nav_msgs quad_grasp_msgs)
+find_package(catkin REQUIRED COMPONENTS roscpp geometry_msgs sensor_msgs nav_msgs quad_grasp_msgs nodelet pluginlib)
 find_package(quad_grasp_planner REQUIRED)
 find_package(Eigen3 REQUIRED)
 # Of the planner's libraries the controller links the vehicle model and flat map, and their ROS
@@ -17,7 +17,7 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES quad_se3_controller_core quad_se3_controller_ros
-  CATKIN_DEPENDS roscpp geometry_msgs sensor_msgs nav_msgs quad_grasp_msgs quad_grasp_planner
+  CATKIN_DEPENDS roscpp geometry_msgs sensor_msgs nav_msgs quad_grasp_msgs quad_grasp_planner nodelet pluginlib
   DEPENDS EIGEN3
 )
 
@@ -32,10 +32,19 @@ add_library(quad_se3_controller_ros src/nodes/ros_conversions.cpp)
 target_include_directories(quad_se3_controller_ros PUBLIC include ${catkin_INCLUDE_DIRS})
 target_link_libraries(quad_se3_controller_ros PUBLIC quad_se3_controller_core ${quad_grasp_planner_MODEL_ROS_LIBRARIES} ${catkin_LIBRARIES})
 add_dependencies(quad_se3_controller_ros ${catkin_EXPORTED_TARGETS})
-foreach(node base_station onboard_attitude target_tracker)
-  add_executable(${node} src/nodes/${node}.cpp)
-  target_link_libraries(${node} quad_se3_controller_ros)
-endforeach()
+# Each node's body once, run as a process or as a nodelet (nodelet_plugins.xml). The onboard loop's body has
+# a library of its own: the vehicle's binary links no more than it needs (test_onboard_links).
+add_library(quad_se3_controller_onboard_node src/nodes/onboard_attitude.cpp)
+target_link_libraries(quad_se3_controller_onboard_node PUBLIC quad_se3_controller_ros)
+add_library(quad_se3_controller_nodes src/nodes/base_station.cpp src/nodes/target_tracker.cpp)
+target_link_libraries(quad_se3_controller_nodes PUBLIC quad_se3_controller_ros)
+add_library(quad_se3_controller_nodelets src/nodes/nodelets.cpp)
+target_link_libraries(quad_se3_controller_nodelets quad_se3_controller_onboard_node quad_se3_controller_nodes)
+quad_grasp_add_node(onboard_attitude NAME onboard_attitude BODY quad_se3_controller::runOnboardAttitude
+  LIBRARIES quad_se3_controller_onboard_node)
+quad_grasp_add_node(base_station NAME base_station BODY quad_se3_controller::runBaseStation LIBRARIES quad_se3_controller_nodes)
+quad_grasp_add_node(target_tracker NAME target_tracker BODY quad_se3_controller::runTargetTracker
+  LIBRARIES quad_se3_controller_nodes)
 
 if(CATKIN_ENABLE_TESTING)
   catkin_add_gtest(test_controller_core test/test_se3_controller.cpp)

@@ -5,7 +5,8 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros std_srvs)
+find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros std_srvs
+  nodelet pluginlib)
 find_package(quad_grasp_planner REQUIRED)
 find_package(Eigen3 REQUIRED)
 find_package(Boost REQUIRED)
@@ -19,7 +20,7 @@ catkin_package(
   INCLUDE_DIRS include
   LIBRARIES quad_sim_ode_core quad_sim_ode_ros
   CATKIN_DEPENDS roscpp quad_grasp_msgs quad_grasp_planner geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros
-    std_srvs
+    std_srvs nodelet pluginlib
   DEPENDS EIGEN3 Boost
 )
 
@@ -34,10 +35,15 @@ target_include_directories(quad_sim_ode_ros PUBLIC include ${catkin_INCLUDE_DIRS
 target_link_libraries(quad_sim_ode_ros PUBLIC quad_sim_ode_core ${quad_grasp_planner_MODEL_ROS_LIBRARIES}
   ${catkin_LIBRARIES})
 add_dependencies(quad_sim_ode_ros ${catkin_EXPORTED_TARGETS})
-foreach(node sim_node radio_link_node hover_responder)
-  add_executable(${node} src/nodes/${node}.cpp)
-  target_link_libraries(${node} quad_sim_ode_ros)
-endforeach()
+# Each node's body once, run as a process (quad_sim, radio_link) or as a nodelet (nodelet_plugins.xml)
+add_library(quad_sim_ode_nodes src/nodes/sim_node.cpp src/nodes/radio_link_node.cpp)
+target_link_libraries(quad_sim_ode_nodes PUBLIC quad_sim_ode_ros)
+add_library(quad_sim_ode_nodelets src/nodes/nodelets.cpp)
+target_link_libraries(quad_sim_ode_nodelets quad_sim_ode_nodes)
+quad_grasp_add_node(sim_node NAME quad_sim BODY quad_sim_ode::runSim OWN_CLOCK LIBRARIES quad_sim_ode_nodes)
+quad_grasp_add_node(radio_link_node NAME radio_link BODY quad_sim_ode::runRadioLink LIBRARIES quad_sim_ode_nodes)
+add_executable(hover_responder src/nodes/hover_responder.cpp)
+target_link_libraries(hover_responder quad_sim_ode_ros)
 set_target_properties(sim_node PROPERTIES OUTPUT_NAME quad_sim)
 add_executable(sim_benchmark src/nodes/sim_benchmark.cpp)
 target_link_libraries(sim_benchmark quad_sim_ode_core)

@@ -8,6 +8,8 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <depend>quad_grasp_msgs</depend>
   <depend>quad_grasp_planner</depend>
   <depend>geometry_msgs</depend>
@@ -19,4 +21,7 @@
   <depend>eigen</depend>
   <depend>boost</depend>
   <test_depend>gtest</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -11,6 +11,7 @@
   <arg name="plan_max_tilt" default="0.0" doc="a tilt limit the whole plan keeps [rad] (0: none; 1.2, the controller's max_tilt, is what it is for: see the README, Optimality)"/>
   <arg name="controller_required" default="true" doc="end the launch when the base-station controller dies (false: the planner keeps serving; the vehicle's failsafe lands it)"/>
   <arg name="load_vehicle" default="true" doc="load config/vehicle.yaml at /vehicle, where every node finds it (an including launch file that already did passes false)"/>
+  <arg name="manager" default="" doc="a nodelet manager to load these nodes into (README, Nodelets); empty: a process each"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
   <param name="/use_sim_time" value="true" if="$(arg controller)"/>
@@ -26,11 +27,13 @@
   </node>
 
   <group ns="quad" if="$(arg controller)">
-    <node machine="$(arg machine)" name="base_station" pkg="quad_se3_controller" type="base_station"
+    <node machine="$(arg machine)" name="base_station" pkg="$(eval 'nodelet' if manager else 'quad_se3_controller')" type="$(eval 'nodelet' if manager else 'base_station')"
+          args="$(eval ('load quad_se3_controller/BaseStation ' + manager) if manager else '')"
           output="screen" required="$(arg controller_required)">
       <rosparam file="$(find quad_bringup)/config/controller.yaml" command="load"/>
     </node>
-    <node machine="$(arg machine)" name="target_tracker" pkg="quad_se3_controller" type="target_tracker" output="screen">
+    <node machine="$(arg machine)" name="target_tracker" pkg="$(eval 'nodelet' if manager else 'quad_se3_controller')" type="$(eval 'nodelet' if manager else 'target_tracker')"
+          args="$(eval ('load quad_se3_controller/TargetTracker ' + manager) if manager else '')" output="screen">
       <rosparam file="$(find quad_bringup)/config/controller.yaml" command="load"/>
     </node>
   </group>

@@ -18,11 +18,15 @@
   <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>
   <arg name="replan_rate" default="10.0" doc="re-plans per second while the approach is flown [Hz]"/>
   <arg name="commit_time" default="0.6" doc="no re-plan within this of the grasp instant [s]"/>
+  <arg name="nodelets" default="$(arg lockstep)" doc="the simulator, radio link, onboard loop, base station and target tracker as nodelets of one process, /quad_pipeline (README, Nodelets): messages between them stay in memory; false: a process each, as on the lab's machines (the default in real time)"/>
+  <arg name="manager" value="$(eval '/quad_pipeline' if nodelets else '')"/>
 
   <param name="/use_sim_time" value="true"/>
   <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
 
+  <node if="$(arg nodelets)" name="quad_pipeline" pkg="nodelet" type="nodelet" args="manager" output="screen" required="true"/>
   <include file="$(find quad_bringup)/launch/sim.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="seed" value="$(arg seed)"/>
     <arg name="real_time_factor" value="$(arg real_time_factor)"/>
     <arg name="lockstep" value="$(arg lockstep)"/>
@@ -33,6 +37,7 @@
     <arg name="load_vehicle" value="false"/>
   </include>
   <include file="$(find quad_bringup)/launch/base_station.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="planning_time_budget" value="$(arg planning_time_budget)"/>
     <arg name="transfer_extra_points" value="$(arg transfer_extra_points)"/>
     <arg name="transfer_extra_yaw_points" value="$(arg transfer_extra_yaw_points)"/>
@@ -40,6 +45,7 @@
     <arg name="load_vehicle" value="false"/>
   </include>
   <include file="$(find quad_bringup)/launch/onboard.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="load_vehicle" value="false"/>
   </include>
 

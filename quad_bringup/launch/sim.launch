@@ -16,6 +16,7 @@
   <arg name="link" default="true" doc="start the radio link emulator"/>
   <arg name="scenario_param" default="" doc="parameter holding the scenario whose initial state the vehicle starts in (the mission loads it at /scenario); the simulator waits for it; empty = initial_position/initial_yaw"/>
   <arg name="load_vehicle" default="true" doc="load config/vehicle.yaml at /vehicle, where every node finds it (an including launch file that already did passes false)"/>
+  <arg name="manager" default="" doc="a nodelet manager to load these nodes into (README, Nodelets); empty: a process each"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -23,7 +24,8 @@
   <rosparam if="$(arg load_vehicle)" file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
 
   <group ns="quad">
-      <node machine="$(arg machine)" name="sim" pkg="quad_sim_ode" type="quad_sim" output="screen" required="true">
+      <node machine="$(arg machine)" name="sim" pkg="$(eval 'nodelet' if manager else 'quad_sim_ode')" type="$(eval 'nodelet' if manager else 'quad_sim')"
+          args="$(eval ('load quad_sim_ode/Sim ' + manager) if manager else '')" output="screen" required="true">
       <rosparam file="$(find quad_bringup)/config/sim.yaml" command="load"/>
       <param name="seed" value="$(arg seed)"/>
       <param name="real_time_factor" value="$(arg real_time_factor)"/>
@@ -37,7 +39,8 @@
       <remap from="target/odom" to="/target/odom"/>
       <remap from="target/mocap/pose" to="/target/mocap/pose"/>
     </node>
-    <node if="$(arg link)" machine="$(arg machine)" name="radio_link" pkg="quad_sim_ode" type="radio_link" output="screen">
+    <node if="$(arg link)" machine="$(arg machine)" name="radio_link" pkg="$(eval 'nodelet' if manager else 'quad_sim_ode')" type="$(eval 'nodelet' if manager else 'radio_link')"
+          args="$(eval ('load quad_sim_ode/RadioLink ' + manager) if manager else '')" output="screen">
       <param name="seed" value="$(arg seed)"/>
       <param name="latency" value="$(arg link_latency)"/>
       <param name="jitter" value="$(arg link_jitter)"/>

@@ -4,6 +4,8 @@
 // every ground-truth sample of vehicle and target, every rotor command and the MissionResult (the
 // planner's wall-clock times aside) must be the same. In lockstep a re-plan's budget is counted in
 // evaluations (ReplanParams::replan_evaluations): with the 40 ms wall budget such flights differed by mm.
+// The first run has a process per node, the second the nodelets of one process (grasp_demo.launch's
+// `nodelets`, the default in lockstep): how the nodes are hosted must not change the flight either.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -21,7 +23,8 @@ TEST(RepeatSeed, TwoLockstepRunsOfOneSeedFlyTheSameFlight) {
   const char* ros_home = std::getenv("ROS_HOME");
   const std::string dir = std::string(ros_home ? ros_home : "/tmp") + "/test_repeat_seed";
   const std::string report = dir + ".txt";
-  const std::string command = "rosrun quad_bringup repeat_seed --scenario moving_target_turns --seed 5 --dir " + dir + " > " + report + " 2>&1";
+  const std::string command = "rosrun quad_bringup repeat_seed --scenario moving_target_turns --seed 5 --run1-arg nodelets:=false "
+      "--run2-arg nodelets:=true --dir " + dir + " > " + report + " 2>&1";
   const int status = std::system(command.c_str());
   const std::string text = readFile(report);
   EXPECT_EQ(status, 0) << text;

@@ -6,40 +6,40 @@
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/nodes/lockstep_client.h"
+#include "quad_grasp_planner/nodes/node_context.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/base_station.h"
 #include "quad_se3_controller/ros_conversions.h"
 
 namespace qgp = quad_grasp_planner;
-namespace qsc = quad_se3_controller;
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "base_station");
-  ros::NodeHandle nh, pnh("~");
+namespace quad_se3_controller {
+
+int runBaseStation(quad_grasp_planner::NodeContext& ctx) {
+  ros::NodeHandle &nh = ctx.nh, &pnh = ctx.pnh;
   qgp::VehicleParams vehicle;
-  qsc::ControllerGains gains;
-  qsc::BaseStationParams params;
+  ControllerGains gains;
+  BaseStationParams params;
   std::string why;
-  if (!qgp::loadVehicleParams(nh, &vehicle, &why) || !qsc::loadGains(pnh, &gains, &why) ||
-      !qsc::loadBaseStationParams(pnh, &params, &why)) {
+  if (!qgp::loadVehicleParams(nh, &vehicle, &why) || !loadGains(pnh, &gains, &why) ||
+      !loadBaseStationParams(pnh, &params, &why)) {
     ROS_FATAL("base_station: %s", why.c_str());
     return 1;
   }
-  qsc::warnUnknownControllerKeys(pnh, "base_station");
-  qsc::BaseStation station(vehicle, gains, params);
+  warnUnknownControllerKeys(pnh, "base_station");
+  BaseStation station(vehicle, gains, params);
   ros::Publisher cmd_pub = nh.advertise<quad_grasp_msgs::AttitudeCommand>("attitude_cmd", 10);
   ros::Publisher ref_pub = nh.advertise<quad_grasp_msgs::TrackingReference>("reference", 10);
   ros::Publisher gripper_pub = nh.advertise<quad_grasp_msgs::GripperCommand>("gripper/command", 10, true);
-  // Lockstep (README): the control ticks and the gripper's instant run on the /clock instants the
-  // simulator holds for them, and every pose, gripper state and trajectory is reported handled.
-  qgp::LockstepClient lockstep(nh);
+  // Lockstep (README): ticks and the gripper's instant on the instants held for them; every input reported handled.
+  qgp::LockstepClient lockstep(nh, ctx.name);
   const auto simNow = [&] { return lockstep.enabled() ? lockstep.now() : ros::Time::now().toSec(); };
   long gripper_commands = 0, trajectories = 0;
   const ros::TransportHints fast = ros::TransportHints().tcpNoDelay();
   ros::Subscriber mocap_sub = nh.subscribe<geometry_msgs::PoseStamped>(
       "mocap/pose", 20, [&](const geometry_msgs::PoseStamped::ConstPtr& m) {
         const bool first = !station.hold();
-        if (qsc::mocapReceived(&station, simNow(), *m) && first) {
+        if (mocapReceived(&station, simNow(), *m) && first) {
           const Eigen::Vector3d& h = station.hold()->position;
           ROS_INFO("base_station: first mocap pose, holding (%.3f, %.3f, %.3f) yaw %.3f", h.x(), h.y(), h.z(), station.hold()->yaw);
         }
@@ -48,31 +48,30 @@ int main(int argc, char** argv) {
   ros::Subscriber gripper_sub = nh.subscribe<quad_grasp_msgs::GripperState>(
       "gripper/state", 10, [&](const quad_grasp_msgs::GripperState::ConstPtr& m) {
         if (station.gripperStateReceived(m->holding)) {
-          ROS_INFO("base_station: gripper %s, payload model %.3f kg", m->holding ? "holding" : "released",
-                   station.payloadModel());
+          ROS_INFO("base_station: gripper %s, payload model %.3f kg", m->holding ? "holding" : "released", station.payloadModel());
         }
         lockstep.handled("quad/gripper/state", m->header.stamp.toSec());
       }, ros::VoidConstPtr(), fast);
   // The target tracker's estimate: the target feedback during the grasp (~target_feedback_lead).
   ros::Subscriber estimate_sub = nh.subscribe<nav_msgs::Odometry>(
       "/target/estimate", 20, [&](const nav_msgs::Odometry::ConstPtr& m) {
-        qsc::targetEstimateReceived(&station, *m);
+        targetEstimateReceived(&station, *m);
         lockstep.handled("target/estimate", m->header.stamp.toSec());
       }, ros::VoidConstPtr(), fast);
   // The gripper command goes out at the grasp instant (sim time), not at the next control tick.
   const auto gripperAction = [&](double t) {
     if (const auto action = station.takeGripperAction(t)) {
-      gripper_pub.publish(qsc::gripperCommandMsg(*action, t));
+      gripper_pub.publish(gripperCommandMsg(*action, t));
       lockstep.produced("quad/gripper/command", static_cast<double>(++gripper_commands));
-      ROS_INFO("base_station: %s the gripper at t = %.3f s", *action == qsc::GripperAction::kOpen ? "opening" : "closing",
+      ROS_INFO("base_station: %s the gripper at t = %.3f s", *action == GripperAction::kOpen ? "opening" : "closing",
                t - station.trajectoryStart());
     }
   };
-  ros::Timer grasp_timer;  // real time: the gripper's instant
+  ros::Timer grasp_timer, timer;  // real time: the gripper's instant, the control ticks
   ros::Subscriber traj_sub = nh.subscribe<quad_grasp_msgs::GraspTrajectory>(
       "trajectory", 1, [&](const quad_grasp_msgs::GraspTrajectory::ConstPtr& m) {
         const double now = simNow();
-        const std::string problem = qsc::trajectoryReceived(&station, now, *m);
+        const std::string problem = trajectoryReceived(&station, now, *m);
         lockstep.handled("quad/trajectory", static_cast<double>(++trajectories));
         if (!problem.empty()) {
           ROS_ERROR("base_station: refusing trajectory: %s", problem.c_str());
@@ -89,15 +88,14 @@ int main(int argc, char** argv) {
       }, ros::VoidConstPtr(), fast);
 
   const auto tick = [&](double now) {
-    const std::optional<qsc::BaseStationOutput> out = station.update(now);
+    const std::optional<BaseStationOutput> out = station.update(now);
     // No fresh pose: not commanding, so that the onboard failsafe takes over.
     if (station.wentStale()) ROS_WARN("base_station: no motion capture for %.3f s: not commanding", station.mocapAge(now));
     if (!out) return;
-    cmd_pub.publish(qsc::commandMsg(*out, now));
+    cmd_pub.publish(commandMsg(*out, now));
     lockstep.produced("quad/attitude_cmd", out->sequence);
-    ref_pub.publish(qsc::referenceMsg(*out, now));
+    ref_pub.publish(referenceMsg(*out, now));
   };
-  ros::Timer timer;
   if (lockstep.enabled()) {
     lockstep.consumes("quad/mocap", [&] { return mocap_sub.getNumPublishers() > 0; });
     lockstep.consumes("quad/gripper/state", [&] { return gripper_sub.getNumPublishers() > 0; });
@@ -115,6 +113,8 @@ int main(int argc, char** argv) {
   }
   ROS_INFO("base_station: %.0f Hz%s, predicting %.1f ms ahead, waiting for motion capture", params.rate,
            lockstep.enabled() ? " in lockstep" : "", 1e3 * params.reference_lead);
-  ros::spin();
+  ctx.spin();
   return 0;
 }
+
+}  // namespace quad_se3_controller

@@ -10,15 +10,17 @@
 #include <sensor_msgs/Imu.h>
 
 #include "quad_grasp_planner/nodes/lockstep_client.h"
+#include "quad_grasp_planner/nodes/node_context.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
 namespace qgp = quad_grasp_planner;
 namespace qsc = quad_se3_controller;
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "onboard_attitude");
-  ros::NodeHandle nh, pnh("~");
+namespace quad_se3_controller {
+
+int runOnboardAttitude(quad_grasp_planner::NodeContext& ctx) {
+  ros::NodeHandle &nh = ctx.nh, &pnh = ctx.pnh;
   qgp::VehicleParams vehicle;
   qsc::ControllerGains gains;
   qsc::OnboardParams params;
@@ -34,7 +36,7 @@ int main(int argc, char** argv) {
   ros::Publisher status_pub = nh.advertise<quad_grasp_msgs::OnboardStatus>("onboard/status", 10, true);
   quad_grasp_msgs::OnboardStatus status;
   qsc::OnboardInbox inbox(&controller);
-  quad_grasp_planner::LockstepClient lockstep(nh);
+  quad_grasp_planner::LockstepClient lockstep(nh, ctx.name);
   ros::Subscriber cmd_sub = nh.subscribe<quad_grasp_msgs::AttitudeCommand>(
       "onboard/attitude_cmd", 10,
       [&](const quad_grasp_msgs::AttitudeCommand::ConstPtr& m) {
@@ -82,6 +84,8 @@ int main(int argc, char** argv) {
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   ROS_INFO("onboard_attitude: command timeout %.0f ms, motor lag compensation %.0f ms -> %.0f ms",
            1e3 * params.command_timeout, 1e3 * params.motor_time_constant, 1e3 * params.motor_lead_filter);
-  ros::spin();
+  ctx.spin();
   return 0;
 }
+
+}  // namespace quad_se3_controller

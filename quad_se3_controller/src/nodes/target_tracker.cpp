@@ -8,14 +8,16 @@
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/nodes/lockstep_client.h"
+#include "quad_grasp_planner/nodes/node_context.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
 namespace qsc = quad_se3_controller;
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "target_tracker");
-  ros::NodeHandle nh, pnh("~");
+namespace quad_se3_controller {
+
+int runTargetTracker(quad_grasp_planner::NodeContext& ctx) {
+  ros::NodeHandle &nh = ctx.nh, &pnh = ctx.pnh;
   qsc::TargetEstimatorParams params;
   std::string why, world_frame = "world", target_frame = "target_estimate";
   if (!qsc::loadTargetEstimatorParams(pnh, &params, &why)) {
@@ -28,7 +30,7 @@ int main(int argc, char** argv) {
   qsc::TargetEstimator estimator(params);
   ros::Publisher pub = nh.advertise<nav_msgs::Odometry>("/target/estimate", 20);
   long track = 0;
-  quad_grasp_planner::LockstepClient lockstep(nh);  // lockstep: every pose reported handled, every estimate produced
+  quad_grasp_planner::LockstepClient lockstep(nh, ctx.name);  // lockstep: every pose reported handled, every estimate produced
   const auto handle = [&](const geometry_msgs::PoseStamped& m) {
     const std::string rejected = estimator.update(m.header.stamp.toSec(), quad_grasp_planner::toEigen(m.pose.position));
     if (!rejected.empty()) {
@@ -66,6 +68,8 @@ int main(int argc, char** argv) {
   });
   ROS_INFO("target_tracker: constant-velocity filter, position noise %.1f mm, acceleration noise %.2f m^2/s^3, gate %.2f m",
            1e3 * params.position_noise, params.acceleration_noise, params.max_innovation);
-  ros::spin();
+  ctx.spin();
   return 0;
 }
+
+}  // namespace quad_se3_controller

@@ -11,13 +11,15 @@
 #include <string>
 
 #include "quad_grasp_planner/nodes/lockstep_client.h"
+#include "quad_grasp_planner/nodes/node_context.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_sim_ode/ros_conversions.h"
 #include "quad_sim_ode/sensors.h"
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "radio_link");
-  ros::NodeHandle nh, pnh("~");
+namespace quad_sim_ode {
+
+int runRadioLink(quad_grasp_planner::NodeContext& ctx) {
+  ros::NodeHandle &nh = ctx.nh, &pnh = ctx.pnh;
   quad_sim_ode::RadioLinkParams params;
   unsigned link_seed = 0;
   double update_rate = 1000.0;
@@ -37,7 +39,7 @@ int main(int argc, char** argv) {
         ROS_WARN("radio_link: %s", res.message.c_str());
         return true;
       });
-  quad_grasp_planner::LockstepClient lockstep(nh);
+  quad_grasp_planner::LockstepClient lockstep(nh, ctx.name);
   // Lockstep: forward what the channel starts sending now, stamped with its arrival instant.
   const auto forward = [&](double now) {
     while (const auto sent = link.transmit(now)) {
@@ -82,6 +84,8 @@ int main(int argc, char** argv) {
   });
   ROS_INFO("radio_link: latency %.1f ms + up to %.1f ms jitter, %.1f%% drops, %.0f Hz", 1e3 * params.latency,
            1e3 * params.jitter, 100 * params.drop_probability, params.max_rate);
-  ros::spin();
+  ctx.spin();
   return 0;
 }
+
+}  // namespace quad_sim_ode

@@ -9,8 +9,9 @@
 
 namespace quad_sim_ode {
 
-SimLockstepLink::SimLockstepLink(ros::NodeHandle& nh, const SimRunnerParams& params, LockstepBarrier* barrier)
-    : params_(params), barrier_(barrier), queue_(ros::getGlobalCallbackQueue()) {
+SimLockstepLink::SimLockstepLink(ros::NodeHandle& nh, const SimRunnerParams& params, LockstepBarrier* barrier,
+                                 ros::CallbackQueue* queue, std::function<bool()> ok)
+    : params_(params), barrier_(barrier), queue_(queue), ok_(std::move(ok)) {
   // The instants go out on a topic of their own: /clock's connections are roscpp's own, without
   // TCP_NODELAY, and Nagle's algorithm holds such small messages for tens of milliseconds.
   instant_pub_ = nh.advertise<rosgraph_msgs::Clock>("/lockstep/clock", 10);
@@ -29,12 +30,12 @@ void SimLockstepLink::waitForParticipants(const std::function<bool()>& partner_c
   // Lockstep needs its partner: start stepping once it is connected, rather than spending a bounded
   // wait on every IMU sample before it is.
   const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(30.0);
-  while (ros::ok() && !partner_connected() && ros::WallTime::now() < give_up) queue_->callAvailable(ros::WallDuration(0.01));
+  while (ok_() && !partner_connected() && ros::WallTime::now() < give_up) queue_->callAvailable(ros::WallDuration(0.01));
   if (!partner_connected()) ROS_WARN("quad_sim: lockstep: no rotor-command partner after 30 s; stepping anyway");
   // ... and once every node expected to hold it has reported (the mission, for one, holds t = 0 until
   // it is ready, so that it plans at the same sim instants in every run).
   const auto missing = [&] { return barrier_->missing(params_.lockstep_participants); };
-  while (ros::ok() && !missing().empty() && ros::WallTime::now() < give_up) {
+  while (ok_() && !missing().empty() && ros::WallTime::now() < give_up) {
     publishInstant(0.0);  // every node answers an instant
     queue_->callAvailable(ros::WallDuration(0.01));
   }
@@ -47,7 +48,7 @@ void SimLockstepLink::holdStep(const SimTick& tick, SimRunner* sim, SimTopics* t
   // The rotor command that answers this step's IMU sample must arrive before going on.
   if (sim->awaitsAnswer(tick)) {
     const ros::WallTime give_up = ros::WallTime::now() + ros::WallDuration(params_.lockstep_timeout);
-    while (!sim->answered(*tick.lockstep_wait_for) && ros::ok()) {
+    while (!sim->answered(*tick.lockstep_wait_for) && ok_()) {
       if (ros::WallTime::now() > give_up) {
         sim->lockstepMissed();
         ROS_WARN("quad_sim: lockstep: no rotor command for the IMU sample at t = %.3f s within %.3f s wall: "
@@ -59,7 +60,7 @@ void SimLockstepLink::holdStep(const SimTick& tick, SimRunner* sim, SimTopics* t
   }
   // Every node that closes the loop has done what this instant asks of it.
   ros::WallTime since = ros::WallTime::now(), clock_again = since;
-  for (std::string who; !(who = barrier_->blocking(tick.time, tick.time + sim->dt(), ros::WallTime::now().toSec())).empty() && ros::ok();) {
+  for (std::string who; !(who = barrier_->blocking(tick.time, tick.time + sim->dt(), ros::WallTime::now().toSec())).empty() && ok_();) {
     queue_->callAvailable(ros::WallDuration(0.0002));
     const ros::WallTime wall = ros::WallTime::now();
     if (wall - clock_again > ros::WallDuration(0.02)) {

@@ -18,7 +18,9 @@ namespace quad_sim_ode {
 
 class SimLockstepLink {
  public:
-  SimLockstepLink(ros::NodeHandle& nh, const SimRunnerParams& params, LockstepBarrier* barrier);
+  // queue: the node's callback queue (nh's); ok: false once the node must stop.
+  SimLockstepLink(ros::NodeHandle& nh, const SimRunnerParams& params, LockstepBarrier* barrier,
+                  ros::CallbackQueue* queue, std::function<bool()> ok);
 
   // Before the first step: until a rotor-command publisher and an IMU subscriber are connected
   // (`partner_connected`), then until every expected participant has reported, at most 30 s wall.
@@ -32,6 +34,7 @@ class SimLockstepLink {
   const SimRunnerParams& params_;
   LockstepBarrier* barrier_;
   ros::CallbackQueue* queue_;
+  std::function<bool()> ok_;
   ros::Publisher instant_pub_;
   ros::Subscriber ack_sub_;
 };

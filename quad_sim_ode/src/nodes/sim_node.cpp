@@ -1,34 +1,27 @@
-// quad_sim: the physical truth of the lab (DESIGN.md section 3), a thin adapter of SimRunner (sim_runner.h:
+// quad_sim (the node, or the nodelet quad_sim_ode/Sim): the physical truth of the lab (DESIGN.md section 3), a thin adapter of SimRunner (sim_runner.h:
 // stepping, what each step publishes, lockstep bookkeeping, pacing). Publishes /clock and every sensor and
 // ground-truth topic, takes rotor and gripper commands, offers ~set_target. Parameters (README, "Parameters";
 // unknown ones are warned about): the vehicle map (vehicle.yaml), SimRunnerParams and SimWorldParams.
 #include <quad_grasp_msgs/GripperCommand.h>
 #include <quad_grasp_msgs/RotorCommand.h>
 #include <quad_grasp_msgs/SetTarget.h>
-#include <ros/callback_queue.h>
 #include <ros/ros.h>
 
 #include <optional>
 #include <vector>
 
+#include "quad_grasp_planner/nodes/node_context.h"
 #include "quad_sim_ode/lockstep_barrier.h"
 #include "quad_sim_ode/ros_conversions.h"
 #include "quad_sim_ode/sim_runner.h"
 #include "sim_lockstep_link.h"
 #include "sim_topics.h"
 
-namespace qs = quad_sim_ode;
+namespace quad_sim_ode {
 
-int main(int argc, char** argv) {
-  // The clock source is not a sim-time client of itself: with /use_sim_time set, roscpp would subscribe
-  // this node to the /clock it publishes and wake a thread for every tick. Remapping the parameter's
-  // name for this node alone keeps it on wall time (it stamps everything with the simulation's time).
-  std::string own_clock = "/use_sim_time:=/quad_sim_clock_source_runs_on_wall_time";
-  std::vector<char*> args(argv, argv + argc);
-  args.push_back(own_clock.data());
-  int args_count = static_cast<int>(args.size());
-  ros::init(args_count, args.data(), "quad_sim");
-  ros::NodeHandle nh, pnh("~");
+int runSim(quad_grasp_planner::NodeContext& ctx) {
+  namespace qs = quad_sim_ode;
+  ros::NodeHandle &nh = ctx.nh, &pnh = ctx.pnh;
   qs::warnUnknownSimKeys(pnh);
   qs::SimWorldParams world_params;
   qs::SimRunnerParams params;
@@ -45,13 +38,13 @@ int main(int argc, char** argv) {
   long gripper_commands = 0;
   const auto report_own = [&] {
     qs::LockstepReport own;
-    own.node = ros::this_node::getName();
+    own.node = ctx.name;
     own.consumed["quad/gripper/command"] = static_cast<double>(gripper_commands);
     barrier.report(own);
   };
   report_own();
   std::optional<qs::SimLockstepLink> link;
-  if (params.lockstep) link.emplace(nh, params, &barrier);
+  if (params.lockstep) link.emplace(nh, params, &barrier, ctx.queue, ctx.ok);
   ros::Subscriber rotor_sub = nh.subscribe<quad_grasp_msgs::RotorCommand>(
       "rotor_cmd", 10,
       [&](const quad_grasp_msgs::RotorCommand::ConstPtr& m) {
@@ -80,7 +73,7 @@ int main(int argc, char** argv) {
         return true;
       });
 
-  ros::CallbackQueue* queue = ros::getGlobalCallbackQueue();
+  ros::CallbackQueue* queue = ctx.queue;
   ROS_INFO("quad_sim: hovering at (%.2f, %.2f, %.2f), %.0f Hz physics, real-time factor %.2f%s, seed %u",
            params.initial_position.x(), params.initial_position.y(), params.initial_position.z(), params.physics_rate,
            params.real_time_factor, params.lockstep ? ", lockstep" : "", world_params.seed);
@@ -88,7 +81,7 @@ int main(int argc, char** argv) {
   if (link) link->waitForParticipants([&] { return rotor_sub.getNumPublishers() > 0 && topics.imuSubscribers() > 0; });
   const ros::WallTime wall_start = ros::WallTime::now();
   const long report_every = static_cast<long>(10 * params.physics_rate);
-  for (long k = 1; ros::ok(); ++k) {
+  for (long k = 1; ctx.ok(); ++k) {
     queue->callAvailable();
     const qs::SimTick tick = sim.step();
     topics.publish(tick, world);
@@ -114,3 +107,5 @@ int main(int argc, char** argv) {
            wall, world.time() / std::max(wall, 1e-9), sim.lockstepMisses());
   return 0;
 }
+
+}  // namespace quad_sim_ode

@@ -1,0 +1,50 @@
+// A node body (node_context.h) as a nodelet: onInit starts the body on a thread of its own, with its own
+// callback queue, so that it runs exactly as it does as a process (its callbacks in order, on one thread)
+// while messages to and from the other nodelets of its manager stay in memory. Unloading stops it.
+// Header-only: a package that uses it depends on nodelet and pluginlib (quad_sim_ode, quad_se3_controller).
+#pragma once
+
+#include <nodelet/nodelet.h>
+
+#include <atomic>
+#include <thread>
+
+#include "quad_grasp_planner/nodes/node_context.h"
+
+namespace quad_grasp_planner {
+
+template <NodeBody Body>
+class ThreadNodelet : public nodelet::Nodelet {
+ public:
+  ~ThreadNodelet() override {
+    running_ = false;
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  void onInit() override {
+    context_.nh = getNodeHandle();
+    context_.pnh = getPrivateNodeHandle();
+    context_.nh.setCallbackQueue(&queue_);
+    context_.pnh.setCallbackQueue(&queue_);
+    context_.name = getName();
+    context_.queue = &queue_;
+    context_.ok = [this] { return running_ && ros::ok(); };
+    thread_ = std::thread([this] {
+      const int code = Body(context_);
+      if (!running_) return;  // unloaded
+      // A body that ends on its own (an error, the simulator's ~duration) ends its process as a node
+      // would: the manager shuts down, and with it whatever launch marked it required.
+      if (code != 0) NODELET_FATAL("%s stopped (exit code %d): shutting down the manager", getName().c_str(), code);
+      else NODELET_INFO("%s finished: shutting down the manager", getName().c_str());
+      ros::requestShutdown();
+    });
+  }
+
+  NodeContext context_;
+  ros::CallbackQueue queue_;
+  std::atomic<bool> running_{true};
+  std::thread thread_;
+};
+
+}  // namespace quad_grasp_planner
