@@ -4,7 +4,13 @@
 
 namespace quad_grasp_planner {
 
-void NodeContext::spin() const {
+std::mutex& nodeSetupMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
+
+void NodeContext::spin() {
+  setupDone();
   while (ok()) queue->callAvailable(ros::WallDuration(0.1));
 }
 

@@ -77,6 +77,7 @@ int runSim(quad_grasp_planner::NodeContext& ctx) {
   ROS_INFO("quad_sim: hovering at (%.2f, %.2f, %.2f), %.0f Hz physics, real-time factor %.2f%s, seed %u",
            params.initial_position.x(), params.initial_position.y(), params.initial_position.z(), params.physics_rate,
            params.real_time_factor, params.lockstep ? ", lockstep" : "", world_params.seed);
+  ctx.setupDone();
   topics.publishClock(0.0);
   if (link) link->waitForParticipants([&] { return rotor_sub.getNumPublishers() > 0 && topics.imuSubscribers() > 0; });
   const ros::WallTime wall_start = ros::WallTime::now();

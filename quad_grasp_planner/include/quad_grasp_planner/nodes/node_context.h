@@ -8,6 +8,7 @@
 #include <ros/ros.h>
 
 #include <functional>
+#include <mutex>
 #include <string>
 
 namespace quad_grasp_planner {
@@ -18,14 +19,27 @@ struct NodeContext {
   std::string name;      // its fully qualified name, reported to lockstep and in logs
   ros::CallbackQueue* queue = nullptr;  // where every callback of nh and pnh goes
   std::function<bool()> ok;             // false once the node must stop (ROS shut down, nodelet unloaded)
+  // Nodelets only: held while the body advertises and subscribes (released by setupDone or spin). roscpp
+  // connects a publisher and a subscriber of one process twice when both are created at once in two
+  // threads (advertise and subscribe each find the other and each add an in-memory link): every message
+  // then arrives twice. One body at a time sets up.
+  std::unique_lock<std::mutex> setup;
 
-  // Handles callbacks until ok() is false (the body's ros::spin()).
-  void spin() const;
+  // The body has created its publishers and subscribers (a body that spins a loop of its own calls it).
+  void setupDone() {
+    if (setup.owns_lock()) setup.unlock();
+  }
+  // setupDone(), then handles callbacks until ok() is false (the body's ros::spin()).
+  void spin();
 };
 
 // A node body: sets up its subscriptions and spins (ctx.spin() or a loop of its own over ctx.queue);
 // returns the process exit code.
 using NodeBody = int (*)(NodeContext& ctx);
+
+// The process's one mutex for NodeContext::setup (defined in the library: one per process, whichever
+// shared library the nodelet came from).
+std::mutex& nodeSetupMutex();
 
 // ros::init under `name`, then body. own_clock: the node publishes /clock itself, so it must not also
 // subscribe to it (its ros::Time stays wall time; it stamps with its own time).

@@ -31,7 +31,9 @@ class ThreadNodelet : public nodelet::Nodelet {
     context_.queue = &queue_;
     context_.ok = [this] { return running_ && ros::ok(); };
     thread_ = std::thread([this] {
+      context_.setup = std::unique_lock<std::mutex>(nodeSetupMutex());
       const int code = Body(context_);
+      context_.setupDone();
       if (!running_) return;  // unloaded
       // A body that ends on its own (an error, the simulator's ~duration) ends its process as a node
       // would: the manager shuts down, and with it whatever launch marked it required.
