@@ -24,7 +24,6 @@
   <param name="/use_sim_time" value="true"/>
   <rosparam file="$(find quad_bringup)/config/vehicle.yaml" command="load"/>
 
-  <node if="$(arg nodelets)" name="quad_pipeline" pkg="nodelet" type="nodelet" args="manager" output="screen" required="true"/>
   <include file="$(find quad_bringup)/launch/sim.launch">
     <arg name="manager" value="$(arg manager)"/>
     <arg name="seed" value="$(arg seed)"/>
@@ -48,6 +47,10 @@
     <arg name="manager" value="$(arg manager)"/>
     <arg name="load_vehicle" value="false"/>
   </include>
+
+  <!-- After the includes: they declare the default machine (127.0.0.1). A node before them would run on
+       roslaunch's implicit one, whose address "localhost" a host without /etc/hosts cannot resolve. -->
+  <node if="$(arg nodelets)" name="quad_pipeline" pkg="nodelet" type="nodelet" args="manager" output="screen" required="true"/>
 
   <include file="$(find quad_bringup)/launch/mission.launch">
     <arg name="scenario" value="$(arg scenario)"/>
