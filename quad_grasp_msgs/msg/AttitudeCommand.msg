@@ -2,6 +2,8 @@
 Header header                          # stamp: time of the motion-capture pose it was computed from
 uint32 sequence                        # increments per command: lets the onboard side count drops
 float64 thrust                         # u1 [N]
+float64 thrust_rate                    # du1/dt of the reference [N/s]: the onboard loop carries the thrust forward with it
+                                       # between packets (held, it lags a fast maneuver's thrust by half a packet period)
 geometry_msgs/Quaternion orientation   # desired attitude q_W_Bd
 geometry_msgs/Vector3 attitude_torque  # K_R e_R, body frame [N m] (sign: the torque to apply), with the base station's K_R
 geometry_msgs/Vector3 angular_velocity      # omega_ref rotated into the current body frame [rad/s]

@@ -120,7 +120,8 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
     out.command_age = now - command_time_;
     if (out.command_age <= params_.command_timeout) {
       mode_ = OnboardMode::kTracking;
-      thrust = command_.thrust;
+      // The thrust too: a fast maneuver's changes by tens of N/s, and held it would lag by half a packet.
+      thrust = command_.thrust + command_.thrust_rate * out.command_age;
       // Between packets the reference keeps turning: its rate is extrapolated with the command's angular
       // acceleration (held, it would drift e_R by omega_dot dt^2 / 2 until the next packet re-syncs it, a
       // step that a dropped packet doubles).

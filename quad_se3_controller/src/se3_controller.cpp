@@ -101,6 +101,7 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
     d.omega_dot_B.setZero();
   }
   cmd.R_W_Bd = d.R_W_B;
+  cmd.thrust_rate = cmd.thrust > gains_.min_thrust_ratio * m * g ? d.thrust_rate : 0.0;  // floored: held
   e.attitude = attitudeError(s.R_W_B, d.R_W_B);
   cmd.payload_mass = payload_mass_;
   cmd.attitude_error_B = clampYawError(e.attitude, gains_);

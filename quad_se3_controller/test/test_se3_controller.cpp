@@ -204,6 +204,44 @@ TEST(OnboardController, LatencyCompensationBringsOnlyTheMeasuredAttitudeToThePre
   EXPECT_LT((out.forces - f).norm(), 0.02 * gains.kr.x() * latency) << out.forces.transpose() << " vs " << f.transpose();
 }
 
+TEST(OnboardController, CarriesTheThrustForwardWithItsRateBetweenPackets) {
+  // A fast maneuver's thrust changes by tens of N/s: held for a packet period (10 ms) it lags by half
+  // of it, a vertical acceleration error. Between packets the loop extrapolates u1 with the command's
+  // du1/dt, as it does the reference's body rates; the rotor forces sum to it.
+  const VehicleParams v;
+  ControllerGains gains;
+  OnboardParams params;
+  params.motor_time_constant = 0.0;
+  OnboardController onboard(v, gains, params);
+  const double dt = 0.002;
+  double t = 0.0;
+  for (; t < 0.1; t += dt) onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+  AttitudeCommand cmd;
+  cmd.thrust = v.mass * v.gravity;
+  cmd.thrust_rate = 30.0;  // [N/s]
+  onboard.commandReceived(t, cmd, Eigen::Quaterniond::Identity(), t);
+  for (int k = 0; k < 5; ++k, t += dt) {
+    const OnboardOutput out = onboard.update(t + dt, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    EXPECT_NEAR(out.forces.sum(), cmd.thrust + cmd.thrust_rate * (k + 1) * dt, 1e-9) << "after " << (k + 1) * dt << " s";
+  }
+}
+
+TEST(BaseStationController, SendsTheReferencesThrustRate) {
+  // On a reference whose thrust rises (vertical jerk), the command carries du1/dt = m j_z for a vehicle
+  // on its reference; floored at min_thrust_ratio it carries none (the floor is held).
+  const VehicleParams v;
+  ControllerGains gains;
+  MocapState s;
+  s.position = Eigen::Vector3d(0, 0, 1);
+  FlatOutput ref;
+  ref.position = s.position;
+  ref.jerk = Eigen::Vector3d(0, 0, 4.0);
+  const AttitudeCommand cmd = BaseStationController(v, gains).update(s, ref, 0.01);
+  EXPECT_NEAR(cmd.thrust_rate, v.mass * 4.0, 1e-9);
+  ref.acceleration = Eigen::Vector3d(0, 0, -0.95 * v.gravity);  // nearly free fall: thrust on its floor
+  EXPECT_EQ(BaseStationController(v, gains).update(s, ref, 0.01).thrust_rate, 0.0);
+}
+
 TEST(OnboardController, AppliesItsOwnAttitudeGainNotTheBaseStations) {
   // Base station and vehicle are tuned independently: the command carries e_R, and the onboard loop
   // applies its own K_R. Two base stations that differ only in K_R give the same rotor forces onboard;

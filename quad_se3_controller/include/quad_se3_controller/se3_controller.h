@@ -47,6 +47,7 @@ struct MocapState {
 // One base-station command (the content of quad_grasp_msgs/AttitudeCommand).
 struct AttitudeCommand {
   double thrust = 0.0;                                           // u1 [N]
+  double thrust_rate = 0.0;                                      // du1/dt of the reference [N/s]
   double payload_mass = 0.0;                                     // held payload the command assumes [kg]
   Eigen::Matrix3d R_W_Bd = Eigen::Matrix3d::Identity();          // desired attitude
   Eigen::Vector3d attitude_torque_B = Eigen::Vector3d::Zero();   // K_R e_R, current body frame [N m]

@@ -53,6 +53,7 @@ Eigen::Quaterniond toEigen(const geometry_msgs::Quaternion& m) { return Eigen::Q
 quad_grasp_msgs::AttitudeCommand toMsg(const AttitudeCommand& c, const Eigen::Quaterniond& measured) {
   quad_grasp_msgs::AttitudeCommand m;
   m.thrust = c.thrust;
+  m.thrust_rate = c.thrust_rate;
   m.payload_mass = c.payload_mass;
   m.orientation = toQuaternionMsg(Eigen::Quaterniond(c.R_W_Bd));
   m.attitude_torque = toVector3Msg(c.attitude_torque_B);
@@ -118,6 +119,7 @@ quad_grasp_msgs::TrackingReference referenceMsg(const BaseStationOutput& out, do
 AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& m, Eigen::Quaterniond* measured) {
   AttitudeCommand c;
   c.thrust = m.thrust;
+  c.thrust_rate = m.thrust_rate;
   c.payload_mass = std::max(0.0, m.payload_mass);
   const Eigen::Quaterniond q = toEigen(m.orientation);
   c.R_W_Bd = q.norm() > 0.5 ? q.normalized().toRotationMatrix() : Eigen::Matrix3d::Identity();
@@ -171,7 +173,7 @@ std::string fromMsg(const quad_grasp_msgs::GraspTrajectory& msg, ReferenceTrajec
 std::string OnboardInbox::apply(const quad_grasp_msgs::AttitudeCommand& m, double now) {
   Eigen::Quaterniond measured;
   const AttitudeCommand cmd = fromMsg(m, &measured);
-  if (!std::isfinite(cmd.thrust) || !cmd.attitude_error_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
+  if (!std::isfinite(cmd.thrust) || !std::isfinite(cmd.thrust_rate) || !cmd.attitude_error_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
       !cmd.omega_dot_ref_B.allFinite()) {
     return "ignoring a command with non-finite values";
   }
