@@ -109,7 +109,7 @@ int main(int argc, char** argv) {
   }
 
   std::printf("\nquad_grasp planner benchmark: %zu scenarios (%d thesis cases, %d random), %d repeat(s), "
-              "table 7.1 vehicle, one thread, %d extra transfer control points\n\n", scenarios.size(), 16, random_count,
+              "table 7.1 vehicle, one thread (two while a fixed meeting's transfers are shaped), %d extra transfer control points\n\n", scenarios.size(), 16, random_count,
               repeat, extra);
   std::printf("%-30s %6s %6s %12s %12s %14s\n", "mode", "plans", "fails", "median [ms]", "p95 [ms]",
               "median T [s]");

@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <future>
 #include <limits>
 #include <nlopt.hpp>
 #include <sstream>
@@ -703,12 +704,18 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
         transfer->duration = shaped.trajectory.duration();
         transfer->violation = shaped.violation;
       };
-      // A shorter approach would move a free meeting's point: there only the departure is reshaped.
+      // A shorter approach would move a free meeting's point: there only the departure is reshaped. The
+      // two share nothing but the closure they end and start at: the approach is reshaped on a thread of
+      // its own meanwhile (the result does not depend on it: the searches are budgeted in evaluations).
+      std::future<void> approach;
       if (req.meeting == Meeting::kFixed) {
-        reshape(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)), &chosen.approach);
+        approach = std::async(std::launch::async, [&] {
+          reshape(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)), &chosen.approach);
+        });
       }
       reshape(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)), final_state,
               &chosen.depart);
+      if (approach.valid()) approach.get();
     }
   }
   result.closure = chosen.params;
