@@ -292,8 +292,18 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
   // State and reference for the instant the command takes effect (now + the link's mean delay), from
   // the pose's own capture stamp.
   MocapState state;
-  state.position = estimator_.positionAt(now + params_.reference_lead);
-  state.velocity = estimator_.velocityAt(now + params_.reference_lead);
+  const double acting = now + params_.reference_lead, measured = estimator_.stamp(), ahead = acting - measured;
+  state.position = estimator_.positionAt(acting);
+  state.velocity = estimator_.velocityAt(acting);
+  if (!trajectory_.empty() && ahead > 0.0) {
+    // The filter carries the pose forward with the acceleration it knows (the last thrust along the
+    // measured z_B), held over the ~20 ms from capture to actuation, while a maneuver's jerk changes it.
+    // The vehicle follows the reference, so the reference's own change of acceleration over that span is
+    // added (in process, 20 seeds x 6 scenarios: closure error p95 lower in four of six, RMS in all six).
+    const qgp::FlatOutput a = flatAt(measured), b = flatAt(acting);
+    state.position += b.position - a.position - a.velocity * ahead - 0.5 * a.acceleration * ahead * ahead;
+    state.velocity += b.velocity - a.velocity - a.acceleration * ahead;
+  }
   state.R_W_B = attitude_.toRotationMatrix();
   out.command = controller_.update(state, ref, last_update_ > 0.0 ? now - last_update_ : 0.0, &out.errors);
   last_update_ = now;
