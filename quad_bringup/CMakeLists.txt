@@ -108,7 +108,7 @@ if(CATKIN_ENABLE_TESTING)
   target_include_directories(test_moving_target_pipeline PRIVATE ${catkin_INCLUDE_DIRS} ${EIGEN3_INCLUDE_DIRS})
   target_link_libraries(test_moving_target_pipeline ${catkin_LIBRARIES})
   add_dependencies(test_moving_target_pipeline ${catkin_EXPORTED_TARGETS})
-  foreach(t moving_target_turns_no_replan moving_target_speeds_up moving_target_turns)
+  foreach(t moving_target_turns_no_replan moving_target_speeds_up moving_target_turns moving_target_pick_and_place)
     add_rostest(test/pipeline_${t}.test DEPENDENCIES test_moving_target_pipeline)
   endforeach()
   # Every shipped YAML through the parameter struct of each node that loads it, on a real master.

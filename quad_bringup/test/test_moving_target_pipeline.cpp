@@ -2,7 +2,8 @@
 // after the first plan (DESIGN.md section 3, `meeting: free`). With ~expect_grasp the grasp holds within
 // the error bounds, re-planned in flight; without it (replan:=false) it misses, which proves the scenario
 // needs the re-planning. From the recorded bag: every splice starts where the trajectory it replaces is
-// at its instant (the base station's limits), and the target estimate follows the ground truth.
+// at its instant (the base station's limits), ~legs legs were flown (a pick-and-place has two), and the
+// target estimate follows the ground truth.
 #include <gtest/gtest.h>
 #include <Eigen/Core>
 #include <nav_msgs/Odometry.h>
@@ -24,6 +25,7 @@ struct Params {
   bool expect_grasp = true;
   double max_closure_error = 0.015, max_saturated_time = 0.01;  // [m], [s]
   double max_splice_position_jump = 0.001, max_splice_velocity_jump = 0.01;  // [m], [m/s]
+  int legs = 1;  // the scenario's grasps: every other trajectory is a splice
 };
 
 Params params() {
@@ -33,6 +35,7 @@ Params params() {
   pnh.param("expect_grasp", p.expect_grasp, p.expect_grasp);
   pnh.param("max_closure_error", p.max_closure_error, p.max_closure_error);
   pnh.param("max_saturated_time", p.max_saturated_time, p.max_saturated_time);
+  pnh.param("legs", p.legs, p.legs);
   return p;
 }
 
@@ -120,19 +123,24 @@ TEST(MovingTargetPipeline, EverySpliceStartsOnTheTrajectoryItReplacesAndTheEstim
   }
   ASSERT_FALSE(trajectories.empty()) << "no /quad/trajectory in " << p.bag;
   double worst_dp = 0.0, worst_dv = 0.0;
+  int legs = 1;
   for (size_t k = 1; k < trajectories.size(); ++k) {
     const auto& old = trajectories[k - 1];
     const auto& now = trajectories[k];
     const double splice = now.header.stamp.toSec() - old.header.stamp.toSec();
     ASSERT_GT(splice, 0.0) << "splice " << k;
-    ASSERT_LT(splice, old.duration) << "splice " << k << " after the end of the trajectory it replaces";
+    if (splice >= old.duration) {  // stamped after the one before it ended: the next leg, not a splice
+      ++legs;
+      continue;
+    }
     Eigen::Vector3d p_old, v_old;
     stateAt(old, splice, &p_old, &v_old);
     const auto& first = now.points.front();
     worst_dp = std::max(worst_dp, (Eigen::Vector3d(first.position.x, first.position.y, first.position.z) - p_old).norm());
     worst_dv = std::max(worst_dv, (Eigen::Vector3d(first.velocity.x, first.velocity.y, first.velocity.z) - v_old).norm());
   }
-  RecordProperty("splices", std::to_string(trajectories.size() - 1));
+  EXPECT_EQ(legs, p.legs) << "legs flown (a trajectory stamped after the end of the one before starts one)";
+  RecordProperty("splices", std::to_string(trajectories.size() - legs));
   RecordProperty("worst_splice_jump_mm", std::to_string(1e3 * worst_dp));
   EXPECT_LE(worst_dp, p.max_splice_position_jump) << "position jump at a splice [m]";
   EXPECT_LE(worst_dv, p.max_splice_velocity_jump) << "velocity jump at a splice [m/s]";
