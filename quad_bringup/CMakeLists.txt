@@ -5,7 +5,8 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp roslib rosbag std_srvs visualization_msgs tf2_msgs rosgraph_msgs nav_msgs sensor_msgs geometry_msgs quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode)
+find_package(catkin REQUIRED COMPONENTS roscpp roslib rosbag std_srvs visualization_msgs tf2_msgs rosgraph_msgs nav_msgs sensor_msgs geometry_msgs quad_grasp_msgs quad_grasp_planner quad_se3_controller quad_sim_ode
+  nodelet pluginlib)
 find_package(Eigen3 REQUIRED)
 
 # Exports QUAD_GRASP_SCENARIO_PATH and QUAD_GRASP_VEHICLE_FILE (this package's scenarios/ and
@@ -30,10 +31,14 @@ target_include_directories(quad_bringup_ros PUBLIC include ${catkin_INCLUDE_DIRS
 target_link_libraries(quad_bringup_ros quad_bringup_core ${catkin_LIBRARIES})
 add_dependencies(quad_bringup_ros ${catkin_EXPORTED_TARGETS})
 
-add_executable(mission src/nodes/mission.cpp)
-target_include_directories(mission PRIVATE include ${catkin_INCLUDE_DIRS})
-target_link_libraries(mission quad_bringup_ros ${catkin_LIBRARIES})
-add_dependencies(mission ${catkin_EXPORTED_TARGETS})
+# The mission's body once, run as a process (mission) or as a nodelet (nodelet_plugins.xml)
+add_library(quad_bringup_mission_node src/nodes/mission.cpp)
+target_include_directories(quad_bringup_mission_node PUBLIC include ${catkin_INCLUDE_DIRS})
+target_link_libraries(quad_bringup_mission_node PUBLIC quad_bringup_ros ${catkin_LIBRARIES})
+add_dependencies(quad_bringup_mission_node ${catkin_EXPORTED_TARGETS})
+add_library(quad_bringup_nodelets src/nodes/nodelets.cpp)
+target_link_libraries(quad_bringup_nodelets quad_bringup_mission_node)
+quad_grasp_add_node(mission NAME mission BODY quad_bringup::runMission LIBRARIES quad_bringup_mission_node)
 
 # ---- the whole pipeline in one process, without a master (in_process.h): the cores, the nodes' message
 # conversions and parameter loaders; fly_in_process and campaign --in-process

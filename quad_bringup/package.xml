@@ -8,6 +8,8 @@
 
   <buildtool_depend>catkin</buildtool_depend>
   <depend>roscpp</depend>
+  <depend>nodelet</depend>
+  <depend>pluginlib</depend>
   <depend>quad_grasp_msgs</depend>
   <depend>quad_grasp_planner</depend>
   <depend>quad_se3_controller</depend>
@@ -38,4 +40,7 @@
   <test_depend>gtest</test_depend>
   <test_depend>yaml-cpp</test_depend>
   <test_depend>rostest</test_depend>
+  <export>
+    <nodelet plugin="${prefix}/nodelet_plugins.xml"/>
+  </export>
 </package>

@@ -18,7 +18,7 @@
   <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>
   <arg name="replan_rate" default="10.0" doc="re-plans per second while the approach is flown [Hz]"/>
   <arg name="commit_time" default="0.6" doc="no re-plan within this of the grasp instant [s]"/>
-  <arg name="nodelets" default="$(arg lockstep)" doc="the simulator, radio link, onboard loop, base station and target tracker as nodelets of one process, /quad_pipeline (README, Nodelets): messages between them stay in memory; false: a process each, as on the lab's machines (the default in real time)"/>
+  <arg name="nodelets" default="$(arg lockstep)" doc="the simulator, radio link, onboard loop, base station, target tracker and mission as nodelets of one process, /quad_pipeline (README, Nodelets): messages between them stay in memory; false: a process each, as on the lab's machines (the default in real time)"/>
   <arg name="manager" value="$(eval '/quad_pipeline' if nodelets else '')"/>
 
   <param name="/use_sim_time" value="true"/>
@@ -53,6 +53,7 @@
   <node if="$(arg nodelets)" name="quad_pipeline" pkg="nodelet" type="nodelet" args="manager" output="screen" required="true"/>
 
   <include file="$(find quad_bringup)/launch/mission.launch">
+    <arg name="manager" value="$(arg manager)"/>
     <arg name="scenario" value="$(arg scenario)"/>
     <arg name="bag" value="$(arg bag)"/>
     <arg name="mission_required" value="$(arg mission_required)"/>

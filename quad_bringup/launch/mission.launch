@@ -10,11 +10,13 @@
   <arg name="replan_rate" default="10.0" doc="re-plans per second while the approach is flown [Hz]"/>
   <arg name="commit_time" default="0.6" doc="no re-plan within this of the grasp instant [s]"/>
   <arg name="scenario_file" value="$(eval arg('scenario') if arg('scenario').endswith('.yaml') else find('quad_bringup') + '/scenarios/' + arg('scenario') + '.yaml')"/>
+  <arg name="manager" default="" doc="a nodelet manager to load the mission into (README, Nodelets); empty: a process"/>
   <machine name="localhost" address="127.0.0.1" default="true"/>
 
   <param name="/use_sim_time" value="true"/>
   <rosparam file="$(arg scenario_file)" command="load" ns="/scenario"/>
-  <node machine="$(arg machine)" name="mission" pkg="quad_bringup" type="mission" output="screen"
+  <node machine="$(arg machine)" name="mission" pkg="$(eval 'nodelet' if manager else 'quad_bringup')" type="$(eval 'nodelet' if manager else 'mission')"
+        args="$(eval ('load quad_bringup/Mission ' + manager) if manager else '')" output="screen"
         required="$(arg mission_required)">
     <param name="scenario_file" value="$(arg scenario_file)"/>
     <param name="bag" value="$(eval '' if arg('bag') == 'none' else arg('bag'))"/>

@@ -2,7 +2,7 @@
 
 namespace quad_bringup {
 
-BagRecorder::BagRecorder(const std::string& path) {
+BagRecorder::BagRecorder(const std::string& path, const std::string& node) : node_(node) {
   if (!path.empty()) {
     bag_.open(path, rosbag::bagmode::Write);
     open_ = true;

@@ -18,11 +18,11 @@
 
 namespace quad_bringup {
 
-// The connection header a latched publisher of M in this node would send.
+// The connection header a latched publisher of M in node `callerid` would send.
 template <class M>
-boost::shared_ptr<ros::M_string> latchedConnectionHeader() {
+boost::shared_ptr<ros::M_string> latchedConnectionHeader(const std::string& callerid) {
   auto header = boost::make_shared<ros::M_string>();
-  (*header)["callerid"] = ros::this_node::getName();
+  (*header)["callerid"] = callerid;
   (*header)["latching"] = "1";
   (*header)["type"] = ros::message_traits::datatype<M>();
   (*header)["md5sum"] = ros::message_traits::md5sum<M>();
@@ -34,7 +34,8 @@ class BagRecorder {
  public:
   // An empty path records nothing: record() then subscribes only where `also` needs the messages (a
   // topic recorded for the bag alone costs a delivery per message: the IMU's 500 Hz, tf, mocap).
-  explicit BagRecorder(const std::string& path);
+  // node: the recording node's name, the latched messages' publisher (a nodelet's, not its manager's).
+  BagRecorder(const std::string& path, const std::string& node);
   ~BagRecorder() { close(); }
   BagRecorder(const BagRecorder&) = delete;
   BagRecorder& operator=(const BagRecorder&) = delete;
@@ -58,7 +59,7 @@ class BagRecorder {
   // Records a message this node publishes latched (a replay re-latches it).
   template <class M>
   void writeLatched(const std::string& topic, const ros::Time& stamp, const M& msg) {
-    write(topic, stamp, msg, latchedConnectionHeader<M>());
+    write(topic, stamp, msg, latchedConnectionHeader<M>(node_));
   }
 
   // The recorded topics no publisher is connected to yet (messages published before they are connected
@@ -88,6 +89,7 @@ class BagRecorder {
   }
 
   rosbag::Bag bag_;
+  std::string node_;
   bool open_ = false;
   std::mutex mutex_;
   std::vector<ros::Subscriber> subscribers_;

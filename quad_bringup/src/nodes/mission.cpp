@@ -1,4 +1,4 @@
-// mission: flies a scenario end to end (DESIGN.md section 3), a thin adapter of quad_bringup::Mission
+// mission (the node, or the nodelet quad_bringup/Mission): flies a scenario end to end (DESIGN.md section 3), a thin adapter of quad_bringup::Mission
 // (mission.h: sequencing and measurement) and Replanner (replanner.h: re-planning in flight), through
 // MissionFlight (mission_flight.h: the flight of each grasp) in a RosMissionWorld (mission_ros.h: the
 // service calls, topics and lockstep). Waits for the simulator, the planner and the
@@ -14,14 +14,16 @@
 
 #include "quad_bringup/mission_ros.h"
 #include "quad_bringup/ros_conversions.h"
+#include "quad_grasp_planner/nodes/node_context.h"
 #include "quad_grasp_planner/ros_conversions.h"
 
 namespace qgp = quad_grasp_planner;
 namespace qgm = quad_grasp_msgs;
 
-int main(int argc, char** argv) {
-  ros::init(argc, argv, "mission");
-  ros::NodeHandle nh, pnh("~");
+namespace quad_bringup {
+
+int runMission(qgp::NodeContext& ctx) {
+  ros::NodeHandle &nh = ctx.nh, &pnh = ctx.pnh;
   quad_bringup::MissionNodeParams config;
   std::string why;
   std::vector<qgp::ScenarioGrasp> grasps;
@@ -37,14 +39,14 @@ int main(int argc, char** argv) {
   // its first report), so that the mission's instants are the same in every run. The simulator waits
   // while the mission plans, so a plan's and a re-plan's budgets are counted in evaluations: the same plans
   // every run, however busy the machine.
-  qgp::LockstepClient lockstep(nh);
+  qgp::LockstepClient lockstep(nh, ctx.name);
   if (!lockstep.enabled()) config.replan.replan_evaluations = config.mission.plan_evaluations = 0;
   quad_bringup::Replanner replanner(config.replan);
   lockstep.setNext(1e-3);
   lockstep.report();
-  ros::AsyncSpinner spinner(2);
+  ros::AsyncSpinner spinner(2, ctx.queue);
   spinner.start();
-  quad_bringup::BagRecorder bag(config.bag);
+  quad_bringup::BagRecorder bag(config.bag, ctx.name);
   std::atomic<bool> controller_ready{false};
   quad_bringup::recordMission(nh, &bag, &mission, &replanner, &controller_ready, &lockstep);
   ros::Publisher result_pub = nh.advertise<qgm::MissionResult>("/mission/result", 10, true);
@@ -52,6 +54,7 @@ int main(int argc, char** argv) {
   ros::Timer flown_timer = nh.createTimer(ros::Duration(0.2), [&](const ros::TimerEvent&) { views.publishFlown(mission); });
   quad_bringup::RosMissionWorld world(nh, bag, views, config, lockstep);
   quad_bringup::MissionFlight flight(world, mission, replanner, {config.mission, config.replan.enabled});
+  ctx.setupDone();  // every publisher and subscription made: the next nodelet may set up (node_context.h)
   if (lockstep.enabled() && !config.bag.empty()) {
     // A recording that misses the first messages of a topic would make two runs' bags differ: the
     // simulator is held at its first step until every recorded topic is connected (or 10 s wall).
@@ -68,7 +71,7 @@ int main(int argc, char** argv) {
            config.scenario_file.c_str(), config.mission.payload_mass, config.replan.enabled ? "on" : "off",
            config.bag.empty() ? "" : ", recording ", config.bag.c_str());
   views.publishMarkers();
-  while (!mission.finished() && ros::ok()) {
+  while (!mission.finished() && ctx.ok()) {
     quad_bringup::GraspOutcome outcome;
     if (!flight.fly(&outcome)) return 1;
     qgm::MissionResult result = quad_bringup::toMsg(outcome);
@@ -85,6 +88,7 @@ int main(int argc, char** argv) {
   std::printf("mission: %s\n", mission.allSucceeded() ? "all grasps succeeded" : "FAILED");
   std::fflush(stdout);
   ros::Duration(0.2).sleep();  // let the latched result reach late subscribers
-  ros::shutdown();
   return mission.allSucceeded() ? 0 : 1;
 }
+
+}  // namespace quad_bringup

@@ -4,6 +4,7 @@
 // Header-only: a package that uses it depends on nodelet and pluginlib (quad_sim_ode, quad_se3_controller).
 #pragma once
 
+#include <nodelet/NodeletUnload.h>
 #include <nodelet/nodelet.h>
 
 #include <atomic>
@@ -35,11 +36,15 @@ class ThreadNodelet : public nodelet::Nodelet {
       const int code = Body(context_);
       context_.setupDone();
       if (!running_) return;  // unloaded
-      // A body that ends on its own (an error, the simulator's ~duration) ends its process as a node
-      // would: the manager shuts down, and with it whatever launch marked it required.
-      if (code != 0) NODELET_FATAL("%s stopped (exit code %d): shutting down the manager", getName().c_str(), code);
-      else NODELET_INFO("%s finished: shutting down the manager", getName().c_str());
-      ros::requestShutdown();
+      // A body that ends on its own (the mission done, an error, the simulator's ~duration) leaves as a
+      // process would: it asks its manager to unload it, its loader then exits, and a launch that marked
+      // that node required ends. (From another thread: unloading joins this one.)
+      if (code != 0) NODELET_ERROR("%s stopped (exit code %d)", getName().c_str(), code);
+      std::thread([name = getName()] {
+        nodelet::NodeletUnload unload;
+        unload.request.name = name;
+        ros::service::call(ros::this_node::getName() + "/unload_nodelet", unload);
+      }).detach();
     });
   }
 
