@@ -1,7 +1,8 @@
 // A node body (node_context.h) as a nodelet: onInit starts the body on a thread of its own, with its own
 // callback queue, so that it runs exactly as it does as a process (its callbacks in order, on one thread)
 // while messages to and from the other nodelets of its manager stay in memory. Unloading stops it.
-// Header-only: a package that uses it depends on nodelet and pluginlib (quad_sim_ode, quad_se3_controller).
+// Header-only: a package that uses it depends on nodelet and pluginlib (quad_sim_ode, quad_se3_controller,
+// quad_bringup).
 #pragma once
 
 #include <nodelet/NodeletUnload.h>
