@@ -5,7 +5,7 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 add_compile_options(-Wall -Wextra)
 
-find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros std_srvs
+find_package(catkin REQUIRED COMPONENTS roscpp quad_grasp_msgs geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros tf2_msgs std_srvs
   nodelet pluginlib)
 find_package(quad_grasp_planner REQUIRED)
 find_package(Eigen3 REQUIRED)
@@ -19,7 +19,7 @@ endif()
 catkin_package(
   INCLUDE_DIRS include
   LIBRARIES quad_sim_ode_core quad_sim_ode_ros
-  CATKIN_DEPENDS roscpp quad_grasp_msgs quad_grasp_planner geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros
+  CATKIN_DEPENDS roscpp quad_grasp_msgs quad_grasp_planner geometry_msgs nav_msgs sensor_msgs rosgraph_msgs tf2_ros tf2_msgs
     std_srvs nodelet pluginlib
   DEPENDS EIGEN3 Boost
 )

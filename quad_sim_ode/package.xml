@@ -17,6 +17,7 @@
   <depend>sensor_msgs</depend>
   <depend>rosgraph_msgs</depend>
   <depend>tf2_ros</depend>
+  <depend>tf2_msgs</depend>
   <depend>std_srvs</depend>
   <depend>eigen</depend>
   <depend>boost</depend>

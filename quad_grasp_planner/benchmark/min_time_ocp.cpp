@@ -10,6 +10,8 @@
 #include <cmath>
 #include <unsupported/Eigen/AutoDiff>
 
+#include "quad_grasp_planner/flat_map.h"
+
 namespace quad_grasp_planner {
 namespace optimality {
 namespace {
@@ -489,6 +491,33 @@ BodyState integrate(const VehicleParams& vehicle, const BodyState& start, const 
   BodyState end = unpack(x, m.lag());
   end.attitude.normalize();
   return end;
+}
+
+BodyState stateOf(const VehicleParams& vehicle, const TransferTrajectory& transfer, double t) {
+  VehicleState s;
+  flatToState(vehicle, transfer.evaluate(t), &s);
+  BodyState b;
+  b.position = s.position;
+  b.velocity = s.velocity;
+  b.attitude = Eigen::Quaterniond(s.R_W_B);
+  b.omega_B = s.omega_B;
+  b.rotor_forces = s.rotor_forces;
+  return b;
+}
+
+OcpGuess guessFrom(const VehicleParams& vehicle, const TransferTrajectory& transfer, int intervals) {
+  OcpGuess guess;
+  guess.duration = transfer.duration();
+  const double h = transfer.duration() / intervals;
+  for (int k = 0; k <= intervals; ++k) {
+    BodyState b = stateOf(vehicle, transfer, k * h);
+    if (k > 0 && b.attitude.coeffs().dot(guess.nodes.back().attitude.coeffs()) < 0.0) {
+      b.attitude.coeffs() = -b.attitude.coeffs();
+    }
+    guess.nodes.push_back(b);
+    if (k < intervals) guess.inputs.push_back(stateOf(vehicle, transfer, (k + 0.5) * h).rotor_forces);
+  }
+  return guess;
 }
 
 OcpSolution solveMinTime(const VehicleParams& vehicle, const BodyState& start, const BodyState& end,

@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "quad_grasp_planner/transfer.h"
 #include "quad_grasp_planner/vehicle_params.h"
 
 namespace quad_grasp_planner {
@@ -78,6 +79,13 @@ struct OcpSolution {
     return converged && end_position_error <= position_tolerance && end_attitude_error <= attitude_tolerance;
   }
 };
+
+// The full state of a transfer at time t (by the flat map).
+BodyState stateOf(const VehicleParams& vehicle, const TransferTrajectory& transfer, double t);
+
+// A transfer sampled at the shooting grid: quaternions made continuous along it (so the last one carries
+// the transfer's yaw winding), inputs the rotor forces at each interval's middle.
+OcpGuess guessFrom(const VehicleParams& vehicle, const TransferTrajectory& transfer, int intervals);
 
 // Minimum-time trajectory from `start` to `end` (position, velocity, attitude, rates; with motor lag,
 // the rotor forces too), from `guess`. The vehicle's com_offset must be zero (no payload).

@@ -44,39 +44,10 @@ namespace {
 
 constexpr double kMotorTimeConstant = 0.02;   // [s], sim.yaml
 
-BodyState stateAt(const VehicleParams& vehicle, const TransferTrajectory& transfer, double t) {
-  VehicleState s;
-  flatToState(vehicle, transfer.evaluate(t), &s);
-  BodyState b;
-  b.position = s.position;
-  b.velocity = s.velocity;
-  b.attitude = Eigen::Quaterniond(s.R_W_B);
-  b.omega_B = s.omega_B;
-  b.rotor_forces = s.rotor_forces;
-  return b;
-}
-
-// Our transfer sampled at the shooting grid: quaternions made continuous along it (so the last one
-// carries the transfer's yaw winding), inputs the rotor forces at each interval's middle.
-OcpGuess guessFrom(const VehicleParams& vehicle, const TransferTrajectory& transfer, int intervals) {
-  OcpGuess guess;
-  guess.duration = transfer.duration();
-  const double h = transfer.duration() / intervals;
-  for (int k = 0; k <= intervals; ++k) {
-    BodyState b = stateAt(vehicle, transfer, k * h);
-    if (k > 0 && b.attitude.coeffs().dot(guess.nodes.back().attitude.coeffs()) < 0.0) {
-      b.attitude.coeffs() = -b.attitude.coeffs();
-    }
-    guess.nodes.push_back(b);
-    if (k < intervals) guess.inputs.push_back(stateAt(vehicle, transfer, (k + 0.5) * h).rotor_forces);
-  }
-  return guess;
-}
-
 double maxTilt(const VehicleParams& vehicle, const TransferTrajectory& transfer) {
   double tilt = 0.0;
   for (double t = 0.0; t <= transfer.duration(); t += 1e-3) {
-    tilt = std::max(tilt, optimality::tiltOf(stateAt(vehicle, transfer, t).attitude));
+    tilt = std::max(tilt, optimality::tiltOf(optimality::stateOf(vehicle, transfer, t).attitude));
   }
   return tilt;
 }
@@ -241,7 +212,7 @@ int main(int argc, char** argv) {
         leg.shaped = t.duration();
         leg.shaped_tilt = maxTilt(vehicle, t);
       }
-      const OcpGuess guess = guessFrom(vehicle, transfer, options.intervals);
+      const OcpGuess guess = optimality::guessFrom(vehicle, transfer, options.intervals);
       const BodyState& start = guess.nodes.front();
       BodyState end = guess.nodes.back();
       OcpOptions no_lag = options;
@@ -253,7 +224,7 @@ int main(int argc, char** argv) {
       b.yaw += b.yaw >= a.yaw ? -2.0 * M_PI : 2.0 * M_PI;
       TransferTrajectory wound;
       wound.create(a, b, transfer.duration());
-      OcpGuess other_guess = guessFrom(vehicle, wound, options.intervals);
+      OcpGuess other_guess = optimality::guessFrom(vehicle, wound, options.intervals);
       BodyState other_end = other_guess.nodes.back();
       leg.other = optimality::solveMinTime(reference_vehicle, start, other_end, other_guess, no_lag);
       if (lag) {

@@ -4,7 +4,11 @@
 // space, not of our search: it tells how much a better solver than SLSQP could gain, and where the
 // uniform-knot spline space itself stops (issue #12).
 //   rosrun quad_grasp_planner spline_space_benchmark [--scenario I] [--leg approach|depart] [--margin N]
-//          [--points K:J,...] [--samples S]
+//          [--points K:J,...] [--samples S] [--from-reference [--stretch F]]
+// --from-reference starts each shape instead from the vehicle's own minimum-time trajectory between the
+// same boundary states (min_time_ocp.h, within the same margin), least-squares fitted to the spline
+// space at F times its duration (1.1): whether the space stops short because SLSQP and IPOPT start far
+// from the optimum, or because the space cannot hold it.
 // Scenario I is the optimality benchmark's (0-3 the thesis state sets, 4-9 its random ones).
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
@@ -17,6 +21,7 @@
 #include <vector>
 
 #include "benchmark_scenarios.h"
+#include "min_time_ocp.h"
 #include "quad_grasp_planner/grasp_planner.h"
 #include "quad_grasp_planner/min_time_transfer.h"
 #include "quad_grasp_planner/shape_optimisation.h"
@@ -91,11 +96,53 @@ class SplineSpace : public Ipopt::TNLP {
   std::vector<double> x_;
 };
 
+// The least-squares fit of a transfer with k extra position and j extra yaw points, duration T, to
+// positions and yaws at uniform normalised times s_i = i / (n - 1) (the OCP's nodes).
+std::vector<double> fitTo(const FlatBoundary& a, const FlatBoundary& b, double T, int k, int j,
+                          const std::vector<Eigen::Vector3d>& p, const std::vector<double>& yaw) {
+  const int n = static_cast<int>(p.size());
+  TransferTrajectory base;
+  base.create(a, b, T, TransferTrajectory::InteriorPoints::Zero(k, 3), TransferTrajectory::InteriorYaw::Zero(j));
+  Eigen::MatrixXd B(n, k), r(n, 3), By(n, j);
+  Eigen::VectorXd ry(n);
+  for (int i = 0; i < n; ++i) {
+    const FlatOutput f = base.evaluateNormalised(double(i) / (n - 1));
+    r.row(i) = (p[i] - f.position).transpose();
+    ry(i) = yaw[i] - f.yaw;
+  }
+  for (int c = 0; c < std::max(k, j); ++c) {
+    TransferTrajectory::InteriorPoints u = TransferTrajectory::InteriorPoints::Zero(k, 3);
+    TransferTrajectory::InteriorYaw uy = TransferTrajectory::InteriorYaw::Zero(j);
+    if (c < k) u.row(c).setOnes();
+    if (c < j) uy(c) = 1.0;
+    TransferTrajectory probe;
+    probe.create(a, b, T, u, uy);
+    for (int i = 0; i < n; ++i) {
+      const FlatOutput f = probe.evaluateNormalised(double(i) / (n - 1));
+      const FlatOutput f0 = base.evaluateNormalised(double(i) / (n - 1));
+      if (c < k) B(i, c) = (f.position - f0.position).x();
+      if (c < j) By(i, c) = f.yaw - f0.yaw;
+    }
+  }
+  std::vector<double> z(1 + 3 * k + j);
+  z[0] = T;
+  if (k > 0) {
+    const Eigen::MatrixXd P = B.colPivHouseholderQr().solve(r);
+    for (int i = 0; i < k; ++i) for (int q = 0; q < 3; ++q) z[1 + 3 * i + q] = P(i, q);
+  }
+  if (j > 0) {
+    const Eigen::VectorXd Y = By.colPivHouseholderQr().solve(ry);
+    for (int i = 0; i < j; ++i) z[1 + 3 * k + i] = Y(i);
+  }
+  return z;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   int scenario = 0, samples = 6;
-  bool depart = false;
+  bool depart = false, from_reference = false;
+  double stretch = 1.1;
   double margin = 1.0;
   std::vector<std::pair<int, int>> points = {{4, 0}, {4, 4}, {8, 8}, {12, 12}, {16, 8}};
   for (int i = 1; i < argc; ++i) {
@@ -103,6 +150,8 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--leg") && i + 1 < argc) depart = !std::strcmp(argv[++i], "depart");
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--from-reference")) from_reference = true;
+    else if (!std::strcmp(argv[i], "--stretch") && i + 1 < argc) stretch = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--points") && i + 1 < argc) {
       points.clear();
       for (const char* c = argv[++i]; *c != '\0';) {
@@ -119,7 +168,7 @@ int main(int argc, char** argv) {
       }
     } else {
       std::fprintf(stderr, "usage: spline_space_benchmark [--scenario I] [--leg approach|depart] [--margin N] "
-                           "[--points K:J,...] [--samples S]\n");
+                           "[--points K:J,...] [--samples S] [--from-reference [--stretch F]]\n");
       return 2;
     }
   }
@@ -148,6 +197,42 @@ int main(int argc, char** argv) {
   VehicleParams planning = vehicle;
   planning.min_rotor_force += margin;
   planning.max_rotor_force -= margin;
+  // --from-reference: start every shape from the vehicle's minimum-time trajectory (the multiple-shooting
+  // reference within the same margin), fitted and stretched in time: where the spline space stops when the
+  // local solver starts next to the true optimum.
+  std::vector<Eigen::Vector3d> ref_p;
+  std::vector<double> ref_yaw;
+  double ref_T = 0.0;
+  if (from_reference) {
+    const optimality::OcpOptions o;
+    const int N = o.intervals;
+    const optimality::OcpGuess guess = optimality::guessFrom(vehicle, thesis, N);
+    const optimality::OcpSolution sol =
+        optimality::solveMinTime(planning, guess.nodes.front(), guess.nodes.back(), guess, o);
+    std::printf("reference within the margin: %.3f s (%s%s)\n", sol.duration, sol.status.c_str(),
+                sol.verified() ? ", verified" : ", NOT verified");
+    ref_T = sol.duration;
+    double previous = a.yaw;
+    // Dense samples: each interval integrated from its node in tenths.
+    std::vector<optimality::BodyState> dense;
+    const double h = sol.duration / N;
+    for (int i = 0; i < N; ++i) {
+      for (int q = 0; q < 10; ++q) {
+        dense.push_back(q == 0 ? sol.nodes[i]
+                               : optimality::integrate(planning, sol.nodes[i], {sol.inputs[i]}, 0.1 * q * h, 1e-4, 0.0));
+      }
+    }
+    dense.push_back(sol.nodes.back());
+    for (const optimality::BodyState& n : dense) {
+      ref_p.push_back(n.position);
+      double y = 0.0;
+      flatYawFromRotation(n.attitude.toRotationMatrix(), &y);
+      y += 2.0 * M_PI * std::round((previous - y) / (2.0 * M_PI));
+      ref_yaw.push_back(y);
+      previous = y;
+    }
+    std::printf("fitted yaw ends at %.3f rad, the boundary's %.3f\n", ref_yaw.back(), b.yaw);
+  }
   std::printf("%s, %s: thesis' space %.3f s (%.0f N margin; rotor limits and tilt <= 1.2 rad at %d samples per "
               "span)\n\n%7s %7s %9s %7s %16s %s\n",
               scenarios[scenario].name.c_str(), depart ? "depart" : "approach", thesis.duration(), margin, samples,
@@ -163,6 +248,19 @@ int main(int argc, char** argv) {
       for (int q = 0; q < 3; ++q) z[1 + 3 * i + q] = fitted.interiorPoints()(i, q);
     }
     for (int i = 0; i < j; ++i) z[1 + 3 * k + i] = fitted.interiorYaw()(i);
+    if (from_reference) {
+      z = fitTo(a, b, stretch * ref_T, k, j, ref_p, ref_yaw);
+      c.build(z.data());
+      double e = 0.0, ey = 0.0, snap = 0.0;
+      for (size_t i = 0; i < ref_p.size(); ++i) {
+        const FlatOutput f = c.trial.evaluateNormalised(double(i) / (ref_p.size() - 1));
+        e = std::max(e, (f.position - ref_p[i]).norm());
+        ey = std::max(ey, std::abs(f.yaw - ref_yaw[i]));
+      }
+      for (double t = 0; t < c.trial.duration(); t += 1e-3) snap = std::max(snap, c.trial.evaluate(t).snap.norm());
+      std::printf("  start: the reference fitted at %.3f s, dense violation %.3f N, fit error %.4f m %.4f rad, "
+                  "max snap %.1f\n", z[0], denseTransferViolation(planning, c.trial, 1e-3).value, e, ey, snap);
+    }
     Ipopt::SmartPtr<SplineSpace> nlp = new SplineSpace(&c, z);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->Options()->SetIntegerValue("print_level", 0);

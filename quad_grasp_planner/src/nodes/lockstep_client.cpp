@@ -3,6 +3,8 @@
 #include <quad_grasp_msgs/LockstepAck.h>
 #include <rosgraph_msgs/Clock.h>
 
+#include "quad_grasp_planner/nodes/publish_shared.h"
+
 namespace quad_grasp_planner {
 
 LockstepClient::LockstepClient(ros::NodeHandle& nh, const std::string& node)
@@ -108,7 +110,7 @@ void LockstepClient::publishLocked() {
     ack.produces.push_back(stream);
     ack.produced.push_back(mark);
   }
-  pub_.publish(ack);
+  publishShared(pub_, std::move(ack));
 }
 
 bool LockstepClient::waitUntil(double t) {

@@ -7,6 +7,7 @@
 
 #include "quad_grasp_planner/nodes/lockstep_client.h"
 #include "quad_grasp_planner/nodes/node_context.h"
+#include "quad_grasp_planner/nodes/publish_shared.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/base_station.h"
 #include "quad_se3_controller/ros_conversions.h"
@@ -92,9 +93,9 @@ int runBaseStation(quad_grasp_planner::NodeContext& ctx) {
     // No fresh pose: not commanding, so that the onboard failsafe takes over.
     if (station.wentStale()) ROS_WARN("base_station: no motion capture for %.3f s: not commanding", station.mocapAge(now));
     if (!out) return;
-    cmd_pub.publish(commandMsg(*out, now));
+    quad_grasp_planner::publishShared(cmd_pub, commandMsg(*out, now));
     lockstep.produced("quad/attitude_cmd", out->sequence);
-    ref_pub.publish(referenceMsg(*out, now));
+    quad_grasp_planner::publishShared(ref_pub, referenceMsg(*out, now));
   };
   if (lockstep.enabled()) {
     lockstep.consumes("quad/mocap", [&] { return mocap_sub.getNumPublishers() > 0; });

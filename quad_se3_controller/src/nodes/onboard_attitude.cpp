@@ -11,6 +11,7 @@
 
 #include "quad_grasp_planner/nodes/lockstep_client.h"
 #include "quad_grasp_planner/nodes/node_context.h"
+#include "quad_grasp_planner/nodes/publish_shared.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
@@ -61,7 +62,7 @@ int runOnboardAttitude(quad_grasp_planner::NodeContext& ctx) {
         cmd.header.stamp = imu->header.stamp;
         cmd.header.frame_id = "quad/base_link";
         for (int i = 0; i < 4; ++i) cmd.forces[i] = out.forces(i);
-        rotor_pub.publish(cmd);
+        qgp::publishShared(rotor_pub, std::move(cmd));
         if (out.mode != last_mode) {
           if (out.mode == qsc::OnboardMode::kFailsafe) {
             ROS_WARN("onboard_attitude: no command for %.3f s: FAILSAFE, levelling and descending", out.command_age);
@@ -76,7 +77,7 @@ int runOnboardAttitude(quad_grasp_planner::NodeContext& ctx) {
           status.saturated = out.saturated;
           status.commands = inbox.commands();
           status.commands_lost = inbox.lost();
-          status_pub.publish(status);
+          qgp::publishShared(status_pub, status);
           last_status = now;
         }
         last_mode = out.mode;

@@ -9,6 +9,7 @@
 
 #include "quad_grasp_planner/nodes/lockstep_client.h"
 #include "quad_grasp_planner/nodes/node_context.h"
+#include "quad_grasp_planner/nodes/publish_shared.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_se3_controller/ros_conversions.h"
 
@@ -43,7 +44,7 @@ int runTargetTracker(quad_grasp_planner::NodeContext& ctx) {
                e.position.y(), e.position.z(), e.stamp);
       track = e.track;
     }
-    pub.publish(qsc::toOdometryMsg(e, world_frame, target_frame));
+    quad_grasp_planner::publishShared(pub, qsc::toOdometryMsg(e, world_frame, target_frame));
     lockstep.produced("target/estimate", e.stamp);
   };
   ros::Subscriber sub = nh.subscribe<geometry_msgs::PoseStamped>(

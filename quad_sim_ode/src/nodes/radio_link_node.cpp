@@ -12,6 +12,7 @@
 
 #include "quad_grasp_planner/nodes/lockstep_client.h"
 #include "quad_grasp_planner/nodes/node_context.h"
+#include "quad_grasp_planner/nodes/publish_shared.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
 #include "quad_sim_ode/ros_conversions.h"
 #include "quad_sim_ode/sensors.h"
@@ -45,8 +46,9 @@ int runRadioLink(quad_grasp_planner::NodeContext& ctx) {
     while (const auto sent = link.transmit(now)) {
       quad_grasp_msgs::AttitudeCommand m = sent->second;
       m.deliver_at = ros::Time(sent->first);
-      out.publish(m);
-      lockstep.produced("quad/onboard/attitude_cmd", m.sequence);
+      const auto sequence = m.sequence;
+      quad_grasp_planner::publishShared(out, std::move(m));
+      lockstep.produced("quad/onboard/attitude_cmd", sequence);
     }
     const std::optional<double> next = link.nextTransmission();
     return next ? *next : 0.0;
@@ -75,7 +77,7 @@ int runRadioLink(quad_grasp_planner::NodeContext& ctx) {
     timer = nh.createTimer(ros::Duration(1.0 / update_rate), [&](const ros::TimerEvent&) {
       delivered.clear();
       link.update(ros::Time::now().toSec(), &delivered);
-      for (const auto& m : delivered) out.publish(m);
+      for (const auto& m : delivered) quad_grasp_planner::publishShared(out, m);
     });
   }
   ros::Timer report = nh.createTimer(ros::Duration(10.0), [&](const ros::TimerEvent&) {

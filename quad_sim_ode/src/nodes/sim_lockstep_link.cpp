@@ -6,6 +6,7 @@
 #include <string>
 
 #include "quad_sim_ode/ros_conversions.h"
+#include "quad_grasp_planner/nodes/publish_shared.h"
 
 namespace quad_sim_ode {
 
@@ -23,7 +24,7 @@ SimLockstepLink::SimLockstepLink(ros::NodeHandle& nh, const SimRunnerParams& par
 void SimLockstepLink::publishInstant(double t) {
   rosgraph_msgs::Clock c;
   c.clock = ros::Time(t);
-  instant_pub_.publish(c);
+  quad_grasp_planner::publishShared(instant_pub_, std::move(c));
 }
 
 void SimLockstepLink::waitForParticipants(const std::function<bool()>& partner_connected) {

@@ -5,11 +5,14 @@
 #include <quad_grasp_msgs/GripperState.h>
 #include <rosgraph_msgs/Clock.h>
 
+#include "quad_grasp_planner/nodes/publish_shared.h"
 #include "quad_sim_ode/ros_conversions.h"
 
 namespace quad_sim_ode {
 
 namespace {
+
+using quad_grasp_planner::publishShared;
 
 geometry_msgs::TransformStamped transform(double stamp, const std::string& parent, const std::string& child,
                                           const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
@@ -48,7 +51,8 @@ SimTopics::SimTopics(ros::NodeHandle& nh, const SimFrames& frames, const SimWorl
       target_(nh.advertise<nav_msgs::Odometry>("target/odom", 50)),
       target_mocap_(nh.advertise<geometry_msgs::PoseStamped>("target/mocap/pose", 50)),
       gripper_(nh.advertise<quad_grasp_msgs::GripperState>("gripper/state", 10, true)),
-      touchdown_(nh.advertise<geometry_msgs::Vector3Stamped>("sim/touchdown", 10, true)) {
+      touchdown_(nh.advertise<geometry_msgs::Vector3Stamped>("sim/touchdown", 10, true)),
+      tf_(nh.advertise<tf2_msgs::TFMessage>("/tf", 100)) {
   static_tf_.sendTransform(
       transform(0.0, frames.body, frames.gripper, params.vehicle.gripper_offset, Eigen::Quaterniond::Identity()));
 }
@@ -62,16 +66,21 @@ void SimTopics::publishClock(double t) {
 void SimTopics::publish(const SimTick& tick, const SimWorld& world) {
   const double t = tick.time;
   if (tick.clock) publishClock(t);
-  for (const MocapSample& s : tick.sensors.mocap) mocap_.publish(toPoseMsg(s, frames_.world));
-  for (const MocapSample& s : tick.sensors.target_mocap) target_mocap_.publish(toPoseMsg(s, frames_.world));
-  for (const ImuSample& s : tick.sensors.imu) imu_.publish(toImuMsg(s, frames_.body, imu_params_));
+  for (const MocapSample& s : tick.sensors.mocap) publishShared(mocap_, toPoseMsg(s, frames_.world));
+  for (const MocapSample& s : tick.sensors.target_mocap) publishShared(target_mocap_, toPoseMsg(s, frames_.world));
+  for (const ImuSample& s : tick.sensors.imu) publishShared(imu_, toImuMsg(s, frames_.body, imu_params_));
   if (tick.odometry) {
     const SimState& s = world.quad().state();
-    odom_.publish(toOdometryMsg(t, s.position, s.attitude, s.velocity, s.omega_B, frames_.world, frames_.body));
-    target_.publish(toOdometryMsg(t, world.targetPosition(), Eigen::Quaterniond::Identity(), world.targetVelocity(),
+    publishShared(odom_, toOdometryMsg(t, s.position, s.attitude, s.velocity, s.omega_B, frames_.world, frames_.body));
+    publishShared(target_, toOdometryMsg(t, world.targetPosition(), Eigen::Quaterniond::Identity(), world.targetVelocity(),
                                   Eigen::Vector3d::Zero(), frames_.world, frames_.target));
-    tf_.sendTransform(transform(t, frames_.world, frames_.body, s.position, s.attitude));
-    tf_.sendTransform(transform(t, frames_.world, frames_.target, world.targetPosition(), Eigen::Quaterniond::Identity()));
+    for (const geometry_msgs::TransformStamped& tf :
+         {transform(t, frames_.world, frames_.body, s.position, s.attitude),
+          transform(t, frames_.world, frames_.target, world.targetPosition(), Eigen::Quaterniond::Identity())}) {
+      tf2_msgs::TFMessage m;
+      m.transforms.push_back(tf);
+      publishShared(tf_, std::move(m));
+    }
   }
   if (tick.sensors.touchdown_speed) {
     geometry_msgs::Vector3Stamped m;

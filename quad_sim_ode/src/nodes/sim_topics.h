@@ -4,7 +4,7 @@
 
 #include <ros/ros.h>
 #include <tf2_ros/static_transform_broadcaster.h>
-#include <tf2_ros/transform_broadcaster.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <string>
 
@@ -32,7 +32,7 @@ class SimTopics {
   SimFrames frames_;
   ImuParams imu_params_;
   ros::Publisher clock_, mocap_, imu_, odom_, target_, target_mocap_, gripper_, touchdown_;
-  tf2_ros::TransformBroadcaster tf_;
+  ros::Publisher tf_;  // /tf, as tf2_ros::TransformBroadcaster would, but shared (publish_shared.h)
   tf2_ros::StaticTransformBroadcaster static_tf_;
 };
 
