@@ -3,17 +3,25 @@
 // latched, and writes the mission's own messages (plan, markers, result) under a latched header of this
 // node. `rosbag play` then re-latches them: an RViz or a tool started after the replay reached them
 // still receives them.
+//
+// The writes happen on a thread of the recorder's own, in batches (every few milliseconds, wall): a
+// subscription callback only queues the message it holds. rosbag flushes, seeks and reads the file for
+// every message it writes; done in the callbacks, in lockstep those system calls were on the path the
+// simulator waits on (the mission answers for what it consumed), and they cost the pipeline about a third
+// of its real-time factor (README, "Nodelets").
 #pragma once
 
 #include <ros/message_traits.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 
+#include <condition_variable>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace quad_bringup {
@@ -48,7 +56,7 @@ class BagRecorder {
     ros::SubscribeOptions options;
     options.template initByFullCallbackType<const ros::MessageEvent<M const>&>(
         topic, 2000, [this, topic, also](const ros::MessageEvent<M const>& event) {
-          write(topic, ros::Time::now(), *event.getConstMessage(), event.getConnectionHeaderPtr());
+          write(topic, ros::Time::now(), event.getConstMessage(), event.getConnectionHeaderPtr());
           if (also) also(*event.getConstMessage());
         });
     options.transport_hints = ros::TransportHints().tcpNoDelay();
@@ -59,7 +67,7 @@ class BagRecorder {
   // Records a message this node publishes latched (a replay re-latches it).
   template <class M>
   void writeLatched(const std::string& topic, const ros::Time& stamp, const M& msg) {
-    write(topic, stamp, msg, latchedConnectionHeader<M>(node_));
+    write(topic, stamp, boost::make_shared<const M>(msg), latchedConnectionHeader<M>(node_));
   }
 
   // The recorded topics no publisher is connected to yet (messages published before they are connected
@@ -72,26 +80,35 @@ class BagRecorder {
     return topics;
   }
 
-  // Stops the subscriptions (waiting for callbacks in flight) and closes the bag; idempotent.
+  // Stops the subscriptions (waiting for callbacks in flight), writes what is queued and closes the bag;
+  // idempotent.
   void close();
 
  private:
+  // Queues the message for the writer thread.
   template <class M>
-  void write(const std::string& topic, const ros::Time& stamp, const M& msg,
+  void write(const std::string& topic, const ros::Time& stamp, const boost::shared_ptr<const M>& msg,
              const boost::shared_ptr<ros::M_string>& header) {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (!open_) return;
-    try {
-      bag_.write(topic, stamp.isZero() ? ros::TIME_MIN : stamp, msg, header);
-    } catch (const rosbag::BagException& e) {
-      ROS_ERROR_THROTTLE(1.0, "mission: bag write on %s failed: %s", topic.c_str(), e.what());
-    }
+    if (!open_ || closing_) return;
+    queued_.push_back([this, topic, stamp, msg, header] {
+      try {
+        bag_.write(topic, stamp.isZero() ? ros::TIME_MIN : stamp, *msg, header);
+      } catch (const rosbag::BagException& e) {
+        ROS_ERROR_THROTTLE(1.0, "mission: bag write on %s failed: %s", topic.c_str(), e.what());
+      }
+    });
   }
+  // The writer thread: every few milliseconds, what was queued since; until close().
+  void writeQueued();
 
-  rosbag::Bag bag_;
+  rosbag::Bag bag_;  // the writer thread's, and close()'s once that has ended
   std::string node_;
-  bool open_ = false;
-  std::mutex mutex_;
+  bool open_ = false, closing_ = false;
+  std::mutex mutex_;  // open_, closing_, queued_
+  std::condition_variable closed_;
+  std::vector<std::function<void()>> queued_;
+  std::thread writer_;
   std::vector<ros::Subscriber> subscribers_;
 };
 
