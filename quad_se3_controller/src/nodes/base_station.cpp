@@ -93,17 +93,16 @@ int runBaseStation(quad_grasp_planner::NodeContext& ctx) {
     // No fresh pose: not commanding, so that the onboard failsafe takes over.
     if (station.wentStale()) ROS_WARN("base_station: no motion capture for %.3f s: not commanding", station.mocapAge(now));
     if (!out) return;
-    quad_grasp_planner::publishShared(cmd_pub, commandMsg(*out, now));
+    qgp::publishShared(cmd_pub, commandMsg(*out, now));
     lockstep.produced("quad/attitude_cmd", out->sequence);
-    quad_grasp_planner::publishShared(ref_pub, referenceMsg(*out, now));
+    qgp::publishShared(ref_pub, referenceMsg(*out, now));
   };
   if (lockstep.enabled()) {
     lockstep.consumes("quad/mocap", [&] { return mocap_sub.getNumPublishers() > 0; });
     lockstep.consumes("quad/gripper/state", [&] { return gripper_sub.getNumPublishers() > 0; });
     lockstep.consumes("quad/trajectory", [&] { return traj_sub.getNumPublishers() > 0; });
     lockstep.consumes("target/estimate", [&] { return estimate_sub.getNumPublishers() > 0; });
-    lockstep.produces("quad/attitude_cmd");
-    lockstep.produces("quad/gripper/command");
+    for (const char* stream : {"quad/attitude_cmd", "quad/gripper/command"}) lockstep.produces(stream);
     lockstep.onClock([&](double now) {
       if (station.controlTickDue(now)) tick(now);
       if (station.gripperActionDue(now)) gripperAction(now);
