@@ -67,6 +67,8 @@ if(CATKIN_ENABLE_TESTING)
   target_link_libraries(test_replanner quad_bringup_core gtest_main)
   catkin_add_gtest(test_bringup_core test/test_grasp_metrics.cpp)
   target_link_libraries(test_bringup_core quad_bringup_core gtest_main)
+  catkin_add_gtest(test_bag_recorder test/test_bag_recorder.cpp)
+  target_link_libraries(test_bag_recorder quad_bringup_ros gtest)
   catkin_add_gtest(test_closed_loop test/test_closed_loop.cpp)
   target_include_directories(test_closed_loop PRIVATE ${catkin_INCLUDE_DIRS})
   target_link_libraries(test_closed_loop ${quad_grasp_planner_LIBRARIES} ${quad_se3_controller_LIBRARIES}
