@@ -2,6 +2,9 @@
 // fixed and moving target, 7.4 second set of states, hovering and non-hovering guesses) and a seeded
 // set of random scenarios, side by side with the thesis-faithful reference configuration.
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
+//          [--extra K] [--extra-yaw J] [--shape-iterations K]
+// --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
+// sets its SLSQP evaluations per round (ShapeOptions::max_iterations).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -32,7 +35,7 @@ struct Stats {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int random_count = 20, repeat = 1, extra = 0, extra_yaw = 0;
+  int random_count = 20, repeat = 1, extra = 0, extra_yaw = 0, shape_iterations = 0;
   bool reference = true, verbose = false;
   std::string only_mode;
   for (int i = 1; i < argc; ++i) {
@@ -43,10 +46,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--verbose")) verbose = true;
     else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) extra = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--extra-yaw") && i + 1 < argc) extra_yaw = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--shape-iterations") && i + 1 < argc) shape_iterations = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--verbose]\n");
       return 2;
     }
   }
@@ -59,6 +63,7 @@ int main(int argc, char** argv) {
   PlannerOptions thesis = fast;
   fast.shape.extra_control_points = extra;
   fast.shape.extra_yaw_points = extra_yaw;  // ours only; the thesis reference keeps its transfers
+  if (shape_iterations > 0) fast.shape.max_iterations = shape_iterations;
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
   const GraspPlanner ours(vehicle, fast), reference_planner(vehicle, thesis);
