@@ -15,6 +15,7 @@ BagRecorder::BagRecorder(const std::string& path, const std::string& node) : nod
 void BagRecorder::writeQueued() {
   std::vector<std::function<void()>> batch;
   for (bool last = false; !last;) {
+    bag_only_.callAvailable();  // their callbacks queue them: no thread wakes up for each
     {
       std::unique_lock<std::mutex> lock(mutex_);
       // A batch per period, not a wake-up per message (the callbacks do not notify).
@@ -28,6 +29,7 @@ void BagRecorder::writeQueued() {
 }
 
 void BagRecorder::close() {
+  bag_only_.callAvailable();  // what arrived for the bag alone: shutting the subscriptions down drops it
   for (ros::Subscriber& s : subscribers_) s.shutdown();  // waits for callbacks in flight: not under the lock
   subscribers_.clear();
   {

@@ -8,9 +8,13 @@
 // subscription callback only queues the message it holds. rosbag flushes, seeks and reads the file for
 // every message it writes; done in the callbacks, in lockstep those system calls were on the path the
 // simulator waits on (the mission answers for what it consumed), and they cost the pipeline about a third
-// of its real-time factor (README, "Nodelets").
+// of its real-time factor (README, "Nodelets"). A topic recorded for the bag alone is delivered to a
+// callback queue of the recorder's own, which the writer thread empties with each batch, so no thread
+// wakes up for each such message either; every message is recorded at its receipt time (the instant it
+// reached the subscription, not the later one its callback ran at).
 #pragma once
 
+#include <ros/callback_queue.h>
 #include <ros/message_traits.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
@@ -56,10 +60,11 @@ class BagRecorder {
     ros::SubscribeOptions options;
     options.template initByFullCallbackType<const ros::MessageEvent<M const>&>(
         topic, 2000, [this, topic, also](const ros::MessageEvent<M const>& event) {
-          write(topic, ros::Time::now(), event.getConstMessage(), event.getConnectionHeaderPtr());
+          write(topic, event.getReceiptTime(), event.getConstMessage(), event.getConnectionHeaderPtr());
           if (also) also(*event.getConstMessage());
         });
     options.transport_hints = ros::TransportHints().tcpNoDelay();
+    if (!also) options.callback_queue = &bag_only_;  // the writer thread takes them with its batches
     subscribers_.push_back(nh.subscribe(options));
     return subscribers_.back();
   }
@@ -109,6 +114,7 @@ class BagRecorder {
   std::condition_variable closed_;
   std::vector<std::function<void()>> queued_;
   std::thread writer_;
+  ros::CallbackQueue bag_only_;  // the topics recorded for the bag alone
   std::vector<ros::Subscriber> subscribers_;
 };
 
