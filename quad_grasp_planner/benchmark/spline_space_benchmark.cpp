@@ -96,44 +96,15 @@ class SplineSpace : public Ipopt::TNLP {
   std::vector<double> x_;
 };
 
-// The least-squares fit of a transfer with k extra position and j extra yaw points, duration T, to
-// positions and yaws at uniform normalised times s_i = i / (n - 1) (the OCP's nodes).
-std::vector<double> fitTo(const FlatBoundary& a, const FlatBoundary& b, double T, int k, int j,
-                          const std::vector<Eigen::Vector3d>& p, const std::vector<double>& yaw) {
-  const int n = static_cast<int>(p.size());
-  TransferTrajectory base;
-  base.create(a, b, T, TransferTrajectory::InteriorPoints::Zero(k, 3), TransferTrajectory::InteriorYaw::Zero(j));
-  Eigen::MatrixXd B(n, k), r(n, 3), By(n, j);
-  Eigen::VectorXd ry(n);
-  for (int i = 0; i < n; ++i) {
-    const FlatOutput f = base.evaluateNormalised(double(i) / (n - 1));
-    r.row(i) = (p[i] - f.position).transpose();
-    ry(i) = yaw[i] - f.yaw;
-  }
-  for (int c = 0; c < std::max(k, j); ++c) {
-    TransferTrajectory::InteriorPoints u = TransferTrajectory::InteriorPoints::Zero(k, 3);
-    TransferTrajectory::InteriorYaw uy = TransferTrajectory::InteriorYaw::Zero(j);
-    if (c < k) u.row(c).setOnes();
-    if (c < j) uy(c) = 1.0;
-    TransferTrajectory probe;
-    probe.create(a, b, T, u, uy);
-    for (int i = 0; i < n; ++i) {
-      const FlatOutput f = probe.evaluateNormalised(double(i) / (n - 1));
-      const FlatOutput f0 = base.evaluateNormalised(double(i) / (n - 1));
-      if (c < k) B(i, c) = (f.position - f0.position).x();
-      if (c < j) By(i, c) = f.yaw - f0.yaw;
-    }
-  }
+// The optimisation's z = (T, interior points, interior yaw) of a transfer's shape, at duration T.
+std::vector<double> shapeVector(const TransferTrajectory& t, double T) {
+  const int k = static_cast<int>(t.interiorPoints().rows()), j = static_cast<int>(t.interiorYaw().rows());
   std::vector<double> z(1 + 3 * k + j);
   z[0] = T;
-  if (k > 0) {
-    const Eigen::MatrixXd P = B.colPivHouseholderQr().solve(r);
-    for (int i = 0; i < k; ++i) for (int q = 0; q < 3; ++q) z[1 + 3 * i + q] = P(i, q);
+  for (int i = 0; i < k; ++i) {
+    for (int q = 0; q < 3; ++q) z[1 + 3 * i + q] = t.interiorPoints()(i, q);
   }
-  if (j > 0) {
-    const Eigen::VectorXd Y = By.colPivHouseholderQr().solve(ry);
-    for (int i = 0; i < j; ++i) z[1 + 3 * k + i] = Y(i);
-  }
+  for (int i = 0; i < j; ++i) z[1 + 3 * k + i] = t.interiorYaw()(i);
   return z;
 }
 
@@ -241,19 +212,15 @@ int main(int argc, char** argv) {
     detail::ShapeConstraints c(&planning, &a, &b, k, j, std::cos(1.2));
     c.grid = detail::sampleGrid(TransferTrajectory::kPositionSpans + k, TransferTrajectory::kYawSpans + j, samples);
     c.prepareBasis();
-    const TransferTrajectory fitted = thesis.withExtraPoints(k, j);
-    std::vector<double> z(1 + 3 * k + j);
-    z[0] = 1.05 * thesis.duration();
-    for (int i = 0; i < k; ++i) {
-      for (int q = 0; q < 3; ++q) z[1 + 3 * i + q] = fitted.interiorPoints()(i, q);
-    }
-    for (int i = 0; i < j; ++i) z[1 + 3 * k + i] = fitted.interiorYaw()(i);
+    std::vector<double> z = shapeVector(thesis.withExtraPoints(k, j), 1.05 * thesis.duration());
     if (from_reference) {
-      z = fitTo(a, b, stretch * ref_T, k, j, ref_p, ref_yaw);
+      std::vector<double> at(ref_p.size());  // the samples' normalised times
+      for (size_t i = 0; i < at.size(); ++i) at[i] = double(i) / (at.size() - 1);
+      z = shapeVector(TransferTrajectory::fitted(a, b, stretch * ref_T, k, j, at, ref_p, ref_yaw), stretch * ref_T);
       c.build(z.data());
       double e = 0.0, ey = 0.0, snap = 0.0;
       for (size_t i = 0; i < ref_p.size(); ++i) {
-        const FlatOutput f = c.trial.evaluateNormalised(double(i) / (ref_p.size() - 1));
+        const FlatOutput f = c.trial.evaluateNormalised(at[i]);
         e = std::max(e, (f.position - ref_p[i]).norm());
         ey = std::max(ey, std::abs(f.yaw - ref_yaw[i]));
       }

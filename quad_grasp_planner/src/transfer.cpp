@@ -167,26 +167,42 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
 }
 
 TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw) const {
+  if (duration_ <= 0.0) return TransferTrajectory();
+  const int samples = 40 * (std::max(std::clamp(extra, 0, kMaxExtraControlPoints),
+                                     std::clamp(extra_yaw, 0, kMaxExtraControlPoints)) + kPositionSpans);
+  std::vector<double> s(samples + 1), yaw(samples + 1);
+  std::vector<Eigen::Vector3d> position(samples + 1);
+  for (int j = 0; j <= samples; ++j) {
+    s[j] = double(j) / samples;
+    const FlatOutput mine = evaluateNormalised(s[j]);
+    position[j] = mine.position;
+    yaw[j] = mine.yaw;
+  }
+  return fitted(start_, end_, duration_, extra, extra_yaw, s, position, yaw);
+}
+
+TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const FlatBoundary& end, double duration,
+                                              int extra, int extra_yaw, const std::vector<double>& s,
+                                              const std::vector<Eigen::Vector3d>& position,
+                                              const std::vector<double>& yaw) {
   TransferTrajectory out;
   extra = std::clamp(extra, 0, kMaxExtraControlPoints);
   extra_yaw = std::clamp(extra_yaw, 0, kMaxExtraControlPoints);
-  if (duration_ <= 0.0) return out;
+  const int n = static_cast<int>(s.size());
+  if (duration <= 0.0 || n == 0 || position.size() != s.size() || yaw.size() != s.size()) return out;
   // Position and yaw are linear in the interior points: p(s) = p0(s) + B(s) P, with p0 the spline for
   // P = 0; B's column i is the response to a unit point i.
   const InteriorPoints zero = InteriorPoints::Zero(extra, 3);
   const InteriorYaw zero_yaw = InteriorYaw::Zero(extra_yaw);
   TransferTrajectory base;
-  base.create(start_, end_, duration_, zero, zero_yaw);
-  const int samples = 40 * (std::max(extra, extra_yaw) + kPositionSpans);
-  Eigen::MatrixXd B(samples + 1, extra), residual(samples + 1, 3), B_yaw(samples + 1, extra_yaw);
-  Eigen::VectorXd residual_yaw(samples + 1);
-  std::vector<FlatOutput> at_base(samples + 1);  // p0 on the grid, evaluated once
-  for (int j = 0; j <= samples; ++j) {
-    const double s = double(j) / samples;
-    const FlatOutput mine = evaluateNormalised(s);
-    at_base[j] = base.evaluateNormalised(s);
-    residual.row(j) = (mine.position - at_base[j].position).transpose();
-    residual_yaw(j) = mine.yaw - at_base[j].yaw;
+  base.create(start, end, duration, zero, zero_yaw);
+  Eigen::MatrixXd B(n, extra), residual(n, 3), B_yaw(n, extra_yaw);
+  Eigen::VectorXd residual_yaw(n);
+  std::vector<FlatOutput> at_base(n);  // p0 at the samples, evaluated once
+  for (int j = 0; j < n; ++j) {
+    at_base[j] = base.evaluateNormalised(s[j]);
+    residual.row(j) = (position[j] - at_base[j].position).transpose();
+    residual_yaw(j) = yaw[j] - at_base[j].yaw;
   }
   for (int i = 0; i < std::max(extra, extra_yaw); ++i) {
     InteriorPoints unit = zero;
@@ -194,17 +210,16 @@ TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw)
     if (i < extra) unit.row(i).setOnes();
     if (i < extra_yaw) unit_yaw(i) = 1.0;
     TransferTrajectory probe;
-    probe.create(start_, end_, duration_, unit, unit_yaw);
-    for (int j = 0; j <= samples; ++j) {
-      const double s = double(j) / samples;
-      const FlatOutput p = probe.evaluateNormalised(s);
+    probe.create(start, end, duration, unit, unit_yaw);
+    for (int j = 0; j < n; ++j) {
+      const FlatOutput p = probe.evaluateNormalised(s[j]);
       if (i < extra) B(j, i) = (p.position - at_base[j].position).x();
       if (i < extra_yaw) B_yaw(j, i) = p.yaw - at_base[j].yaw;
     }
   }
   const InteriorPoints fit = extra > 0 ? InteriorPoints(B.colPivHouseholderQr().solve(residual)) : zero;
   const InteriorYaw fit_yaw = extra_yaw > 0 ? InteriorYaw(B_yaw.colPivHouseholderQr().solve(residual_yaw)) : zero_yaw;
-  out.create(start_, end_, duration_, fit, fit_yaw);
+  out.create(start, end, duration, fit, fit_yaw);
   return out;
 }
 

@@ -68,6 +68,12 @@ class TransferTrajectory {
   // boundary data and duration, whose position and yaw are the least-squares fits of this one's (on a
   // fine grid): where a shape optimisation starts.
   TransferTrajectory withExtraPoints(int extra, int extra_yaw = 0) const;
+  // The transfer with `extra` and `extra_yaw` interior points between `start` and `end` over `duration`
+  // whose position and yaw are the least-squares fits of `position` and `yaw` at the normalised times `s`
+  // (all three the same length); an empty transfer on bad input.
+  static TransferTrajectory fitted(const FlatBoundary& start, const FlatBoundary& end, double duration, int extra,
+                                   int extra_yaw, const std::vector<double>& s,
+                                   const std::vector<Eigen::Vector3d>& position, const std::vector<double>& yaw);
   // The extra control points (none for the thesis' transfer).
   const InteriorPoints& interiorPoints() const { return interior_; }
   const InteriorYaw& interiorYaw() const { return interior_yaw_; }
