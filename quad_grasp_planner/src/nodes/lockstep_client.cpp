@@ -81,7 +81,10 @@ void LockstepClient::clockReceived(double t) {
   }
   clock_advanced_.notify_all();
   if (!callback) {
-    // Answered too (before its first step the simulator publishes t = 0 until every expected node has).
+    // Before its first step the simulator publishes t = 0 until every expected node has reported: answered.
+    // Later instants are other nodes' (this one has no periodic work), and an answer would tell the
+    // simulator nothing new: what it consumed it reports as it handles it, its own instant with waitUntil.
+    if (t > 0.0) return;
     std::lock_guard<std::mutex> lock(mutex_);
     publishLocked();
     return;

@@ -8,7 +8,10 @@
 #include <nodelet/NodeletUnload.h>
 #include <nodelet/nodelet.h>
 
+#include <pthread.h>
+
 #include <atomic>
+#include <string>
 #include <thread>
 
 #include "quad_grasp_planner/nodes/node_context.h"
@@ -33,6 +36,9 @@ class ThreadNodelet : public nodelet::Nodelet {
     context_.queue = &queue_;
     context_.ok = [this] { return running_ && ros::ok(); };
     thread_ = std::thread([this] {
+      // Named after the nodelet (at most 15 characters: the kernel's limit), for top -H, perf and gdb.
+      const std::string name = context_.name.substr(context_.name.find_last_of('/') + 1).substr(0, 15);
+      pthread_setname_np(pthread_self(), name.c_str());
       context_.setup = std::unique_lock<std::mutex>(nodeSetupMutex());
       const int code = Body(context_);
       context_.setupDone();
