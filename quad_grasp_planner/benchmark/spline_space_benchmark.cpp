@@ -4,11 +4,16 @@
 // space, not of our search: it tells how much a better solver than SLSQP could gain, and where the
 // uniform-knot spline space itself stops (issue #12).
 //   rosrun quad_grasp_planner spline_space_benchmark [--scenario I] [--leg approach|depart] [--margin N]
-//          [--points K:J,...] [--samples S] [--from-reference [--stretch F]]
+//          [--points K:J,...] [--samples S] [--from-reference [--stretch F] [--lag] [--dump-reference CSV]]
+//          [--free-knots]
 // --from-reference starts each shape instead from the vehicle's own minimum-time trajectory between the
 // same boundary states (min_time_ocp.h, within the same margin), least-squares fitted to the spline
 // space at F times its duration (1.1): whether the space stops short because SLSQP and IPOPT start far
 // from the optimum, or because the space cannot hold it.
+// --lag takes the reference with the simulator's 20 ms motor lag (forces continuous); --dump-reference
+// writes its nodes and forces as CSV. --free-knots solves each shape once more from its optimum with the
+// position spline's knots free too (the span widths as variables): whether non-uniform knots hold what
+// uniform ones cannot. With --from-reference the knots then start where the reference's forces change.
 // Scenario I is the optimality benchmark's (0-3 the thesis state sets, 4-9 its random ones).
 #include <IpIpoptApplication.hpp>
 #include <IpTNLP.hpp>
@@ -16,6 +21,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <numeric>
 #include <string>
 #include <utility>
 #include <vector>
@@ -96,6 +102,111 @@ class SplineSpace : public Ipopt::TNLP {
   std::vector<double> x_;
 };
 
+// The same with the position spline's knots free too: x = (z, w_1..w_(spans-1)), w the widths of the
+// knot spans relative to the first one's (bounded to [0.05, 20]). The samples follow the knots (as many
+// per span); the columns of the widths by forward differences.
+class FreeKnotSpace : public Ipopt::TNLP {
+ public:
+  FreeKnotSpace(detail::ShapeConstraints* c, std::vector<double> start, int spans, int yaw_spans, int samples)
+      : c_(c), x_(std::move(start)), shape_(x_.size()), spans_(spans), yaw_spans_(yaw_spans), samples_(samples) {
+    x_.resize(shape_ + spans_ - 1, 1.0);
+    if (static_cast<int>(c_->span_widths.size()) == spans_) {  // start from the constraints' knots
+      for (int k = 1; k < spans_; ++k) x_[shape_ + k - 1] = c_->span_widths[k] / c_->span_widths[0];
+    }
+    setKnots(x_.data());
+  }
+  const std::vector<double>& solution() const { return x_; }
+  // The widths of every span (the first one 1) of x.
+  std::vector<double> widths(const double* x) const {
+    std::vector<double> w(spans_, 1.0);
+    std::copy_n(x + shape_, spans_ - 1, w.begin() + 1);
+    return w;
+  }
+
+  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_j, Ipopt::Index& nnz_h,
+                    IndexStyleEnum& style) override {
+    n = static_cast<Ipopt::Index>(x_.size());
+    m = static_cast<Ipopt::Index>(detail::kPerSample * c_->grid.size());
+    nnz_j = n * m;
+    nnz_h = 0;
+    style = C_STYLE;
+    return true;
+  }
+  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m, Ipopt::Number* gl,
+                       Ipopt::Number* gu) override {
+    for (Ipopt::Index i = 0; i < n; ++i) xl[i] = -2e19, xu[i] = 2e19;
+    xl[0] = 0.05;
+    xu[0] = 30.0;
+    for (Ipopt::Index i = shape_; i < n; ++i) xl[i] = 0.05, xu[i] = 20.0;
+    for (Ipopt::Index j = 0; j < m; ++j) gl[j] = -2e19, gu[j] = 0.0;
+    return true;
+  }
+  bool get_starting_point(Ipopt::Index n, bool, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*, Ipopt::Index,
+                          bool, Ipopt::Number*) override {
+    std::copy_n(x_.begin(), n, x);
+    return true;
+  }
+  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& f) override {
+    f = x[0];
+    return true;
+  }
+  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Number* g) override {
+    std::fill(g, g + n, 0.0);
+    g[0] = 1.0;
+    return true;
+  }
+  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
+    setKnots(x);
+    c_->constraints(x, g);
+    return true;
+  }
+  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index, Ipopt::Index* row,
+                  Ipopt::Index* col, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      for (Ipopt::Index r = 0; r < m; ++r) {
+        for (Ipopt::Index k = 0; k < n; ++k) row[r * n + k] = r, col[r * n + k] = k;
+      }
+      return true;
+    }
+    setKnots(x);
+    c_->prepareBasis();
+    std::vector<double> g(m), shape_jac(static_cast<size_t>(m) * shape_), gh(m);
+    c_->constraints(x, g.data(), shape_jac.data());
+    std::vector<double> xh(x, x + n);
+    for (Ipopt::Index r = 0; r < m; ++r) std::copy_n(&shape_jac[r * shape_], shape_, values + r * n);
+    for (int i = shape_; i < n; ++i) {
+      const double h = 1e-6 * std::max(1.0, x[i]);
+      xh[i] = x[i] + h;
+      setKnots(xh.data());
+      c_->constraints(xh.data(), gh.data());
+      for (Ipopt::Index r = 0; r < m; ++r) values[r * n + i] = (gh[r] - g[r]) / h;
+      xh[i] = x[i];
+    }
+    setKnots(x);
+    return true;
+  }
+  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
+                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
+                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
+    x_.assign(x, x + n);
+    setKnots(x);
+  }
+
+ private:
+  void setKnots(const double* x) {
+    c_->span_widths = widths(x);
+    const double total = std::accumulate(c_->span_widths.begin(), c_->span_widths.end(), 0.0);
+    std::vector<double> breaks(spans_ + 1, 0.0);
+    for (int k = 1; k <= spans_; ++k) breaks[k] = breaks[k - 1] + c_->span_widths[k - 1] / total;
+    breaks[spans_] = 1.0;
+    c_->grid = detail::sampleGrid(spans_, yaw_spans_, samples_, breaks);
+  }
+  detail::ShapeConstraints* c_;
+  std::vector<double> x_;
+  size_t shape_;
+  int spans_, yaw_spans_, samples_;
+};
+
 // The optimisation's z = (T, interior points, interior yaw) of a transfer's shape, at duration T.
 std::vector<double> shapeVector(const TransferTrajectory& t, double T) {
   const int k = static_cast<int>(t.interiorPoints().rows()), j = static_cast<int>(t.interiorYaw().rows());
@@ -112,8 +223,9 @@ std::vector<double> shapeVector(const TransferTrajectory& t, double T) {
 
 int main(int argc, char** argv) {
   int scenario = 0, samples = 6;
-  bool depart = false, from_reference = false;
+  bool depart = false, from_reference = false, free_knots = false, lag = false;
   double stretch = 1.1;
+  std::string dump;  // --dump-reference FILE: the reference's nodes and inputs as CSV
   double margin = 1.0;
   std::vector<std::pair<int, int>> points = {{4, 0}, {4, 4}, {8, 8}, {12, 12}, {16, 8}};
   for (int i = 1; i < argc; ++i) {
@@ -123,6 +235,9 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--samples") && i + 1 < argc) samples = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--from-reference")) from_reference = true;
     else if (!std::strcmp(argv[i], "--stretch") && i + 1 < argc) stretch = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--dump-reference") && i + 1 < argc) dump = argv[++i];
+    else if (!std::strcmp(argv[i], "--free-knots")) free_knots = true;
+    else if (!std::strcmp(argv[i], "--lag")) lag = true;
     else if (!std::strcmp(argv[i], "--points") && i + 1 < argc) {
       points.clear();
       for (const char* c = argv[++i]; *c != '\0';) {
@@ -139,7 +254,8 @@ int main(int argc, char** argv) {
       }
     } else {
       std::fprintf(stderr, "usage: spline_space_benchmark [--scenario I] [--leg approach|depart] [--margin N] "
-                           "[--points K:J,...] [--samples S] [--from-reference [--stretch F]]\n");
+                           "[--points K:J,...] [--samples S] [--from-reference [--stretch F] [--lag] "
+                           "[--dump-reference CSV]] [--free-knots]\n");
       return 2;
     }
   }
@@ -173,16 +289,53 @@ int main(int argc, char** argv) {
   // local solver starts next to the true optimum.
   std::vector<Eigen::Vector3d> ref_p;
   std::vector<double> ref_yaw;
+  std::vector<Eigen::Vector4d> ref_u;  // its rotor forces per interval
   double ref_T = 0.0;
   if (from_reference) {
     const optimality::OcpOptions o;
     const int N = o.intervals;
     const optimality::OcpGuess guess = optimality::guessFrom(vehicle, thesis, N);
-    const optimality::OcpSolution sol =
-        optimality::solveMinTime(planning, guess.nodes.front(), guess.nodes.back(), guess, o);
+    optimality::OcpSolution sol = optimality::solveMinTime(planning, guess.nodes.front(), guess.nodes.back(), guess, o);
+    if (lag) {
+      // The simulator's 20 ms motor lag: the forces become states, continuous from our plan's at both ends.
+      optimality::OcpOptions with_lag = o;
+      with_lag.motor_time_constant = 0.02;
+      optimality::OcpGuess lag_guess = guess;
+      if (sol.verified()) {
+        lag_guess.duration = sol.duration;
+        lag_guess.nodes = sol.nodes;
+        lag_guess.inputs = sol.inputs;
+        for (int q = 0; q <= N; ++q) lag_guess.nodes[q].rotor_forces = sol.inputs[std::min(q, N - 1)];
+      }
+      lag_guess.nodes.front().rotor_forces = guess.nodes.front().rotor_forces;
+      lag_guess.nodes.back().rotor_forces = guess.nodes.back().rotor_forces;
+      std::printf("reference within the margin without the lag: %.3f s\n", sol.duration);
+      sol = optimality::solveMinTime(planning, guess.nodes.front(), guess.nodes.back(), lag_guess, with_lag);
+    }
     std::printf("reference within the margin: %.3f s (%s%s)\n", sol.duration, sol.status.c_str(),
                 sol.verified() ? ", verified" : ", NOT verified");
+    if (!dump.empty()) {
+      FILE* f = std::fopen(dump.c_str(), "w");
+      if (f == nullptr) {
+        std::fprintf(stderr, "spline_space_benchmark: cannot write %s\n", dump.c_str());
+        return 1;
+      }
+      std::fprintf(f, "t,x,y,z,vx,vy,vz,tilt,wx,wy,wz,F1,F2,F3,F4\n");
+      for (int i = 0; i <= N; ++i) {
+        const optimality::BodyState& n = sol.nodes[i];
+        const Eigen::Vector4d u = sol.inputs[std::min(i, N - 1)];
+        std::fprintf(f, "%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.4f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f,%.3f\n",
+                     sol.duration * i / N, n.position.x(), n.position.y(), n.position.z(), n.velocity.x(),
+                     n.velocity.y(), n.velocity.z(), optimality::tiltOf(n.attitude), n.omega_B.x(), n.omega_B.y(),
+                     n.omega_B.z(), u(0), u(1), u(2), u(3));
+      }
+      std::fclose(f);
+    }
     ref_T = sol.duration;
+    ref_u = sol.inputs;
+    if (lag) {  // the forces themselves, not the commands
+      for (int q = 0; q < N; ++q) ref_u[q] = sol.nodes[q].rotor_forces;
+    }
     double previous = a.yaw;
     // Dense samples: each interval integrated from its node in tenths.
     std::vector<optimality::BodyState> dense;
@@ -190,7 +343,8 @@ int main(int argc, char** argv) {
     for (int i = 0; i < N; ++i) {
       for (int q = 0; q < 10; ++q) {
         dense.push_back(q == 0 ? sol.nodes[i]
-                               : optimality::integrate(planning, sol.nodes[i], {sol.inputs[i]}, 0.1 * q * h, 1e-4, 0.0));
+                               : optimality::integrate(planning, sol.nodes[i], {sol.inputs[i]}, 0.1 * q * h, 1e-4,
+                                                       lag ? 0.02 : 0.0));
       }
     }
     dense.push_back(sol.nodes.back());
@@ -210,13 +364,36 @@ int main(int argc, char** argv) {
               "points", "yaw", "T [s]", "ratio", "dense viol. [N]", "IPOPT");
   for (const auto& [k, j] : points) {
     detail::ShapeConstraints c(&planning, &a, &b, k, j, std::cos(1.2));
-    c.grid = detail::sampleGrid(TransferTrajectory::kPositionSpans + k, TransferTrajectory::kYawSpans + j, samples);
+    const int spans = TransferTrajectory::kPositionSpans + k;
+    c.grid = detail::sampleGrid(spans, TransferTrajectory::kYawSpans + j, samples);
+    if (from_reference && free_knots) {
+      // Knots where the reference's rotor forces change: equidistributed 1 + |change| / 2 N per interval.
+      std::vector<double> monitor(ref_u.size(), 1.0), breaks(spans + 1, 1.0);
+      for (size_t i = 1; i < ref_u.size(); ++i) monitor[i] += (ref_u[i] - ref_u[i - 1]).lpNorm<1>() / 2.0;
+      const double total = std::accumulate(monitor.begin(), monitor.end(), 0.0);
+      double sum = 0.0;
+      breaks[0] = 0.0;
+      for (size_t i = 0, q = 1; i < monitor.size() && q < static_cast<size_t>(spans); ++i) {
+        while (q < static_cast<size_t>(spans) && sum + monitor[i] >= total * q / spans) {
+          breaks[q] = (i + (total * q / spans - sum) / monitor[i]) / monitor.size();
+          ++q;
+        }
+        sum += monitor[i];
+      }
+      c.span_widths.resize(spans);
+      for (int q = 0; q < spans; ++q) c.span_widths[q] = std::max(1e-3, breaks[q + 1] - breaks[q]);
+      c.grid = detail::sampleGrid(spans, TransferTrajectory::kYawSpans + j, samples, breaks);
+      std::printf("  knots from the reference's force changes at s =");
+      for (double x : breaks) std::printf(" %.3f", x);
+      std::printf("\n");
+    }
     c.prepareBasis();
     std::vector<double> z = shapeVector(thesis.withExtraPoints(k, j), 1.05 * thesis.duration());
     if (from_reference) {
       std::vector<double> at(ref_p.size());  // the samples' normalised times
       for (size_t i = 0; i < at.size(); ++i) at[i] = double(i) / (at.size() - 1);
-      z = shapeVector(TransferTrajectory::fitted(a, b, stretch * ref_T, k, j, at, ref_p, ref_yaw), stretch * ref_T);
+      z = shapeVector(TransferTrajectory::fitted(a, b, stretch * ref_T, k, j, at, ref_p, ref_yaw, c.span_widths),
+                      stretch * ref_T);
       c.build(z.data());
       double e = 0.0, ey = 0.0, snap = 0.0;
       for (size_t i = 0; i < ref_p.size(); ++i) {
@@ -241,6 +418,21 @@ int main(int argc, char** argv) {
     std::printf("%7d %7d %9.3f %7.2f %16.3f %d\n", k, j, c.trial.duration(), c.trial.duration() / thesis.duration(),
                 denseTransferViolation(planning, c.trial, 1e-3).value, static_cast<int>(status));
     std::fflush(stdout);
+    if (free_knots) {
+      // From that optimum, the knots free as well.
+      Ipopt::SmartPtr<FreeKnotSpace> free = new FreeKnotSpace(&c, nlp->solution(), spans,
+                                                              TransferTrajectory::kYawSpans + j, samples);
+      const Ipopt::ApplicationReturnStatus free_status = app->OptimizeTNLP(free);
+      c.build(free->solution().data());
+      std::printf("%7s %7s %9.3f %7.2f %16.3f %d   free knots: spans at s =", "", "", c.trial.duration(),
+                  c.trial.duration() / thesis.duration(), denseTransferViolation(planning, c.trial, 1e-3).value,
+                  static_cast<int>(free_status));
+      for (int q = 0; q <= spans; ++q) std::printf(" %.3f", c.trial.spanStart(q));
+      std::printf("\n");
+      c.span_widths.clear();
+      c.grid = detail::sampleGrid(spans, TransferTrajectory::kYawSpans + j, samples);
+      std::fflush(stdout);
+    }
   }
   std::printf("\nT is the sampled optimum from the thesis' shape; a dense violation > 0 means the transfer needs a\n"
               "little more time than T to pass the 1 ms check. ratio: T / the thesis' space's T.\n");

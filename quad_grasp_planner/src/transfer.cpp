@@ -5,6 +5,8 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <optional>
 
 namespace quad_grasp_planner {
 namespace {
@@ -53,25 +55,30 @@ const NormalisedShape& shape() {
   return instance;
 }
 
-// A clamped spline of degree `degree` with 2 * fixed + extra control points on uniform knots in s: the
-// first and last `fixed` control points from the boundary data (derivatives 0..fixed-1 at s = 0 and
-// s = 1 involve only those), and per span the map from all control points to its Taylor coefficients.
-// The position uses (4, 4, k), the yaw (2, 2, k).
+// A clamped spline of degree `degree` with 2 * fixed + extra control points in s: the first and last
+// `fixed` control points from the boundary data (derivatives 0..fixed-1 at s = 0 and s = 1 involve only
+// those), and per span the map from all control points to its Taylor coefficients. The position uses
+// (4, 4, k), the yaw (2, 2, k). Knots uniform, or at the span starts `breaks` (spans + 1 of them, 0 to 1).
 struct ExtendedShape {
   int degree = 0, fixed = 0, points = 0;
   Eigen::MatrixXd head_inverse, tail_inverse;
   std::vector<Eigen::MatrixXd> taylor;  // per span, (degree + 1) x points
 
-  ExtendedShape(int degree_, int fixed_, int extra) : degree(degree_), fixed(fixed_), points(2 * fixed_ + extra) {
-    const BSpline spline(degree, BSpline::clampedUniformKnots(degree, points, 0.0, 1.0),
-                         Eigen::MatrixXd::Zero(points, 1));
+  ExtendedShape(int degree_, int fixed_, int extra, const double* breaks = nullptr)
+      : degree(degree_), fixed(fixed_), points(2 * fixed_ + extra) {
+    const int spans = points - degree;
+    Eigen::VectorXd knots = BSpline::clampedUniformKnots(degree, points, 0.0, 1.0);
+    if (breaks != nullptr) {
+      for (int k = 1; k < spans; ++k) knots(degree + k) = breaks[k];
+    }
+    const BSpline spline(degree, knots, Eigen::MatrixXd::Zero(points, 1));
     const Eigen::MatrixXd A = spline.boundaryMatrix(fixed);
     head_inverse = A.block(0, 0, fixed, fixed).inverse();
     tail_inverse = A.block(fixed, points - fixed, fixed, fixed).inverse();
-    const int spans = points - degree;
     for (int k = 0; k < spans; ++k) {
       int span = 0;
-      const BSpline::BasisTable d = spline.basisDerivatives(double(k) / spans, degree, &span);
+      const BSpline::BasisTable d =
+          spline.basisDerivatives(breaks != nullptr ? breaks[k] : double(k) / spans, degree, &span);
       Eigen::MatrixXd map = Eigen::MatrixXd::Zero(degree + 1, points);
       double factorial = 1.0;
       for (int i = 0; i <= degree; ++i) {
@@ -161,6 +168,7 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
   end_ = end;
   spans_ = kPositionSpans;
   yaw_spans_ = kYawSpans;
+  uniform_ = true;
   interior_.resize(0, 3);
   interior_yaw_.resize(0);
   return true;
@@ -184,7 +192,8 @@ TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw)
 TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const FlatBoundary& end, double duration,
                                               int extra, int extra_yaw, const std::vector<double>& s,
                                               const std::vector<Eigen::Vector3d>& position,
-                                              const std::vector<double>& yaw) {
+                                              const std::vector<double>& yaw,
+                                              const std::vector<double>& span_widths) {
   TransferTrajectory out;
   extra = std::clamp(extra, 0, kMaxExtraControlPoints);
   extra_yaw = std::clamp(extra_yaw, 0, kMaxExtraControlPoints);
@@ -195,7 +204,7 @@ TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const F
   const InteriorPoints zero = InteriorPoints::Zero(extra, 3);
   const InteriorYaw zero_yaw = InteriorYaw::Zero(extra_yaw);
   TransferTrajectory base;
-  base.create(start, end, duration, zero, zero_yaw);
+  if (!base.create(start, end, duration, zero, zero_yaw, span_widths)) return out;
   Eigen::MatrixXd B(n, extra), residual(n, 3), B_yaw(n, extra_yaw);
   Eigen::VectorXd residual_yaw(n);
   std::vector<FlatOutput> at_base(n);  // p0 at the samples, evaluated once
@@ -210,7 +219,7 @@ TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const F
     if (i < extra) unit.row(i).setOnes();
     if (i < extra_yaw) unit_yaw(i) = 1.0;
     TransferTrajectory probe;
-    probe.create(start, end, duration, unit, unit_yaw);
+    probe.create(start, end, duration, unit, unit_yaw, span_widths);
     for (int j = 0; j < n; ++j) {
       const FlatOutput p = probe.evaluateNormalised(s[j]);
       if (i < extra) B(j, i) = (p.position - at_base[j].position).x();
@@ -219,7 +228,7 @@ TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const F
   }
   const InteriorPoints fit = extra > 0 ? InteriorPoints(B.colPivHouseholderQr().solve(residual)) : zero;
   const InteriorYaw fit_yaw = extra_yaw > 0 ? InteriorYaw(B_yaw.colPivHouseholderQr().solve(residual_yaw)) : zero_yaw;
-  out.create(start, end, duration, fit, fit_yaw);
+  out.create(start, end, duration, fit, fit_yaw, span_widths);
   return out;
 }
 
@@ -230,6 +239,20 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
 
 bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, double duration,
                                 const InteriorPoints& interior, const InteriorYaw& interior_yaw, std::string* why) {
+  return create(start, end, duration, interior, interior_yaw, {}, why);
+}
+
+bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, double duration,
+                                const InteriorPoints& interior, const InteriorYaw& interior_yaw,
+                                const std::vector<double>& span_widths, std::string* why) {
+  if (!span_widths.empty()) {
+    bool ok = static_cast<int>(span_widths.size()) == kPositionSpans + interior.rows();
+    for (double w : span_widths) ok = ok && std::isfinite(w) && w > 0.0;
+    if (!ok) {
+      if (why != nullptr) *why = "span widths: one finite width > 0 per position span (4 + the extra points)";
+      return false;
+    }
+  }
   if (interior.rows() > kMaxExtraControlPoints || !interior.allFinite() ||
       interior_yaw.rows() > kMaxExtraControlPoints || !interior_yaw.allFinite()) {
     if (why != nullptr) *why = "at most 24 finite extra control points of the position, and 24 of the yaw";
@@ -246,8 +269,18 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
     for (int k = 0; k < yaw_spans_; ++k) yaw_taylor_[k] = e.taylor[k] * control;
     interior_yaw_ = interior_yaw;
   }
-  if (interior.rows() == 0) return true;
-  const ExtendedShape& e = extendedShape(static_cast<int>(interior.rows()));
+  if (interior.rows() == 0 && span_widths.empty()) return true;
+  std::optional<ExtendedShape> own;  // non-uniform knots: this transfer's own shape
+  if (!span_widths.empty()) {
+    const double total = std::accumulate(span_widths.begin(), span_widths.end(), 0.0);
+    const int spans = static_cast<int>(span_widths.size());
+    breaks_[0] = 0.0;
+    for (int k = 1; k < spans; ++k) breaks_[k] = breaks_[k - 1] + span_widths[k - 1] / total;
+    breaks_[spans] = 1.0;
+    own.emplace(kPositionDegree, kPositionControlPoints / 2, static_cast<int>(interior.rows()), breaks_.data());
+    uniform_ = false;
+  }
+  const ExtendedShape& e = own ? *own : extendedShape(static_cast<int>(interior.rows()));
   const double T = duration, T2 = T * T, T3 = T2 * T;
   Eigen::Matrix<double, 4, 3> head, tail;
   head << start.position.transpose(), T * start.velocity.transpose(), T2 * start.acceleration.transpose(),
@@ -267,8 +300,12 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
 FlatOutput TransferTrajectory::evaluateNormalised(double s) const {
   static_assert(kPositionDegree == 4 && kYawDegree == 2, "the Horner steps below are written out for these degrees");
   s = std::clamp(s, 0.0, 1.0);
-  const int k = std::min(spans_ - 1, static_cast<int>(s * spans_));
-  const double u = s - double(k) / spans_;
+  int k = std::min(spans_ - 1, static_cast<int>(s * spans_));
+  if (!uniform_) {
+    k = std::clamp(static_cast<int>(std::upper_bound(breaks_.begin(), breaks_.begin() + spans_, s) - breaks_.begin()) - 1,
+                   0, spans_ - 1);
+  }
+  const double u = s - spanStart(k);
   const Eigen::Matrix<double, kPositionDegree + 1, 3>& c = position_taylor_[k];
   const int j = std::min(yaw_spans_ - 1, static_cast<int>(s * yaw_spans_));
   const double v = s - double(j) / yaw_spans_;
@@ -292,14 +329,17 @@ FlatOutput TransferTrajectory::evaluate(double t) const {
 
 std::vector<double> TransferTrajectory::interiorKnotTimes() const {
   std::vector<double> knots;
-  for (int k = 1; k < spans_; ++k) knots.push_back(duration_ * k / spans_);
+  for (int k = 1; k < spans_; ++k) knots.push_back(uniform_ ? duration_ * k / spans_ : duration_ * breaks_[k]);
   return knots;
 }
 
 BSpline TransferTrajectory::positionSpline() const {
   const int points = static_cast<int>(position_control_.rows());
-  return BSpline(kPositionDegree, BSpline::clampedUniformKnots(kPositionDegree, points, 0.0, duration_),
-                 position_control_);
+  Eigen::VectorXd knots = BSpline::clampedUniformKnots(kPositionDegree, points, 0.0, duration_);
+  if (!uniform_) {
+    for (int k = 1; k < spans_; ++k) knots(kPositionDegree + k) = duration_ * breaks_[k];
+  }
+  return BSpline(kPositionDegree, knots, position_control_);
 }
 
 }  // namespace quad_grasp_planner

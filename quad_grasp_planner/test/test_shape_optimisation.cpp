@@ -1,12 +1,9 @@
-#include "quad_grasp_planner/geometry.h"
 // The larger transfer search space: transfers with extra control points keep their boundary data, the
-#include "quad_grasp_planner/geometry.h"
 // least-squares refit reproduces a transfer, and the shape optimisation shortens a minimum-time transfer
-#include "quad_grasp_planner/geometry.h"
 // of the thesis' space while every rotor force stays within the limits and the tilt within its bound.
-#include "quad_grasp_planner/geometry.h"
 #include <gtest/gtest.h>
-#include "quad_grasp_planner/geometry.h"
+
+#include <numeric>
 
 #include "quad_grasp_planner/geometry.h"
 #include "quad_grasp_planner/grasp_planner.h"
@@ -69,6 +66,55 @@ TEST_P(ExtraControlPoints, KeepTheBoundaryDataAndAreC3WithAFiniteDifferenceDeriv
 }
 
 INSTANTIATE_TEST_SUITE_P(Counts, ExtraControlPoints, ::testing::Values(1, 4, 12, 24));
+
+// Non-uniform knots (span widths): the same boundary data, C^3 across every knot, the B-spline it says it
+// is, and uniform widths give the uniform transfer.
+TEST(NonUniformKnots, KeepTheBoundaryDataAndAreC3AndTheBSplineTheySay) {
+  testing::Random rng(17);
+  const FlatBoundary a = movingState(rng), b = movingState(rng);
+  for (int extra : {0, 3, 12}) {
+    TransferTrajectory::InteriorPoints interior(extra, 3);
+    for (int i = 0; i < extra; ++i) interior.row(i) = rng.vector(4.0).transpose();
+    const TransferTrajectory::InteriorYaw yaw = TransferTrajectory::InteriorYaw::Constant(2, 0.5);
+    std::vector<double> widths(TransferTrajectory::kPositionSpans + extra);
+    for (double& w : widths) w = rng.uniform(0.1, 3.0);
+    TransferTrajectory t, uniform, same;
+    ASSERT_TRUE(t.create(a, b, 2.5, interior, yaw, widths));
+    EXPECT_FALSE(t.uniformKnots());
+    expectBoundary(t.evaluate(0.0), a, 1e-8);
+    expectBoundary(t.evaluate(2.5), b, 1e-7);
+    const std::vector<double> knots = t.interiorKnotTimes();
+    ASSERT_EQ(knots.size(), widths.size() - 1);
+    const double total = std::accumulate(widths.begin(), widths.end(), 0.0);
+    EXPECT_NEAR(knots.front(), 2.5 * widths.front() / total, 1e-12);
+    for (double knot : knots) {
+      EXPECT_LT((t.evaluate(knot - 1e-9).jerk - t.evaluate(knot + 1e-9).jerk).norm(), 1e-3) << "at " << knot;
+      EXPECT_LT((t.evaluate(knot - 1e-9).acceleration - t.evaluate(knot + 1e-9).acceleration).norm(),
+                1e-8 * std::max(1.0, t.evaluate(knot).jerk.norm()));
+    }
+    const BSpline spline = t.positionSpline();
+    for (double time : {0.05, 0.9, 1.7, 2.45}) {
+      const Eigen::MatrixXd d = spline.evaluate(time, 4);
+      const FlatOutput f = t.evaluate(time);
+      EXPECT_LT((d.row(0).transpose() - f.position).norm(), 1e-8) << "at " << time;
+      EXPECT_LT((d.row(2).transpose() - f.acceleration).norm(), 1e-6) << "at " << time;
+      EXPECT_LT((d.row(4).transpose() - f.snap).norm(), 1e-4 * std::max(1.0, f.snap.norm())) << "at " << time;
+    }
+    ASSERT_TRUE(uniform.create(a, b, 2.5, interior, yaw));
+    ASSERT_TRUE(same.create(a, b, 2.5, interior, yaw, std::vector<double>(widths.size(), 2.0)));
+    for (double time : {0.3, 1.25, 2.2}) {
+      EXPECT_LT((uniform.evaluate(time).snap - same.evaluate(time).snap).norm(), 1e-6);
+      EXPECT_LT((uniform.evaluate(time).position - same.evaluate(time).position).norm(), 1e-10);
+    }
+  }
+  TransferTrajectory bad;
+  std::string why;
+  EXPECT_FALSE(bad.create(a, b, 2.0, TransferTrajectory::InteriorPoints(), TransferTrajectory::InteriorYaw(),
+                          {1.0, 0.0, 1.0, 1.0}, &why));
+  EXPECT_NE(why.find("span widths"), std::string::npos);
+  EXPECT_FALSE(bad.create(a, b, 2.0, TransferTrajectory::InteriorPoints(), TransferTrajectory::InteriorYaw(),
+                          {1.0, 1.0, 1.0}, &why));
+}
 
 // Extra yaw points keep the yaw's boundary data; the yaw stays C^1 across its knots.
 TEST(ExtraControlPoints, OfTheYawKeepItsBoundaryDataAndAreC1) {

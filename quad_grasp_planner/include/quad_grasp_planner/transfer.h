@@ -64,20 +64,30 @@ class TransferTrajectory {
   // And interior_yaw.rows() extra control points of the yaw [rad] between the two each end fixes.
   bool create(const FlatBoundary& start, const FlatBoundary& end, double duration, const InteriorPoints& interior,
               const InteriorYaw& interior_yaw, std::string* why = nullptr);
+  // And with the position spline's knot spans of the relative widths `span_widths` (one per span,
+  // kPositionSpans + interior.rows() of them, each finite and > 0; empty: uniform knots, as above). The
+  // boundary data still fixes the first and last four control points.
+  bool create(const FlatBoundary& start, const FlatBoundary& end, double duration, const InteriorPoints& interior,
+              const InteriorYaw& interior_yaw, const std::vector<double>& span_widths, std::string* why = nullptr);
   // The transfer with `extra` interior control points of the position and `extra_yaw` of the yaw, same
   // boundary data and duration, whose position and yaw are the least-squares fits of this one's (on a
   // fine grid): where a shape optimisation starts.
   TransferTrajectory withExtraPoints(int extra, int extra_yaw = 0) const;
   // The transfer with `extra` and `extra_yaw` interior points between `start` and `end` over `duration`
   // whose position and yaw are the least-squares fits of `position` and `yaw` at the normalised times `s`
-  // (all three the same length); an empty transfer on bad input.
+  // (all three the same length), on the position knots `span_widths` (see create); an empty transfer on
+  // bad input.
   static TransferTrajectory fitted(const FlatBoundary& start, const FlatBoundary& end, double duration, int extra,
                                    int extra_yaw, const std::vector<double>& s,
-                                   const std::vector<Eigen::Vector3d>& position, const std::vector<double>& yaw);
+                                   const std::vector<Eigen::Vector3d>& position, const std::vector<double>& yaw,
+                                   const std::vector<double>& span_widths = {});
   // The extra control points (none for the thesis' transfer).
   const InteriorPoints& interiorPoints() const { return interior_; }
   const InteriorYaw& interiorYaw() const { return interior_yaw_; }
   int spans() const { return spans_; }
+  bool uniformKnots() const { return uniform_; }
+  // Where position span k starts in normalised time (k = 0..spans(); breaks(spans()) = 1).
+  double spanStart(int k) const { return uniform_ ? double(k) / spans_ : breaks_[k]; }
   int yawSpans() const { return yaw_spans_; }
 
   // Flat outputs at time t in [0, duration] (t is clamped into the interval).
@@ -97,11 +107,13 @@ class TransferTrajectory {
   FlatBoundary start_, end_;
   int spans_ = kPositionSpans;
   int yaw_spans_ = kYawSpans;
+  bool uniform_ = true;
+  std::array<double, kMaxPositionSpans + 1> breaks_{};  // span starts in s (non-uniform knots only)
   InteriorPoints interior_;
   InteriorYaw interior_yaw_;
   Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kPositionControlPoints + kMaxExtraControlPoints, 3>
       position_control_;  // in s
-  // Per span k, the coefficients of (s - k / spans)^0..degree, one column per axis (row i: order i).
+  // Per span k, the coefficients of (s - spanStart(k))^0..degree, one column per axis (row i: order i).
   std::array<Eigen::Matrix<double, kPositionDegree + 1, 3>, kMaxPositionSpans> position_taylor_;
   std::array<Eigen::Vector3d, kMaxYawSpans> yaw_taylor_;
 };
