@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <cstring>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -38,90 +39,24 @@ using namespace quad_grasp_planner;
 namespace {
 
 // min T s.t. c(z) <= 0: ShapeConstraints as an IPOPT problem (dense Jacobian, quasi-Newton Hessian).
+// With free knots (FreeKnots given), x = (z, w_1..w_(spans-1)): w the widths of the position spline's knot
+// spans relative to the first one's, bounded to [0.05, 20], started from the constraints' own knots. The
+// samples follow the knots (as many per span); the widths' columns come by forward differences.
 class SplineSpace : public Ipopt::TNLP {
  public:
-  SplineSpace(detail::ShapeConstraints* c, std::vector<double> start) : c_(c), x_(std::move(start)) {}
-  const std::vector<double>& solution() const { return x_; }
-
-  bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_j, Ipopt::Index& nnz_h,
-                    IndexStyleEnum& style) override {
-    n = static_cast<Ipopt::Index>(x_.size());
-    m = rows();
-    nnz_j = n * m;
-    nnz_h = 0;
-    style = C_STYLE;
-    return true;
-  }
-  bool get_bounds_info(Ipopt::Index n, Ipopt::Number* xl, Ipopt::Number* xu, Ipopt::Index m, Ipopt::Number* gl,
-                       Ipopt::Number* gu) override {
-    for (Ipopt::Index i = 0; i < n; ++i) xl[i] = -2e19, xu[i] = 2e19;
-    xl[0] = 0.05;
-    xu[0] = 30.0;
-    for (Ipopt::Index j = 0; j < m; ++j) gl[j] = -2e19, gu[j] = 0.0;
-    return true;
-  }
-  bool get_starting_point(Ipopt::Index n, bool, Ipopt::Number* x, bool, Ipopt::Number*, Ipopt::Number*, Ipopt::Index,
-                          bool, Ipopt::Number*) override {
-    std::copy_n(x_.begin(), n, x);
-    return true;
-  }
-  bool eval_f(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number& f) override {
-    f = x[0];
-    return true;
-  }
-  bool eval_grad_f(Ipopt::Index n, const Ipopt::Number*, bool, Ipopt::Number* g) override {
-    std::fill(g, g + n, 0.0);
-    g[0] = 1.0;
-    return true;
-  }
-  bool eval_g(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Index, Ipopt::Number* g) override {
-    c_->constraints(x, g);
-    return true;
-  }
-  bool eval_jac_g(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Index m, Ipopt::Index, Ipopt::Index* row,
-                  Ipopt::Index* col, Ipopt::Number* values) override {
-    if (values == nullptr) {
-      for (Ipopt::Index r = 0; r < m; ++r) {
-        for (Ipopt::Index k = 0; k < n; ++k) row[r * n + k] = r, col[r * n + k] = k;
-      }
-      return true;
-    }
-    std::vector<double> g(m);
-    c_->constraints(x, g.data(), values);
-    return true;
-  }
-  void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
-                         const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
-                         const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
-    x_.assign(x, x + n);
-  }
-
- private:
-  Ipopt::Index rows() const { return static_cast<Ipopt::Index>(detail::kPerSample * c_->grid.size()); }
-  detail::ShapeConstraints* c_;
-  std::vector<double> x_;
-};
-
-// The same with the position spline's knots free too: x = (z, w_1..w_(spans-1)), w the widths of the
-// knot spans relative to the first one's (bounded to [0.05, 20]). The samples follow the knots (as many
-// per span); the columns of the widths by forward differences.
-class FreeKnotSpace : public Ipopt::TNLP {
- public:
-  FreeKnotSpace(detail::ShapeConstraints* c, std::vector<double> start, int spans, int yaw_spans, int samples)
-      : c_(c), x_(std::move(start)), shape_(x_.size()), spans_(spans), yaw_spans_(yaw_spans), samples_(samples) {
-    x_.resize(shape_ + spans_ - 1, 1.0);
-    if (static_cast<int>(c_->span_widths.size()) == spans_) {  // start from the constraints' knots
-      for (int k = 1; k < spans_; ++k) x_[shape_ + k - 1] = c_->span_widths[k] / c_->span_widths[0];
+  struct FreeKnots {
+    int spans = 0, yaw_spans = 0, samples = 0;
+  };
+  SplineSpace(detail::ShapeConstraints* c, std::vector<double> start, std::optional<FreeKnots> knots = std::nullopt)
+      : c_(c), x_(std::move(start)), shape_(x_.size()), knots_(knots) {
+    if (!knots_) return;
+    x_.resize(shape_ + knots_->spans - 1, 1.0);
+    if (static_cast<int>(c_->span_widths.size()) == knots_->spans) {
+      for (int k = 1; k < knots_->spans; ++k) x_[shape_ + k - 1] = c_->span_widths[k] / c_->span_widths[0];
     }
     setKnots(x_.data());
   }
   const std::vector<double>& solution() const { return x_; }
-  // The widths of every span (the first one 1) of x.
-  std::vector<double> widths(const double* x) const {
-    std::vector<double> w(spans_, 1.0);
-    std::copy_n(x + shape_, spans_ - 1, w.begin() + 1);
-    return w;
-  }
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_j, Ipopt::Index& nnz_h,
                     IndexStyleEnum& style) override {
@@ -137,7 +72,7 @@ class FreeKnotSpace : public Ipopt::TNLP {
     for (Ipopt::Index i = 0; i < n; ++i) xl[i] = -2e19, xu[i] = 2e19;
     xl[0] = 0.05;
     xu[0] = 30.0;
-    for (Ipopt::Index i = shape_; i < n; ++i) xl[i] = 0.05, xu[i] = 20.0;
+    for (Ipopt::Index i = static_cast<Ipopt::Index>(shape_); i < n; ++i) xl[i] = 0.05, xu[i] = 20.0;
     for (Ipopt::Index j = 0; j < m; ++j) gl[j] = -2e19, gu[j] = 0.0;
     return true;
   }
@@ -168,13 +103,18 @@ class FreeKnotSpace : public Ipopt::TNLP {
       }
       return true;
     }
+    std::vector<double> g(m);
+    if (!knots_) {
+      c_->constraints(x, g.data(), values);
+      return true;
+    }
     setKnots(x);
-    c_->prepareBasis();
-    std::vector<double> g(m), shape_jac(static_cast<size_t>(m) * shape_), gh(m);
+    c_->prepareBasis();  // the basis moves with the knots
+    const size_t shape = shape_;
+    std::vector<double> shape_jac(m * shape), gh(m), xh(x, x + n);
     c_->constraints(x, g.data(), shape_jac.data());
-    std::vector<double> xh(x, x + n);
-    for (Ipopt::Index r = 0; r < m; ++r) std::copy_n(&shape_jac[r * shape_], shape_, values + r * n);
-    for (int i = shape_; i < n; ++i) {
+    for (Ipopt::Index r = 0; r < m; ++r) std::copy_n(&shape_jac[r * shape], shape, values + r * n);
+    for (Ipopt::Index i = static_cast<Ipopt::Index>(shape_); i < n; ++i) {
       const double h = 1e-6 * std::max(1.0, x[i]);
       xh[i] = x[i] + h;
       setKnots(xh.data());
@@ -193,18 +133,23 @@ class FreeKnotSpace : public Ipopt::TNLP {
   }
 
  private:
+  // The constraints' knots and samples for the widths in x (free knots only).
   void setKnots(const double* x) {
-    c_->span_widths = widths(x);
+    if (!knots_) return;
+    const int spans = knots_->spans;
+    c_->span_widths.assign(spans, 1.0);
+    std::copy_n(x + shape_, spans - 1, c_->span_widths.begin() + 1);
     const double total = std::accumulate(c_->span_widths.begin(), c_->span_widths.end(), 0.0);
-    std::vector<double> breaks(spans_ + 1, 0.0);
-    for (int k = 1; k <= spans_; ++k) breaks[k] = breaks[k - 1] + c_->span_widths[k - 1] / total;
-    breaks[spans_] = 1.0;
-    c_->grid = detail::sampleGrid(spans_, yaw_spans_, samples_, breaks);
+    std::vector<double> breaks(spans + 1, 0.0);
+    for (int k = 1; k < spans; ++k) breaks[k] = breaks[k - 1] + c_->span_widths[k - 1] / total;
+    breaks[spans] = 1.0;
+    c_->grid = detail::sampleGrid(spans, knots_->yaw_spans, knots_->samples, breaks);
   }
+
   detail::ShapeConstraints* c_;
   std::vector<double> x_;
-  size_t shape_;
-  int spans_, yaw_spans_, samples_;
+  size_t shape_;  // the shape's variables (T, points, yaw) at the front of x
+  std::optional<FreeKnots> knots_;
 };
 
 // The optimisation's z = (T, interior points, interior yaw) of a transfer's shape, at duration T.
@@ -420,8 +365,8 @@ int main(int argc, char** argv) {
     std::fflush(stdout);
     if (free_knots) {
       // From that optimum, the knots free as well.
-      Ipopt::SmartPtr<FreeKnotSpace> free = new FreeKnotSpace(&c, nlp->solution(), spans,
-                                                              TransferTrajectory::kYawSpans + j, samples);
+      Ipopt::SmartPtr<SplineSpace> free =
+          new SplineSpace(&c, nlp->solution(), SplineSpace::FreeKnots{spans, TransferTrajectory::kYawSpans + j, samples});
       const Ipopt::ApplicationReturnStatus free_status = app->OptimizeTNLP(free);
       c.build(free->solution().data());
       std::printf("%7s %7s %9.3f %7.2f %16.3f %d   free knots: spans at s =", "", "", c.trial.duration(),
