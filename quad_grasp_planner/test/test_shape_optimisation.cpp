@@ -5,6 +5,7 @@
 
 #include <numeric>
 
+#include "quad_grasp_planner/closure.h"
 #include "quad_grasp_planner/geometry.h"
 #include "quad_grasp_planner/grasp_planner.h"
 #include "quad_grasp_planner/min_time_transfer.h"
@@ -281,6 +282,48 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithExtraControlPoints) {
   VehicleState at_grasp;
   ASSERT_EQ(flatToState(v, shaped.grasp_start, &at_grasp), FlatMapStatus::kOk);
   EXPECT_LT((at_grasp.position + at_grasp.R_W_B * v.gripperOffsetBody() - req.target_position).norm(), 1e-6);
+  // Its grasp start is the circle's (TheSection66GraspStartIsTheCircleStateInClosedForm).
+  ClosureTrajectory circle;
+  ASSERT_EQ(circle.create(v, shaped.closure, req.target_position, Eigen::Vector3d::Zero()), "");
+  EXPECT_LT((shaped.grasp_start.position - circle.evaluate(0.0).position).norm(), 1e-9);
+  EXPECT_LT((shaped.grasp_start.velocity - circle.evaluate(0.0).velocity).norm(), 1e-9);
+  EXPECT_LT((shaped.grasp_start.acceleration - circle.evaluate(0.0).acceleration).norm(), 1e-9);
+  EXPECT_LT((shaped.grasp_start.jerk - circle.evaluate(0.0).jerk).norm(), 1e-9);
+}
+
+// The section 6.6 grasp-start flat state (the thesis withholds its numbers as an acceptance check; the
+// README prints ours), derived here without the closure class: the body sits at -R_R_B B_r_G from the target
+// with R_R_B = Ry(xi_g + beta - pi) Rz(pi - alpha) (zeta_g = 0) and circles it at
+// Omega = sqrt(-g tan(xi_g + beta) / (rho sin xi_g)), so its derivatives are Omega e_z x the previous
+// one and the heading turns at Omega. Physics the closure must also meet: the thrust direction of that
+// attitude is that of a + g e_z, and the gripper is on the target.
+TEST(ShapeOptimisation, TheSection66GraspStartIsTheCircleStateInClosedForm) {
+  const VehicleParams v;
+  ClosureParams p;
+  p.closure_class = ClosureClass::kHorizontal;
+  p.zeta = 0.0;
+  p.xi = 0.4;
+  p.duration = 0.2;
+  p.direction = 1;
+  ClosureTrajectory circle;
+  ASSERT_EQ(circle.create(v, p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "");
+  const FlatOutput f = circle.evaluate(0.0);
+  const double a = v.gripper_azimuth, b = v.gripper_zenith, rho = v.gripper_radius, g = v.gravity;
+  const Eigen::Vector3d gripper_body = rho * Eigen::Vector3d(std::sin(b) * std::cos(a), std::sin(b) * std::sin(a), std::cos(b));
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(p.xi + b - M_PI, Eigen::Vector3d::UnitY()).toRotationMatrix() *
+                            Eigen::AngleAxisd(M_PI - a, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const double omega = std::sqrt(-g * std::tan(p.xi + b) / (rho * std::sin(p.xi)));
+  const Eigen::Vector3d w(0, 0, omega);
+  const Eigen::Vector3d r = -R * gripper_body, vel = w.cross(r), acc = w.cross(vel), jerk = w.cross(acc);
+  EXPECT_LT((f.position - r).norm(), 1e-12);
+  EXPECT_LT((f.velocity - vel).norm(), 1e-12);
+  EXPECT_LT((f.acceleration - acc).norm(), 1e-12);
+  EXPECT_LT((f.jerk - jerk).norm(), 1e-12);
+  EXPECT_NEAR(wrapToPi(f.yaw - std::atan2(R(1, 0), R(0, 0))), 0.0, 1e-12);
+  EXPECT_NEAR(f.yaw_rate, omega, 1e-12);
+  EXPECT_LT((acc + g * Eigen::Vector3d::UnitZ()).normalized().cross(R.col(2)).norm(), 1e-12) << "thrust along z_B";
+  EXPECT_LT((r + R * gripper_body).norm(), 1e-12) << "the gripper on the target";
+  EXPECT_GT(omega, 0.0);
 }
 
 // And a transfer between two points of that closure circle (from its end back to its grasp point,
