@@ -228,6 +228,15 @@ double GraspPlanner::tiltLimit() const {
   return options_.thesis_reference || !(limit > 0.0 && limit < kNoTiltLimit) ? kNoTiltLimit : limit;
 }
 
+std::string GraspPlanner::planningLimits() const {
+  if (!(options_.rotor_force_margin > 0.0)) return "";
+  std::ostringstream s;
+  s << " (rotor limits of the plan: [" << vehicle_.min_rotor_force << ", " << vehicle_.max_rotor_force
+    << "] N, the vehicle's [" << limits_.min_rotor_force << ", " << limits_.max_rotor_force << "] N less the "
+    << options_.rotor_force_margin << " N planning margin)";
+  return s.str();
+}
+
 double GraspPlanner::marginFor(const PlanRequest& req) const {
   double margin = std::max(0.0, options_.rotor_force_margin);
   if (margin == 0.0) return 0.0;
@@ -257,6 +266,31 @@ double GraspPlanner::marginFor(const PlanRequest& req) const {
 
 namespace {
 
+// A transfer no duration of the thesis' space makes feasible, restored by the shape optimisation (SLSQP: a
+// local search, whose answer depends on where it starts): from the search's least-violating duration (that
+// of its smallest coarse check) and from leastViolatingTransfer's, the shorter restoration.
+// *found becomes the restored transfer; when neither start restores one, the truly least-violating one.
+void restoreInfeasible(const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
+                       const PlannerOptions& options, MinTimeTransferResult* found) {
+  ShapeResult best = optimiseTransferShape(v, a, b, found->trajectory, options.shape, options.verify_dt);
+  const MinTimeTransferResult least = leastViolatingTransfer(v, a, b, options.transfer);
+  if (least.trajectory.duration() > 0.0 && std::abs(least.duration - found->duration) > 1e-3 * found->duration) {
+    const ShapeResult other = optimiseTransferShape(v, a, b, least.trajectory, options.shape, options.verify_dt);
+    if (other.improved && (!best.improved || other.trajectory.duration() < best.trajectory.duration())) best = other;
+  }
+  if (!best.improved) {
+    if (least.trajectory.duration() > 0.0 && least.violation < found->violation) *found = least;
+    found->message += " in the thesis' space, and the shape optimisation with " +
+                      std::to_string(options.shape.extra_control_points) + " extra control points found none either";
+    return;
+  }
+  found->feasible = true;
+  found->trajectory = best.trajectory;
+  found->duration = best.trajectory.duration();
+  found->violation = best.violation;
+  found->message.clear();
+}
+
 void restoreTransfers(const PlannerOptions& options_, const VehicleParams& approach_vehicle,
                       const VehicleParams& depart_vehicle, const PlanRequest& req, Evaluation* e) {
   // A closure whose own forces are within the limits, with a transfer the thesis' space cannot fly at
@@ -271,18 +305,16 @@ void restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
   final_state.yaw = e->final_yaw;  // the evaluation's winding
   const auto restore = [&](const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                            MinTimeTransferResult* t) {
-    if (t->feasible) return;
-    const ShapeResult shaped = optimiseTransferShape(v, a, b, t->trajectory, options_.shape, options_.verify_dt);
-    if (!shaped.improved) return;
-    t->feasible = true;
-    t->trajectory = shaped.trajectory;
-    t->duration = shaped.trajectory.duration();
-    t->violation = shaped.violation;
-    t->message.clear();
+    if (!t->feasible) restoreInfeasible(v, a, b, options_, t);
   };
   if (req.meeting == Meeting::kFixed) restore(approach_vehicle, req.initial, grasp_start, &e->approach);  // free: it moves the meeting
   restore(depart_vehicle, grasp_end, final_state, &e->depart);
-  if (!e->approach.feasible || !e->depart.feasible) return;
+  if (!e->approach.feasible || !e->depart.feasible) {
+    // As CompoundProblem says it, with the least violation the restoration found.
+    e->why = !e->approach.feasible ? (req.meeting == Meeting::kFixed ? "approach: " : "") + e->approach.message
+                                   : "departure: " + e->depart.message;
+    return;
+  }
   e->feasible = true;
   e->why.clear();
   e->violation = 0.0;
@@ -393,17 +425,20 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   // The larger search space: extra control points shorten it, or make one feasible where no duration of
   // the thesis' space is (ShapeResult::improved covers both).
   if (options_.shape.extra_control_points > 0 && best.trajectory.duration() > 0.0) {
-    const ShapeResult shaped = optimiseTransferShape(v, req.initial, end, best.trajectory, options_.shape, options_.verify_dt);
-    if (shaped.improved) {
-      best.feasible = true;
-      best.trajectory = shaped.trajectory;
-      best.duration = shaped.trajectory.duration();
-      best.violation = shaped.violation;
+    if (!best.feasible) {
+      restoreInfeasible(v, req.initial, end, options_, &best);
+    } else {
+      const ShapeResult shaped = optimiseTransferShape(v, req.initial, end, best.trajectory, options_.shape, options_.verify_dt);
+      if (shaped.improved) {
+        best.trajectory = shaped.trajectory;
+        best.duration = shaped.trajectory.duration();
+        best.violation = shaped.violation;
+      }
     }
   }
   result.search_time = elapsed(start);
   if (!best.feasible) {
-    result.message = "no feasible transfer: " + best.message;
+    result.message = "no feasible transfer: " + best.message + planningLimits();
     result.planning_time = elapsed(start);
     return result;
   }
@@ -577,6 +612,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     const std::string why = chosen.why.empty() ? problem.lastFailure() : chosen.why;
     s << ": " << (why.empty() ? "no closure evaluated" : why);
     if (stop == StopReason::kTimeBudget) s << " (stopped by the " << budgetSpent(options_, problem.evaluations()) << ")";
+    s << planningLimits();
     result.message = s.str();
     result.planning_time = elapsed(start);
     return result;

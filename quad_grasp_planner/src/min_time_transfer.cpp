@@ -201,6 +201,43 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
   return result;
 }
 
+MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
+                                             const FlatBoundary& end, const MinTimeTransferOptions& options) {
+  MinTimeTransferResult result;
+  const double t_lo = options.min_duration, t_hi = options.max_duration;
+  if (!(t_lo > 0.0) || !(t_hi > t_lo) || !start.allFinite() || !end.allFinite()) {
+    result.message = "invalid transfer duration range or boundary condition";
+    return result;
+  }
+  TransferTrajectory trial;
+  double best_t = t_lo, best_g = std::numeric_limits<double>::infinity();
+  const auto g = [&](double T) {
+    ++result.evaluations;
+    trial.create(start, end, T);
+    const double value = transferViolation(vehicle, trial, options).value;
+    if (value < best_g) best_g = value, best_t = T;
+    return value;
+  };
+  const int n = std::max(4, options.scan_points);
+  const double ratio = std::pow(t_hi / t_lo, 1.0 / (n - 1));
+  for (int k = 0; k < n; ++k) g(t_lo * std::pow(ratio, k));
+  const double around = best_t;
+  double unused_t = 0.0, unused_g = 0.0;
+  goldenSection(std::max(t_lo, around / ratio), std::min(t_hi, around * ratio), 20, g,
+                [](double, double) { return false; }, &unused_t, &unused_g);
+  result.duration = best_t;
+  result.violation = best_g;
+  result.feasible = best_g <= 0.0;
+  result.trajectory.create(start, end, best_t);
+  std::ostringstream why;
+  if (!result.feasible) {
+    why << "no feasible transfer duration in [" << t_lo << ", " << t_hi << "] s: the least violation of the "
+        << "planning limits is " << best_g << " N at T = " << best_t << " s";
+  }
+  result.message = why.str();
+  return result;
+}
+
 MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
                                      const FlatBoundary& end, const MinTimeTransferOptions& options,
                                      const MinTimeTransferResult& found, double dt) {

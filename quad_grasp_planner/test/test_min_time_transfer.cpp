@@ -2,6 +2,9 @@
 // a slightly shorter duration is not, infeasible requests say why.
 #include <gtest/gtest.h>
 
+#include <limits>
+
+#include "quad_grasp_planner/closure.h"
 #include "quad_grasp_planner/min_time_transfer.h"
 #include "test_utils.h"
 
@@ -123,6 +126,41 @@ TEST(MinTimeTransfer, RepairMakesATooShortTransferPassTheDenseCheck) {
   const MinTimeTransferResult unchanged = repairTransfer(v, a, b, options, good, 1e-3);
   EXPECT_EQ(unchanged.duration, good.duration);
   EXPECT_DOUBLE_EQ(unchanged.violation, denseTransferViolation(v, good.trajectory, 1e-3).value);
+}
+
+// The section 6.6 approach (hover at (0, -10, 2) to the zeta_g = 0, xi_g = 0.4 circle; no duration
+// keeps the 1 N margin): the search's least-violating duration is that of its smallest coarse check, a lower
+// bound that the long, wandering transfers near T_hi make small. leastViolatingTransfer is no worse than
+// any duration of a fine sweep (to a golden-section tolerance), and better than the search's.
+TEST(MinTimeTransfer, TheLeastViolatingTransferIsNoWorseThanAnySweptDuration) {
+  VehicleParams v;
+  v.min_rotor_force += 1.0;
+  v.max_rotor_force -= 1.0;
+  ClosureParams p;
+  p.closure_class = ClosureClass::kHorizontal;
+  p.xi = 0.4;
+  p.duration = 0.2;
+  ClosureTrajectory circle;
+  ASSERT_EQ(circle.create(VehicleParams(), p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "");
+  circle.setYawReference(0.0);
+  const FlatBoundary a = hoverAt(Eigen::Vector3d(0, -10, 2), 0.0);
+  const FlatBoundary b = FlatBoundary::fromFlatOutput(circle.evaluate(0.0));
+  const MinTimeTransferOptions options;
+  const MinTimeTransferResult searched = minTimeTransfer(v, a, b, options);
+  ASSERT_FALSE(searched.feasible);
+  const MinTimeTransferResult least = leastViolatingTransfer(v, a, b, options);
+  ASSERT_FALSE(least.feasible);
+  EXPECT_NE(least.message.find("least violation"), std::string::npos) << least.message;
+  EXPECT_NEAR(least.trajectory.duration(), least.duration, 1e-12);
+  EXPECT_NEAR(transferViolation(v, least.trajectory, options).value, least.violation, 1e-9);
+  EXPECT_LT(least.violation, searched.violation - 1.0) << "search: " << searched.message;
+  double swept = std::numeric_limits<double>::infinity();
+  for (double T = options.min_duration; T <= options.max_duration; T *= 1.01) {
+    TransferTrajectory t;
+    ASSERT_TRUE(t.create(a, b, T));
+    swept = std::min(swept, transferViolation(v, t, options).value);
+  }
+  EXPECT_LE(least.violation, swept + 0.01);
 }
 
 TEST(MinTimeTransfer, InfeasibleRequestsSayWhy) {

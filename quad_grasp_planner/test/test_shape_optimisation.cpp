@@ -326,6 +326,37 @@ TEST(ShapeOptimisation, TheSection66GraspStartIsTheCircleStateInClosedForm) {
   EXPECT_GT(omega, 0.0);
 }
 
+// With the launch files' 1 N planning margin too: the shape optimisation restores the approach from the
+// least-violating duration of the thesis' space (the search's own start, that of its smallest coarse check
+// at T = 30 s and 19 N beyond the limits, restored nothing), and a failure names the limits it measured.
+TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithinTheLaunchFilesMargin) {
+  const VehicleParams v;
+  PlanRequest req;
+  req.initial.position = Eigen::Vector3d(0, -10, 2);
+  req.final.position = Eigen::Vector3d(0, 10, 2);
+  req.mode = PlanMode::kFixed;
+  req.guess.closure_class = ClosureClass::kHorizontal;
+  req.guess.xi = 0.4;
+  req.guess.duration = 0.2;
+  req.guess.direction = 1;
+  PlannerOptions options;
+  options.rotor_force_margin = 1.0;
+  options.shape.extra_control_points = 12;
+  options.shape.time_budget = 60.0;  // the evaluation limits decide, not the clock
+  const PlanResult shaped = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(shaped.success) << shaped.message;
+  for (const TransferTrajectory* t : {&shaped.approach, &shaped.depart}) {
+    const RotorViolation dense = denseTransferViolation(v, *t, 1e-3);
+    EXPECT_GE(dense.min_force, v.min_rotor_force + 1.0 - 1e-6);
+    EXPECT_LE(dense.max_force, v.max_rotor_force - 1.0 + 1e-6);
+  }
+  options.shape.extra_control_points = 0;
+  const PlanResult thesis = GraspPlanner(v, options).plan(req);
+  ASSERT_FALSE(thesis.success);
+  EXPECT_NE(thesis.message.find("the vehicle's [0, 10] N less the 1 N planning margin"), std::string::npos)
+      << thesis.message;
+}
+
 // And a transfer between two points of that closure circle (from its end back to its grasp point,
 // MODE_TRANSFER): with the nearest yaw turn no duration of the thesis' space keeps the limits (3.9 N beyond
 // them at best), and the shape optimisation restores one with 16 extra points (13.6 s). With the yaw turned

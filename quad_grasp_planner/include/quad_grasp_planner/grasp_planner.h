@@ -202,6 +202,9 @@ class GraspPlanner {
   // kTransfer: the transfer alone.
   PlanResult planTransfer(const PlanRequest& request, Clock::time_point start) const;
 
+  // " (rotor limits of the plan: [..] N, the vehicle's [..] N less the .. N planning margin)", or "" without
+  // a margin: what a failure's violations are measured against.
+  std::string planningLimits() const;
   VehicleParams limits_;   // the vehicle as given: its rotor limits are the physical ones
   VehicleParams vehicle_;  // the vehicle the plans are made for: limits less the margin
   PlannerOptions options_;
