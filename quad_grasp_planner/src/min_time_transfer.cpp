@@ -49,6 +49,20 @@ class DurationSearch {
     return scan();
   }
 
+  // After a scan that found nothing feasible: its least violation as the full check has it. Coarse
+  // values are lower bounds, so only points whose bound is below the best full value can hold a smaller
+  // one (the smallest bound alone can be a long, wandering transfer whose peaks 8 samples miss).
+  void settleBest() {
+    std::sort(scan_.begin(), scan_.end(), [](const ScanPoint& a, const ScanPoint& b) { return a.g < b.g; });
+    double best = std::numeric_limits<double>::infinity(), at = best_t_;
+    for (const ScanPoint& p : scan_) {
+      if (p.g >= best) break;
+      const double g = p.exact ? p.g : full(p.t);
+      if (g < best) best = g, at = p.t;
+    }
+    if (best < std::numeric_limits<double>::infinity()) best_g_ = best, best_t_ = at;
+  }
+
   double bestDuration() const { return best_t_; }
   double bestViolation() const { return best_g_; }
 
@@ -119,6 +133,7 @@ class DurationSearch {
         best_g_ = gs[k];
         best_t_ = ts[k];
       }
+      scan_.push_back({ts[k], gs[k], gs[k] < options_.refine_margin});
       if (gs[k] > 0.0) continue;
       // Before accepting the first feasible grid point, probe near-feasible dips below it.
       for (int j = 1; j + 1 < k; ++j) {
@@ -143,6 +158,11 @@ class DurationSearch {
   std::vector<ViolationPeak> peaks_;
   bool allow_tracking_ = false, tracking_ = false;
   double best_t_ = options_.min_duration, best_g_ = std::numeric_limits<double>::infinity();
+  struct ScanPoint {
+    double t, g;  // duration, violation
+    bool exact;   // g is the full check's (else the coarse lower bound)
+  };
+  std::vector<ScanPoint> scan_;
 };
 
 }  // namespace
@@ -182,9 +202,9 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
     result.violation = violation;
     return result;
   }
-  // The scan's least violation may be a coarse lower bound: report the full check's.
-  double best_t = search.bestDuration(), best_g = search.bestViolation();
-  if (best_g >= options.refine_margin && best_g < kSingularViolation) best_g = search.full(best_t);
+  // The scan's least violation by the full check.
+  search.settleBest();
+  const double best_t = search.bestDuration(), best_g = search.bestViolation();
   result.feasible = false;
   result.duration = best_t;
   result.violation = best_g;
@@ -232,7 +252,7 @@ MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const
   std::ostringstream why;
   if (!result.feasible) {
     why << "no feasible transfer duration in [" << t_lo << ", " << t_hi << "] s: the least violation of the "
-        << "planning limits is " << best_g << " N at T = " << best_t << " s";
+        << "rotor limits is " << best_g << " N at T = " << best_t << " s";
   }
   result.message = why.str();
   return result;

@@ -129,9 +129,10 @@ TEST(MinTimeTransfer, RepairMakesATooShortTransferPassTheDenseCheck) {
 }
 
 // The section 6.6 approach (hover at (0, -10, 2) to the zeta_g = 0, xi_g = 0.4 circle; no duration
-// keeps the 1 N margin): the search's least-violating duration is that of its smallest coarse check, a lower
-// bound that the long, wandering transfers near T_hi make small. leastViolatingTransfer is no worse than
-// any duration of a fine sweep (to a golden-section tolerance), and better than the search's.
+// keeps the 1 N margin). The search's least violation is its scan's by the full check: its coarse checks
+// are lower bounds, and the smallest of them was a long, wandering transfer near T_hi (19 N at 30 s, where
+// 8 samples missed its peaks). leastViolatingTransfer refines it between scan points: no worse than any
+// duration of a 1 % sweep.
 TEST(MinTimeTransfer, TheLeastViolatingTransferIsNoWorseThanAnySweptDuration) {
   VehicleParams v;
   v.min_rotor_force += 1.0;
@@ -153,7 +154,10 @@ TEST(MinTimeTransfer, TheLeastViolatingTransferIsNoWorseThanAnySweptDuration) {
   EXPECT_NE(least.message.find("least violation"), std::string::npos) << least.message;
   EXPECT_NEAR(least.trajectory.duration(), least.duration, 1e-12);
   EXPECT_NEAR(transferViolation(v, least.trajectory, options).value, least.violation, 1e-9);
-  EXPECT_LT(least.violation, searched.violation - 1.0) << "search: " << searched.message;
+  EXPECT_LE(least.violation, searched.violation + 1e-12) << "search: " << searched.message;
+  EXPECT_NEAR(transferViolation(v, searched.trajectory, options).value, searched.violation, 1e-9);
+  EXPECT_NE(searched.message.find(std::to_string(searched.violation).substr(0, 4)), std::string::npos)
+      << searched.message;
   double swept = std::numeric_limits<double>::infinity();
   for (double T = options.min_duration; T <= options.max_duration; T *= 1.01) {
     TransferTrajectory t;
@@ -161,6 +165,7 @@ TEST(MinTimeTransfer, TheLeastViolatingTransferIsNoWorseThanAnySweptDuration) {
     swept = std::min(swept, transferViolation(v, t, options).value);
   }
   EXPECT_LE(least.violation, swept + 0.01);
+  EXPECT_LE(searched.violation, swept + 0.5) << "the scan's grid is 18 % in T";
 }
 
 TEST(MinTimeTransfer, InfeasibleRequestsSayWhy) {
