@@ -255,19 +255,32 @@ TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) 
 namespace quad_grasp_planner {
 namespace {
 
-// Section 6.6: from hover at (0, -10, 2) to the zeta_g = 0 horizontal closure, no duration of the thesis'
-// transfer keeps the rotor limits (its figures 6.6-6.9); with extra control points the approach exists.
-TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithExtraControlPoints) {
-  const VehicleParams v;
+// Section 6.6's example: the zeta_g = 0 horizontal closure (xi_g = 0.4, T_g = 0.2 s, direction +1) of a
+// target at the origin, approached from hover at (0, -10, 2) and left to hover at (0, 10, 2), fixed mode.
+ClosureParams section66Closure() {
+  ClosureParams p;
+  p.closure_class = ClosureClass::kHorizontal;
+  p.zeta = 0.0;
+  p.xi = 0.4;
+  p.duration = 0.2;
+  p.direction = 1;
+  return p;
+}
+
+PlanRequest section66Request() {
   PlanRequest req;
   req.initial.position = Eigen::Vector3d(0, -10, 2);
   req.final.position = Eigen::Vector3d(0, 10, 2);
   req.mode = PlanMode::kFixed;
-  req.guess.closure_class = ClosureClass::kHorizontal;
-  req.guess.zeta = 0.0;
-  req.guess.xi = 0.4;
-  req.guess.duration = 0.2;
-  req.guess.direction = 1;
+  req.guess = section66Closure();
+  return req;
+}
+
+// Section 6.6: from hover at (0, -10, 2) to the zeta_g = 0 horizontal closure, no duration of the thesis'
+// transfer keeps the rotor limits (its figures 6.6-6.9); with extra control points the approach exists.
+TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithExtraControlPoints) {
+  const VehicleParams v;
+  const PlanRequest req = section66Request();
   const PlanResult thesis = GraspPlanner(v).plan(req);
   EXPECT_FALSE(thesis.success) << "the thesis' space has no feasible approach here";
   PlannerOptions options;
@@ -299,12 +312,7 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithExtraControlPoints) {
 // attitude is that of a + g e_z, and the gripper is on the target.
 TEST(ShapeOptimisation, TheSection66GraspStartIsTheCircleStateInClosedForm) {
   const VehicleParams v;
-  ClosureParams p;
-  p.closure_class = ClosureClass::kHorizontal;
-  p.zeta = 0.0;
-  p.xi = 0.4;
-  p.duration = 0.2;
-  p.direction = 1;
+  const ClosureParams p = section66Closure();
   ClosureTrajectory circle;
   ASSERT_EQ(circle.create(v, p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "");
   const FlatOutput f = circle.evaluate(0.0);
@@ -331,14 +339,7 @@ TEST(ShapeOptimisation, TheSection66GraspStartIsTheCircleStateInClosedForm) {
 // at T = 30 s and 19 N beyond the limits, restored nothing), and a failure names the limits it measured.
 TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithinTheLaunchFilesMargin) {
   const VehicleParams v;
-  PlanRequest req;
-  req.initial.position = Eigen::Vector3d(0, -10, 2);
-  req.final.position = Eigen::Vector3d(0, 10, 2);
-  req.mode = PlanMode::kFixed;
-  req.guess.closure_class = ClosureClass::kHorizontal;
-  req.guess.xi = 0.4;
-  req.guess.duration = 0.2;
-  req.guess.direction = 1;
+  const PlanRequest req = section66Request();
   PlannerOptions options;
   options.rotor_force_margin = 1.0;
   options.shape.extra_control_points = 12;
@@ -363,12 +364,7 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithinTheLaunchFilesMargin) 
 // the other way round the thesis' space flies it in 1.76 s, and the planner chooses that winding.
 TEST(ShapeOptimisation, ATransferBetweenTwoPointsOfTheSection66CircleIsPlannedWithExtraControlPoints) {
   const VehicleParams v;
-  ClosureParams p;
-  p.closure_class = ClosureClass::kHorizontal;
-  p.zeta = 0.0;
-  p.xi = 0.4;
-  p.duration = 0.2;
-  p.direction = 1;
+  const ClosureParams p = section66Closure();
   ClosureTrajectory circle;
   ASSERT_EQ(circle.create(v, p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "");
   PlanRequest req;
