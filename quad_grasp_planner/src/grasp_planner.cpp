@@ -268,20 +268,35 @@ namespace {
 
 // A transfer no duration of the thesis' space makes feasible, restored by the shape optimisation (SLSQP: a
 // local search, whose answer depends on where it starts): from the search's least-violating duration (that
-// of its smallest coarse check) and from leastViolatingTransfer's, the shorter restoration.
-// *found becomes the restored transfer; when neither start restores one, the truly least-violating one.
+// of its smallest coarse check), from the scan's least violation by full checks and from its golden-section
+// refinement (leastViolatingTransfer), the shortest restoration. *found becomes the restored transfer; when
+// no start restores one, the truly least-violating one, and its message says so.
 void restoreInfeasible(const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                        const PlannerOptions& options, MinTimeTransferResult* found) {
-  ShapeResult best = optimiseTransferShape(v, a, b, found->trajectory, options.shape, options.verify_dt);
   const MinTimeTransferResult least = leastViolatingTransfer(v, a, b, options.transfer);
-  if (least.trajectory.duration() > 0.0 && std::abs(least.duration - found->duration) > 1e-3 * found->duration) {
-    const ShapeResult other = optimiseTransferShape(v, a, b, least.trajectory, options.shape, options.verify_dt);
-    if (other.improved && (!best.improved || other.trajectory.duration() < best.trajectory.duration())) best = other;
+  const bool shaped = options.shape.extra_control_points > 0;
+  ShapeResult best;
+  if (shaped) {
+    std::vector<double> tried;
+    for (const MinTimeTransferResult& from :
+         {*found, leastViolatingTransfer(v, a, b, options.transfer, false), least}) {
+      const double T = from.trajectory.duration();
+      if (!(T > 0.0) || std::any_of(tried.begin(), tried.end(), [T](double t) { return std::abs(t - T) <= 1e-3 * T; })) {
+        continue;
+      }
+      tried.push_back(T);
+      const ShapeResult r = optimiseTransferShape(v, a, b, from.trajectory, options.shape, options.verify_dt);
+      if (r.improved && (!best.improved || r.trajectory.duration() < best.trajectory.duration())) best = r;
+    }
   }
   if (!best.improved) {
-    if (least.trajectory.duration() > 0.0 && least.violation < found->violation) *found = least;
-    found->message += " in the thesis' space, and the shape optimisation with " +
-                      std::to_string(options.shape.extra_control_points) + " extra control points found none either";
+    // Only the figure: a duration the full scan finds feasible (an island the search's coarse scan missed)
+    // has not been through the dense check's repair; the search's answer stands.
+    if (least.trajectory.duration() > 0.0 && !least.feasible && least.violation < found->violation) *found = least;
+    if (shaped) {
+      found->message += " in the thesis' space, and the shape optimisation with " +
+                        std::to_string(options.shape.extra_control_points) + " extra control points found none either";
+    }
     return;
   }
   found->feasible = true;
@@ -294,8 +309,9 @@ void restoreInfeasible(const VehicleParams& v, const FlatBoundary& a, const Flat
 void restoreTransfers(const PlannerOptions& options_, const VehicleParams& approach_vehicle,
                       const VehicleParams& depart_vehicle, const PlanRequest& req, Evaluation* e) {
   // A closure whose own forces are within the limits, with a transfer the thesis' space cannot fly at
-  // any duration (section 6.6): the extra control points may make one feasible.
-  if (e->feasible || options_.shape.extra_control_points <= 0 || e->closure.duration() <= 0.0) return;
+  // any duration (section 6.6): the extra control points may make one feasible; without them, the message
+  // gives the least violation.
+  if (e->feasible || e->closure.duration() <= 0.0) return;
   double f_min = 0.0, f_max = 0.0;
   e->closure.rotorForceRange(&f_min, &f_max);
   if (f_max > approach_vehicle.max_rotor_force || f_min < approach_vehicle.min_rotor_force) return;
@@ -303,13 +319,17 @@ void restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
   const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(e->closure.evaluate(e->params.duration));
   FlatBoundary final_state = req.final;
   final_state.yaw = e->final_yaw;  // the evaluation's winding
+  bool restored = false;
   const auto restore = [&](const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                            MinTimeTransferResult* t) {
-    if (!t->feasible) restoreInfeasible(v, a, b, options_, t);
+    if (t->feasible || !(t->trajectory.duration() > 0.0)) return;  // or never searched: the closure failed
+    restoreInfeasible(v, a, b, options_, t);
+    restored = true;
   };
   if (req.meeting == Meeting::kFixed) restore(approach_vehicle, req.initial, grasp_start, &e->approach);  // free: it moves the meeting
   restore(depart_vehicle, grasp_end, final_state, &e->depart);
   if (!e->approach.feasible || !e->depart.feasible) {
+    if (!restored) return;
     // As CompoundProblem says it, with the least violation the restoration found.
     e->why = !e->approach.feasible ? (req.meeting == Meeting::kFixed ? "approach: " : "") + e->approach.message
                                    : "departure: " + e->depart.message;
@@ -401,9 +421,11 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   end.yaw = unwrapNear(end.yaw, req.initial.yaw);
   // The warm start finds the island near a previous duration; the cold scan the first feasible one. The
   // shorter of the two.
-  MinTimeTransferResult best = minTimeTransfer(v, req.initial, end, options_.transfer);
+  MinTimeTransferOptions transfer = options_.transfer;
+  transfer.settle_least_violation = true;  // one transfer: its least violation goes into the message
+  MinTimeTransferResult best = minTimeTransfer(v, req.initial, end, transfer);
   if (req.depart_duration_guess > 0.0) {
-    const MinTimeTransferResult warm = minTimeTransfer(v, req.initial, end, options_.transfer, req.depart_duration_guess);
+    const MinTimeTransferResult warm = minTimeTransfer(v, req.initial, end, transfer, req.depart_duration_guess);
     if (warm.feasible && (!best.feasible || warm.duration < best.duration)) best = warm;
   }
   // The yaw's winding: a turn more and a turn less too, kept when shorter or the only feasible one (the
@@ -414,14 +436,14 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
     if (options_.thesis_reference) break;
     FlatBoundary wound = end;
     wound.yaw = nearest_yaw + turn;
-    const MinTimeTransferResult other = minTimeTransfer(v, req.initial, wound, options_.transfer);
-    if (other.feasible && (!best.feasible || other.duration < best.duration - options_.transfer.tolerance)) {
+    const MinTimeTransferResult other = minTimeTransfer(v, req.initial, wound, transfer);
+    if (other.feasible && (!best.feasible || other.duration < best.duration - transfer.tolerance)) {
       best = other;
       end = wound;
       winding = ", " + std::string(kOtherWinding);
     }
   }
-  if (best.feasible) best = repairTransfer(v, req.initial, end, options_.transfer, best, options_.verify_dt);
+  if (best.feasible) best = repairTransfer(v, req.initial, end, transfer, best, options_.verify_dt);
   // The larger search space: extra control points shorten it, or make one feasible where no duration of
   // the thesis' space is (ShapeResult::improved covers both).
   if (options_.shape.extra_control_points > 0 && best.trajectory.duration() > 0.0) {
@@ -506,7 +528,13 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   const VehicleParams approach_vehicle = vehicle_.withPayload(req.approach_payload_mass);
   const VehicleParams depart_vehicle = vehicle_.withPayload(req.depart_payload_mass);
 
-  CompoundProblem problem(approach_vehicle, depart_vehicle, options_, req, start);
+  // Fixed mode evaluates one closure: the least violation of its infeasible transfers (which picks their
+  // winding, starts a restoration and goes into the message) is settled by full checks. The searches keep
+  // ranking infeasible closures by the cheaper, coarse-led one (MinTimeTransferOptions).
+  PlannerOptions fixed_options = options_;
+  fixed_options.transfer.settle_least_violation = true;
+  CompoundProblem problem(approach_vehicle, depart_vehicle, mode == PlanMode::kFixed ? fixed_options : options_, req,
+                          start);
   StopReason stop = StopReason::kDone;
   Evaluation chosen;
   if (mode == PlanMode::kFixed) {

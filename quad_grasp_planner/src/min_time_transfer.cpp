@@ -202,9 +202,16 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
     result.violation = violation;
     return result;
   }
-  // The scan's least violation by the full check.
-  search.settleBest();
-  const double best_t = search.bestDuration(), best_g = search.bestViolation();
+  // The scan's least violation: settled by full checks, or (the searches' ranking) the full check at the
+  // smallest coarse one.
+  double best_t = search.bestDuration(), best_g = search.bestViolation();
+  if (options.settle_least_violation) {
+    search.settleBest();
+    best_t = search.bestDuration();
+    best_g = search.bestViolation();
+  } else if (best_g >= options.refine_margin && best_g < kSingularViolation) {
+    best_g = search.full(best_t);
+  }
   result.feasible = false;
   result.duration = best_t;
   result.violation = best_g;
@@ -222,7 +229,8 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
 }
 
 MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
-                                             const FlatBoundary& end, const MinTimeTransferOptions& options) {
+                                             const FlatBoundary& end, const MinTimeTransferOptions& options,
+                                             bool refine) {
   MinTimeTransferResult result;
   const double t_lo = options.min_duration, t_hi = options.max_duration;
   if (!(t_lo > 0.0) || !(t_hi > t_lo) || !start.allFinite() || !end.allFinite()) {
@@ -241,10 +249,12 @@ MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const
   const int n = std::max(4, options.scan_points);
   const double ratio = std::pow(t_hi / t_lo, 1.0 / (n - 1));
   for (int k = 0; k < n; ++k) g(t_lo * std::pow(ratio, k));
-  const double around = best_t;
-  double unused_t = 0.0, unused_g = 0.0;
-  goldenSection(std::max(t_lo, around / ratio), std::min(t_hi, around * ratio), 20, g,
-                [](double, double) { return false; }, &unused_t, &unused_g);
+  if (refine) {
+    const double around = best_t;
+    double unused_t = 0.0, unused_g = 0.0;
+    goldenSection(std::max(t_lo, around / ratio), std::min(t_hi, around * ratio), 20, g,
+                  [](double, double) { return false; }, &unused_t, &unused_g);
+  }
   result.duration = best_t;
   result.violation = best_g;
   result.feasible = best_g <= 0.0;

@@ -129,10 +129,10 @@ TEST(MinTimeTransfer, RepairMakesATooShortTransferPassTheDenseCheck) {
 }
 
 // The section 6.6 approach (hover at (0, -10, 2) to the zeta_g = 0, xi_g = 0.4 circle; no duration
-// keeps the 1 N margin). The search's least violation is its scan's by the full check: its coarse checks
-// are lower bounds, and the smallest of them was a long, wandering transfer near T_hi (19 N at 30 s, where
-// 8 samples missed its peaks). leastViolatingTransfer refines it between scan points: no worse than any
-// duration of a 1 % sweep.
+// keeps the 1 N margin). Settled, the search's least violation is its scan's by the full check: its coarse
+// checks are lower bounds, and the smallest of them was a long, wandering transfer near T_hi (19 N at 30 s,
+// where 8 samples missed its peaks). leastViolatingTransfer refines it between scan points: no worse than
+// any duration of a 1 % sweep.
 TEST(MinTimeTransfer, TheLeastViolatingTransferIsNoWorseThanAnySweptDuration) {
   VehicleParams v;
   v.min_rotor_force += 1.0;
@@ -147,8 +147,13 @@ TEST(MinTimeTransfer, TheLeastViolatingTransferIsNoWorseThanAnySweptDuration) {
   const FlatBoundary a = hoverAt(Eigen::Vector3d(0, -10, 2), 0.0);
   const FlatBoundary b = FlatBoundary::fromFlatOutput(circle.evaluate(0.0));
   const MinTimeTransferOptions options;
-  const MinTimeTransferResult searched = minTimeTransfer(v, a, b, options);
+  MinTimeTransferOptions settled = options;
+  settled.settle_least_violation = true;
+  const MinTimeTransferResult searched = minTimeTransfer(v, a, b, settled);
   ASSERT_FALSE(searched.feasible);
+  // What the global and local searches rank by: the full check at the smallest coarse one, never below.
+  const MinTimeTransferResult coarse_led = minTimeTransfer(v, a, b, options);
+  EXPECT_GE(coarse_led.violation, searched.violation - 1e-12);
   const MinTimeTransferResult least = leastViolatingTransfer(v, a, b, options);
   ASSERT_FALSE(least.feasible);
   EXPECT_NE(least.message.find("least violation"), std::string::npos) << least.message;

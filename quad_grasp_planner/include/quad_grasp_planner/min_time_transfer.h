@@ -40,6 +40,12 @@ struct MinTimeTransferOptions {
   // The floor clearance every check keeps [m]: the body origin and the gripper centre at least this high
   // (kFloorWeight per m under it counts as violation). -inf: none. GraspPlanner sets its min_height.
   double min_height = -std::numeric_limits<double>::infinity();
+  // When no duration is feasible: the least violation of the scan by full checks (of the points whose
+  // coarse check, a lower bound, could beat the best full one), true; or the full check at the smallest
+  // coarse check, false: what the global and local searches rank infeasible closures by (ranking them by
+  // the settled one made their plans longer: 6.646 -> 6.682 s in the optimality benchmark). Fixed mode
+  // and MODE_TRANSFER settle it: there it picks the winding, where a restoration starts, and the message.
+  bool settle_least_violation = false;
 };
 
 // Worst rotor-limit violation along a transfer [N] (<= 0: feasible) and where it occurs.
@@ -93,12 +99,14 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
                                       double warm_start = 0.0);
 
 // The least-violating duration in [T_lo, T_hi] by full checks: a geometric scan of scan_points durations,
-// then a golden-section search between the best one's neighbours. For a transfer no duration makes
-// feasible, where a search goes on from it (the shape optimisation): minTimeTransfer's scan keeps the
-// duration of the smallest coarse check, a lower bound that a long, wandering transfer can make small
-// while its true violation is large. Feasible when the best is.
+// then (refine) a golden-section search between the best one's neighbours. For a transfer no duration
+// makes feasible, where a search goes on from it (the shape optimisation) and for what its message says:
+// without settle_least_violation minTimeTransfer keeps the duration of the scan's smallest coarse check, a
+// lower bound that a long, wandering transfer can make small while its true violation is large. Feasible
+// when the best is.
 MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
-                                             const FlatBoundary& end, const MinTimeTransferOptions& options);
+                                             const FlatBoundary& end, const MinTimeTransferOptions& options,
+                                             bool refine = true);
 
 // The thesis' own transfer search (section 7, eq. 7.2), kept as the benchmark's reference: Nelder-Mead
 // on T minimising g(T)^2 with g sampled every dt (10 ms in the thesis), started from T0 = |r_1 - r_2| / v
