@@ -359,8 +359,8 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithinTheLaunchFilesMargin) 
 }
 
 // And a transfer between two points of that closure circle (from its end back to its grasp point,
-// MODE_TRANSFER): with the nearest yaw turn no duration of the thesis' space keeps the limits (3.9 N beyond
-// them at best), and the shape optimisation restores one with 16 extra points (13.6 s). With the yaw turned
+// MODE_TRANSFER): with the nearest yaw turn no duration of the thesis' space keeps the limits (3.6 N beyond
+// them at best), and the shape optimisation restores one with 16 extra points (11.6 s). With the yaw turned
 // the other way round the thesis' space flies it in 1.76 s, and the planner chooses that winding.
 TEST(ShapeOptimisation, ATransferBetweenTwoPointsOfTheSection66CircleIsPlannedWithExtraControlPoints) {
   const VehicleParams v;
