@@ -266,26 +266,21 @@ double GraspPlanner::marginFor(const PlanRequest& req) const {
 
 namespace {
 
-// A transfer no duration of the thesis' space makes feasible, restored by the shape optimisation (SLSQP: a
-// local search, whose answer depends on where it starts): from the search's least-violating duration (that
-// of its smallest coarse check), from the scan's least violation by full checks and from its golden-section
-// refinement (leastViolatingTransfer), the shortest restoration. *found becomes the restored transfer; when
-// no start restores one, the truly least-violating one, and its message says so.
+// A transfer no duration of the thesis' space makes feasible (its least violation settled: fixed mode and
+// MODE_TRANSFER), restored by the shape optimisation (SLSQP: a local search, whose answer depends on where
+// it starts): from the search's least-violating duration and from its golden-section refinement
+// (leastViolatingTransfer), the shorter restoration. *found becomes the restored transfer; when neither
+// restores one, the least-violating one, and its message says so.
 void restoreInfeasible(const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                        const PlannerOptions& options, MinTimeTransferResult* found) {
   const MinTimeTransferResult least = leastViolatingTransfer(v, a, b, options.transfer);
   const bool shaped = options.shape.extra_control_points > 0;
   ShapeResult best;
   if (shaped) {
-    std::vector<double> tried;
-    for (const MinTimeTransferResult& from :
-         {*found, leastViolatingTransfer(v, a, b, options.transfer, false), least}) {
-      const double T = from.trajectory.duration();
-      if (!(T > 0.0) || std::any_of(tried.begin(), tried.end(), [T](double t) { return std::abs(t - T) <= 1e-3 * T; })) {
-        continue;
-      }
-      tried.push_back(T);
-      const ShapeResult r = optimiseTransferShape(v, a, b, from.trajectory, options.shape, options.verify_dt);
+    best = optimiseTransferShape(v, a, b, found->trajectory, options.shape, options.verify_dt);
+    const double T = least.trajectory.duration();
+    if (T > 0.0 && std::abs(T - found->trajectory.duration()) > 1e-3 * T) {
+      const ShapeResult r = optimiseTransferShape(v, a, b, least.trajectory, options.shape, options.verify_dt);
       if (r.improved && (!best.improved || r.trajectory.duration() < best.trajectory.duration())) best = r;
     }
   }

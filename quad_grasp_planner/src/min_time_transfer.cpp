@@ -229,8 +229,7 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
 }
 
 MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
-                                             const FlatBoundary& end, const MinTimeTransferOptions& options,
-                                             bool refine) {
+                                             const FlatBoundary& end, const MinTimeTransferOptions& options) {
   MinTimeTransferResult result;
   const double t_lo = options.min_duration, t_hi = options.max_duration;
   if (!(t_lo > 0.0) || !(t_hi > t_lo) || !start.allFinite() || !end.allFinite()) {
@@ -249,12 +248,10 @@ MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const
   const int n = std::max(4, options.scan_points);
   const double ratio = std::pow(t_hi / t_lo, 1.0 / (n - 1));
   for (int k = 0; k < n; ++k) g(t_lo * std::pow(ratio, k));
-  if (refine) {
-    const double around = best_t;
-    double unused_t = 0.0, unused_g = 0.0;
-    goldenSection(std::max(t_lo, around / ratio), std::min(t_hi, around * ratio), 20, g,
-                  [](double, double) { return false; }, &unused_t, &unused_g);
-  }
+  const double around = best_t;
+  double unused_t = 0.0, unused_g = 0.0;
+  goldenSection(std::max(t_lo, around / ratio), std::min(t_hi, around * ratio), 20, g,
+                [](double, double) { return false; }, &unused_t, &unused_g);
   result.duration = best_t;
   result.violation = best_g;
   result.feasible = best_g <= 0.0;

@@ -99,14 +99,13 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
                                       double warm_start = 0.0);
 
 // The least-violating duration in [T_lo, T_hi] by full checks: a geometric scan of scan_points durations,
-// then (refine) a golden-section search between the best one's neighbours. For a transfer no duration
+// then a golden-section search between the best one's neighbours. For a transfer no duration
 // makes feasible, where a search goes on from it (the shape optimisation) and for what its message says:
 // without settle_least_violation minTimeTransfer keeps the duration of the scan's smallest coarse check, a
 // lower bound that a long, wandering transfer can make small while its true violation is large. Feasible
 // when the best is.
 MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
-                                             const FlatBoundary& end, const MinTimeTransferOptions& options,
-                                             bool refine = true);
+                                             const FlatBoundary& end, const MinTimeTransferOptions& options);
 
 // The thesis' own transfer search (section 7, eq. 7.2), kept as the benchmark's reference: Nelder-Mead
 // on T minimising g(T)^2 with g sampled every dt (10 ms in the thesis), started from T0 = |r_1 - r_2| / v
