@@ -73,6 +73,28 @@ TEST_P(ShippedScenario, LoadsAndPlansEveryGrasp) {
   EXPECT_EQ(rows, plan.samples.size() + 1);
 }
 
+// The section 6.6 example is a planner example: the thesis' space cannot plan it (test_planner_core plans it
+// with extra control points). Its file holds the example as the thesis states it.
+TEST(ScenarioIo, TheSection66ScenarioIsTheThesisExample) {
+  std::vector<ScenarioGrasp> grasps;
+  std::string why;
+  ASSERT_TRUE(loadScenarioYaml(kBringup + "/scenarios/thesis_6_6_fixed.yaml", &grasps, &why)) << why;
+  ASSERT_EQ(grasps.size(), 1u);
+  const PlanRequest& req = grasps[0].request;
+  EXPECT_EQ(req.mode, PlanMode::kFixed);
+  EXPECT_LT((req.initial.position - Eigen::Vector3d(0, -10, 2)).norm(), 1e-12);
+  EXPECT_LT(req.initial.velocity.norm() + req.initial.acceleration.norm() + req.initial.jerk.norm(), 1e-12);
+  EXPECT_LT(req.target_position.norm() + req.target_velocity.norm(), 1e-12);
+  EXPECT_EQ(req.guess.closure_class, ClosureClass::kHorizontal);
+  EXPECT_DOUBLE_EQ(req.guess.zeta, 0.0);
+  EXPECT_DOUBLE_EQ(req.guess.xi, 0.4);
+  EXPECT_DOUBLE_EQ(req.guess.duration, 0.2);
+  EXPECT_EQ(req.guess.direction, 1);
+  const PlanResult thesis = GraspPlanner(VehicleParams()).plan(req);
+  EXPECT_FALSE(thesis.success);
+  EXPECT_NE(thesis.message.find("least violation"), std::string::npos) << thesis.message;
+}
+
 INSTANTIATE_TEST_SUITE_P(Bringup, ShippedScenario,
                          ::testing::Values("default", "thesis_7_1_fixed_target", "thesis_7_2_moving_target",
                                            "thesis_7_4_fixed_target", "thesis_7_4_moving_target",
