@@ -139,11 +139,8 @@ class SplineSpace : public Ipopt::TNLP {
     const int spans = knots_->spans;
     c_->span_widths.assign(spans, 1.0);
     std::copy_n(x + shape_, spans - 1, c_->span_widths.begin() + 1);
-    const double total = std::accumulate(c_->span_widths.begin(), c_->span_widths.end(), 0.0);
-    std::vector<double> breaks(spans + 1, 0.0);
-    for (int k = 1; k < spans; ++k) breaks[k] = breaks[k - 1] + c_->span_widths[k - 1] / total;
-    breaks[spans] = 1.0;
-    c_->grid = detail::sampleGrid(spans, knots_->yaw_spans, knots_->samples, breaks);
+    c_->grid = detail::sampleGrid(spans, knots_->yaw_spans, knots_->samples,
+                                  TransferTrajectory::spanStarts(c_->span_widths));
   }
 
   detail::ShapeConstraints* c_;

@@ -165,6 +165,18 @@ class DurationSearch {
   std::vector<ScanPoint> scan_;
 };
 
+// Why no duration in [T_lo, T_hi] is feasible: the least violation g found, at T.
+std::string infeasibleMessage(const MinTimeTransferOptions& options, double g, double T) {
+  std::ostringstream why;
+  why << "no feasible transfer duration in [" << options.min_duration << ", " << options.max_duration << "] s: ";
+  if (g >= kSingularViolation) {
+    why << "every candidate passes a flat-map singularity";
+  } else {
+    why << "the least violation of the rotor limits is " << g << " N at T = " << T << " s";
+  }
+  return why.str();
+}
+
 }  // namespace
 
 MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBoundary& start,
@@ -216,15 +228,7 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
   result.duration = best_t;
   result.violation = best_g;
   result.trajectory.create(start, end, best_t);
-  std::ostringstream why;
-  if (best_g >= kSingularViolation) {
-    why << "no feasible transfer duration in [" << t_lo << ", " << t_hi
-        << "] s: every candidate passes a flat-map singularity";
-  } else {
-    why << "no feasible transfer duration in [" << t_lo << ", " << t_hi
-        << "] s: the least violation of the rotor limits is " << best_g << " N at T = " << best_t << " s";
-  }
-  result.message = why.str();
+  result.message = infeasibleMessage(options, best_g, best_t);
   return result;
 }
 
@@ -256,12 +260,7 @@ MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const
   result.violation = best_g;
   result.feasible = best_g <= 0.0;
   result.trajectory.create(start, end, best_t);
-  std::ostringstream why;
-  if (!result.feasible) {
-    why << "no feasible transfer duration in [" << t_lo << ", " << t_hi << "] s: the least violation of the "
-        << "rotor limits is " << best_g << " N at T = " << best_t << " s";
-  }
-  result.message = why.str();
+  if (!result.feasible) result.message = infeasibleMessage(options, best_g, best_t);
   return result;
 }
 

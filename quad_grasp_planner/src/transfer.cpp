@@ -272,11 +272,8 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
   if (interior.rows() == 0 && span_widths.empty()) return true;
   std::optional<ExtendedShape> own;  // non-uniform knots: this transfer's own shape
   if (!span_widths.empty()) {
-    const double total = std::accumulate(span_widths.begin(), span_widths.end(), 0.0);
-    const int spans = static_cast<int>(span_widths.size());
-    breaks_[0] = 0.0;
-    for (int k = 1; k < spans; ++k) breaks_[k] = breaks_[k - 1] + span_widths[k - 1] / total;
-    breaks_[spans] = 1.0;
+    const std::vector<double> starts = spanStarts(span_widths);
+    std::copy(starts.begin(), starts.end(), breaks_.begin());
     own.emplace(kPositionDegree, kPositionControlPoints / 2, static_cast<int>(interior.rows()), breaks_.data());
     uniform_ = false;
   }
@@ -295,6 +292,14 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
   for (int k = 0; k < spans_; ++k) position_taylor_[k] = e.taylor[k] * position_control_;
   interior_ = interior;
   return true;
+}
+
+std::vector<double> TransferTrajectory::spanStarts(const std::vector<double>& span_widths) {
+  const double total = std::accumulate(span_widths.begin(), span_widths.end(), 0.0);
+  std::vector<double> starts(span_widths.size() + 1, 0.0);
+  for (size_t k = 1; k < span_widths.size(); ++k) starts[k] = starts[k - 1] + span_widths[k - 1] / total;
+  starts.back() = 1.0;
+  return starts;
 }
 
 FlatOutput TransferTrajectory::evaluateNormalised(double s) const {

@@ -86,6 +86,8 @@ class TransferTrajectory {
   const InteriorYaw& interiorYaw() const { return interior_yaw_; }
   int spans() const { return spans_; }
   bool uniformKnots() const { return uniform_; }
+  // The span starts in normalised time of knot spans of relative widths `span_widths`, and the end (1).
+  static std::vector<double> spanStarts(const std::vector<double>& span_widths);
   // Where position span k starts in normalised time (k = 0..spans(); breaks(spans()) = 1).
   double spanStart(int k) const { return uniform_ ? double(k) / spans_ : breaks_[k]; }
   int yawSpans() const { return yaw_spans_; }
