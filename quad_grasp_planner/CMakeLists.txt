@@ -111,6 +111,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_min_time_transfer.cpp
     test/test_grasp_planner.cpp
     test/test_shape_optimisation.cpp
+    test/test_c4_transfers.cpp
   )
   target_link_libraries(test_planner_core quad_grasp_planner_io gtest_main)
   target_include_directories(test_planner_core PRIVATE src)  # the core's private headers

@@ -753,8 +753,9 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       }
     }
     // The larger search space (options.shape): extra control points placed by the optimiser shorten
-    // each transfer between the same boundary states; the closure stays the one chosen above.
-    if (options_.shape.extra_control_points > 0) {
+    // each transfer between the same boundary states, and C^4 transfers smooth them; the closure stays
+    // the one chosen above.
+    if (options_.shape.extra_control_points > 0 || options_.shape.continuity == TransferTrajectory::Continuity::kC4) {
       const auto reshape = [&](const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                                MinTimeTransferResult* transfer) {
         const ShapeResult shaped = optimiseTransferShape(v, a, b, transfer->trajectory, options_.shape, options_.verify_dt);

@@ -270,12 +270,15 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
   if (!found.feasible) return found;
   MinTimeTransferResult result = found;
   TransferTrajectory trial;
-  // The shape is kept: a transfer with extra control points is lengthened with the same points.
-  const TransferTrajectory::InteriorPoints interior = found.trajectory.interiorPoints();
-  const TransferTrajectory::InteriorYaw interior_yaw = found.trajectory.interiorYaw();
+  // The shape is kept: a transfer with extra control points is lengthened with the same points, knots
+  // and continuity.
+  const TransferTrajectory& shape = found.trajectory;
+  const auto rebuild = [&](double T, TransferTrajectory* t) {
+    t->create(start, end, T, shape.interiorPoints(), shape.interiorYaw(), shape.spanWidths(), shape.continuity());
+  };
   const auto dense = [&](double T) {
     ++result.evaluations;
-    trial.create(start, end, T, interior, interior_yaw);
+    rebuild(T, &trial);
     return denseTransferViolation(vehicle, trial, dt, options).value;
   };
   const double at_found = dense(found.duration);
@@ -306,7 +309,7 @@ MinTimeTransferResult repairTransfer(const VehicleParams& vehicle, const FlatBou
   }
   feasible = shrinkBracket(infeasible, g_infeasible, feasible, g_feasible, options.tolerance, dense, &g_feasible);
   result.duration = feasible;
-  result.trajectory.create(start, end, feasible, interior, interior_yaw);
+  rebuild(feasible, &result.trajectory);
   result.violation = g_feasible;
   return result;
 }

@@ -19,7 +19,8 @@ using Interior = TransferTrajectory::InteriorPoints;
 inline constexpr int kPerSample = 9;  // 4 upper, 4 lower rotor limits, tilt
 
 // The samples of the constraint: per position span `per_span` uniform points, the left limit at each
-// interior knot of the position and of the yaw spline (snap and yaw acceleration jump there), and the end.
+// interior knot of the position and of the yaw spline (snap and yaw acceleration jump there in a C^3
+// transfer), and the end.
 // `breaks`: the position spans' starts and the end (non-uniform knots); empty: uniform.
 inline std::vector<double> sampleGrid(int spans, int yaw_spans, int per_span, const std::vector<double>& breaks = {}) {
   std::vector<double> s;
@@ -53,6 +54,7 @@ struct ShapeConstraints {
   double cos_max_tilt;
   double back_off = 0.0;  // the constraints hold this far inside the limits [N]
   std::vector<double> span_widths;  // of the position spline's knot spans; empty: uniform knots
+  TransferTrajectory::Continuity continuity = TransferTrajectory::Continuity::kC3;
   TransferTrajectory trial, perturbed;
   int iterations = 0;
   // Per sample, the s-derivatives (orders 0..4) of the position, and (0..2) of the yaw, per unit of
@@ -70,7 +72,7 @@ struct ShapeConstraints {
       TransferTrajectory::InteriorYaw y = TransferTrajectory::InteriorYaw::Zero(extra_yaw);
       if (i < extra) p(i, 0) = 1.0;
       if (i < extra_yaw) y(i) = 1.0;
-      probe.create(zero, zero, 1.0, p, y, span_widths);
+      probe.create(zero, zero, 1.0, p, y, span_widths, continuity);
       for (size_t j = 0; j < grid.size(); ++j) {
         const FlatOutput f = probe.evaluateNormalised(grid[j]);
         if (i < extra) {
@@ -85,7 +87,7 @@ struct ShapeConstraints {
     Interior p(extra, 3);
     for (int i = 0; i < extra; ++i) p.row(i) = Eigen::Vector3d(z[1 + 3 * i], z[2 + 3 * i], z[3 + 3 * i]).transpose();
     const TransferTrajectory::InteriorYaw yaw = Eigen::Map<const Eigen::VectorXd>(z + 1 + 3 * extra, extra_yaw);
-    t->create(*start, *end, duration, p, yaw, span_widths);
+    t->create(*start, *end, duration, p, yaw, span_widths, continuity);
   }
   void build(const double* z) { build(z, z[0], &trial); }
 

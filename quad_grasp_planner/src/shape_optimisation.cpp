@@ -113,7 +113,7 @@ ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBounda
                                   const TransferTrajectory& initial, const ShapeOptions& options, double dt) {
   ShapeResult result = unchanged(vehicle, initial, options, dt);
   const int extra = std::clamp(options.extra_control_points, 0, TransferTrajectory::kMaxExtraControlPoints);
-  if (extra == 0) {
+  if (extra == 0 && initial.continuity() == options.continuity) {
     result.message = "no extra control points";
     return result;
   }
@@ -146,10 +146,14 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const int extra = std::clamp(options.extra_control_points, 0, TransferTrajectory::kMaxExtraControlPoints);
   const int extra_yaw = std::clamp(options.extra_yaw_points, 0, TransferTrajectory::kMaxExtraControlPoints);
   ShapeConstraints problem(&vehicle, &start, &end, extra, extra_yaw, std::cos(std::min(options.max_tilt, M_PI)));
-  problem.grid = sampleGrid(TransferTrajectory::kPositionSpans + extra, TransferTrajectory::kYawSpans + extra_yaw,
+  problem.continuity = options.continuity;
+  problem.grid = sampleGrid(TransferTrajectory::baseSpans(options.continuity) + extra,
+                            TransferTrajectory::baseYawSpans(options.continuity) + extra_yaw,
                             std::max(2, options.samples_per_span));
   problem.prepareBasis();
-  const TransferTrajectory fitted = initial.withExtraPoints(extra, extra_yaw);
+  const TransferTrajectory fitted = initial.withExtraPoints(extra, extra_yaw, options.continuity);
+  // Made smoother than it is: any transfer of the asked continuity that passes is kept, longer or not.
+  const bool converting = initial.continuity() != options.continuity;
   const int n = 1 + 3 * extra + extra_yaw;
   std::vector<double> z(n);
   z[0] = 1.05 * initial.duration();  // the fitted shape is not quite the initial one: start with room
@@ -178,7 +182,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   std::vector<double> lower(n, -HUGE_VAL), upper(n, HUGE_VAL);
   lower[0] = 0.05;
   // From a feasible start the answer is shorter; from an infeasible one it may have to be longer.
-  upper[0] = result.violation <= 0.0 ? 1.1 * initial.duration() : std::max(3.0 * initial.duration(), 30.0);
+  upper[0] = result.violation <= 0.0 && !converting ? 1.1 * initial.duration() : std::max(3.0 * initial.duration(), 30.0);
   opt.set_lower_bounds(lower);
   opt.set_upper_bounds(upper);
   opt.set_xtol_rel(options.tolerance);
@@ -203,7 +207,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       if (g <= 0.0) {
         // SLSQP often stops on a small step well before a local optimum: go on from there while it gains.
         // From an infeasible start, any feasible answer is a gain.
-        const bool restored = result.violation > 0.0;
+        const bool restored = result.violation > 0.0 || result.trajectory.continuity() != options.continuity;
         const bool gained = restored || problem.trial.duration() < result.trajectory.duration() * (1.0 - 1e-3);
         if (restored || problem.trial.duration() < result.trajectory.duration() - 1e-6) {
           result.trajectory = problem.trial;
@@ -238,8 +242,11 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   result.iterations = problem.iterations;
   if (result.message.empty()) {
     std::ostringstream m;
-    m << (result.improved ? "shorter" : "no shorter transfer") << " with " << extra << " extra control points ("
-      << problem.iterations << " SLSQP evaluations, constraints backed off by " << problem.back_off << " N)";
+    const bool c4 = options.continuity == TransferTrajectory::Continuity::kC4;
+    m << (converting ? (result.improved ? "C^4" : "no C^4 transfer passes: kept C^3")
+                     : (result.improved ? "shorter" : "no shorter transfer"))
+      << " with " << extra << " extra control points (" << (c4 ? "C^4, " : "") << problem.iterations
+      << " SLSQP evaluations, constraints backed off by " << problem.back_off << " N)";
     result.message = m.str();
   }
   return result;

@@ -96,23 +96,28 @@ std::vector<ExtendedShape> allExtendedShapes(int degree, int fixed) {
   return all;
 }
 
-const ExtendedShape& extendedShape(int extra) {
-  static const std::vector<ExtendedShape> shapes =
-      allExtendedShapes(TransferTrajectory::kPositionDegree, TransferTrajectory::kPositionControlPoints / 2);
-  return shapes[extra];
+using Continuity = TransferTrajectory::Continuity;
+
+const ExtendedShape& extendedShape(int extra, Continuity continuity = Continuity::kC3) {
+  using T = TransferTrajectory;
+  static const std::vector<ExtendedShape> c3 = allExtendedShapes(T::kPositionDegree, T::kPositionControlPoints / 2);
+  static const std::vector<ExtendedShape> c4 = allExtendedShapes(T::kC4PositionDegree, T::kC4PositionControlPoints / 2);
+  return (continuity == Continuity::kC4 ? c4 : c3)[extra];
 }
 
-const ExtendedShape& extendedYawShape(int extra) {
-  static const std::vector<ExtendedShape> shapes =
-      allExtendedShapes(TransferTrajectory::kYawDegree, TransferTrajectory::kYawControlPoints / 2);
-  return shapes[extra];
+const ExtendedShape& extendedYawShape(int extra, Continuity continuity = Continuity::kC3) {
+  using T = TransferTrajectory;
+  static const std::vector<ExtendedShape> c3 = allExtendedShapes(T::kYawDegree, T::kYawControlPoints / 2);
+  static const std::vector<ExtendedShape> c4 = allExtendedShapes(T::kC4YawDegree, T::kC4YawControlPoints / 2);
+  return (continuity == Continuity::kC4 ? c4 : c3)[extra];
 }
 
 }  // namespace
 
 bool FlatBoundary::allFinite() const {
   return position.allFinite() && velocity.allFinite() && acceleration.allFinite() &&
-         jerk.allFinite() && std::isfinite(yaw) && std::isfinite(yaw_rate);
+         jerk.allFinite() && std::isfinite(yaw) && std::isfinite(yaw_rate) && snap.allFinite() &&
+         std::isfinite(yaw_acceleration);
 }
 
 FlatBoundary FlatBoundary::fromFlatOutput(const FlatOutput& f) {
@@ -123,6 +128,8 @@ FlatBoundary FlatBoundary::fromFlatOutput(const FlatOutput& f) {
   b.jerk = f.jerk;
   b.yaw = f.yaw;
   b.yaw_rate = f.yaw_rate;
+  b.snap = f.snap;
+  b.yaw_acceleration = f.yaw_acceleration;
   return b;
 }
 
@@ -134,6 +141,8 @@ FlatOutput FlatBoundary::toFlatOutput() const {
   f.jerk = jerk;
   f.yaw = yaw;
   f.yaw_rate = yaw_rate;
+  f.snap = snap;
+  f.yaw_acceleration = yaw_acceleration;
   return f;
 }
 
@@ -161,20 +170,32 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
   const Eigen::Vector4d y(start.yaw, T * start.yaw_rate, end.yaw, T * end.yaw_rate);
   const NormalisedShape& n = shape();
   position_control_ = n.position_inverse * b;
-  for (int k = 0; k < kPositionSpans; ++k) position_taylor_[k] = n.position_taylor[k] * b;
-  for (int k = 0; k < kYawSpans; ++k) yaw_taylor_[k] = n.yaw_taylor[k] * y;
+  for (int k = 0; k < kPositionSpans; ++k) {
+    position_taylor_[k].topRows<kPositionDegree + 1>() = n.position_taylor[k] * b;
+    position_taylor_[k].row(kC4PositionDegree).setZero();
+  }
+  for (int k = 0; k < kYawSpans; ++k) {
+    yaw_taylor_[k].head<kYawDegree + 1>() = n.yaw_taylor[k] * y;
+    yaw_taylor_[k](kC4YawDegree) = 0.0;
+  }
   duration_ = duration;
   start_ = start;
   end_ = end;
   spans_ = kPositionSpans;
   yaw_spans_ = kYawSpans;
   uniform_ = true;
+  continuity_ = Continuity::kC3;
+  span_widths_.clear();
   interior_.resize(0, 3);
   interior_yaw_.resize(0);
   return true;
 }
 
 TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw) const {
+  return withExtraPoints(extra, extra_yaw, continuity_);
+}
+
+TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw, Continuity continuity) const {
   if (duration_ <= 0.0) return TransferTrajectory();
   const int samples = 40 * (std::max(std::clamp(extra, 0, kMaxExtraControlPoints),
                                      std::clamp(extra_yaw, 0, kMaxExtraControlPoints)) + kPositionSpans);
@@ -186,14 +207,14 @@ TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw)
     position[j] = mine.position;
     yaw[j] = mine.yaw;
   }
-  return fitted(start_, end_, duration_, extra, extra_yaw, s, position, yaw);
+  return fitted(start_, end_, duration_, extra, extra_yaw, s, position, yaw, {}, continuity);
 }
 
 TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const FlatBoundary& end, double duration,
                                               int extra, int extra_yaw, const std::vector<double>& s,
                                               const std::vector<Eigen::Vector3d>& position,
                                               const std::vector<double>& yaw,
-                                              const std::vector<double>& span_widths) {
+                                              const std::vector<double>& span_widths, Continuity continuity) {
   TransferTrajectory out;
   extra = std::clamp(extra, 0, kMaxExtraControlPoints);
   extra_yaw = std::clamp(extra_yaw, 0, kMaxExtraControlPoints);
@@ -204,7 +225,7 @@ TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const F
   const InteriorPoints zero = InteriorPoints::Zero(extra, 3);
   const InteriorYaw zero_yaw = InteriorYaw::Zero(extra_yaw);
   TransferTrajectory base;
-  if (!base.create(start, end, duration, zero, zero_yaw, span_widths)) return out;
+  if (!base.create(start, end, duration, zero, zero_yaw, span_widths, continuity)) return out;
   Eigen::MatrixXd B(n, extra), residual(n, 3), B_yaw(n, extra_yaw);
   Eigen::VectorXd residual_yaw(n);
   std::vector<FlatOutput> at_base(n);  // p0 at the samples, evaluated once
@@ -219,7 +240,7 @@ TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const F
     if (i < extra) unit.row(i).setOnes();
     if (i < extra_yaw) unit_yaw(i) = 1.0;
     TransferTrajectory probe;
-    probe.create(start, end, duration, unit, unit_yaw, span_widths);
+    probe.create(start, end, duration, unit, unit_yaw, span_widths, continuity);
     for (int j = 0; j < n; ++j) {
       const FlatOutput p = probe.evaluateNormalised(s[j]);
       if (i < extra) B(j, i) = (p.position - at_base[j].position).x();
@@ -228,7 +249,7 @@ TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const F
   }
   const InteriorPoints fit = extra > 0 ? InteriorPoints(B.colPivHouseholderQr().solve(residual)) : zero;
   const InteriorYaw fit_yaw = extra_yaw > 0 ? InteriorYaw(B_yaw.colPivHouseholderQr().solve(residual_yaw)) : zero_yaw;
-  out.create(start, end, duration, fit, fit_yaw, span_widths);
+  out.create(start, end, duration, fit, fit_yaw, span_widths, continuity);
   return out;
 }
 
@@ -245,11 +266,21 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
 bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, double duration,
                                 const InteriorPoints& interior, const InteriorYaw& interior_yaw,
                                 const std::vector<double>& span_widths, std::string* why) {
+  return create(start, end, duration, interior, interior_yaw, span_widths, Continuity::kC3, why);
+}
+
+bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, double duration,
+                                const InteriorPoints& interior, const InteriorYaw& interior_yaw,
+                                const std::vector<double>& span_widths, Continuity continuity, std::string* why) {
   if (!span_widths.empty()) {
-    bool ok = static_cast<int>(span_widths.size()) == kPositionSpans + interior.rows();
+    bool ok = static_cast<int>(span_widths.size()) == baseSpans(continuity) + interior.rows();
     for (double w : span_widths) ok = ok && std::isfinite(w) && w > 0.0;
     if (!ok) {
-      if (why != nullptr) *why = "span widths: one finite width > 0 per position span (4 + the extra points)";
+      if (why != nullptr) {
+        *why = continuity == Continuity::kC4
+                   ? "span widths: one finite width > 0 per position span (5 + the extra points)"
+                   : "span widths: one finite width > 0 per position span (4 + the extra points)";
+      }
       return false;
     }
   }
@@ -259,37 +290,59 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
     return false;
   }
   if (!create(start, end, duration, why)) return false;  // validates; the thesis' splines
-  if (interior_yaw.rows() > 0) {
-    const ExtendedShape& e = extendedYawShape(static_cast<int>(interior_yaw.rows()));
-    Eigen::VectorXd control(e.points);
-    control.head<2>() = e.head_inverse * Eigen::Vector2d(start.yaw, duration * start.yaw_rate);
-    control.segment(2, interior_yaw.rows()) = interior_yaw;
-    control.tail<2>() = e.tail_inverse * Eigen::Vector2d(end.yaw, duration * end.yaw_rate);
-    yaw_spans_ = e.points - kYawDegree;
-    for (int k = 0; k < yaw_spans_; ++k) yaw_taylor_[k] = e.taylor[k] * control;
+  const bool c4 = continuity == Continuity::kC4;
+  const int yaw_degree = c4 ? kC4YawDegree : kYawDegree, yaw_fixed = yaw_degree;  // 2 or 3 each end
+  const double T = duration, T2 = T * T, T3 = T2 * T;
+  if (interior_yaw.rows() > 0 || c4) {
+    const ExtendedShape& e = extendedYawShape(static_cast<int>(interior_yaw.rows()), continuity);
+    Eigen::VectorXd control(e.points), head(yaw_fixed), tail(yaw_fixed);
+    if (c4) {
+      head << start.yaw, T * start.yaw_rate, T2 * start.yaw_acceleration;
+      tail << end.yaw, T * end.yaw_rate, T2 * end.yaw_acceleration;
+    } else {
+      head << start.yaw, T * start.yaw_rate;
+      tail << end.yaw, T * end.yaw_rate;
+    }
+    control.head(yaw_fixed) = e.head_inverse * head;
+    control.segment(yaw_fixed, interior_yaw.rows()) = interior_yaw;
+    control.tail(yaw_fixed) = e.tail_inverse * tail;
+    yaw_spans_ = e.points - yaw_degree;
+    for (int k = 0; k < yaw_spans_; ++k) {
+      yaw_taylor_[k].setZero();
+      yaw_taylor_[k].head(yaw_degree + 1) = e.taylor[k] * control;
+    }
     interior_yaw_ = interior_yaw;
   }
-  if (interior.rows() == 0 && span_widths.empty()) return true;
+  continuity_ = continuity;
+  if (interior.rows() == 0 && span_widths.empty() && !c4) return true;
+  const int degree = c4 ? kC4PositionDegree : kPositionDegree, fixed = degree;  // 4 or 5 each end
   std::optional<ExtendedShape> own;  // non-uniform knots: this transfer's own shape
   if (!span_widths.empty()) {
     const std::vector<double> starts = spanStarts(span_widths);
     std::copy(starts.begin(), starts.end(), breaks_.begin());
-    own.emplace(kPositionDegree, kPositionControlPoints / 2, static_cast<int>(interior.rows()), breaks_.data());
+    own.emplace(degree, fixed, static_cast<int>(interior.rows()), breaks_.data());
     uniform_ = false;
+    span_widths_ = span_widths;
   }
-  const ExtendedShape& e = own ? *own : extendedShape(static_cast<int>(interior.rows()));
-  const double T = duration, T2 = T * T, T3 = T2 * T;
-  Eigen::Matrix<double, 4, 3> head, tail;
-  head << start.position.transpose(), T * start.velocity.transpose(), T2 * start.acceleration.transpose(),
+  const ExtendedShape& e = own ? *own : extendedShape(static_cast<int>(interior.rows()), continuity);
+  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 5, 3> head(fixed, 3), tail(fixed, 3);
+  head.topRows<4>() << start.position.transpose(), T * start.velocity.transpose(), T2 * start.acceleration.transpose(),
       T3 * start.jerk.transpose();
-  tail << end.position.transpose(), T * end.velocity.transpose(), T2 * end.acceleration.transpose(),
+  tail.topRows<4>() << end.position.transpose(), T * end.velocity.transpose(), T2 * end.acceleration.transpose(),
       T3 * end.jerk.transpose();
+  if (c4) {
+    head.row(4) = (T2 * T2) * start.snap.transpose();
+    tail.row(4) = (T2 * T2) * end.snap.transpose();
+  }
   position_control_.resize(e.points, 3);
-  position_control_.topRows<4>() = e.head_inverse * head;
-  position_control_.middleRows(4, interior.rows()) = interior;
-  position_control_.bottomRows<4>() = e.tail_inverse * tail;
-  spans_ = e.points - kPositionDegree;
-  for (int k = 0; k < spans_; ++k) position_taylor_[k] = e.taylor[k] * position_control_;
+  position_control_.topRows(fixed) = e.head_inverse * head;
+  position_control_.middleRows(fixed, interior.rows()) = interior;
+  position_control_.bottomRows(fixed) = e.tail_inverse * tail;
+  spans_ = e.points - degree;
+  for (int k = 0; k < spans_; ++k) {
+    position_taylor_[k].setZero();
+    position_taylor_[k].topRows(degree + 1) = e.taylor[k] * position_control_;
+  }
   interior_ = interior;
   return true;
 }
@@ -303,7 +356,8 @@ std::vector<double> TransferTrajectory::spanStarts(const std::vector<double>& sp
 }
 
 FlatOutput TransferTrajectory::evaluateNormalised(double s) const {
-  static_assert(kPositionDegree == 4 && kYawDegree == 2, "the Horner steps below are written out for these degrees");
+  static_assert(kPositionDegree == 4 && kYawDegree == 2 && kC4PositionDegree == 5 && kC4YawDegree == 3,
+                "the Horner steps below are written out for these degrees");
   s = std::clamp(s, 0.0, 1.0);
   int k = std::min(spans_ - 1, static_cast<int>(s * spans_));
   if (!uniform_) {
@@ -311,12 +365,24 @@ FlatOutput TransferTrajectory::evaluateNormalised(double s) const {
                    0, spans_ - 1);
   }
   const double u = s - spanStart(k);
-  const Eigen::Matrix<double, kPositionDegree + 1, 3>& c = position_taylor_[k];
+  const Eigen::Matrix<double, kC4PositionDegree + 1, 3>& c = position_taylor_[k];
   const int j = std::min(yaw_spans_ - 1, static_cast<int>(s * yaw_spans_));
   const double v = s - double(j) / yaw_spans_;
-  const Eigen::Vector3d& a = yaw_taylor_[j];
+  const Eigen::Vector4d& a = yaw_taylor_[j];
   const double inv = 1.0 / duration_, inv2 = inv * inv;
   FlatOutput f;  // Horner in u for each derivative of sum_i c_i u^i
+  if (continuity_ == Continuity::kC4) {
+    f.position = (c.row(0) + u * (c.row(1) + u * (c.row(2) + u * (c.row(3) + u * (c.row(4) + u * c.row(5)))))).transpose();
+    f.velocity =
+        (c.row(1) + u * (2.0 * c.row(2) + u * (3.0 * c.row(3) + u * (4.0 * c.row(4) + u * 5.0 * c.row(5))))).transpose() * inv;
+    f.acceleration = (2.0 * c.row(2) + u * (6.0 * c.row(3) + u * (12.0 * c.row(4) + u * 20.0 * c.row(5)))).transpose() * inv2;
+    f.jerk = (6.0 * c.row(3) + u * (24.0 * c.row(4) + u * 60.0 * c.row(5))).transpose() * (inv2 * inv);
+    f.snap = (24.0 * c.row(4) + u * 120.0 * c.row(5)).transpose() * (inv2 * inv2);
+    f.yaw = a(0) + v * (a(1) + v * (a(2) + v * a(3)));
+    f.yaw_rate = (a(1) + v * (2.0 * a(2) + v * 3.0 * a(3))) * inv;
+    f.yaw_acceleration = (2.0 * a(2) + v * 6.0 * a(3)) * inv2;
+    return f;
+  }
   f.position = (c.row(0) + u * (c.row(1) + u * (c.row(2) + u * (c.row(3) + u * c.row(4))))).transpose();
   f.velocity = (c.row(1) + u * (2.0 * c.row(2) + u * (3.0 * c.row(3) + u * 4.0 * c.row(4)))).transpose() * inv;
   f.acceleration = (2.0 * c.row(2) + u * (6.0 * c.row(3) + u * 12.0 * c.row(4))).transpose() * inv2;
@@ -339,12 +405,12 @@ std::vector<double> TransferTrajectory::interiorKnotTimes() const {
 }
 
 BSpline TransferTrajectory::positionSpline() const {
-  const int points = static_cast<int>(position_control_.rows());
-  Eigen::VectorXd knots = BSpline::clampedUniformKnots(kPositionDegree, points, 0.0, duration_);
+  const int points = static_cast<int>(position_control_.rows()), degree = positionDegree();
+  Eigen::VectorXd knots = BSpline::clampedUniformKnots(degree, points, 0.0, duration_);
   if (!uniform_) {
-    for (int k = 1; k < spans_; ++k) knots(kPositionDegree + k) = duration_ * breaks_[k];
+    for (int k = 1; k < spans_; ++k) knots(degree + k) = duration_ * breaks_[k];
   }
-  return BSpline(kPositionDegree, knots, position_control_);
+  return BSpline(degree, knots, position_control_);
 }
 
 }  // namespace quad_grasp_planner

@@ -27,6 +27,9 @@ struct ShapeOptions {
   int max_iterations = 150;      // SLSQP evaluations per round (deterministic; the budget is a backstop)
   double time_budget = 1.0;      // wall [s] per transfer
   double tolerance = 1e-7;       // relative, on T and the control points
+  // kC4: the transfers are made C^4 (transfer.h), with or without extra points (0: T alone is optimised,
+  // from the C^3 transfer's shape). A transfer for which no C^4 one passes the dense check stays C^3.
+  TransferTrajectory::Continuity continuity = TransferTrajectory::Continuity::kC3;
 };
 
 struct ShapeResult {

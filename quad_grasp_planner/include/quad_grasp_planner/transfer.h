@@ -6,6 +6,12 @@
 // knots; the boundary data still fixes the first and last four) and j of the yaw (4 + j, the first and
 // last two fixed): the larger search space of shape_optimisation.h, where the points are placed by the
 // optimiser.
+//
+// C^4 transfers (Continuity::kC4, not the thesis') are one degree smoother: degree 5 with 10 + k control
+// points for the position (snap at both ends as well: the first and last five fixed) and degree 3 with
+// 6 + j for the yaw (yaw acceleration too: three each end). Snap and yaw acceleration, hence the
+// angular acceleration and the rotor forces, are then continuous: no steps at the knots or at the
+// junctions with the closure.
 #pragma once
 
 #include <Eigen/Core>
@@ -26,10 +32,12 @@ struct FlatBoundary {
   Eigen::Vector3d jerk = Eigen::Vector3d::Zero();          // [m/s^3]
   double yaw = 0.0;                                         // [rad]
   double yaw_rate = 0.0;                                    // [rad/s]
+  // Only C^4 transfers interpolate these; the thesis' (C^3) ignore them.
+  Eigen::Vector3d snap = Eigen::Vector3d::Zero();          // [m/s^4]
+  double yaw_acceleration = 0.0;                            // [rad/s^2]
 
   bool allFinite() const;
   static FlatBoundary fromFlatOutput(const FlatOutput& f);
-  // As flat outputs with zero snap and yaw acceleration.
   FlatOutput toFlatOutput() const;
 };
 
@@ -40,16 +48,19 @@ struct FlatBoundary {
 // Horner steps, with no basis-function recursion.
 class TransferTrajectory {
  public:
+  // How smooth the splines are: kC3 the thesis' (position degree 4, yaw degree 2), kC4 one degree more.
+  enum class Continuity { kC3 = 3, kC4 = 4 };
   static constexpr int kPositionDegree = 4;
   static constexpr int kPositionControlPoints = 8;
   static constexpr int kPositionSpans = kPositionControlPoints - kPositionDegree;  // 4, uniform in s
   static constexpr int kMaxExtraControlPoints = 24;
-  static constexpr int kMaxPositionSpans = kPositionSpans + kMaxExtraControlPoints;
+  static constexpr int kC4PositionDegree = 5, kC4PositionControlPoints = 10, kC4YawDegree = 3, kC4YawControlPoints = 6;
+  static constexpr int kMaxPositionSpans = kC4PositionControlPoints - kC4PositionDegree + kMaxExtraControlPoints;
   using InteriorPoints = Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kMaxExtraControlPoints, 3>;
   static constexpr int kYawDegree = 2;
   static constexpr int kYawControlPoints = 4;
   static constexpr int kYawSpans = kYawControlPoints - kYawDegree;  // 2, uniform in s
-  static constexpr int kMaxYawSpans = kYawSpans + kMaxExtraControlPoints;
+  static constexpr int kMaxYawSpans = kC4YawControlPoints - kC4YawDegree + kMaxExtraControlPoints;
   using InteriorYaw = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxExtraControlPoints, 1>;  // [rad]
 
   TransferTrajectory() = default;
@@ -69,10 +80,16 @@ class TransferTrajectory {
   // boundary data still fixes the first and last four control points.
   bool create(const FlatBoundary& start, const FlatBoundary& end, double duration, const InteriorPoints& interior,
               const InteriorYaw& interior_yaw, const std::vector<double>& span_widths, std::string* why = nullptr);
+  // And of the given continuity (kC4: 5 + k position spans and 3 + j yaw spans; span_widths then has
+  // 5 + k entries, or none).
+  bool create(const FlatBoundary& start, const FlatBoundary& end, double duration, const InteriorPoints& interior,
+              const InteriorYaw& interior_yaw, const std::vector<double>& span_widths, Continuity continuity,
+              std::string* why = nullptr);
   // The transfer with `extra` interior control points of the position and `extra_yaw` of the yaw, same
   // boundary data and duration, whose position and yaw are the least-squares fits of this one's (on a
-  // fine grid): where a shape optimisation starts.
+  // fine grid): where a shape optimisation starts. Of this one's continuity, or of `continuity`.
   TransferTrajectory withExtraPoints(int extra, int extra_yaw = 0) const;
+  TransferTrajectory withExtraPoints(int extra, int extra_yaw, Continuity continuity) const;
   // The transfer with `extra` and `extra_yaw` interior points between `start` and `end` over `duration`
   // whose position and yaw are the least-squares fits of `position` and `yaw` at the normalised times `s`
   // (all three the same length), on the position knots `span_widths` (see create); an empty transfer on
@@ -80,12 +97,19 @@ class TransferTrajectory {
   static TransferTrajectory fitted(const FlatBoundary& start, const FlatBoundary& end, double duration, int extra,
                                    int extra_yaw, const std::vector<double>& s,
                                    const std::vector<Eigen::Vector3d>& position, const std::vector<double>& yaw,
-                                   const std::vector<double>& span_widths = {});
+                                   const std::vector<double>& span_widths = {},
+                                   Continuity continuity = Continuity::kC3);
+  // The position and yaw spans of a transfer of `continuity` without extra points.
+  static int baseSpans(Continuity continuity) { return continuity == Continuity::kC4 ? 5 : kPositionSpans; }
+  static int baseYawSpans(Continuity continuity) { return continuity == Continuity::kC4 ? 3 : kYawSpans; }
+  Continuity continuity() const { return continuity_; }
+  int positionDegree() const { return continuity_ == Continuity::kC4 ? kC4PositionDegree : kPositionDegree; }
   // The extra control points (none for the thesis' transfer).
   const InteriorPoints& interiorPoints() const { return interior_; }
   const InteriorYaw& interiorYaw() const { return interior_yaw_; }
   int spans() const { return spans_; }
   bool uniformKnots() const { return uniform_; }
+  const std::vector<double>& spanWidths() const { return span_widths_; }  // as created (empty: uniform)
   // The span starts in normalised time of knot spans of relative widths `span_widths`, and the end (1).
   static std::vector<double> spanStarts(const std::vector<double>& span_widths);
   // Where position span k starts in normalised time (k = 0..spans(); breaks(spans()) = 1).
@@ -99,9 +123,9 @@ class TransferTrajectory {
   FlatOutput evaluateNormalised(double s) const;
 
   double duration() const { return duration_; }
-  // Interior knots of the position spline (where snap, hence torque, may jump) [s].
+  // Interior knots of the position spline (where snap, hence torque, may jump in a C^3 transfer) [s].
   std::vector<double> interiorKnotTimes() const;
-  // The position spline in time t (degree 4, clamped knots on [0, duration]).
+  // The position spline in time t (degree 4, or 5 for kC4; clamped knots on [0, duration]).
   BSpline positionSpline() const;
 
  private:
@@ -110,14 +134,17 @@ class TransferTrajectory {
   int spans_ = kPositionSpans;
   int yaw_spans_ = kYawSpans;
   bool uniform_ = true;
+  Continuity continuity_ = Continuity::kC3;
+  std::vector<double> span_widths_;  // as given (non-uniform knots only)
   std::array<double, kMaxPositionSpans + 1> breaks_{};  // span starts in s (non-uniform knots only)
   InteriorPoints interior_;
   InteriorYaw interior_yaw_;
-  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kPositionControlPoints + kMaxExtraControlPoints, 3>
+  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, kC4PositionControlPoints + kMaxExtraControlPoints, 3>
       position_control_;  // in s
-  // Per span k, the coefficients of (s - spanStart(k))^0..degree, one column per axis (row i: order i).
-  std::array<Eigen::Matrix<double, kPositionDegree + 1, 3>, kMaxPositionSpans> position_taylor_;
-  std::array<Eigen::Vector3d, kMaxYawSpans> yaw_taylor_;
+  // Per span k, the coefficients of (s - spanStart(k))^0..degree, one column per axis (row i: order i;
+  // the last row is zero in a C^3 transfer).
+  std::array<Eigen::Matrix<double, kC4PositionDegree + 1, 3>, kMaxPositionSpans> position_taylor_;
+  std::array<Eigen::Vector4d, kMaxYawSpans> yaw_taylor_;
 };
 
 }  // namespace quad_grasp_planner

@@ -1,6 +1,7 @@
 // plan_grasp CLI: plans a scenario file (DESIGN.md section 3) without a ROS master.
 //   rosrun quad_grasp_planner plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json]
 //          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J]
+//          [--c4]
 //          [--meeting fixed|free]  (overrides the scenario's target.meeting)
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
@@ -20,7 +21,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--meeting fixed|free]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--meeting fixed|free]\n");
   return 2;
 }
 
@@ -30,8 +31,11 @@ int main(int argc, char** argv) {
   std::string scenario, out, vehicle_path, meeting;
   double budget = 1.0, margin = 0.0, payload = 0.0;
   int extra = 0, extra_yaw = 0;
+  bool c4 = false;
   for (int i = 1; i < argc; ++i) {
-    if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
+    if (!std::strcmp(argv[i], "--c4")) {
+      c4 = true;
+    } else if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       out = argv[++i];
     } else if (!std::strcmp(argv[i], "--vehicle") && i + 1 < argc) {
       vehicle_path = argv[++i];
@@ -89,6 +93,7 @@ int main(int argc, char** argv) {
   options.time_budget = budget;
   options.shape.extra_control_points = extra;
   options.shape.extra_yaw_points = extra_yaw;
+  if (c4) options.shape.continuity = qgp::TransferTrajectory::Continuity::kC4;
   const qgp::GraspPlanner planner(vehicle, options);
   qgp::FlatBoundary previous_end;
   for (size_t i = 0; i < grasps.size(); ++i) {

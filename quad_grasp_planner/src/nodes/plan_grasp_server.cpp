@@ -6,7 +6,8 @@
 // PlannerOptions::shape), ~max_tilt [rad] (1.2, kept by those shaped transfers) and ~min_height [m]
 // (0.05: a plan taking the body or gripper lower, the floor being z = 0, is refused), ~island_extra_points
 // (4: a departure island, PlannerOptions::island_extra_points, is reshaped with that many; 0: never),
-// ~transfer_extra_yaw_points (0: with ~transfer_extra_points > 0, that many extra yaw control points too).
+// ~transfer_extra_yaw_points (0: with ~transfer_extra_points > 0, that many extra yaw control points too),
+// ~transfer_continuity (3: the thesis' C^3 transfers; 4: C^4 ones, no steps of the planned forces).
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
@@ -47,10 +48,10 @@ int main(int argc, char** argv) {
         return true;  // failures are answered with success=false, never by dropping the call
       });
   ROS_INFO("plan_grasp_server: offering %s (budget %.2f s, vehicle m = %.4f kg, planning F in [%.2f, %.2f] N, "
-           "%d extra transfer control points)",
+           "%d extra transfer control points, C^%d transfers)",
            server.getService().c_str(), options.time_budget, vehicle.mass,
            vehicle.min_rotor_force + options.rotor_force_margin, vehicle.max_rotor_force - options.rotor_force_margin,
-           options.shape.extra_control_points);
+           options.shape.extra_control_points, static_cast<int>(options.shape.continuity));
   ros::spin();
   return 0;
 }

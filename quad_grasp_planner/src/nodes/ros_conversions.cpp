@@ -142,11 +142,11 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                        "transfer_extra_points", "transfer_extra_yaw_points", "max_tilt", "plan_max_tilt",
+                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "max_tilt", "plan_max_tilt",
                         "min_height", "island_extra_points"},
                   "plan_grasp_server");
   constexpr long kMaxPoints = TransferTrajectory::kMaxExtraControlPoints;
-  long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points;
+  long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points, continuity = 3;
   options.min_height = 0.05;  // the lab has a floor
   double plan_max_tilt = 0.0;  // [rad] along the whole plan; 0: none (see the README, Optimality)
   if (!readNumbers(pnh,
@@ -161,13 +161,15 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
       !readIntegers(pnh,
                     {{"transfer_extra_points", &extra_points, 0, kMaxPoints},
                      {"transfer_extra_yaw_points", &extra_yaw_points, 0, kMaxPoints},
-                     {"island_extra_points", &island_points, 0, kMaxPoints}},
+                     {"island_extra_points", &island_points, 0, kMaxPoints},
+                     {"transfer_continuity", &continuity, 3, 4}},
                     why)) {
     return false;
   }
   options.shape.extra_control_points = static_cast<int>(extra_points);
   options.shape.extra_yaw_points = static_cast<int>(extra_yaw_points);
   options.island_extra_points = static_cast<int>(island_points);
+  options.shape.continuity = continuity == 4 ? TransferTrajectory::Continuity::kC4 : TransferTrajectory::Continuity::kC3;
   if (!(options.shape.max_tilt > 0.0)) {
     *why = pnh.resolveName("max_tilt") + " must be > 0";
     return false;
