@@ -12,6 +12,7 @@
   <arg name="planning_time_budget" default="$(eval 10.0 if arg('lockstep') else 1.0)" doc="planner wall-clock budget per request [s]; in lockstep 10 s, a backstop only: plans are budgeted in evaluations there, and the simulator waits while the mission plans"/>
   <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner"/>
   <arg name="transfer_extra_yaw_points" default="0" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
+  <arg name="transfer_continuity" default="3" doc="3: the thesis' C^3 transfers; 4: C^4 transfers (degree 5), whose planned rotor forces have no steps"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the vehicle's limits [N]: the feedback's headroom (base_station.launch)"/>
   <arg name="plan_max_tilt" default="0.0" doc="a tilt limit the whole plan keeps [rad] (0: none; 1.2, the controller's max_tilt, is what it is for: see the README, Optimality)"/>
   <arg name="link_drop_probability" default="0.01"/>
@@ -41,6 +42,7 @@
     <arg name="planning_time_budget" value="$(arg planning_time_budget)"/>
     <arg name="transfer_extra_points" value="$(arg transfer_extra_points)"/>
     <arg name="transfer_extra_yaw_points" value="$(arg transfer_extra_yaw_points)"/>
+    <arg name="transfer_continuity" value="$(arg transfer_continuity)"/>
     <arg name="plan_max_tilt" value="$(arg plan_max_tilt)"/>
     <arg name="rotor_force_margin" value="$(arg rotor_force_margin)"/>
     <arg name="load_vehicle" value="false"/>

@@ -1,7 +1,7 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
 //          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
-//          [--compare K:J,...] [--verbose]
+//          [--compare K:J[:c4],...] [--verbose]
 // --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
 // max_iterations (how far SLSQP gets when given more).
 // --reference-margin N solves the reference with the rotor limits shrunk by N at both ends (the planner's
@@ -10,7 +10,8 @@
 // --extra K (and --extra-yaw J) also plans every scenario with K extra transfer control points of the
 // position (J of the yaw; PlannerOptions::shape) and reports both search spaces side by side against the
 // same reference, per transfer; --compare K:J,... adds more such configurations to the same run, each
-// summarised in one line (median ratio, median total, planning time).
+// summarised in one line (median ratio, median total, planning time); K:J:c4 plans that configuration
+// with C^4 transfers (TransferTrajectory::Continuity::kC4; there K may be 0).
 // Plans the benchmark's scenarios (global mode, the planner's default options and the launch files'
 // 1 N rotor-force margin), then, for each transfer of each plan, solves the minimum-time problem of the
 // full rigid-body model between the same two boundary states (position, velocity, attitude, body rates)
@@ -79,7 +80,11 @@ const char* mark(const OcpSolution& s) { return s.verified() ? "" : s.converged 
 
 int main(int argc, char** argv) {
   int random_count = 6, first = 1 << 30, extra = 0, extra_yaw = 0;
-  std::vector<std::pair<int, int>> compare;  // --compare K:J,...: more configurations in the same run
+  struct Compared {
+    int k, j;
+    bool c4;
+  };
+  std::vector<Compared> compare;  // --compare K:J[:c4],...: more configurations in the same run
   double margin = 1.0;  // [N], as base_station.launch's rotor_force_margin
   double reference_margin = 0.0;  // [N] the reference's limits: the vehicle's, shrunk by this at both ends
   double shape_budget = 0.0;      // > 0: ShapeOptions::time_budget [s] of the extended spaces
@@ -99,12 +104,14 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--compare") && i + 1 < argc) {
       for (const char* c = argv[++i]; *c != '\0';) {
         int k = 0, j = 0, used = 0;
-        if (std::sscanf(c, "%d:%d%n", &k, &j, &used) != 2 || k <= 0) {
-          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[,K:J...] with K > 0\n");
+        const bool parsed = std::sscanf(c, "%d:%d%n", &k, &j, &used) == 2;
+        const bool c4 = parsed && !std::strncmp(c + used, ":c4", 3);
+        if (!parsed || k < (c4 ? 0 : 1) || j < 0) {
+          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][,K:J[:c4]...] with K > 0 (K >= 0 with :c4)\n");
           return 2;
         }
-        compare.emplace_back(k, j);
-        c += used;
+        compare.push_back({k, j, c4});
+        c += used + (c4 ? 3 : 0);
         if (*c == ',') ++c;
       }
     }
@@ -146,10 +153,11 @@ int main(int argc, char** argv) {
   if (shape_iterations > 0) extended_options.shape.max_iterations = shape_iterations;
   const GraspPlanner extended(vehicle, extended_options);
   std::vector<GraspPlanner> compared_planners;
-  for (const auto& [k, j] : compare) {
+  for (const Compared& c : compare) {
     PlannerOptions o = extended_options;
-    o.shape.extra_control_points = k;
-    o.shape.extra_yaw_points = j;
+    o.shape.extra_control_points = c.k;
+    o.shape.extra_yaw_points = c.j;
+    if (c.c4) o.shape.continuity = TransferTrajectory::Continuity::kC4;
     compared_planners.emplace_back(vehicle, o);
   }
   std::vector<std::vector<double>> compared_totals(compare.size()), compared_planning(compare.size());
@@ -286,9 +294,9 @@ int main(int argc, char** argv) {
   for (size_t c = 0; c < compare.size(); ++c) {
     std::vector<double> r;
     for (const Leg& l : legs) r.push_back(l.compared[c] / l.free());
-    std::printf("%2d + %2d extra points (position + yaw): median ratio %.2f, median total %.3f s (%.0f %% shorter), "
+    std::printf("%2d + %2d extra points (position + yaw)%s: median ratio %.2f, median total %.3f s (%.0f %% shorter), "
                 "%zu of %zu plans, planning median %.0f ms\n",
-                compare[c].first, compare[c].second, median(r), median(compared_totals[c]),
+                compare[c].k, compare[c].j, compare[c].c4 ? ", C^4" : "", median(r), median(compared_totals[c]),
                 100.0 * (1.0 - median(compared_totals[c]) / median(totals)), compared_totals[c].size(), totals.size(),
                 1e3 * median(compared_planning[c]));
   }

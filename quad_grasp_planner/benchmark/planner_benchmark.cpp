@@ -2,7 +2,7 @@
 // fixed and moving target, 7.4 second set of states, hovering and non-hovering guesses) and a seeded
 // set of random scenarios, side by side with the thesis-faithful reference configuration.
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
-//          [--extra K] [--extra-yaw J] [--shape-iterations K]
+//          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4]
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
 // sets its SLSQP evaluations per round (ShapeOptions::max_iterations).
 #include <algorithm>
@@ -36,6 +36,7 @@ struct Stats {
 
 int main(int argc, char** argv) {
   int random_count = 20, repeat = 1, extra = 0, extra_yaw = 0, shape_iterations = 0;
+  bool c4 = false;  // C^4 transfers (ours only)
   bool reference = true, verbose = false;
   std::string only_mode;
   for (int i = 1; i < argc; ++i) {
@@ -47,10 +48,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) extra = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--extra-yaw") && i + 1 < argc) extra_yaw = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-iterations") && i + 1 < argc) shape_iterations = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--c4")) c4 = true;
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--verbose]\n");
       return 2;
     }
   }
@@ -63,6 +65,7 @@ int main(int argc, char** argv) {
   PlannerOptions thesis = fast;
   fast.shape.extra_control_points = extra;
   fast.shape.extra_yaw_points = extra_yaw;  // ours only; the thesis reference keeps its transfers
+  if (c4) fast.shape.continuity = TransferTrajectory::Continuity::kC4;
   if (shape_iterations > 0) fast.shape.max_iterations = shape_iterations;
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
@@ -114,8 +117,8 @@ int main(int argc, char** argv) {
   }
 
   std::printf("\nquad_grasp planner benchmark: %zu scenarios (%d thesis cases, %d random), %d repeat(s), "
-              "table 7.1 vehicle, one thread (two while a fixed meeting's transfers are shaped), %d extra transfer control points\n\n", scenarios.size(), 16, random_count,
-              repeat, extra);
+              "table 7.1 vehicle, one thread (two while a fixed meeting's transfers are shaped), %d extra transfer control points%s\n\n", scenarios.size(), 16, random_count,
+              repeat, extra, c4 ? ", C^4 transfers" : "");
   std::printf("%-30s %6s %6s %12s %12s %14s\n", "mode", "plans", "fails", "median [ms]", "p95 [ms]",
               "median T [s]");
   for (const auto& [key, st] : stats) {

@@ -274,7 +274,7 @@ namespace {
 void restoreInfeasible(const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                        const PlannerOptions& options, MinTimeTransferResult* found) {
   const MinTimeTransferResult least = leastViolatingTransfer(v, a, b, options.transfer);
-  const bool shaped = options.shape.extra_control_points > 0;
+  const bool shaped = options.shape.reshapes();
   ShapeResult best;
   if (shaped) {
     best = optimiseTransferShape(v, a, b, found->trajectory, options.shape, options.verify_dt);
@@ -353,7 +353,10 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   if (req.extra_control_points != 0 && req.extra_control_points >= -1 &&
       req.extra_control_points <= TransferTrajectory::kMaxExtraControlPoints) {
     own.shape.extra_control_points = std::max(0, req.extra_control_points);
-    if (req.extra_control_points < 0) own.island_extra_points = 0;  // the thesis' transfers, islands too
+    if (req.extra_control_points < 0) {  // the thesis' transfers, islands too
+      own.island_extra_points = 0;
+      own.shape.continuity = TransferTrajectory::Continuity::kC3;
+    }
     overridden = true;
   }
   if (req.max_tilt > 0.0 && req.max_tilt <= M_PI && req.max_tilt != options_.max_tilt) {
@@ -441,7 +444,7 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   if (best.feasible) best = repairTransfer(v, req.initial, end, transfer, best, options_.verify_dt);
   // The larger search space: extra control points shorten it, or make one feasible where no duration of
   // the thesis' space is (ShapeResult::improved covers both).
-  if (options_.shape.extra_control_points > 0 && best.trajectory.duration() > 0.0) {
+  if (options_.shape.reshapes() && best.trajectory.duration() > 0.0) {
     if (!best.feasible) {
       restoreInfeasible(v, req.initial, end, options_, &best);
     } else {
@@ -468,6 +471,7 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   std::ostringstream s;
   s << "transfer plan: T = " << result.depart_duration << " s";
   if (options_.shape.extra_control_points > 0) s << " (" << options_.shape.extra_control_points << " extra control points)";
+  if (result.depart.continuity() == TransferTrajectory::Continuity::kC4) s << " (C^4)";
   s << winding;
   result.message = s.str();
   result.planning_time = elapsed(start);
@@ -755,7 +759,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     // The larger search space (options.shape): extra control points placed by the optimiser shorten
     // each transfer between the same boundary states, and C^4 transfers smooth them; the closure stays
     // the one chosen above.
-    if (options_.shape.extra_control_points > 0 || options_.shape.continuity == TransferTrajectory::Continuity::kC4) {
+    if (options_.shape.reshapes()) {
       const auto reshape = [&](const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                                MinTimeTransferResult* transfer) {
         const ShapeResult shaped = optimiseTransferShape(v, a, b, transfer->trajectory, options_.shape, options_.verify_dt);

@@ -88,7 +88,8 @@ struct PlannerOptions {
   // keep shape.max_tilt anyway). A request's max_tilt sets it for that request.
   double max_tilt = kNoTiltLimit;
   // The larger transfer search space (shape_optimisation.h): extra control points, placed after the
-  // closure is chosen. extra_control_points = 0 (the default) is the thesis' transfer.
+  // closure is chosen, and C^4 transfers (shape.continuity). extra_control_points = 0 with kC3 (the
+  // defaults) is the thesis' transfer.
   ShapeOptions shape;
   // Thesis-faithful configuration (benchmark reference): Nelder-Mead on T with 10 ms sampling and
   // SLSQP with finite-difference gradients, no warm starts.
@@ -114,7 +115,7 @@ struct PlanRequest {
   // <= 0: the planner's.
   int max_evaluations = 0;
   // This request's extra transfer control points (PlannerOptions::shape): 0, the planner's setting; k > 0,
-  // k of them; -1, none (the thesis' transfers, departure islands not reshaped either).
+  // k of them; -1, none (the thesis' C^3 transfers, departure islands not reshaped either).
   int extra_control_points = 0;
   // This request's tilt limit along the whole plan [rad], at most pi; <= 0: the planner's (PlannerOptions::max_tilt).
   double max_tilt = 0.0;

@@ -30,6 +30,9 @@ struct ShapeOptions {
   // kC4: the transfers are made C^4 (transfer.h), with or without extra points (0: T alone is optimised,
   // from the C^3 transfer's shape). A transfer for which no C^4 one passes the dense check stays C^3.
   TransferTrajectory::Continuity continuity = TransferTrajectory::Continuity::kC3;
+
+  // Whether a planner with these options reshapes its transfers at all.
+  bool reshapes() const { return extra_control_points > 0 || continuity == TransferTrajectory::Continuity::kC4; }
 };
 
 struct ShapeResult {
