@@ -99,7 +99,7 @@ inline std::string meetMovingTarget(const PlanRequest& req, double warm, const A
     const double T = approach->duration;
     const FlatBoundary grasp_start = moveTo(T);
     TransferTrajectory rebuilt;
-    if (!rebuilt.create(req.initial, grasp_start, T)) return "free meeting: the approach cannot be rebuilt";
+    if (!rebuilt.create(req.initial, grasp_start, T, approach->trajectory.continuity())) return "free meeting: the approach cannot be rebuilt";
     const double violation = check(rebuilt);
     if (violation <= 0.0) {
       approach->trajectory = rebuilt;

@@ -219,6 +219,8 @@ GraspPlanner::GraspPlanner(const VehicleParams& vehicle, const PlannerOptions& o
   // The searches and the dense check keep the plan's tilt limit, and the floor clearance when asked to
   // (floor_in_search); the thesis reference neither.
   options_.transfer.max_tilt = tiltLimit();
+  // The searches plan transfers of the asked continuity (C^4: shape.continuity); the reference the thesis'.
+  options_.transfer.continuity = options.thesis_reference ? TransferTrajectory::Continuity::kC3 : options.shape.continuity;
   options_.transfer.min_height =
       options.thesis_reference || !options.floor_in_search ? -std::numeric_limits<double>::infinity() : options.min_height;
 }
@@ -274,7 +276,7 @@ namespace {
 void restoreInfeasible(const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                        const PlannerOptions& options, MinTimeTransferResult* found) {
   const MinTimeTransferResult least = leastViolatingTransfer(v, a, b, options.transfer);
-  const bool shaped = options.shape.reshapes();
+  const bool shaped = options.shape.extra_control_points > 0;
   ShapeResult best;
   if (shaped) {
     best = optimiseTransferShape(v, a, b, found->trajectory, options.shape, options.verify_dt);
@@ -393,18 +395,29 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     result.planning_time = elapsed(start);
     return result;
   }
-  const PlanResult planned = req.mode == PlanMode::kTransfer ? planTransfer(req, start)
-                             : req.meeting == Meeting::kFree && req.mode == PlanMode::kGlobal ? planFreeGlobal(req, start)
-                                                                                               : search(req, start);
-  if (!planned.below_floor || options_.floor_in_search || options_.thesis_reference) return planned;
-  // The best plan without the floor goes into it: search again with the floor in every check.
-  PlannerOptions with_floor = options_;
-  with_floor.floor_in_search = true;
-  PlanResult again = GraspPlanner(limits_, with_floor).plan(req);
-  again.message += "; searched again with the floor clearance in the transfer checks (without it, " +
-                   planned.message + ")";
-  again.planning_time = elapsed(start);
-  return again;
+  PlanResult planned = req.mode == PlanMode::kTransfer ? planTransfer(req, start)
+                       : req.meeting == Meeting::kFree && req.mode == PlanMode::kGlobal ? planFreeGlobal(req, start)
+                                                                                         : search(req, start);
+  if (planned.below_floor && !options_.floor_in_search && !options_.thesis_reference) {
+    // The best plan without the floor goes into it: search again with the floor in every check.
+    PlannerOptions with_floor = options_;
+    with_floor.floor_in_search = true;
+    PlanResult again = GraspPlanner(limits_, with_floor).plan(req);
+    again.message += "; searched again with the floor clearance in the transfer checks (without it, " +
+                     planned.message + ")";
+    planned = again;
+  }
+  if (!planned.success && options_.transfer.continuity == TransferTrajectory::Continuity::kC4) {
+    // C^4 transfers must meet a closure's forces where it starts and ends: a closure that starts on a
+    // limit leaves them no room. Rather than fail where the thesis' transfers plan, plan those.
+    PlannerOptions c3 = options_;
+    c3.shape.continuity = TransferTrajectory::Continuity::kC3;
+    PlanResult r = GraspPlanner(limits_, c3).plan(req);
+    r.message += "; with the thesis' C^3 transfers: no C^4 plan (" + planned.message + ")";
+    planned = r;
+  }
+  planned.planning_time = elapsed(start);
+  return planned;
 }
 
 PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point start) const {
@@ -444,7 +457,7 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   if (best.feasible) best = repairTransfer(v, req.initial, end, transfer, best, options_.verify_dt);
   // The larger search space: extra control points shorten it, or make one feasible where no duration of
   // the thesis' space is (ShapeResult::improved covers both).
-  if (options_.shape.reshapes() && best.trajectory.duration() > 0.0) {
+  if (options_.shape.extra_control_points > 0 && best.trajectory.duration() > 0.0) {
     if (!best.feasible) {
       restoreInfeasible(v, req.initial, end, options_, &best);
     } else {
@@ -677,7 +690,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
         chosen.final_yaw = end.yaw;
         chosen.closure = wound;
         chosen.approach = other;
-        chosen.depart.trajectory.create(grasp_end, end, chosen.depart.duration);
+        chosen.depart.trajectory.create(grasp_end, end, chosen.depart.duration, options_.transfer.continuity);
         shortened("the approach");
       }
     }
@@ -722,7 +735,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       // where it now ends (its duration may be a narrow island: a new search could miss it), is checked
       // and repaired below like any other.
       chosen.depart.trajectory.create(FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
-                                      final_state, chosen.depart.duration);
+                                      final_state, chosen.depart.duration, options_.transfer.continuity);
     } else {
       chosen.approach = repairTransfer(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)),
                                        options_.transfer, chosen.approach, options_.verify_dt);
@@ -757,9 +770,8 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       }
     }
     // The larger search space (options.shape): extra control points placed by the optimiser shorten
-    // each transfer between the same boundary states, and C^4 transfers smooth them; the closure stays
-    // the one chosen above.
-    if (options_.shape.reshapes()) {
+    // each transfer between the same boundary states; the closure stays the one chosen above.
+    if (options_.shape.extra_control_points > 0) {
       const auto reshape = [&](const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
                                MinTimeTransferResult* transfer) {
         const ShapeResult shaped = optimiseTransferShape(v, a, b, transfer->trajectory, options_.shape, options_.verify_dt);

@@ -34,7 +34,7 @@ class DurationSearch {
 
   double full(double T) {
     ++result_.evaluations;
-    trial_.create(start_, end_, T);
+    trial_.create(start_, end_, T, options_.continuity);
     const double value = transferViolation(vehicle_, trial_, options_, &peaks_).value;
     tracking_ = allow_tracking_ && !peaks_.empty();
     return value;
@@ -73,7 +73,7 @@ class DurationSearch {
   double g(double T) {
     if (!tracking_) return full(T);
     ++result_.evaluations;
-    trial_.create(start_, end_, T);
+    trial_.create(start_, end_, T, options_.continuity);
     return trackedTransferViolation(vehicle_, trial_, options_, &peaks_);
   }
 
@@ -126,8 +126,9 @@ class DurationSearch {
     for (int k = 0; k < n; ++k) {
       ts[k] = lo() * std::pow(ratio, k);
       ++result_.evaluations;
-      trial_.create(start_, end_, ts[k]);
-      gs[k] = sampledViolation(vehicle_, trial_, options_.scan_samples, StateLimits(vehicle_, options_));
+      trial_.create(start_, end_, ts[k], options_.continuity);
+      gs[k] = sampledViolation(vehicle_, trial_, options_.scan_samples, StateLimits(vehicle_, options_),
+                               searchSpans(options_));
       if (gs[k] < options_.refine_margin) gs[k] = full(ts[k]);
       if (gs[k] < best_g_) {
         best_g_ = gs[k];
@@ -210,7 +211,7 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
   if (T > 0.0) {
     result.feasible = true;
     result.duration = T;
-    result.trajectory.create(start, end, T);
+    result.trajectory.create(start, end, T, options.continuity);
     result.violation = violation;
     return result;
   }
@@ -227,7 +228,7 @@ MinTimeTransferResult minTimeTransfer(const VehicleParams& vehicle, const FlatBo
   result.feasible = false;
   result.duration = best_t;
   result.violation = best_g;
-  result.trajectory.create(start, end, best_t);
+  result.trajectory.create(start, end, best_t, options.continuity);
   result.message = infeasibleMessage(options, best_g, best_t);
   return result;
 }
@@ -244,7 +245,7 @@ MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const
   double best_t = t_lo, best_g = std::numeric_limits<double>::infinity();
   const auto g = [&](double T) {
     ++result.evaluations;
-    trial.create(start, end, T);
+    trial.create(start, end, T, options.continuity);
     const double value = transferViolation(vehicle, trial, options).value;
     if (value < best_g) best_g = value, best_t = T;
     return value;
@@ -259,7 +260,7 @@ MinTimeTransferResult leastViolatingTransfer(const VehicleParams& vehicle, const
   result.duration = best_t;
   result.violation = best_g;
   result.feasible = best_g <= 0.0;
-  result.trajectory.create(start, end, best_t);
+  result.trajectory.create(start, end, best_t, options.continuity);
   if (!result.feasible) result.message = infeasibleMessage(options, best_g, best_t);
   return result;
 }

@@ -191,6 +191,12 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
   return true;
 }
 
+bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, double duration,
+                                Continuity continuity, std::string* why) {
+  if (continuity == Continuity::kC3) return create(start, end, duration, why);
+  return create(start, end, duration, InteriorPoints(), InteriorYaw(), {}, continuity, why);
+}
+
 TransferTrajectory TransferTrajectory::withExtraPoints(int extra, int extra_yaw) const {
   return withExtraPoints(extra, extra_yaw, continuity_);
 }

@@ -49,22 +49,28 @@ inline PointViolation pointViolation(const VehicleParams& v, const FlatOutput& f
   return {value, lo, hi, tilt};
 }
 
-// The four knot spans of a transfer in normalised time: span k is [k / 4, spanEnd(k)], where spanEnd is
-// the left limit at its right knot (snap, hence torque and rotor forces, jump at the interior knots).
-constexpr int kSpans = TransferTrajectory::kPositionSpans;
+// The knot spans of a transfer of the duration search (no extra points) in normalised time: four (five
+// for C^4), span k is [k / spans, spanEnd(k)], where spanEnd is the left limit at its right knot (snap,
+// hence torque and rotor forces, jump at the interior knots of a C^3 transfer).
+inline int searchSpans(const MinTimeTransferOptions& options) {
+  return TransferTrajectory::baseSpans(options.continuity);
+}
 // Uniform samples of a full check: a multiple of the span count, so the knots are samples.
-inline int gridSize(const MinTimeTransferOptions& options) { return kSpans * std::max(2, options.samples / kSpans); }
-inline double spanStart(int span) { return double(span) / kSpans; }
-inline double spanEnd(int span) { return double(span + 1) / kSpans - (span + 1 < kSpans ? 1e-12 : 0.0); }
+inline int gridSize(const MinTimeTransferOptions& options) {
+  const int spans = searchSpans(options);
+  return spans * std::max(2, options.samples / spans);
+}
+inline double spanStart(int span, int spans) { return double(span) / spans; }
+inline double spanEnd(int span, int spans) { return double(span + 1) / spans - (span + 1 < spans ? 1e-12 : 0.0); }
 
 // The largest violation over n + 1 uniform samples and the left limits at the interior knots.
 inline double sampledViolation(const VehicleParams& v, const TransferTrajectory& transfer, int samples,
-                               const StateLimits& limits = {}) {
-  const int n = kSpans * std::max(1, samples / kSpans);
+                               const StateLimits& limits, int spans) {
+  const int n = spans * std::max(1, samples / spans);
   double worst = -std::numeric_limits<double>::infinity();
   const auto at = [&](double s) { return pointViolation(v, transfer.evaluateNormalised(s), limits).value; };
   for (int i = 0; i <= n; ++i) worst = std::max(worst, at(double(i) / n));
-  for (int k = 0; k + 1 < kSpans; ++k) worst = std::max(worst, at(spanEnd(k)));
+  for (int k = 0; k + 1 < spans; ++k) worst = std::max(worst, at(spanEnd(k, spans)));
   return worst;
 }
 

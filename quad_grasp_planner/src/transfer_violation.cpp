@@ -17,11 +17,11 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
                                  const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
   if (peaks != nullptr) peaks->clear();
   const StateLimits limits(v, options);
-  const int n = gridSize(options);
-  // Normalised sample grid: n + 1 uniform points, then the left limits at the three interior knots.
-  std::vector<double> grid(n + kSpans);
+  const int n = gridSize(options), spans = searchSpans(options);
+  // Normalised sample grid: n + 1 uniform points, then the left limits at the interior knots.
+  std::vector<double> grid(n + spans);
   for (int i = 0; i <= n; ++i) grid[i] = double(i) / n;
-  for (int k = 0; k + 1 < kSpans; ++k) grid[n + 1 + k] = spanEnd(k);
+  for (int k = 0; k + 1 < spans; ++k) grid[n + 1 + k] = spanEnd(k, spans);
   std::vector<double> values(grid.size());
   RotorViolation worst;
   worst.value = -std::numeric_limits<double>::infinity();
@@ -55,16 +55,16 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
     }
     return p.value;
   };
-  const int per_span = n / kSpans;
-  for (int span = 0; span < kSpans; ++span) {
+  const int per_span = n / spans;
+  for (int span = 0; span < spans; ++span) {
     const int i0 = span * per_span, i1 = (span + 1) * per_span;
     // Value at index i within this span: the left limit at the span's right knot.
-    const auto value = [&](int i) { return (i == i1 && span + 1 < kSpans) ? values[n + 1 + span] : values[i]; };
+    const auto value = [&](int i) { return (i == i1 && span + 1 < spans) ? values[n + 1 + span] : values[i]; };
     for (int i = i0; i <= i1; ++i) {
       double fb = value(i);
       if (fb < -options.refine_margin) continue;
       if ((i > i0 && value(i - 1) > fb) || (i < i1 && value(i + 1) > fb)) continue;
-      const double lo = spanStart(span), hi = spanEnd(span);
+      const double lo = spanStart(span, spans), hi = spanEnd(span, spans);
       peak = {i == i1 ? hi : double(i) / n, span};
       peak_value = fb;
       struct Record {  // hands the refined peak to the caller however this candidate ends
@@ -116,10 +116,11 @@ RotorViolation transferViolation(const VehicleParams& v, const TransferTrajector
 double trackedTransferViolation(const VehicleParams& v, const TransferTrajectory& transfer,
                                 const MinTimeTransferOptions& options, std::vector<ViolationPeak>* peaks) {
   const double h = 0.5 / gridSize(options);  // half the grid spacing
+  const int spans = searchSpans(options);
   const StateLimits limits(v, options);
   double worst = -std::numeric_limits<double>::infinity();
   for (ViolationPeak& peak : *peaks) {
-    const double lo = spanStart(peak.span), hi = spanEnd(peak.span);
+    const double lo = spanStart(peak.span, spans), hi = spanEnd(peak.span, spans);
     const auto f = [&](double x) { return pointViolation(v, transfer.evaluateNormalised(x), limits).value; };
     double a = std::max(lo, peak.s - h), b = std::clamp(peak.s, lo, hi), c = std::min(hi, peak.s + h);
     double fa = f(a), fb = f(b), fc = f(c);

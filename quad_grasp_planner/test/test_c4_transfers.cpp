@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "quad_grasp_planner/closure.h"
 #include "quad_grasp_planner/grasp_planner.h"
+#include "quad_grasp_planner/min_time_transfer.h"
 #include "quad_grasp_planner/shape_optimisation.h"
 #include "test_utils.h"
 
@@ -159,6 +161,70 @@ TEST(C4Transfers, ThePlannedRotorForcesHaveNoSteps) {
     const FlatOutput start_of_depart = smooth.depart.evaluate(0.0);
     EXPECT_LT((start_of_depart.snap - smooth.grasp_end.snap).norm(), 1e-6 * std::max(1.0, smooth.grasp_end.snap.norm()));
   }
+}
+
+}  // namespace
+}  // namespace quad_grasp_planner
+
+namespace quad_grasp_planner {
+namespace {
+
+// Made C^4 by the shape optimisation, a thesis transfer keeps its boundary data, snap included, and the
+// limits; where the C^4 search finds no plan the planner falls back to the thesis' transfers and says so.
+TEST(C4Transfers, TheShapeOptimisationMakesAThesisTransferC4) {
+  const VehicleParams v;
+  FlatBoundary a, b;
+  a.position = Eigen::Vector3d(0, 4, 3);
+  b.position = Eigen::Vector3d(0, -4, 3);
+  b.velocity = Eigen::Vector3d(0, -1, 0);
+  b.acceleration = Eigen::Vector3d(0.5, 0, 0);
+  b.snap = Eigen::Vector3d(0, 3, -1);
+  b.yaw = 0.5;
+  const MinTimeTransferResult thesis = minTimeTransfer(v, a, b, MinTimeTransferOptions());
+  ASSERT_TRUE(thesis.feasible) << thesis.message;
+  ShapeOptions options;
+  options.continuity = TransferTrajectory::Continuity::kC4;
+  const ShapeResult r = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  ASSERT_TRUE(r.improved) << r.message;
+  EXPECT_EQ(r.trajectory.continuity(), TransferTrajectory::Continuity::kC4);
+  EXPECT_LE(r.violation, 0.0);
+  expectBoundary(r.trajectory.evaluate(0.0), a, 1e-8);
+  expectBoundary(r.trajectory.evaluate(r.trajectory.duration()), b, 1e-7);
+}
+
+// A transfer between two points of section 6.6's circle (MODE_TRANSFER, as in test_shape_optimisation):
+// C^4 flies it too, with the other yaw winding. Section 6.6's own example has no approach in either
+// space: the C^4 search fails, the planner tries the thesis' transfers, and the message says both.
+TEST(C4Transfers, PlanTheSection66CircleTransferAndFallBackToTheThesisTransfersWhereTheyFindNone) {
+  const VehicleParams v;
+  ClosureParams p;
+  p.closure_class = ClosureClass::kHorizontal;
+  p.xi = 0.4;
+  p.duration = 0.2;
+  p.direction = 1;
+  ClosureTrajectory circle;
+  ASSERT_EQ(circle.create(v, p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "");
+  PlanRequest req;
+  req.mode = PlanMode::kTransfer;
+  req.initial = FlatBoundary::fromFlatOutput(circle.evaluate(p.duration));
+  req.final = FlatBoundary::fromFlatOutput(circle.evaluate(0.0));
+  PlannerOptions options;
+  options.shape.continuity = Continuity::kC4;
+  const PlanResult transfer = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(transfer.success) << transfer.message;
+  EXPECT_EQ(transfer.depart.continuity(), Continuity::kC4);
+  EXPECT_LE(transfer.max_violation, 1e-6);
+  EXPECT_LT(transfer.depart_duration, 2.0);
+  expectBoundary(transfer.depart.evaluate(0.0), req.initial, 1e-7);
+
+  PlanRequest example;
+  example.initial.position = Eigen::Vector3d(0, -10, 2);
+  example.final.position = Eigen::Vector3d(0, 10, 2);
+  example.mode = PlanMode::kFixed;
+  example.guess = p;
+  const PlanResult none = GraspPlanner(v, options).plan(example);
+  EXPECT_FALSE(none.success);
+  EXPECT_NE(none.message.find("with the thesis' C^3 transfers: no C^4 plan ("), std::string::npos) << none.message;
 }
 
 }  // namespace

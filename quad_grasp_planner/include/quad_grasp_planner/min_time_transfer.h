@@ -46,6 +46,9 @@ struct MinTimeTransferOptions {
   // the settled one made their plans longer: 6.646 -> 6.682 s in the optimality benchmark). Fixed mode
   // and MODE_TRANSFER settle it: there it picks the winding, where a restoration starts, and the message.
   bool settle_least_violation = false;
+  // Of the transfers searched: the thesis' (C^3), or C^4 ones (transfer.h; GraspPlanner sets
+  // PlannerOptions::shape.continuity). T is the only free variable either way.
+  TransferTrajectory::Continuity continuity = TransferTrajectory::Continuity::kC3;
 };
 
 // Worst rotor-limit violation along a transfer [N] (<= 0: feasible) and where it occurs.
@@ -61,7 +64,7 @@ constexpr double kSingularViolation = 1e3;  // [N]
 // A local maximum of the violation along a transfer that came within refine_margin of the limit.
 struct ViolationPeak {
   double s = 0.0;  // normalised time t / T of its best point
-  int span = 0;    // knot span (0..3) it lies in: forces may jump at the knots
+  int span = 0;    // knot span (0..3, or 0..4 for C^4) it lies in: forces may jump at the knots
 };
 
 // g(T) for one transfer with the sampling and refinement described above; `peaks` (optional) gets

@@ -27,12 +27,11 @@ struct ShapeOptions {
   int max_iterations = 150;      // SLSQP evaluations per round (deterministic; the budget is a backstop)
   double time_budget = 1.0;      // wall [s] per transfer
   double tolerance = 1e-7;       // relative, on T and the control points
-  // kC4: the transfers are made C^4 (transfer.h), with or without extra points (0: T alone is optimised,
-  // from the C^3 transfer's shape). A transfer for which no C^4 one passes the dense check stays C^3.
+  // kC4: C^4 transfers (transfer.h). GraspPlanner then searches C^4 transfers from the start (the
+  // duration search's MinTimeTransferOptions::continuity), and shapes them with the extra points. Given
+  // a C^3 transfer, the optimisation makes it C^4 (0 extra points: T alone is optimised) and keeps the
+  // C^3 one only when no C^4 transfer passes the dense check.
   TransferTrajectory::Continuity continuity = TransferTrajectory::Continuity::kC3;
-
-  // Whether a planner with these options reshapes its transfers at all.
-  bool reshapes() const { return extra_control_points > 0 || continuity == TransferTrajectory::Continuity::kC4; }
 };
 
 struct ShapeResult {

@@ -68,6 +68,10 @@ class TransferTrajectory {
   // Builds the interpolating splines on [0, duration]. Returns false with a reason on bad input.
   bool create(const FlatBoundary& start, const FlatBoundary& end, double duration,
               std::string* why = nullptr);
+  // The same of the given continuity: kC3 is the above; kC4 fixes snap and yaw acceleration too (10
+  // position and 6 yaw control points: T is still the only free variable).
+  bool create(const FlatBoundary& start, const FlatBoundary& end, double duration, Continuity continuity,
+              std::string* why = nullptr);
   // With interior.rows() extra control points (positions, world [m]) between the four the start fixes
   // and the four the end fixes; at most kMaxExtraControlPoints. No rows: the thesis' transfer.
   bool create(const FlatBoundary& start, const FlatBoundary& end, double duration, const InteriorPoints& interior,
