@@ -4,7 +4,8 @@
 // the fixed plan is one of the free search's candidates. Then the latency of warm-started re-plans from
 // the free plan's own states (what the mission's Replanner asks in flight: fixed mode with the flown
 // closure and the remaining t_g and T_f, local mode when that is refused, 40 ms budget), 1 N margin.
-//   rosrun quad_grasp_planner meeting_benchmark [--random N]
+//   rosrun quad_grasp_planner meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4]
+// --extra, --extra-yaw and --c4 plan in the larger transfer space (PlannerOptions::shape), re-plans too.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -22,17 +23,23 @@ using benchmark::quantile;
 
 int main(int argc, char** argv) {
   int random_count = 24;
+  PlannerOptions options;
+  options.rotor_force_margin = 1.0;  // as plan_grasp_server in the pipeline
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--random") && i + 1 < argc) {
       random_count = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) {
+      options.shape.extra_control_points = std::clamp(std::atoi(argv[++i]), 0, TransferTrajectory::kMaxExtraControlPoints);
+    } else if (!std::strcmp(argv[i], "--extra-yaw") && i + 1 < argc) {
+      options.shape.extra_yaw_points = std::clamp(std::atoi(argv[++i]), 0, TransferTrajectory::kMaxExtraControlPoints);
+    } else if (!std::strcmp(argv[i], "--c4")) {
+      options.shape.continuity = TransferTrajectory::Continuity::kC4;
     } else {
-      std::fprintf(stderr, "usage: meeting_benchmark [--random N]\n");
+      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4]\n");
       return 2;
     }
   }
   const VehicleParams vehicle;
-  PlannerOptions options;
-  options.rotor_force_margin = 1.0;  // as plan_grasp_server in the pipeline
   const GraspPlanner planner(vehicle, options);
   std::vector<benchmark::Scenario> scenarios = benchmark::thesisScenarios(vehicle);
   for (auto& s : benchmark::randomScenarios(vehicle, random_count, 7)) scenarios.push_back(s);
