@@ -14,7 +14,7 @@
   <arg name="transfer_extra_yaw_points" default="0" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
   <arg name="transfer_continuity" default="3" doc="3: the thesis' C^3 transfers; 4: C^4 transfers (degree 5), whose planned rotor forces have no steps"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the vehicle's limits [N]: the feedback's headroom (base_station.launch)"/>
-  <arg name="plan_max_tilt" default="0.0" doc="a tilt limit the whole plan keeps [rad] (0: none; 1.2, the controller's max_tilt, is what it is for: see the README, Optimality)"/>
+  <arg name="plan_max_tilt" default="1.2" doc="a tilt limit the whole plan keeps [rad] (the controller's max_tilt; 0: none; see the README, Optimality)"/>
   <arg name="link_drop_probability" default="0.01"/>
   <arg name="mission_required" default="true" doc="the launch ends when the mission does"/>
   <arg name="replan" default="true" doc="re-plan free-meeting picks in flight from the target estimate (false: plan once)"/>

@@ -374,6 +374,29 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     r.max_tilt = 0.0;
     return GraspPlanner(limits_, own).plan(r);
   }
+  // A tilt limit: kept when the plan without it keeps it, else searched for (PlannerOptions::max_tilt).
+  const double tilt_limit = tiltLimit();
+  if (tilt_limit < kNoTiltLimit && !options_.tilt_in_search) {
+    PlannerOptions without = options_;
+    without.max_tilt = kNoTiltLimit;
+    PlanRequest r = req;
+    r.max_tilt = 0.0;  // this planner's limit, applied here
+    const Clock::time_point start = Clock::now();
+    PlanResult first = GraspPlanner(limits_, without).plan(r);
+    if (!first.success) return first;  // the limit would only make it harder
+    first.max_tilt = std::max(first.max_tilt, std::max(maxTransferTilt(limits_, first.approach, options_.verify_dt),
+                                                       maxTransferTilt(limits_, first.depart, options_.verify_dt)));
+    if (first.max_tilt <= tilt_limit + 1e-9) return first;
+    PlannerOptions with = options_;
+    with.tilt_in_search = true;
+    PlanResult again = GraspPlanner(limits_, with).plan(r);
+    std::ostringstream s;
+    s << "; searched again with the tilt limit " << tilt_limit << " rad in the transfer checks (without it the plan tilts "
+      << first.max_tilt << " rad)";
+    again.message += s.str();
+    again.planning_time = elapsed(start);
+    return again;
+  }
   // Boundaries that need the margin's band: plan with what they leave, and say so.
   const double margin = std::max(0.0, options_.rotor_force_margin);
   const double relaxed = marginFor(req);

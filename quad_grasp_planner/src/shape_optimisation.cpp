@@ -98,6 +98,7 @@ ShapeResult unchanged(const VehicleParams& vehicle, const TransferTrajectory& in
 
 double maxTransferTilt(const VehicleParams& vehicle, const TransferTrajectory& transfer, double dt) {
   double tilt = 0.0;
+  if (!(transfer.duration() > 0.0)) return tilt;  // none (MODE_TRANSFER plans no approach)
   const int n = std::max(1, static_cast<int>(std::ceil(transfer.duration() / dt)));
   for (int i = 0; i <= n; ++i) {
     VehicleState state;

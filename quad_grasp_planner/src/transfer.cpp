@@ -141,8 +141,6 @@ FlatOutput FlatBoundary::toFlatOutput() const {
   f.jerk = jerk;
   f.yaw = yaw;
   f.yaw_rate = yaw_rate;
-  f.snap = snap;
-  f.yaw_acceleration = yaw_acceleration;
   return f;
 }
 

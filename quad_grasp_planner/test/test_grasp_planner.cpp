@@ -510,6 +510,14 @@ TEST(GraspPlanner, ARequestsTiltLimitHoldsAlongTheWholePlan) {
   }
   EXPECT_GE(limited.totalDuration(), free_tilt.totalDuration() - 1e-6) << "a limit cannot shorten the optimum found";
   EXPECT_LE(limited.max_violation, 0.0);
+  EXPECT_NE(limited.message.find("searched again with the tilt limit"), std::string::npos) << limited.message;
+  // A limit the plan keeps anyway changes nothing: it is planned as without one, and checked at 1 ms.
+  req.max_tilt = free_tilt.max_tilt + 0.05;
+  const PlanResult kept = GraspPlanner(v).plan(req);
+  ASSERT_TRUE(kept.success) << kept.message;
+  EXPECT_EQ(kept.totalDuration(), free_tilt.totalDuration());
+  EXPECT_EQ(kept.message.find("searched again"), std::string::npos) << kept.message;
+  EXPECT_GE(kept.max_tilt, free_tilt.max_tilt - 1e-12);
   req.max_tilt = 4.0;
   const PlanResult refused = GraspPlanner(v).plan(req);
   EXPECT_FALSE(refused.success);
@@ -524,6 +532,7 @@ TEST(GraspPlanner, APlanIntoTheFloorIsSearchedAgainWithTheFloor) {
   options.min_height = 0.05;
   options.rotor_force_margin = 1.0;
   options.max_tilt = 1.2;
+  options.tilt_in_search = true;  // with the tilt in every check, this search's best plan dives into the floor
   PlanRequest req = thesisRequest(0.0, "global");  // the section 7.1 pick of the pipeline rostest
   req.depart_payload_mass = 0.02;
   const PlanResult plan = GraspPlanner(v, options).plan(req);

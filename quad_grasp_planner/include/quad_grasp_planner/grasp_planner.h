@@ -83,10 +83,15 @@ struct PlannerOptions {
   // inside that band, the plan is made with half the margin they leave (PlanResult::rotor_force_margin):
   // what the vehicle can fly is refused only by the vehicle's limits.
   double rotor_force_margin = 0.0;
-  // A tilt limit (body z from vertical) the whole plan keeps [rad]: every transfer check of the searches,
-  // the dense check's repair and the closure. kNoTiltLimit, the default, keeps none (the shaped transfers
-  // keep shape.max_tilt anyway). A request's max_tilt sets it for that request.
+  // A tilt limit (body z from vertical) the whole plan keeps [rad], checked at verify_dt. The request is
+  // planned without it first, and kept when it holds (nearly every plan: the limit is there for the rare
+  // one that would tip over, and in every check it would reshape the searches' landscape); otherwise
+  // searched again with the limit in every transfer check of the searches, the dense check's repair and
+  // the closure (tilt_in_search, which also makes that the first search). kNoTiltLimit, the library's
+  // default, keeps none (the shaped transfers keep shape.max_tilt anyway); the planner node sets 1.2 rad.
+  // A request's max_tilt sets it for that request.
   double max_tilt = kNoTiltLimit;
+  bool tilt_in_search = false;
   // The larger transfer search space (shape_optimisation.h): extra control points, placed after the
   // closure is chosen, and C^4 transfers (shape.continuity). extra_control_points = 0 with kC3 (the
   // defaults) is the thesis' transfer.

@@ -38,6 +38,8 @@ struct FlatBoundary {
 
   bool allFinite() const;
   static FlatBoundary fromFlatOutput(const FlatOutput& f);
+  // As flat outputs with zero snap and yaw acceleration: how the planner checks a request's boundary
+  // states, as it did before C^4 transfers (a C^4 transfer's dense check sees its start's own forces).
   FlatOutput toFlatOutput() const;
 };
 

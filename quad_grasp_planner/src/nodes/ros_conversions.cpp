@@ -148,7 +148,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   constexpr long kMaxPoints = TransferTrajectory::kMaxExtraControlPoints;
   long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points, continuity = 3;
   options.min_height = 0.05;  // the lab has a floor
-  double plan_max_tilt = 0.0;  // [rad] along the whole plan; 0: none (see the README, Optimality)
+  double plan_max_tilt = 1.2;  // [rad] along the whole plan, the controller's max_tilt; 0: none (README, Optimality)
   if (!readNumbers(pnh,
                    {{"time_budget", &options.time_budget},
                     {"max_transfer_duration", &options.transfer.max_duration},
