@@ -89,6 +89,7 @@ int main(int argc, char** argv) {
   double reference_margin = 0.0;  // [N] the reference's limits: the vehicle's, shrunk by this at both ends
   double shape_budget = 0.0;      // > 0: ShapeOptions::time_budget [s] of the extended spaces
   int shape_iterations = 0;       // > 0: ShapeOptions::max_iterations
+  double screen = -1.0;           // >= 0: ShapeOptions::screen_rows [N]
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -119,12 +120,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--reference-margin") && i + 1 < argc) reference_margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-iterations") && i + 1 < argc) shape_iterations = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu_strategy = argv[++i];
     else if (!std::strcmp(argv[i], "--max-iter") && i + 1 < argc) options.max_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--screen N] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -151,6 +153,7 @@ int main(int argc, char** argv) {
   extended_options.shape.max_tilt = options.max_tilt;
   if (shape_budget > 0.0) extended_options.shape.time_budget = shape_budget;
   if (shape_iterations > 0) extended_options.shape.max_iterations = shape_iterations;
+  if (screen >= 0.0) extended_options.shape.screen_rows = screen;
   const GraspPlanner extended(vehicle, extended_options);
   std::vector<GraspPlanner> compared_planners;
   for (const Compared& c : compare) {

@@ -2,7 +2,7 @@
 // fixed and moving target, 7.4 second set of states, hovering and non-hovering guesses) and a seeded
 // set of random scenarios, side by side with the thesis-faithful reference configuration.
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
-//          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD]
+//          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N]
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
 // sets its SLSQP evaluations per round (ShapeOptions::max_iterations).
 #include <algorithm>
@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
   int random_count = 20, repeat = 1, extra = 0, extra_yaw = 0, shape_iterations = 0;
   bool c4 = false;  // C^4 transfers (ours only)
   double max_tilt = 0.0;  // > 0: PlannerOptions::max_tilt [rad] (ours only), as plan_grasp_server's plan_max_tilt
+  double screen = -1.0;   // >= 0: ShapeOptions::screen_rows [N]
   bool reference = true, verbose = false;
   std::string only_mode;
   for (int i = 1; i < argc; ++i) {
@@ -51,10 +52,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--shape-iterations") && i + 1 < argc) shape_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--c4")) c4 = true;
     else if (!std::strcmp(argv[i], "--max-tilt") && i + 1 < argc) max_tilt = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--verbose]\n");
       return 2;
     }
   }
@@ -69,6 +71,7 @@ int main(int argc, char** argv) {
   fast.shape.extra_yaw_points = extra_yaw;  // ours only; the thesis reference keeps its transfers
   if (c4) fast.shape.continuity = TransferTrajectory::Continuity::kC4;
   if (max_tilt > 0.0) fast.max_tilt = max_tilt;
+  if (screen >= 0.0) fast.shape.screen_rows = screen;
   if (shape_iterations > 0) fast.shape.max_iterations = shape_iterations;
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;

@@ -163,31 +163,56 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   }
   for (int i = 0; i < extra_yaw; ++i) z[1 + 3 * extra + i] = fitted.interiorYaw()(i);
   const unsigned m = static_cast<unsigned>(kPerSample * problem.grid.size());
-  nlopt::opt opt(nlopt::LD_SLSQP, n);
-  opt.set_min_objective(
-      [](unsigned n, const double* x, double* grad, void*) {
-        if (grad != nullptr) {
-          std::fill(grad, grad + n, 0.0);
-          grad[0] = 1.0;
-        }
-        return x[0];
-      },
-      nullptr);
-  opt.add_inequality_mconstraint(
-      [](unsigned, double* c, unsigned, const double* x, double* grad, void* data) {
-        ShapeConstraints& p = *static_cast<ShapeConstraints*>(data);
-        ++p.iterations;
-        p.constraints(x, c, grad);
-      },
-      &problem, std::vector<double>(m, 1e-6));
   std::vector<double> lower(n, -HUGE_VAL), upper(n, HUGE_VAL);
   lower[0] = 0.05;
   // From a feasible start the answer is shorter; from an infeasible one it may have to be longer.
   upper[0] = result.violation <= 0.0 && !converting ? 1.1 * initial.duration() : std::max(3.0 * initial.duration(), 30.0);
-  opt.set_lower_bounds(lower);
-  opt.set_upper_bounds(upper);
-  opt.set_xtol_rel(options.tolerance);
-  opt.set_maxeval(options.max_iterations);
+  // Each SLSQP round gets only the constraint rows within screen_rows of their limit where it starts: its
+  // subproblem's cost grows with the rows, and the far ones are inactive at the answer (the dense check
+  // after the round sees all of them, and the next round's screen too).
+  struct Screened {
+    ShapeConstraints* problem;
+    unsigned n;
+    std::vector<unsigned> rows;
+    std::vector<double> values, jacobian;
+  } screened{&problem, static_cast<unsigned>(n), {}, std::vector<double>(m), std::vector<double>(static_cast<size_t>(m) * n)};
+  const auto screen = [&] {
+    screened.rows.clear();
+    problem.constraints(z.data(), screened.values.data());
+    const auto largest = std::max_element(screened.values.begin(), screened.values.end()) - screened.values.begin();
+    for (unsigned r = 0; r < m; ++r) {
+      if (!(options.screen_rows > 0.0) || screened.values[r] > -options.screen_rows || r == largest) screened.rows.push_back(r);
+    }
+  };
+  const auto solver = [&](double max_time) {
+    nlopt::opt opt(nlopt::LD_SLSQP, n);
+    opt.set_min_objective(
+        [](unsigned n, const double* x, double* grad, void*) {
+          if (grad != nullptr) {
+            std::fill(grad, grad + n, 0.0);
+            grad[0] = 1.0;
+          }
+          return x[0];
+        },
+        nullptr);
+    opt.add_inequality_mconstraint(
+        [](unsigned rows, double* c, unsigned n, const double* x, double* grad, void* data) {
+          Screened& s = *static_cast<Screened*>(data);
+          ++s.problem->iterations;
+          s.problem->constraints(x, s.values.data(), grad != nullptr ? s.jacobian.data() : nullptr);
+          for (unsigned k = 0; k < rows; ++k) {
+            c[k] = s.values[s.rows[k]];
+            if (grad != nullptr) std::copy_n(s.jacobian.data() + static_cast<size_t>(s.rows[k]) * n, n, grad + static_cast<size_t>(k) * n);
+          }
+        },
+        &screened, std::vector<double>(screened.rows.size(), 1e-6));
+    opt.set_lower_bounds(lower);
+    opt.set_upper_bounds(upper);
+    opt.set_xtol_rel(options.tolerance);
+    opt.set_maxeval(options.max_iterations);
+    opt.set_maxtime(max_time);
+    return opt;
+  };
   // Samples miss what happens between them: a solution the dense check refuses is solved again, from
   // where it ended, with the constraints backed off by twice what the check found.
   const auto started = std::chrono::steady_clock::now();
@@ -196,12 +221,26 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const auto rounds = [&] {
     problem.back_off = 0.01;
     for (int round = 0; round < 12 && elapsed() < options.time_budget; ++round) {
-      opt.set_maxtime(std::max(1e-3, options.time_budget - elapsed()));
+      screen();
+      nlopt::opt opt = solver(std::max(1e-3, options.time_budget - elapsed()));
       double T = z[0];
       try {
         opt.optimize(z, T);
       } catch (const std::exception& e) {
         result.message = std::string("SLSQP: ") + e.what();  // z holds the last iterate
+      }
+      if (screened.rows.size() < m) {
+        // A row left out that the answer breaks at its sample: solve again with it, not backed off.
+        problem.constraints(z.data(), screened.values.data());
+        bool missed = false;
+        for (unsigned r = 0, k = 0; r < m && !missed; ++r) {
+          if (k < screened.rows.size() && screened.rows[k] == r) {
+            ++k;
+          } else {
+            missed = screened.values[r] > 0.0;
+          }
+        }
+        if (missed) continue;
       }
       problem.build(z.data());
       const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);
@@ -236,7 +275,6 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       result.violation = g;
       result.improved = true;
       upper[0] = 1.1 * z[0];
-      opt.set_upper_bounds(upper);
     }
     rounds();
   }

@@ -3,6 +3,7 @@
 // of the thesis' space while every rotor force stays within the limits and the tilt within its bound.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <numeric>
 
 #include "quad_grasp_planner/closure.h"
@@ -229,6 +230,34 @@ TEST(ShapeOptimisation, ShortensAThesisTransferWithinTheLimitsAndDeterministical
   expectBoundary(r.trajectory.evaluate(r.trajectory.duration()), b, 1e-8);
   const ShapeResult again = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
   EXPECT_EQ(again.trajectory.duration(), r.trajectory.duration()) << "deterministic";
+}
+
+// With the far constraint rows screened out of each SLSQP round (ShapeOptions::screen_rows), the answer
+// still keeps every limit at the dense check's resolution, and is about as short.
+TEST(ShapeOptimisation, ScreenedConstraintRowsKeepTheLimits) {
+  const VehicleParams v;
+  FlatBoundary a, b;
+  a.position = Eigen::Vector3d(0, 4, 3);
+  b.position = Eigen::Vector3d(0, -4, 3);
+  b.yaw = 0.5;
+  const MinTimeTransferResult thesis = minTimeTransfer(v, a, b, MinTimeTransferOptions());
+  ASSERT_TRUE(thesis.feasible) << thesis.message;
+  ShapeOptions options;
+  options.extra_control_points = 8;
+  options.extra_yaw_points = 4;
+  options.time_budget = 60.0;  // the evaluation limits decide, not the clock
+  const ShapeResult all = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  options.screen_rows = 6.0;
+  const ShapeResult screened = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  ASSERT_TRUE(all.improved) << all.message;
+  ASSERT_TRUE(screened.improved) << screened.message;
+  const RotorViolation dense = denseTransferViolation(v, screened.trajectory, 5e-4);
+  EXPECT_GE(dense.min_force, v.min_rotor_force - 1e-3);
+  EXPECT_LE(dense.max_force, v.max_rotor_force + 1e-3);
+  EXPECT_LE(maxTransferTilt(v, screened.trajectory, 5e-4), options.max_tilt + 1e-3);
+  EXPECT_LT(screened.trajectory.duration(), 1.1 * all.trajectory.duration());
+  std::printf("8 + 4 points: %.4f s with every row, %.4f s screened (%d and %d SLSQP evaluations)\n",
+              all.trajectory.duration(), screened.trajectory.duration(), all.iterations, screened.iterations);
 }
 
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {

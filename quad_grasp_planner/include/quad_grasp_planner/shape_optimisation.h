@@ -27,6 +27,9 @@ struct ShapeOptions {
   int max_iterations = 150;      // SLSQP evaluations per round (deterministic; the budget is a backstop)
   double time_budget = 1.0;      // wall [s] per transfer
   double tolerance = 1e-7;       // relative, on T and the control points
+  // A round of SLSQP sees only the constraint rows within this of their limit where it starts [N] (the
+  // tilt's in its units, 10 N per unit of cos); <= 0: every row.
+  double screen_rows = 0.0;
   // kC4: C^4 transfers (transfer.h). GraspPlanner then searches C^4 transfers from the start (the
   // duration search's MinTimeTransferOptions::continuity), and shapes them with the extra points. Given
   // a C^3 transfer, the optimisation makes it C^4 (0 extra points: T alone is optimised) and keeps the
