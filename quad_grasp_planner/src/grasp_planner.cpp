@@ -380,7 +380,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     PlannerOptions without = options_;
     without.max_tilt = kNoTiltLimit;
     PlanRequest r = req;
-    r.max_tilt = 0.0;  // this planner's limit, applied here
+    if (r.max_tilt == options_.max_tilt) r.max_tilt = 0.0;  // this planner's limit, applied here (a bad one is refused)
     const Clock::time_point start = Clock::now();
     PlanResult first = GraspPlanner(limits_, without).plan(r);
     if (!first.success) return first;  // the limit would only make it harder

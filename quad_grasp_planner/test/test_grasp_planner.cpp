@@ -2,6 +2,8 @@
 // the target during the closure, continuity at the junctions, fixed mode, bad input.
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include "quad_grasp_planner/geometry.h"
 #include "quad_grasp_planner/grasp_planner.h"
 #include "test_utils.h"
@@ -522,6 +524,17 @@ TEST(GraspPlanner, ARequestsTiltLimitHoldsAlongTheWholePlan) {
   const PlanResult refused = GraspPlanner(v).plan(req);
   EXPECT_FALSE(refused.success);
   EXPECT_NE(refused.message.find("max_tilt = 4 rad must be at most pi"), std::string::npos) << refused.message;
+  // Refused by a planner with a limit of its own too (the planner node's 1.2 rad).
+  PlannerOptions node;
+  node.max_tilt = 1.2;
+  req.max_tilt = std::numeric_limits<double>::quiet_NaN();
+  const PlanResult not_a_number = GraspPlanner(v, node).plan(req);
+  EXPECT_FALSE(not_a_number.success);
+  EXPECT_NE(not_a_number.message.find("max_tilt = nan rad must be at most pi"), std::string::npos) << not_a_number.message;
+  req.max_tilt = 1.2;  // the planner's own: planned as without it, and kept
+  const PlanResult own = GraspPlanner(v, node).plan(req);
+  ASSERT_TRUE(own.success) << own.message;
+  EXPECT_EQ(own.totalDuration(), free_tilt.totalDuration());
 }
 
 // The searches know no floor at first; a best plan into it is searched again with the floor in every
