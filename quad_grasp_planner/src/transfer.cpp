@@ -98,6 +98,24 @@ std::vector<ExtendedShape> allExtendedShapes(int degree, int fixed) {
 
 using Continuity = TransferTrajectory::Continuity;
 
+// A boundary's derivatives of orders 0..orders-1 in normalised time (row i: the i-th time derivative
+// times T^i), of the position (orders <= 5: up to snap) and of the yaw (orders <= 3).
+Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 5, 3> positionData(const FlatBoundary& b, double T, int orders) {
+  const Eigen::Vector3d* d[5] = {&b.position, &b.velocity, &b.acceleration, &b.jerk, &b.snap};
+  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 5, 3> m(orders, 3);
+  double scale = 1.0;
+  for (int i = 0; i < orders; ++i, scale *= T) m.row(i) = scale * d[i]->transpose();
+  return m;
+}
+
+Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> yawData(const FlatBoundary& b, double T, int orders) {
+  const double d[3] = {b.yaw, b.yaw_rate, b.yaw_acceleration};
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1> m(orders);
+  double scale = 1.0;
+  for (int i = 0; i < orders; ++i, scale *= T) m(i) = scale * d[i];
+  return m;
+}
+
 const ExtendedShape& extendedShape(int extra, Continuity continuity = Continuity::kC3) {
   using T = TransferTrajectory;
   static const std::vector<ExtendedShape> c3 = allExtendedShapes(T::kPositionDegree, T::kPositionControlPoints / 2);
@@ -296,20 +314,12 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
   if (!create(start, end, duration, why)) return false;  // validates; the thesis' splines
   const bool c4 = continuity == Continuity::kC4;
   const int yaw_degree = c4 ? kC4YawDegree : kYawDegree, yaw_fixed = yaw_degree;  // 2 or 3 each end
-  const double T = duration, T2 = T * T, T3 = T2 * T;
   if (interior_yaw.rows() > 0 || c4) {
     const ExtendedShape& e = extendedYawShape(static_cast<int>(interior_yaw.rows()), continuity);
-    Eigen::VectorXd control(e.points), head(yaw_fixed), tail(yaw_fixed);
-    if (c4) {
-      head << start.yaw, T * start.yaw_rate, T2 * start.yaw_acceleration;
-      tail << end.yaw, T * end.yaw_rate, T2 * end.yaw_acceleration;
-    } else {
-      head << start.yaw, T * start.yaw_rate;
-      tail << end.yaw, T * end.yaw_rate;
-    }
-    control.head(yaw_fixed) = e.head_inverse * head;
+    Eigen::VectorXd control(e.points);
+    control.head(yaw_fixed) = e.head_inverse * yawData(start, duration, yaw_fixed);
     control.segment(yaw_fixed, interior_yaw.rows()) = interior_yaw;
-    control.tail(yaw_fixed) = e.tail_inverse * tail;
+    control.tail(yaw_fixed) = e.tail_inverse * yawData(end, duration, yaw_fixed);
     yaw_spans_ = e.points - yaw_degree;
     for (int k = 0; k < yaw_spans_; ++k) {
       yaw_taylor_[k].setZero();
@@ -329,19 +339,10 @@ bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& e
     span_widths_ = span_widths;
   }
   const ExtendedShape& e = own ? *own : extendedShape(static_cast<int>(interior.rows()), continuity);
-  Eigen::Matrix<double, Eigen::Dynamic, 3, 0, 5, 3> head(fixed, 3), tail(fixed, 3);
-  head.topRows<4>() << start.position.transpose(), T * start.velocity.transpose(), T2 * start.acceleration.transpose(),
-      T3 * start.jerk.transpose();
-  tail.topRows<4>() << end.position.transpose(), T * end.velocity.transpose(), T2 * end.acceleration.transpose(),
-      T3 * end.jerk.transpose();
-  if (c4) {
-    head.row(4) = (T2 * T2) * start.snap.transpose();
-    tail.row(4) = (T2 * T2) * end.snap.transpose();
-  }
   position_control_.resize(e.points, 3);
-  position_control_.topRows(fixed) = e.head_inverse * head;
+  position_control_.topRows(fixed) = e.head_inverse * positionData(start, duration, fixed);
   position_control_.middleRows(fixed, interior.rows()) = interior;
-  position_control_.bottomRows(fixed) = e.tail_inverse * tail;
+  position_control_.bottomRows(fixed) = e.tail_inverse * positionData(end, duration, fixed);
   spans_ = e.points - degree;
   for (int k = 0; k < spans_; ++k) {
     position_taylor_[k].setZero();

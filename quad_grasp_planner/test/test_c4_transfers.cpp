@@ -17,18 +17,7 @@ namespace {
 
 using Continuity = TransferTrajectory::Continuity;
 
-FlatBoundary movingState(testing::Random& rng) {
-  FlatBoundary b;
-  b.position = rng.vector(3.0);
-  b.velocity = rng.vector(1.0);
-  b.acceleration = rng.vector(2.0);
-  b.jerk = rng.vector(3.0);
-  b.snap = rng.vector(5.0);
-  b.yaw = rng.uniform(-3, 3);
-  b.yaw_rate = rng.uniform(-1, 1);
-  b.yaw_acceleration = rng.uniform(-2, 2);
-  return b;
-}
+FlatBoundary movingState(testing::Random& rng) { return testing::movingBoundary(rng, true); }
 
 // Every derivative the boundary fixes, to a tolerance relative to its size.
 void expectBoundary(const FlatOutput& f, const FlatBoundary& b, double tolerance) {

@@ -17,15 +17,28 @@
 namespace quad_grasp_planner {
 namespace {
 
-FlatBoundary movingState(testing::Random& rng) {
-  FlatBoundary b;
-  b.position = rng.vector(3.0);
-  b.velocity = rng.vector(1.0);
-  b.acceleration = rng.vector(2.0);
-  b.jerk = rng.vector(3.0);
-  b.yaw = rng.uniform(-3, 3);
-  b.yaw_rate = rng.uniform(-1, 1);
-  return b;
+FlatBoundary movingState(testing::Random& rng) { return testing::movingBoundary(rng); }
+
+// From hover at (0, 4, 3) to hover at (0, -4, 3) turned by 0.5 rad, and the thesis' minimum-time transfer.
+struct AcrossTheRoom {
+  FlatBoundary a, b;
+  MinTimeTransferResult thesis;
+};
+AcrossTheRoom acrossTheRoom(const VehicleParams& v) {
+  AcrossTheRoom r;
+  r.a.position = Eigen::Vector3d(0, 4, 3);
+  r.b.position = Eigen::Vector3d(0, -4, 3);
+  r.b.yaw = 0.5;
+  r.thesis = minTimeTransfer(v, r.a, r.b, MinTimeTransferOptions());
+  return r;
+}
+
+// Every rotor force within the limits and the tilt within max_tilt, by an independent dense check at 0.5 ms.
+void expectWithinTheLimits(const VehicleParams& v, const TransferTrajectory& t, double max_tilt) {
+  const RotorViolation dense = denseTransferViolation(v, t, 5e-4);
+  EXPECT_GE(dense.min_force, v.min_rotor_force - 1e-3);
+  EXPECT_LE(dense.max_force, v.max_rotor_force + 1e-3);
+  EXPECT_LE(maxTransferTilt(v, t, 5e-4), max_tilt + 1e-3);
 }
 
 void expectBoundary(const FlatOutput& f, const FlatBoundary& b, double tolerance) {
@@ -210,22 +223,14 @@ TEST(ExtraControlPoints, TheRefitOfAThesisTransferApproachesIt) {
 
 TEST(ShapeOptimisation, ShortensAThesisTransferWithinTheLimitsAndDeterministically) {
   const VehicleParams v;
-  FlatBoundary a, b;
-  a.position = Eigen::Vector3d(0, 4, 3);
-  b.position = Eigen::Vector3d(0, -4, 3);
-  b.yaw = 0.5;
-  const MinTimeTransferResult thesis = minTimeTransfer(v, a, b, MinTimeTransferOptions());
+  const auto [a, b, thesis] = acrossTheRoom(v);
   ASSERT_TRUE(thesis.feasible) << thesis.message;
   ShapeOptions options;
   options.extra_control_points = 4;
   const ShapeResult r = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
   ASSERT_TRUE(r.improved) << r.message;
   EXPECT_LT(r.trajectory.duration(), 0.9 * thesis.duration) << r.message;
-  // Independent dense check at 0.5 ms: forces within the limits, tilt within its bound.
-  const RotorViolation dense = denseTransferViolation(v, r.trajectory, 5e-4);
-  EXPECT_GE(dense.min_force, v.min_rotor_force - 1e-3);
-  EXPECT_LE(dense.max_force, v.max_rotor_force + 1e-3);
-  EXPECT_LE(maxTransferTilt(v, r.trajectory, 5e-4), options.max_tilt + 1e-3);
+  expectWithinTheLimits(v, r.trajectory, options.max_tilt);
   expectBoundary(r.trajectory.evaluate(0.0), a, 1e-9);
   expectBoundary(r.trajectory.evaluate(r.trajectory.duration()), b, 1e-8);
   const ShapeResult again = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
@@ -236,11 +241,7 @@ TEST(ShapeOptimisation, ShortensAThesisTransferWithinTheLimitsAndDeterministical
 // still keeps every limit at the dense check's resolution, and is about as short.
 TEST(ShapeOptimisation, ScreenedConstraintRowsKeepTheLimits) {
   const VehicleParams v;
-  FlatBoundary a, b;
-  a.position = Eigen::Vector3d(0, 4, 3);
-  b.position = Eigen::Vector3d(0, -4, 3);
-  b.yaw = 0.5;
-  const MinTimeTransferResult thesis = minTimeTransfer(v, a, b, MinTimeTransferOptions());
+  const auto [a, b, thesis] = acrossTheRoom(v);
   ASSERT_TRUE(thesis.feasible) << thesis.message;
   ShapeOptions options;
   options.extra_control_points = 8;
@@ -251,10 +252,7 @@ TEST(ShapeOptimisation, ScreenedConstraintRowsKeepTheLimits) {
   const ShapeResult screened = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
   ASSERT_TRUE(all.improved) << all.message;
   ASSERT_TRUE(screened.improved) << screened.message;
-  const RotorViolation dense = denseTransferViolation(v, screened.trajectory, 5e-4);
-  EXPECT_GE(dense.min_force, v.min_rotor_force - 1e-3);
-  EXPECT_LE(dense.max_force, v.max_rotor_force + 1e-3);
-  EXPECT_LE(maxTransferTilt(v, screened.trajectory, 5e-4), options.max_tilt + 1e-3);
+  expectWithinTheLimits(v, screened.trajectory, options.max_tilt);
   EXPECT_LT(screened.trajectory.duration(), 1.1 * all.trajectory.duration());
   std::printf("8 + 4 points: %.4f s with every row, %.4f s screened (%d and %d SLSQP evaluations)\n",
               all.trajectory.duration(), screened.trajectory.duration(), all.iterations, screened.iterations);

@@ -46,6 +46,23 @@ class Random {
   std::mt19937 engine_;
 };
 
+// A moving flat boundary state (position within 3 m, velocity 1 m/s, acceleration 2 m/s^2, jerk 3 m/s^3,
+// any yaw); with_snap: snap and yaw acceleration too (what only C^4 transfers keep).
+inline FlatBoundary movingBoundary(Random& rng, bool with_snap = false) {
+  FlatBoundary b;
+  b.position = rng.vector(3.0);
+  b.velocity = rng.vector(1.0);
+  b.acceleration = rng.vector(2.0);
+  b.jerk = rng.vector(3.0);
+  b.yaw = rng.uniform(-3, 3);
+  b.yaw_rate = rng.uniform(-1, 1);
+  if (with_snap) {
+    b.snap = rng.vector(5.0);
+    b.yaw_acceleration = rng.uniform(-2, 2);
+  }
+  return b;
+}
+
 // A smooth flat trajectory: position a degree-6 polynomial and yaw a degree-4 polynomial in t, so
 // every derivative is exact and non-trivial (non-hover).
 struct PolynomialFlatTrajectory {
