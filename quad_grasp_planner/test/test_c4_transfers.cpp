@@ -186,17 +186,7 @@ TEST(C4Transfers, TheShapeOptimisationMakesAThesisTransferC4) {
 // space: the C^4 search fails, the planner tries the thesis' transfers, and the message says both.
 TEST(C4Transfers, PlanTheSection66CircleTransferAndFallBackToTheThesisTransfersWhereTheyFindNone) {
   const VehicleParams v;
-  ClosureParams p;
-  p.closure_class = ClosureClass::kHorizontal;
-  p.xi = 0.4;
-  p.duration = 0.2;
-  p.direction = 1;
-  ClosureTrajectory circle;
-  ASSERT_EQ(circle.create(v, p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "");
-  PlanRequest req;
-  req.mode = PlanMode::kTransfer;
-  req.initial = FlatBoundary::fromFlatOutput(circle.evaluate(p.duration));
-  req.final = FlatBoundary::fromFlatOutput(circle.evaluate(0.0));
+  const PlanRequest req = testing::section66CircleTransfer(v);
   PlannerOptions options;
   options.shape.continuity = Continuity::kC4;
   const PlanResult transfer = GraspPlanner(v, options).plan(req);
@@ -206,11 +196,7 @@ TEST(C4Transfers, PlanTheSection66CircleTransferAndFallBackToTheThesisTransfersW
   EXPECT_LT(transfer.depart_duration, 2.0);
   expectBoundary(transfer.depart.evaluate(0.0), req.initial, 1e-7);
 
-  PlanRequest example;
-  example.initial.position = Eigen::Vector3d(0, -10, 2);
-  example.final.position = Eigen::Vector3d(0, 10, 2);
-  example.mode = PlanMode::kFixed;
-  example.guess = p;
+  const PlanRequest example = testing::section66Request();
   const PlanResult none = GraspPlanner(v, options).plan(example);
   EXPECT_FALSE(none.success);
   EXPECT_NE(none.message.find("with the thesis' C^3 transfers: no C^4 plan ("), std::string::npos) << none.message;

@@ -282,26 +282,8 @@ TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) 
 namespace quad_grasp_planner {
 namespace {
 
-// Section 6.6's example: the zeta_g = 0 horizontal closure (xi_g = 0.4, T_g = 0.2 s, direction +1) of a
-// target at the origin, approached from hover at (0, -10, 2) and left to hover at (0, 10, 2), fixed mode.
-ClosureParams section66Closure() {
-  ClosureParams p;
-  p.closure_class = ClosureClass::kHorizontal;
-  p.zeta = 0.0;
-  p.xi = 0.4;
-  p.duration = 0.2;
-  p.direction = 1;
-  return p;
-}
-
-PlanRequest section66Request() {
-  PlanRequest req;
-  req.initial.position = Eigen::Vector3d(0, -10, 2);
-  req.final.position = Eigen::Vector3d(0, 10, 2);
-  req.mode = PlanMode::kFixed;
-  req.guess = section66Closure();
-  return req;
-}
+using testing::section66Closure;
+using testing::section66Request;
 
 // Section 6.6: from hover at (0, -10, 2) to the zeta_g = 0 horizontal closure, no duration of the thesis'
 // transfer keeps the rotor limits (its figures 6.6-6.9); with extra control points the approach exists.
@@ -391,13 +373,7 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithinTheLaunchFilesMargin) 
 // the other way round the thesis' space flies it in 1.76 s, and the planner chooses that winding.
 TEST(ShapeOptimisation, ATransferBetweenTwoPointsOfTheSection66CircleIsPlannedWithExtraControlPoints) {
   const VehicleParams v;
-  const ClosureParams p = section66Closure();
-  ClosureTrajectory circle;
-  ASSERT_EQ(circle.create(v, p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "");
-  PlanRequest req;
-  req.mode = PlanMode::kTransfer;
-  req.initial = FlatBoundary::fromFlatOutput(circle.evaluate(p.duration));
-  req.final = FlatBoundary::fromFlatOutput(circle.evaluate(0.0));
+  PlanRequest req = testing::section66CircleTransfer(v);
   PlannerOptions options;
   options.shape.time_budget = 60.0;  // the evaluation limits decide, not the clock
   req.extra_control_points = -1;

@@ -8,6 +8,7 @@
 #include <random>
 #include <string>
 
+#include "quad_grasp_planner/closure.h"
 #include "quad_grasp_planner/flat_map.h"
 #include "quad_grasp_planner/grasp_planner.h"
 
@@ -45,6 +46,39 @@ class Random {
  private:
   std::mt19937 engine_;
 };
+
+// Section 6.6's example: the zeta_g = 0 horizontal closure (xi_g = 0.4, T_g = 0.2 s, direction +1) of a
+// target at the origin, approached from hover at (0, -10, 2) and left to hover at (0, 10, 2), fixed mode.
+inline ClosureParams section66Closure() {
+  ClosureParams p;
+  p.closure_class = ClosureClass::kHorizontal;
+  p.zeta = 0.0;
+  p.xi = 0.4;
+  p.duration = 0.2;
+  p.direction = 1;
+  return p;
+}
+
+inline PlanRequest section66Request() {
+  PlanRequest req;
+  req.initial.position = Eigen::Vector3d(0, -10, 2);
+  req.final.position = Eigen::Vector3d(0, 10, 2);
+  req.mode = PlanMode::kFixed;
+  req.guess = section66Closure();
+  return req;
+}
+
+// MODE_TRANSFER between two points of that closure's circle: from its end back to its grasp point.
+inline PlanRequest section66CircleTransfer(const VehicleParams& v) {
+  const ClosureParams p = section66Closure();
+  ClosureTrajectory circle;
+  EXPECT_EQ(circle.create(v, p, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), "");
+  PlanRequest req;
+  req.mode = PlanMode::kTransfer;
+  req.initial = FlatBoundary::fromFlatOutput(circle.evaluate(p.duration));
+  req.final = FlatBoundary::fromFlatOutput(circle.evaluate(0.0));
+  return req;
+}
 
 // A moving flat boundary state (position within 3 m, velocity 1 m/s, acceleration 2 m/s^2, jerk 3 m/s^3,
 // any yaw); with_snap: snap and yaw acceleration too (what only C^4 transfers keep).
