@@ -1,12 +1,13 @@
 // plan_grasp CLI: plans a scenario file (DESIGN.md section 3) without a ROS master.
 //   rosrun quad_grasp_planner plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json]
 //          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J]
-//          [--c4]
+//          [--c4] [--max-tilt RAD]  (a tilt limit the whole plan keeps, as plan_grasp_server's ~plan_max_tilt; default none)
 //          [--meeting fixed|free]  (overrides the scenario's target.meeting)
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
 // scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file
 // of a package it does not depend on. Exit status 0 only when every grasp of the scenario was planned.
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <string>
@@ -21,7 +22,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--meeting fixed|free]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD] [--meeting fixed|free]\n");
   return 2;
 }
 
@@ -29,7 +30,7 @@ int usage() {
 
 int main(int argc, char** argv) {
   std::string scenario, out, vehicle_path, meeting;
-  double budget = 1.0, margin = 0.0, payload = 0.0;
+  double budget = 1.0, margin = 0.0, payload = 0.0, max_tilt = 0.0;
   int extra = 0, extra_yaw = 0;
   bool c4 = false;
   for (int i = 1; i < argc; ++i) {
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
       meeting = argv[++i];
     } else if (!std::strcmp(argv[i], "--budget") && i + 1 < argc) {
       budget = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--max-tilt") && i + 1 < argc) {
+      max_tilt = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) {
       margin = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--payload") && i + 1 < argc) {
@@ -60,7 +63,7 @@ int main(int argc, char** argv) {
   qgp::Meeting meeting_choice = qgp::Meeting::kFixed;
   if (scenario.empty() || !(budget > 0.0) || extra < 0 || extra > qgp::TransferTrajectory::kMaxExtraControlPoints ||
       extra_yaw < 0 || extra_yaw > qgp::TransferTrajectory::kMaxExtraControlPoints ||
-      !qgp::parseMeeting(meeting, &meeting_choice)) {
+      !(max_tilt >= 0.0 && max_tilt <= M_PI) || !qgp::parseMeeting(meeting, &meeting_choice)) {
     return usage();
   }
   std::string why;
@@ -94,6 +97,7 @@ int main(int argc, char** argv) {
   options.shape.extra_control_points = extra;
   options.shape.extra_yaw_points = extra_yaw;
   if (c4) options.shape.continuity = qgp::TransferTrajectory::Continuity::kC4;
+  if (max_tilt > 0.0) options.max_tilt = max_tilt;
   const qgp::GraspPlanner planner(vehicle, options);
   qgp::FlatBoundary previous_end;
   for (size_t i = 0; i < grasps.size(); ++i) {
