@@ -807,7 +807,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       // two share nothing but the closure they end and start at: the approach is reshaped on a thread of
       // its own meanwhile (the result does not depend on it: the searches are budgeted in evaluations).
       std::future<void> approach;
-      if (req.meeting == Meeting::kFixed) {
+      if (req.meeting == Meeting::kFixed && options_.shape_approach) {
         approach = std::async(std::launch::async, [&] {
           reshape(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)), &chosen.approach);
         });

@@ -258,6 +258,25 @@ TEST(ShapeOptimisation, ScreenedConstraintRowsKeepTheLimits) {
               all.trajectory.duration(), screened.trajectory.duration(), all.iterations, screened.iterations);
 }
 
+// shape_approach = false: a fixed meeting's approach stays the thesis' transfer, only the departure is
+// reshaped.
+TEST(ShapeOptimisation, WithoutTheApproachOnlyTheDepartureIsReshaped) {
+  const VehicleParams v;
+  const PlanRequest req = testing::thesisRequest(1.0, "local");
+  const PlanResult thesis = GraspPlanner(v).plan(req);
+  PlannerOptions options;
+  options.shape.extra_control_points = 4;
+  options.shape_approach = false;
+  const PlanResult shaped = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(thesis.success) << thesis.message;
+  ASSERT_TRUE(shaped.success) << shaped.message;
+  EXPECT_EQ(shaped.approach_duration, thesis.approach_duration);
+  EXPECT_EQ(shaped.approach.interiorPoints().rows(), 0);
+  EXPECT_EQ(shaped.depart.interiorPoints().rows(), 4);
+  EXPECT_LT(shaped.depart_duration, thesis.depart_duration - 0.1);
+  EXPECT_LE(shaped.max_violation, 1e-6);
+}
+
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {
   const VehicleParams v;
   const PlanRequest req = testing::thesisRequest(1.0, "local");

@@ -96,6 +96,10 @@ struct PlannerOptions {
   // closure is chosen, and C^4 transfers (shape.continuity). extra_control_points = 0 with kC3 (the
   // defaults) is the thesis' transfer.
   ShapeOptions shape;
+  // With extra points: whether the approach is reshaped too (a fixed meeting's; a free meeting's never is,
+  // its duration places the meeting). false: only the departure, after the grasp; the approach stays the
+  // thesis' transfer, which arrives at the closure as gently as the thesis' plans.
+  bool shape_approach = true;
   // Thesis-faithful configuration (benchmark reference): Nelder-Mead on T with 10 ms sampling and
   // SLSQP with finite-difference gradients, no warm starts.
   bool thesis_reference = false;
