@@ -219,7 +219,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
   const std::vector<double> z_start = z;
   const auto rounds = [&] {
-    problem.back_off = 0.01;
+    problem.back_off = 0.01 + std::max(0.0, options.margin);
     for (int round = 0; round < 12 && elapsed() < options.time_budget; ++round) {
       screen();
       nlopt::opt opt = solver(std::max(1e-3, options.time_budget - elapsed()));
@@ -266,7 +266,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   // transfers the other restores.
   if (result.violation > 0.0 && elapsed() < options.time_budget) {
     z = z_start;
-    problem.back_off = 0.01;
+    problem.back_off = 0.01 + std::max(0.0, options.margin);
     restoreFeasibility(&problem, lower, upper, 2 * options.max_iterations, &z);
     problem.build(z.data());
     const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);

@@ -30,6 +30,9 @@ struct ShapeOptions {
   // A round of SLSQP sees only the constraint rows within this of their limit where it starts [N] (the
   // tilt's in its units, 10 N per unit of cos); <= 0: every row.
   double screen_rows = 0.0;
+  // The shaped transfer's sampled constraints keep this much more inside the plan's rotor limits [N]
+  // (the tilt's in its units): headroom for the feedback where the shaped transfers ride their limits.
+  double margin = 0.0;
   // kC4: C^4 transfers (transfer.h). GraspPlanner then searches C^4 transfers from the start (the
   // duration search's MinTimeTransferOptions::continuity), and shapes them with the extra points. Given
   // a C^3 transfer, the optimisation makes it C^4 (0 extra points: T alone is optimised) and keeps the

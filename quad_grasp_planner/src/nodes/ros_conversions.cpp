@@ -142,7 +142,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "max_tilt",
+                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "max_tilt",
                         "plan_max_tilt",
                         "min_height", "island_extra_points"},
                   "plan_grasp_server");
@@ -157,6 +157,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
                     {"rotor_force_margin", &margin},
                     {"max_tilt", &options.shape.max_tilt},
                     {"plan_max_tilt", &plan_max_tilt},
+                    {"shape_margin", &options.shape.margin},
                     {"min_height", &options.min_height}},
                    why) ||
       !readIntegers(pnh,
@@ -171,6 +172,10 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   options.shape.extra_yaw_points = static_cast<int>(extra_yaw_points);
   options.island_extra_points = static_cast<int>(island_points);
   options.shape.continuity = continuity == 4 ? TransferTrajectory::Continuity::kC4 : TransferTrajectory::Continuity::kC3;
+  if (!(options.shape.margin >= 0.0)) {
+    *why = pnh.resolveName("shape_margin") + " must be >= 0";
+    return false;
+  }
   if (pnh.hasParam("shape_approach") && !pnh.getParam("shape_approach", options.shape_approach)) {
     *why = pnh.resolveName("shape_approach") + " must be a bool";
     return false;
