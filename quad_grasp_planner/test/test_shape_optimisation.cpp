@@ -277,6 +277,30 @@ TEST(ShapeOptimisation, WithoutTheApproachOnlyTheDepartureIsReshaped) {
   EXPECT_LE(shaped.max_violation, 1e-6);
 }
 
+// ShapeOptions::margin keeps the shaped transfer further inside the limits: more headroom for the
+// feedback at the lower limit (the one these transfers ride), for a transfer still shorter than the thesis'.
+TEST(ShapeOptimisation, AShapeMarginLeavesHeadroom) {
+  const VehicleParams v;
+  const auto [a, b, thesis] = acrossTheRoom(v);
+  ASSERT_TRUE(thesis.feasible) << thesis.message;
+  ShapeOptions options;
+  options.extra_control_points = 4;
+  options.extra_yaw_points = 4;
+  options.time_budget = 60.0;  // the evaluation limits decide, not the clock
+  const ShapeResult tight = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  options.margin = 0.5;
+  const ShapeResult roomy = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  ASSERT_TRUE(tight.improved) << tight.message;
+  ASSERT_TRUE(roomy.improved) << roomy.message;
+  const double tight_low = denseTransferViolation(v, tight.trajectory, 5e-4).min_force;
+  const double roomy_low = denseTransferViolation(v, roomy.trajectory, 5e-4).min_force;
+  // (samples, 6 per span, keep the margin; between them the forces dip: 0.2 N of 0.5 kept here)
+  EXPECT_GT(roomy_low, tight_low + 0.15) << "lowest rotor force [N]";
+  EXPECT_GT(roomy.trajectory.duration(), tight.trajectory.duration());
+  EXPECT_LT(roomy.trajectory.duration(), thesis.duration);
+  expectWithinTheLimits(v, roomy.trajectory, options.max_tilt);
+}
+
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {
   const VehicleParams v;
   const PlanRequest req = testing::thesisRequest(1.0, "local");
