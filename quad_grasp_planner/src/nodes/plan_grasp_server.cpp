@@ -7,7 +7,9 @@
 // (0.05: a plan taking the body or gripper lower, the floor being z = 0, is refused), ~island_extra_points
 // (4: a departure island, PlannerOptions::island_extra_points, is reshaped with that many; 0: never),
 // ~transfer_extra_yaw_points (0: with ~transfer_extra_points > 0, that many extra yaw control points too),
-// ~transfer_continuity (3: the thesis' C^3 transfers; 4: C^4 ones, no steps of the planned forces).
+// ~transfer_continuity (3: the thesis' C^3 transfers; 4: C^4 ones, no steps of the planned forces),
+// ~shape_approach (true; false: with extra points only the departure is reshaped), ~shape_margin [N] (0),
+// ~plan_max_tilt [rad] (1.2: the controller's max_tilt, kept along the whole plan; 0: none).
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
