@@ -4,7 +4,7 @@
 // the fixed plan is one of the free search's candidates. Then the latency of warm-started re-plans from
 // the free plan's own states (what the mission's Replanner asks in flight: fixed mode with the flown
 // closure and the remaining t_g and T_f, local mode when that is refused, 40 ms budget), 1 N margin.
-//   rosrun quad_grasp_planner meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4]
+//   rosrun quad_grasp_planner meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD]
 // --extra, --extra-yaw and --c4 plan in the larger transfer space (PlannerOptions::shape), re-plans too.
 #include <algorithm>
 #include <chrono>
@@ -34,8 +34,10 @@ int main(int argc, char** argv) {
       options.shape.extra_yaw_points = std::clamp(std::atoi(argv[++i]), 0, TransferTrajectory::kMaxExtraControlPoints);
     } else if (!std::strcmp(argv[i], "--c4")) {
       options.shape.continuity = TransferTrajectory::Continuity::kC4;
+    } else if (!std::strcmp(argv[i], "--max-tilt") && i + 1 < argc) {
+      options.max_tilt = std::atof(argv[++i]);  // as plan_grasp_server's plan_max_tilt
     } else {
-      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4]\n");
+      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD]\n");
       return 2;
     }
   }
