@@ -176,12 +176,17 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     std::vector<unsigned> rows;
     std::vector<double> values, jacobian;
   } screened{&problem, static_cast<unsigned>(n), {}, std::vector<double>(m), std::vector<double>(static_cast<size_t>(m) * n)};
+  const bool screening = options.screen_rows > 0.0;
   const auto screen = [&] {
     screened.rows.clear();
+    if (!screening) {  // every row: nothing to evaluate
+      for (unsigned r = 0; r < m; ++r) screened.rows.push_back(r);
+      return;
+    }
     problem.constraints(z.data(), screened.values.data());
     const auto largest = std::max_element(screened.values.begin(), screened.values.end()) - screened.values.begin();
     for (unsigned r = 0; r < m; ++r) {
-      if (!(options.screen_rows > 0.0) || screened.values[r] > -options.screen_rows || r == largest) screened.rows.push_back(r);
+      if (screened.values[r] > -options.screen_rows || r == largest) screened.rows.push_back(r);
     }
   };
   const auto solver = [&](double max_time) {
@@ -199,6 +204,10 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
         [](unsigned rows, double* c, unsigned n, const double* x, double* grad, void* data) {
           Screened& s = *static_cast<Screened*>(data);
           ++s.problem->iterations;
+          if (rows == s.values.size()) {  // every row, in order: straight into NLopt's buffers
+            s.problem->constraints(x, c, grad);
+            return;
+          }
           s.problem->constraints(x, s.values.data(), grad != nullptr ? s.jacobian.data() : nullptr);
           for (unsigned k = 0; k < rows; ++k) {
             c[k] = s.values[s.rows[k]];
@@ -218,8 +227,9 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const auto started = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
   const std::vector<double> z_start = z;
+  const double start_back_off = 0.01 + std::max(0.0, options.margin);  // [N], each search's first
   const auto rounds = [&] {
-    problem.back_off = 0.01 + std::max(0.0, options.margin);
+    problem.back_off = start_back_off;
     for (int round = 0; round < 12 && elapsed() < options.time_budget; ++round) {
       screen();
       nlopt::opt opt = solver(std::max(1e-3, options.time_budget - elapsed()));
@@ -266,7 +276,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   // transfers the other restores.
   if (result.violation > 0.0 && elapsed() < options.time_budget) {
     z = z_start;
-    problem.back_off = 0.01 + std::max(0.0, options.margin);
+    problem.back_off = start_back_off;
     restoreFeasibility(&problem, lower, upper, 2 * options.max_iterations, &z);
     problem.build(z.data());
     const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);
