@@ -100,6 +100,7 @@ std::optional<qgp::PlanRequest> Replanner::due(double now, double* splice) {
   r.target_velocity = target->velocity;
   r.grasp_time_guess = plan_.grasp_time - t;
   r.depart_duration_guess = plan_.duration - plan_.grasp_time - plan_.grasp_duration;
+  r.depart_guess = plan_.depart_shape;
   r.mode = params_.mode;
   if (params_.replan_evaluations > 0) {
     r.max_evaluations = params_.replan_evaluations;  // the server's wall budget stays as a backstop (10 s in lockstep)

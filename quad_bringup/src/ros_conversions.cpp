@@ -26,6 +26,7 @@ quad_grasp_msgs::PlanGrasp::Request toMsg(const qgp::PlanRequest& r) {
   m.sample_period = r.sample_period;
   m.approach_payload_mass = r.approach_payload_mass;
   m.depart_payload_mass = r.depart_payload_mass;
+  m.depart_shape_guess = qgp::toShapeArray(r.depart_guess);
   return m;
 }
 
@@ -67,6 +68,7 @@ std::string fromMsg(const quad_grasp_msgs::PlanGrasp::Response& response, FlownP
   plan->closure_class = response.closure.closure_class;
   std::string why;
   if (!qgp::fromMsg(response.closure, "", &plan->closure, &why)) return "its closure: " + why;
+  if (!qgp::fromShapeArray(response.depart_shape, &plan->depart_shape, &why)) return "its depart_shape: " + why;
   return "";
 }
 

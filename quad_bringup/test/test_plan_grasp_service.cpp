@@ -72,6 +72,41 @@ TEST_F(PlanGraspService, ValidRequestGivesAPhysicalTrajectory) {
   EXPECT_GT(res.planning_time, 0.0);
 }
 
+// With extra control points the response carries the departure's shape; a re-plan that passes it back
+// (depart_shape_guess) shapes its departure from it.
+TEST_F(PlanGraspService, TheDepartureShapeComesBackAndWarmStartsAReplan) {
+  quad_grasp_msgs::PlanGrasp srv = thesisRequest();
+  ASSERT_TRUE(call(srv));
+  ASSERT_TRUE(srv.response.success) << srv.response.message;
+  EXPECT_TRUE(srv.response.depart_shape.empty()) << "the thesis' transfers have no free shape";
+  srv.request.extra_control_points = 4;  // the server's ~transfer_extra_yaw_points: 0
+  ASSERT_TRUE(call(srv));
+  ASSERT_TRUE(srv.response.success) << srv.response.message;
+  const std::vector<double> shape = srv.response.depart_shape;
+  ASSERT_EQ(shape.size(), 12u + 3u * 4u) << "3, T_f, start and end (x y z yaw), k = 4, j = 0, 4 points";
+  EXPECT_EQ(shape[0], 3.0);
+  EXPECT_EQ(shape[10], 4.0);
+  EXPECT_EQ(shape[11], 0.0);
+  const double T_f = srv.response.trajectory.duration - srv.response.trajectory.grasp_time -
+                     srv.response.trajectory.grasp_duration;
+  EXPECT_NEAR(shape[1], T_f, 1e-9);
+  quad_grasp_msgs::PlanGrasp replan = srv;
+  replan.request.mode = quad_grasp_msgs::PlanGrasp::Request::MODE_FIXED;
+  replan.request.guess = srv.response.closure;
+  replan.request.depart_duration_guess = T_f;
+  replan.request.depart_shape_guess = shape;
+  ASSERT_TRUE(call(replan));
+  ASSERT_TRUE(replan.response.success) << replan.response.message;
+  EXPECT_NE(replan.response.message.find("departure shaped from the guess"), std::string::npos)
+      << replan.response.message;
+  EXPECT_EQ(replan.response.depart_shape.size(), shape.size());
+  replan.request.depart_shape_guess.pop_back();
+  ASSERT_TRUE(call(replan));
+  EXPECT_FALSE(replan.response.success);
+  EXPECT_NE(replan.response.message.find("depart_shape_guess: it is not a depart_shape"), std::string::npos)
+      << replan.response.message;
+}
+
 TEST_F(PlanGraspService, InvalidRequestsAreRefusedWithAReason) {
   const auto expectRefused = [&](quad_grasp_msgs::PlanGrasp srv, const std::string& needle) {
     ASSERT_TRUE(call(srv)) << "the service dropped the call for: " << needle;

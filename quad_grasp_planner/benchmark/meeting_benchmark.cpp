@@ -5,7 +5,8 @@
 // the free plan's own states (what the mission's Replanner asks in flight: fixed mode with the flown
 // closure and the remaining t_g and T_f, local mode when that is refused, 40 ms budget), 1 N margin.
 //   rosrun quad_grasp_planner meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD]
-// --extra, --extra-yaw and --c4 plan in the larger transfer space (PlannerOptions::shape), re-plans too.
+// --extra, --extra-yaw and --c4 plan in the larger transfer space (PlannerOptions::shape), re-plans too:
+// there each re-plan is made twice, cold and with the flown plan's departure as the guess (depart_guess).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -45,8 +46,13 @@ int main(int argc, char** argv) {
   const GraspPlanner planner(vehicle, options);
   std::vector<benchmark::Scenario> scenarios = benchmark::thesisScenarios(vehicle);
   for (auto& s : benchmark::randomScenarios(vehicle, random_count, 7)) scenarios.push_back(s);
-  std::vector<double> fixed_total, free_total, gain, fixed_ms, free_ms, replan_ms, replan_fixed_ms;
-  int both = 0, fixed_only = 0, free_only = 0, none = 0, replans = 0, replans_refused = 0, replans_fallback = 0;
+  std::vector<double> fixed_total, free_total, gain, fixed_ms, free_ms;
+  int both = 0, fixed_only = 0, free_only = 0, none = 0;
+  struct Replans {
+    int count = 0, fallback = 0, refused = 0;
+    std::vector<double> ms, fixed_ms, depart;  // latency, the fixed-mode plans' own, T_f of the answers
+  } cold, warm;
+  const bool shaped = options.shape.extra_control_points > 0;
   std::printf("%-28s %10s %10s %8s %10s %10s\n", "scenario (global)", "fixed [s]", "free [s]", "free-fix", "fixed ms",
               "free ms");
   for (const benchmark::Scenario& s : scenarios) {
@@ -84,19 +90,27 @@ int main(int argc, char** argv) {
       r.grasp_time_guess = b.graspTime() - t;
       r.depart_duration_guess = b.depart_duration;
       r.time_budget = 0.04;
-      const auto start = std::chrono::steady_clock::now();
-      PlanResult c = planner.plan(r);
-      if (!c.success) {
-        ++replans_fallback;
-        r.mode = PlanMode::kLocal;
-        c = planner.plan(r);
-      } else {
-        replan_fixed_ms.push_back(1e3 * c.planning_time);
+      // As the mission asks (fixed, then local), without and with the flown departure's shape as the guess.
+      const auto replan = [&](PlanRequest q, Replans* into) {
+        const auto start = std::chrono::steady_clock::now();
+        PlanResult c = planner.plan(q);
+        if (!c.success) {
+          ++into->fallback;
+          q.mode = PlanMode::kLocal;
+          c = planner.plan(q);
+        } else {
+          into->fixed_ms.push_back(1e3 * c.planning_time);
+        }
+        into->ms.push_back(1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+        ++into->count;
+        if (!c.success) ++into->refused;
+        if (c.success) into->depart.push_back(c.depart_duration);
+      };
+      replan(r, &cold);
+      if (shaped) {
+        r.depart_guess = b.depart.freeShape();
+        replan(r, &warm);
       }
-      const double ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-      ++replans;
-      if (!c.success) ++replans_refused;
-      replan_ms.push_back(ms);
     }
   }
   (void)free_only;
@@ -105,9 +119,13 @@ int main(int argc, char** argv) {
               quantile(fixed_total, 0.5), quantile(free_total, 0.5), quantile(gain, 0.5), quantile(gain, 1.0));
   std::printf("planning time, median (p95): fixed %.1f ms (%.1f), free %.1f ms (%.1f)\n", quantile(fixed_ms, 0.5),
               quantile(fixed_ms, 0.95), quantile(free_ms, 0.5), quantile(free_ms, 0.95));
-  std::printf("re-plans in flight: %d, %d fell back to local mode, %d refused; latency median %.1f ms, p95 %.1f ms, max "
-              "%.1f ms (fixed mode alone: median %.1f ms, p95 %.1f ms)\n",
-              replans, replans_fallback, replans_refused, quantile(replan_ms, 0.5), quantile(replan_ms, 0.95),
-              quantile(replan_ms, 1.0), quantile(replan_fixed_ms, 0.5), quantile(replan_fixed_ms, 0.95));
+  const auto report = [](const char* what, const Replans& r) {
+    std::printf("re-plans in flight%s: %d, %d fell back to local mode, %d refused; latency median %.1f ms, p95 %.1f ms, "
+                "max %.1f ms (fixed mode alone: median %.1f ms, p95 %.1f ms); T_f median %.3f s\n",
+                what, r.count, r.fallback, r.refused, quantile(r.ms, 0.5), quantile(r.ms, 0.95), quantile(r.ms, 1.0),
+                quantile(r.fixed_ms, 0.5), quantile(r.fixed_ms, 0.95), quantile(r.depart, 0.5));
+  };
+  report(shaped ? " (departure shaped from the thesis' one)" : "", cold);
+  if (shaped) report(" (departure shaped from the flown one: PlanRequest::depart_guess)", warm);
   return 0;
 }

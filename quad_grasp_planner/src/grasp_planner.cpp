@@ -555,7 +555,8 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   PlanResult result;
   const double margin = std::max(0.0, options_.rotor_force_margin);
   const PlanMode mode = req.mode;
-  bool island = false;  // the departure was an island, reshaped
+  bool island = false;       // the departure was an island, reshaped
+  bool warm_depart = false;  // the departure shaped from req.depart_guess
   const double t_g_min = req.min_grasp_duration > 0.0 ? req.min_grasp_duration : vehicle_.min_grasp_duration;
   result.sample_period = req.sample_period > 0.0 ? req.sample_period : 0.01;
   result.approach_payload_mass = req.approach_payload_mass;
@@ -812,8 +813,34 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
           reshape(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)), &chosen.approach);
         });
       }
-      reshape(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)), final_state,
-              &chosen.depart);
+      // From the flown departure (a re-plan's guess): kept at once when it stays within island_slack of
+      // the flown one; longer (the closure moved far, and the shaping from the guess went astray), the
+      // departure is shaped from the thesis' one as well and the shorter kept.
+      const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration));
+      const TransferShape& guess = req.depart_guess;
+      TransferTrajectory warm;
+      MinTimeTransferResult cold = chosen.depart;
+      bool shape_cold = true;
+      if (!guess.empty() && guess.interior.rows() == options_.shape.extra_control_points &&
+          guess.interior_yaw.rows() == options_.shape.extra_yaw_points && guess.continuity == options_.shape.continuity &&
+          warm.create(grasp_end, final_state, guess)) {
+        const ShapeResult shaped = optimiseTransferShape(depart_vehicle, grasp_end, final_state, warm, options_.shape,
+                                                         options_.verify_dt);
+        if (shaped.violation <= 0.0 && shaped.trajectory.duration() < chosen.depart.duration) {
+          chosen.depart.trajectory = shaped.trajectory;
+          chosen.depart.duration = shaped.trajectory.duration();
+          chosen.depart.violation = shaped.violation;
+          warm_depart = true;
+          shape_cold = shaped.trajectory.duration() > guess.duration + options_.island_slack;
+        }
+      }
+      if (shape_cold) {
+        reshape(depart_vehicle, grasp_end, final_state, &cold);
+        if (!warm_depart || cold.duration < chosen.depart.duration) {
+          chosen.depart = cold;
+          warm_depart = false;
+        }
+      }
       if (approach.valid()) approach.get();
     }
   }
@@ -874,6 +901,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
             ? "evaluation budget"
             : toString(stop)) << "), largest tilt " << result.max_tilt << " rad";
   s << winding;
+  if (warm_depart) s << "; the departure shaped from the guess";
   if (island) s << "; the departure was an island of the thesis' space, reshaped with " << options_.island_extra_points << " extra control points";
   result.message = s.str();
   result.planning_time = elapsed(start);

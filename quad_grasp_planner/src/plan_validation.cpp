@@ -63,6 +63,10 @@ std::string GraspPlanner::validate(const PlanRequest& req) const {
   if (!std::isfinite(req.depart_duration_guess) || req.depart_duration_guess > 1e3) {
     return "depart_duration_guess must be finite and at most 1000 s";
   }
+  if (!req.depart_guess.empty()) {
+    const std::string bad = req.depart_guess.validate();
+    if (!bad.empty()) return "depart_guess: " + bad;
+  }
   if (!std::isfinite(req.grasp_time_guess) || req.grasp_time_guess > 1e3) {
     s << "grasp_time_guess = " << req.grasp_time_guess << " s must be finite and at most 1000 s";
     return s.str();

@@ -119,7 +119,10 @@ ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBounda
     return result;
   }
   // Continuation: half as many points first (down to 2); the answer, refitted, is the starting point.
-  if (extra > 2) {
+  // A start already in the asked space (a re-plan's, from the flown transfer) is where it is to start.
+  const bool warm = initial.interiorPoints().rows() == extra && initial.interiorYaw().rows() == options.extra_yaw_points &&
+                    initial.continuity() == options.continuity;
+  if (extra > 2 && !warm) {
     ShapeOptions coarse = options;
     coarse.extra_control_points = extra / 2;
     coarse.extra_yaw_points = options.extra_yaw_points / 2;

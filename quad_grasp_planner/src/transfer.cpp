@@ -275,6 +275,55 @@ TransferTrajectory TransferTrajectory::fitted(const FlatBoundary& start, const F
   return out;
 }
 
+TransferShape TransferTrajectory::freeShape() const {
+  TransferShape s;
+  if (interior_.rows() == 0 && interior_yaw_.rows() == 0) return s;
+  s.duration = duration_;
+  s.continuity = continuity_;
+  s.start_position = start_.position;
+  s.end_position = end_.position;
+  s.start_yaw = start_.yaw;
+  s.end_yaw = end_.yaw;
+  s.interior = interior_;
+  s.interior_yaw = interior_yaw_;
+  return s;
+}
+
+std::string TransferShape::validate() const {
+  if (!(duration > 0.0) || !std::isfinite(duration)) return "its duration must be finite and > 0";
+  if (interior.rows() > TransferTrajectory::kMaxExtraControlPoints ||
+      interior_yaw.rows() > TransferTrajectory::kMaxExtraControlPoints) {
+    return "it has more than " + std::to_string(TransferTrajectory::kMaxExtraControlPoints) + " extra control points";
+  }
+  if (!start_position.allFinite() || !end_position.allFinite() || !std::isfinite(start_yaw) ||
+      !std::isfinite(end_yaw) || !interior.allFinite() || !interior_yaw.allFinite()) {
+    return "it is not finite";
+  }
+  return "";
+}
+
+bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, const TransferShape& shape,
+                                std::string* why) {
+  const std::string bad = shape.validate();
+  if (!bad.empty()) {
+    if (why != nullptr) *why = "transfer shape: " + bad;
+    return false;
+  }
+  // Point i of k sits about (i + 1) / (k + 1) of the way along the spline (its Greville abscissa, nearly).
+  InteriorPoints interior = shape.interior;
+  const Eigen::Vector3d moved_start = start.position - shape.start_position, moved_end = end.position - shape.end_position;
+  for (int i = 0; i < interior.rows(); ++i) {
+    const double w = double(i + 1) / double(interior.rows() + 1);
+    interior.row(i) += ((1.0 - w) * moved_start + w * moved_end).transpose();
+  }
+  InteriorYaw interior_yaw = shape.interior_yaw;
+  for (int i = 0; i < interior_yaw.rows(); ++i) {
+    const double w = double(i + 1) / double(interior_yaw.rows() + 1);
+    interior_yaw(i) += (1.0 - w) * (start.yaw - shape.start_yaw) + w * (end.yaw - shape.end_yaw);
+  }
+  return create(start, end, shape.duration, interior, interior_yaw, {}, shape.continuity, why);
+}
+
 bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end, double duration,
                                 const InteriorPoints& interior, std::string* why) {
   return create(start, end, duration, interior, InteriorYaw(), why);

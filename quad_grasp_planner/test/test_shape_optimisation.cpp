@@ -301,6 +301,98 @@ TEST(ShapeOptimisation, AShapeMarginLeavesHeadroom) {
   expectWithinTheLimits(v, roomy.trajectory, options.max_tilt);
 }
 
+// A shaped transfer's free part (freeShape) rebuilds it between the same ends, and between moved ends
+// keeps their boundary data while its interior points move with them.
+TEST(TransferShape, RebuildsTheTransferAndMovesItsInteriorWithTheEnds) {
+  const VehicleParams v;
+  const auto [a, b, thesis] = acrossTheRoom(v);
+  ASSERT_TRUE(thesis.feasible) << thesis.message;
+  ShapeOptions options;
+  options.extra_control_points = 4;
+  options.extra_yaw_points = 4;
+  const ShapeResult r = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  ASSERT_TRUE(r.improved) << r.message;
+  const TransferShape shape = r.trajectory.freeShape();
+  ASSERT_TRUE(shape.validate().empty()) << shape.validate();
+  EXPECT_TRUE(thesis.trajectory.freeShape().empty()) << "the thesis' transfer has nothing free but T";
+  TransferTrajectory same;
+  ASSERT_TRUE(same.create(a, b, shape));
+  for (double s = 0.0; s <= 1.0; s += 0.05) {
+    const FlatOutput x = same.evaluateNormalised(s), y = r.trajectory.evaluateNormalised(s);
+    EXPECT_LT((x.position - y.position).norm(), 1e-12);
+    EXPECT_LT((x.snap - y.snap).norm(), 1e-9);
+    EXPECT_NEAR(x.yaw, y.yaw, 1e-12);
+  }
+  FlatBoundary moved = a;
+  moved.position += Eigen::Vector3d(0.1, -0.05, 0.02);
+  moved.velocity = Eigen::Vector3d(0.3, 0.0, -0.1);
+  moved.yaw += 0.1;
+  TransferTrajectory t;
+  ASSERT_TRUE(t.create(moved, b, shape));
+  EXPECT_EQ(t.duration(), shape.duration);
+  expectBoundary(t.evaluate(0.0), moved, 1e-9);
+  expectBoundary(t.evaluate(t.duration()), b, 1e-8);
+  const Eigen::Vector3d first = t.interiorPoints().row(0) - shape.interior.row(0);
+  EXPECT_LT((first - 0.8 * Eigen::Vector3d(0.1, -0.05, 0.02)).norm(), 1e-12) << "point 1 of 4: 4/5 of the start's move";
+  EXPECT_NEAR(t.interiorYaw()(3) - shape.interior_yaw(3), 0.2 * 0.1, 1e-12) << "yaw point 4 of 4: 1/5 of it";
+  TransferShape broken = shape;
+  broken.interior(1, 2) = std::nan("");
+  std::string why;
+  EXPECT_FALSE(t.create(a, b, broken, &why));
+  EXPECT_NE(why.find("not finite"), std::string::npos) << why;
+}
+
+// A re-plan given the flown plan's departure (PlanRequest::depart_guess) shapes its departure from it:
+// a few SLSQP rounds from where the flown one is, not a shaping from the thesis' transfer. The answer
+// keeps the limits and is about the flown one; a guess of another space is not used; a broken one refused.
+TEST(ShapeOptimisation, AReplanShapesTheDepartureFromTheFlownOne) {
+  const VehicleParams v;
+  PlannerOptions options;
+  options.rotor_force_margin = 1.0;
+  options.shape.extra_control_points = 4;
+  options.shape.extra_yaw_points = 4;
+  const GraspPlanner planner(v, options);
+  const PlanResult flown = planner.plan(testing::thesisRequest(1.0, "global"));
+  ASSERT_TRUE(flown.success) << flown.message;
+  ASSERT_EQ(flown.depart.interiorPoints().rows(), 4);
+  PlanRequest r = testing::thesisRequest(1.0, "fixed");
+  const double t = 0.3;
+  r.initial = FlatBoundary::fromFlatOutput(flown.evaluate(v, t).flat);
+  r.target_position += Eigen::Vector3d(0.01, 0.0, 0.0);  // the target estimate moved by 1 cm
+  r.guess = flown.closure;
+  r.grasp_time_guess = flown.graspTime() - t;
+  r.depart_duration_guess = flown.depart_duration;
+  const PlanResult cold = planner.plan(r);
+  r.depart_guess = flown.depart.freeShape();
+  const PlanResult warm = planner.plan(r);
+  ASSERT_TRUE(cold.success) << cold.message;
+  ASSERT_TRUE(warm.success) << warm.message;
+  EXPECT_NE(warm.message.find("departure shaped from the guess"), std::string::npos) << warm.message;
+  EXPECT_EQ(cold.message.find("departure shaped from the guess"), std::string::npos) << cold.message;
+  EXPECT_LE(warm.max_violation, 1e-6);
+  expectWithinTheLimits(v, warm.depart, options.shape.max_tilt);
+  EXPECT_NEAR(warm.depart_duration, flown.depart_duration, 0.05 * flown.depart_duration);
+  EXPECT_LT(warm.depart_duration, 1.05 * cold.depart_duration);
+  std::printf("departure: flown %.4f s, re-planned cold %.4f s (%.1f ms), from the flown one %.4f s (%.1f ms)\n",
+              flown.depart_duration, cold.depart_duration, 1e3 * cold.planning_time, warm.depart_duration,
+              1e3 * warm.planning_time);
+  // A guess of another space (2 points, not 4) is not used: the departure is shaped as without one.
+  PlannerOptions two = options;
+  two.shape.extra_control_points = two.shape.extra_yaw_points = 2;
+  const PlanResult other = GraspPlanner(v, two).plan(testing::thesisRequest(1.0, "global"));
+  ASSERT_TRUE(other.success) << other.message;
+  r.depart_guess = other.depart.freeShape();
+  const PlanResult unused = planner.plan(r);
+  ASSERT_TRUE(unused.success) << unused.message;
+  EXPECT_EQ(unused.message.find("departure shaped from the guess"), std::string::npos) << unused.message;
+  EXPECT_EQ(unused.depart_duration, cold.depart_duration);
+  r.depart_guess = flown.depart.freeShape();
+  r.depart_guess.interior(0, 0) = std::nan("");
+  const PlanResult refused = planner.plan(r);
+  EXPECT_FALSE(refused.success);
+  EXPECT_NE(refused.message.find("depart_guess: it is not finite"), std::string::npos) << refused.message;
+}
+
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {
   const VehicleParams v;
   const PlanRequest req = testing::thesisRequest(1.0, "local");

@@ -57,6 +57,7 @@ struct FlownPlan {
   double sample_period = 0.01;                                    // of body's samples [s]
   std::string closure_class;
   quad_grasp_planner::ClosureParams closure;                      // the closure chosen
+  quad_grasp_planner::TransferShape depart_shape;                 // its departure's, with extra points (a re-plan's guess)
 };
 
 struct ReplanStats;

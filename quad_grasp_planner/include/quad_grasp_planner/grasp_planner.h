@@ -117,6 +117,12 @@ struct PlanRequest {
   // misses and a warm start finds. <= 0: cold.
   double grasp_time_guess = 0.0;       // [s]
   double depart_duration_guess = 0.0;  // [s]
+  // With extra control points (PlannerOptions::shape): the flown plan's departure (PlanResult::depart.freeShape()).
+  // Of the same number of points and continuity, its shape, moved with the new closure's end, is where
+  // the departure's shaping starts (a few SLSQP rounds instead of a shaping from the thesis' transfer);
+  // kept when it passes and is shorter than the thesis' departure, else the departure is shaped as
+  // without it. Empty: none.
+  TransferShape depart_guess;
   // This request's wall-clock budget when below the planner's (PlannerOptions::time_budget): a re-plan
   // must answer before its splice instant. <= 0: the planner's.
   double time_budget = 0.0;  // [s]

@@ -9,6 +9,7 @@
 #include <quad_grasp_msgs/GraspTrajectory.h>
 #include <quad_grasp_msgs/PlanGrasp.h>
 #include <string>
+#include <vector>
 
 #include "quad_grasp_planner/grasp_planner.h"
 #include "quad_grasp_planner/model_ros_conversions.h"
@@ -23,6 +24,11 @@ quad_grasp_msgs::FlatState toFlatStateMsg(const FlatBoundary& flat);
 bool fromMsg(const quad_grasp_msgs::ClosureParameters& msg, const std::string& fallback_class,
              ClosureParams* params, std::string* why);
 quad_grasp_msgs::ClosureParameters toMsg(const ClosureParams& params);
+
+// A transfer's free shape as the service carries it (PlanGrasp's depart_shape): [] for an empty one.
+std::vector<double> toShapeArray(const TransferShape& shape);
+// And back: [] is empty; false, with why, for an array that is not one.
+bool fromShapeArray(const std::vector<double>& array, TransferShape* shape, std::string* why);
 
 // Request -> planner request; false (with why) only for a guess that cannot be parsed. Everything
 // else is validated by GraspPlanner::validate().

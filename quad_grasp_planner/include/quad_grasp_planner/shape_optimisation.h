@@ -51,7 +51,8 @@ struct ShapeResult {
 
 // From `initial`, a transfer between `start` and `end`: one that passes the dense check at dt (shorter),
 // or one that does not (the least-violating transfer of the thesis' space, when none of its durations
-// is feasible: then the extra points may make one feasible).
+// is feasible: then the extra points may make one feasible). An `initial` with fewer points than asked is
+// refitted (through half as many first); one with the asked points and continuity is started from as it is.
 ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBoundary& start, const FlatBoundary& end,
                                   const TransferTrajectory& initial, const ShapeOptions& options, double dt);
 

@@ -43,6 +43,8 @@ struct FlatBoundary {
   FlatOutput toFlatOutput() const;
 };
 
+struct TransferShape;
+
 // The splines are built on normalised time s = t / T in [0, 1], where the interpolation matrices are
 // constant (inverted once): a derivative of order k at t is the s-derivative divided by T^k (property
 // 6). Changing T only rescales the boundary data, so evaluating many durations is cheap. create()
@@ -129,6 +131,17 @@ class TransferTrajectory {
   FlatOutput evaluateNormalised(double s) const;
 
   double duration() const { return duration_; }
+  const FlatBoundary& start() const { return start_; }
+  const FlatBoundary& end() const { return end_; }
+  // What the shape optimisation chose for this transfer (duration and interior points), with where its
+  // ends were; empty without extra points.
+  TransferShape freeShape() const;
+  // The transfer between `start` and `end` of `shape`'s duration, continuity and interior points (uniform
+  // knots), each interior point moved with the ends: by the start's change of position and yaw and the
+  // end's, blended linearly along the spline. Where a re-plan's shaping starts from the flown transfer
+  // (PlanRequest::depart_guess): with the same ends it is that transfer.
+  bool create(const FlatBoundary& start, const FlatBoundary& end, const TransferShape& shape,
+              std::string* why = nullptr);
   // Interior knots of the position spline (where snap, hence torque, may jump in a C^3 transfer) [s].
   std::vector<double> interiorKnotTimes() const;
   // The position spline in time t (degree 4, or 5 for kC4; clamped knots on [0, duration]).
@@ -151,6 +164,21 @@ class TransferTrajectory {
   // the last row is zero in a C^3 transfer).
   std::array<Eigen::Matrix<double, kC4PositionDegree + 1, 3>, kMaxPositionSpans> position_taylor_;
   std::array<Eigen::Vector4d, kMaxYawSpans> yaw_taylor_;
+};
+
+// A shaped transfer's free part (TransferTrajectory::freeShape): what the next plan between nearby ends can
+// start from.
+struct TransferShape {
+  double duration = 0.0;  // [s]; <= 0: none
+  TransferTrajectory::Continuity continuity = TransferTrajectory::Continuity::kC3;
+  Eigen::Vector3d start_position = Eigen::Vector3d::Zero(), end_position = Eigen::Vector3d::Zero();  // [m]
+  double start_yaw = 0.0, end_yaw = 0.0;                                                               // [rad]
+  TransferTrajectory::InteriorPoints interior;  // world [m]
+  TransferTrajectory::InteriorYaw interior_yaw;  // [rad]
+
+  bool empty() const { return !(duration > 0.0); }
+  // "" when usable (finite, a duration > 0, at most kMaxExtraControlPoints of each); else what is wrong.
+  std::string validate() const;
 };
 
 }  // namespace quad_grasp_planner

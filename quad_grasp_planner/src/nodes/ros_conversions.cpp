@@ -60,6 +60,52 @@ quad_grasp_msgs::ClosureParameters toMsg(const ClosureParams& p) {
   return m;
 }
 
+std::vector<double> toShapeArray(const TransferShape& shape) {
+  if (shape.empty()) return {};
+  std::vector<double> a = {shape.continuity == TransferTrajectory::Continuity::kC4 ? 4.0 : 3.0, shape.duration,
+                           shape.start_position.x(), shape.start_position.y(), shape.start_position.z(), shape.start_yaw,
+                           shape.end_position.x(), shape.end_position.y(), shape.end_position.z(), shape.end_yaw,
+                           double(shape.interior.rows()), double(shape.interior_yaw.rows())};
+  for (int i = 0; i < shape.interior.rows(); ++i) {
+    for (int c = 0; c < 3; ++c) a.push_back(shape.interior(i, c));
+  }
+  for (int i = 0; i < shape.interior_yaw.rows(); ++i) a.push_back(shape.interior_yaw(i));
+  return a;
+}
+
+bool fromShapeArray(const std::vector<double>& a, TransferShape* shape, std::string* why) {
+  *shape = TransferShape();
+  if (a.empty()) return true;
+  constexpr size_t kHead = 12;
+  const int most = TransferTrajectory::kMaxExtraControlPoints;
+  const auto count = [&](size_t i) { return a.size() > i && a[i] >= 0.0 && a[i] <= most && a[i] == std::floor(a[i]); };
+  if (a.size() < kHead || (a[0] != 3.0 && a[0] != 4.0) || !count(10) || !count(11) ||
+      a.size() != kHead + 3 * size_t(a[10]) + size_t(a[11])) {
+    *why = "it is not a depart_shape (3 or 4, T_f, start x y z yaw, end x y z yaw, k <= " + std::to_string(most) +
+           ", j <= " + std::to_string(most) + ", 3 k + j values; " + std::to_string(a.size()) + " values given)";
+    return false;
+  }
+  shape->continuity = a[0] == 4.0 ? TransferTrajectory::Continuity::kC4 : TransferTrajectory::Continuity::kC3;
+  shape->duration = a[1];
+  shape->start_position = Eigen::Vector3d(a[2], a[3], a[4]);
+  shape->start_yaw = a[5];
+  shape->end_position = Eigen::Vector3d(a[6], a[7], a[8]);
+  shape->end_yaw = a[9];
+  const int k = int(a[10]), j = int(a[11]);
+  shape->interior.resize(k, 3);
+  for (int i = 0; i < k; ++i) {
+    for (int c = 0; c < 3; ++c) shape->interior(i, c) = a[kHead + 3 * i + c];
+  }
+  shape->interior_yaw.resize(j);
+  for (int i = 0; i < j; ++i) shape->interior_yaw(i) = a[kHead + 3 * k + i];
+  const std::string bad = shape->validate();
+  if (!bad.empty()) {
+    *why = bad;
+    return false;
+  }
+  return true;
+}
+
 bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std::string* why) {
   r->initial = fromMsg(msg.initial);
   r->final = fromMsg(msg.final);
@@ -87,6 +133,10 @@ bool fromMsg(const quad_grasp_msgs::PlanGrasp::Request& msg, PlanRequest* r, std
   r->sample_period = msg.sample_period;
   r->approach_payload_mass = msg.approach_payload_mass;
   r->depart_payload_mass = msg.depart_payload_mass;
+  if (!fromShapeArray(msg.depart_shape_guess, &r->depart_guess, why)) {
+    *why = "depart_shape_guess: " + *why;
+    return false;
+  }
   if (r->mode == PlanMode::kTransfer) return true;  // no closure: the guess is not read
   // A global request may leave the guess empty (all zeros): then it has no guess to refine.
   const bool empty_guess = msg.guess.closure_class.empty() && msg.guess.duration == 0.0 &&
@@ -119,6 +169,7 @@ void toMsg(const PlanResult& plan, quad_grasp_msgs::PlanGrasp::Response* res) {
   // the unwrapped yaw it flies).
   res->grasp_start.yaw = wrapToPi(res->grasp_start.yaw);
   res->grasp_end.yaw = wrapToPi(res->grasp_end.yaw);
+  res->depart_shape = toShapeArray(plan.depart.freeShape());
 }
 
 PlanResult answerPlanGrasp(const GraspPlanner& planner, const quad_grasp_msgs::PlanGrasp::Request& req,
