@@ -32,6 +32,7 @@ FlownPlan flown(const qgp::PlanResult& r) {
   p.planning_time = r.planning_time;
   p.sample_period = r.sample_period;
   p.closure = r.closure;
+  p.depart_shape = r.depart.freeShape();
   return p;
 }
 
@@ -171,6 +172,22 @@ TEST_F(ReplannerTest, AsksOnlyWhenTheFlownPlanMissesAndNeverWithinTheCommitTime)
   r.estimateReceived(observe(late, at_start + v * (late - start_) + Eigen::Vector3d(0, 0.5, 0), Eigen::Vector3d(0, 1.3, 0)));
   EXPECT_FALSE(r.due(late, &splice));
   EXPECT_FALSE(r.tracking());
+}
+
+// A re-plan carries the flown plan's departure shape (extra control points) as its guess.
+TEST_F(ReplannerTest, PassesTheFlownDeparturesShapeAsTheGuess) {
+  FlownPlan shaped = plan_;
+  shaped.depart_shape.duration = 2.5;
+  shaped.depart_shape.interior = qgp::TransferTrajectory::InteriorPoints::Constant(2, 3, 1.5);
+  Replanner r{ReplanParams()};
+  r.track(request_, shaped, start_);
+  const double t = start_ + 1.1;
+  r.estimateReceived(observe(t, Eigen::Vector3d(0, -2.0, 0.478), Eigen::Vector3d(0, 1.3, 0)));
+  double splice = 0.0;
+  const std::optional<qgp::PlanRequest> req = r.due(t, &splice);
+  ASSERT_TRUE(req);
+  EXPECT_EQ(req->depart_guess.duration, 2.5);
+  EXPECT_EQ(req->depart_guess.interior, shaped.depart_shape.interior);
 }
 
 TEST_F(ReplannerTest, DropsLateJumpingFarAndHastyAnswersAndARefusalKeepsTheLastGoodPlan) {
