@@ -33,6 +33,22 @@ AcrossTheRoom acrossTheRoom(const VehicleParams& v) {
   return r;
 }
 
+// The across-the-room transfer shaped with k + j extra points (the evaluation limits decide, not the clock).
+struct ShapedAcross {
+  AcrossTheRoom room;
+  ShapeOptions options;
+  ShapeResult result;
+};
+ShapedAcross shapeAcrossTheRoom(const VehicleParams& v, int k, int j) {
+  ShapedAcross s{acrossTheRoom(v), ShapeOptions(), ShapeResult()};
+  EXPECT_TRUE(s.room.thesis.feasible) << s.room.thesis.message;
+  s.options.extra_control_points = k;
+  s.options.extra_yaw_points = j;
+  s.options.time_budget = 60.0;
+  s.result = optimiseTransferShape(v, s.room.a, s.room.b, s.room.thesis.trajectory, s.options, 1e-3);
+  return s;
+}
+
 // Every rotor force within the limits and the tilt within max_tilt, by an independent dense check at 0.5 ms.
 void expectWithinTheLimits(const VehicleParams& v, const TransferTrajectory& t, double max_tilt) {
   const RotorViolation dense = denseTransferViolation(v, t, 5e-4);
@@ -241,13 +257,8 @@ TEST(ShapeOptimisation, ShortensAThesisTransferWithinTheLimitsAndDeterministical
 // still keeps every limit at the dense check's resolution, and is about as short.
 TEST(ShapeOptimisation, ScreenedConstraintRowsKeepTheLimits) {
   const VehicleParams v;
-  const auto [a, b, thesis] = acrossTheRoom(v);
-  ASSERT_TRUE(thesis.feasible) << thesis.message;
-  ShapeOptions options;
-  options.extra_control_points = 8;
-  options.extra_yaw_points = 4;
-  options.time_budget = 60.0;  // the evaluation limits decide, not the clock
-  const ShapeResult all = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  auto [room, options, all] = shapeAcrossTheRoom(v, 8, 4);
+  const auto& [a, b, thesis] = room;
   options.screen_rows = 6.0;
   const ShapeResult screened = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
   ASSERT_TRUE(all.improved) << all.message;
@@ -281,13 +292,8 @@ TEST(ShapeOptimisation, WithoutTheApproachOnlyTheDepartureIsReshaped) {
 // feedback at the lower limit (the one these transfers ride), for a transfer still shorter than the thesis'.
 TEST(ShapeOptimisation, AShapeMarginLeavesHeadroom) {
   const VehicleParams v;
-  const auto [a, b, thesis] = acrossTheRoom(v);
-  ASSERT_TRUE(thesis.feasible) << thesis.message;
-  ShapeOptions options;
-  options.extra_control_points = 4;
-  options.extra_yaw_points = 4;
-  options.time_budget = 60.0;  // the evaluation limits decide, not the clock
-  const ShapeResult tight = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  auto [room, options, tight] = shapeAcrossTheRoom(v, 4, 4);
+  const auto& [a, b, thesis] = room;
   options.margin = 0.5;
   const ShapeResult roomy = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
   ASSERT_TRUE(tight.improved) << tight.message;
@@ -305,12 +311,8 @@ TEST(ShapeOptimisation, AShapeMarginLeavesHeadroom) {
 // keeps their boundary data while its interior points move with them.
 TEST(TransferShape, RebuildsTheTransferAndMovesItsInteriorWithTheEnds) {
   const VehicleParams v;
-  const auto [a, b, thesis] = acrossTheRoom(v);
-  ASSERT_TRUE(thesis.feasible) << thesis.message;
-  ShapeOptions options;
-  options.extra_control_points = 4;
-  options.extra_yaw_points = 4;
-  const ShapeResult r = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  const auto [room, options, r] = shapeAcrossTheRoom(v, 4, 4);
+  const auto& [a, b, thesis] = room;
   ASSERT_TRUE(r.improved) << r.message;
   const TransferShape shape = r.trajectory.freeShape();
   ASSERT_TRUE(shape.validate().empty()) << shape.validate();
