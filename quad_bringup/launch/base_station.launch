@@ -11,6 +11,7 @@
   <arg name="transfer_continuity" default="3" doc="3: the thesis' C^3 transfers; 4: C^4 transfers (degree 5), whose planned rotor forces have no steps"/>
   <arg name="shape_approach" default="true" doc="with transfer_extra_points > 0: reshape a fixed meeting's approach too (false: only the departure)"/>
   <arg name="shape_margin" default="0.0" doc="with transfer_extra_points > 0: the shaped transfers keep this much more inside the planning margin [N]"/>
+  <arg name="shape_rate_margin" default="0.0" doc="with transfer_extra_points > 0: and this much more per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
   <arg name="plan_max_tilt" default="1.2" doc="a tilt limit the whole plan keeps [rad] (the controller's max_tilt; 0: none; see the README, Optimality)"/>
   <arg name="controller_required" default="true" doc="end the launch when the base-station controller dies (false: the planner keeps serving; the vehicle's failsafe lands it)"/>
   <arg name="load_vehicle" default="true" doc="load config/vehicle.yaml at /vehicle, where every node finds it (an including launch file that already did passes false)"/>
@@ -29,6 +30,7 @@
     <param name="transfer_continuity" value="$(arg transfer_continuity)"/>
     <param name="shape_approach" value="$(arg shape_approach)"/>
     <param name="shape_margin" value="$(arg shape_margin)"/>
+    <param name="shape_rate_margin" value="$(arg shape_rate_margin)"/>
     <param name="plan_max_tilt" value="$(arg plan_max_tilt)"/>
   </node>
 

@@ -76,17 +76,19 @@ TEST_F(PlanGraspService, ValidRequestGivesAPhysicalTrajectory) {
 // (depart_shape_guess) shapes its departure from it.
 TEST_F(PlanGraspService, TheDepartureShapeComesBackAndWarmStartsAReplan) {
   quad_grasp_msgs::PlanGrasp srv = thesisRequest();
+  srv.request.extra_control_points = -1;  // the thesis' transfers
   ASSERT_TRUE(call(srv));
   ASSERT_TRUE(srv.response.success) << srv.response.message;
   EXPECT_TRUE(srv.response.depart_shape.empty()) << "the thesis' transfers have no free shape";
-  srv.request.extra_control_points = 4;  // the server's ~transfer_extra_yaw_points: 0
+  srv.request.extra_control_points = 4;  // and the server's ~transfer_extra_yaw_points
   ASSERT_TRUE(call(srv));
   ASSERT_TRUE(srv.response.success) << srv.response.message;
   const std::vector<double> shape = srv.response.depart_shape;
-  ASSERT_EQ(shape.size(), 12u + 3u * 4u) << "3, T_f, start and end (x y z yaw), k = 4, j = 0, 4 points";
+  ASSERT_GE(shape.size(), 12u);
   EXPECT_EQ(shape[0], 3.0);
   EXPECT_EQ(shape[10], 4.0);
-  EXPECT_EQ(shape[11], 0.0);
+  EXPECT_EQ(shape.size(), 12u + 3u * 4u + static_cast<size_t>(shape[11]))
+      << "3, T_f, start and end (x y z yaw), k = 4, j, 4 points, j yaws";
   const double T_f = srv.response.trajectory.duration - srv.response.trajectory.grasp_time -
                      srv.response.trajectory.grasp_duration;
   EXPECT_NEAR(shape[1], T_f, 1e-9);

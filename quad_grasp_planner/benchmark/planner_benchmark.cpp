@@ -3,8 +3,10 @@
 // set of random scenarios, side by side with the thesis-faithful reference configuration.
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
 //          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N]
+//          [--departure-only] [--rate-margin K]
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
-// sets its SLSQP evaluations per round (ShapeOptions::max_iterations).
+// sets its SLSQP evaluations per round (ShapeOptions::max_iterations); --departure-only shapes only the
+// departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -39,6 +41,8 @@ int main(int argc, char** argv) {
   bool c4 = false;  // C^4 transfers (ours only)
   double max_tilt = 0.0;  // > 0: PlannerOptions::max_tilt [rad] (ours only), as plan_grasp_server's plan_max_tilt
   double screen = -1.0;   // >= 0: ShapeOptions::screen_rows [N]
+  bool departure_only = false;  // PlannerOptions::shape_approach false (ours only)
+  double rate_margin = 0.0;     // ShapeOptions::rate_margin [N s^2/rad^2]
   bool reference = true, verbose = false;
   std::string only_mode;
   for (int i = 1; i < argc; ++i) {
@@ -53,10 +57,12 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--c4")) c4 = true;
     else if (!std::strcmp(argv[i], "--max-tilt") && i + 1 < argc) max_tilt = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--departure-only")) departure_only = true;
+    else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) rate_margin = std::atof(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--verbose]\n");
       return 2;
     }
   }
@@ -73,6 +79,8 @@ int main(int argc, char** argv) {
   if (max_tilt > 0.0) fast.max_tilt = max_tilt;
   if (screen >= 0.0) fast.shape.screen_rows = screen;
   if (shape_iterations > 0) fast.shape.max_iterations = shape_iterations;
+  fast.shape_approach = !departure_only;
+  fast.shape.rate_margin = rate_margin;
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
   const GraspPlanner ours(vehicle, fast), reference_planner(vehicle, thesis);

@@ -346,6 +346,9 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
   bool overridden = false;
   if (std::isfinite(req.time_budget) && req.time_budget > 0.0 && req.time_budget < options_.time_budget) {
     own.time_budget = req.time_budget;
+    // The transfers' shaping too (per transfer): a re-plan in real time that answers after its splice
+    // instant is dropped, so a shorter shape found late is worth nothing.
+    own.shape.time_budget = std::min(own.shape.time_budget, req.time_budget);
     overridden = true;
   }
   if (req.max_evaluations > 0 && (options_.max_evaluations <= 0 || req.max_evaluations < options_.max_evaluations)) {

@@ -53,6 +53,7 @@ struct ShapeConstraints {
   std::vector<double> grid;
   double cos_max_tilt;
   double back_off = 0.0;  // the constraints hold this far inside the limits [N]
+  double rate_margin = 0.0;  // and this much more per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]
   std::vector<double> span_widths;  // of the position spline's knot spans; empty: uniform knots
   TransferTrajectory::Continuity continuity = TransferTrajectory::Continuity::kC3;
   TransferTrajectory trial, perturbed;
@@ -99,9 +100,10 @@ struct ShapeConstraints {
       std::fill(out, out + kPerSample, kSingularViolation);
       return false;
     }
+    const double room = back_off + rate_margin * state.omega_B.head<2>().squaredNorm();
     for (int i = 0; i < 4; ++i) {
-      out[i] = state.rotor_forces[i] - vehicle->max_rotor_force + back_off;
-      out[4 + i] = vehicle->min_rotor_force - state.rotor_forces[i] + back_off;
+      out[i] = state.rotor_forces[i] - vehicle->max_rotor_force + room;
+      out[4 + i] = vehicle->min_rotor_force - state.rotor_forces[i] + room;
     }
     out[8] = 10.0 * (cos_max_tilt - state.R_W_B(2, 2)) + back_off;
     return true;

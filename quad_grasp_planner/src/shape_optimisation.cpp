@@ -151,6 +151,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const int extra_yaw = std::clamp(options.extra_yaw_points, 0, TransferTrajectory::kMaxExtraControlPoints);
   ShapeConstraints problem(&vehicle, &start, &end, extra, extra_yaw, std::cos(std::min(options.max_tilt, M_PI)));
   problem.continuity = options.continuity;
+  problem.rate_margin = std::max(0.0, options.rate_margin);
   problem.grid = sampleGrid(TransferTrajectory::baseSpans(options.continuity) + extra,
                             TransferTrajectory::baseYawSpans(options.continuity) + extra_yaw,
                             std::max(2, options.samples_per_span));

@@ -395,6 +395,44 @@ TEST(ShapeOptimisation, AReplanShapesTheDepartureFromTheFlownOne) {
   EXPECT_NE(refused.message.find("depart_guess: it is not finite"), std::string::npos) << refused.message;
 }
 
+// ShapeOptions::rate_margin: where the body turns fast the shaped transfer's samples keep that much more
+// room per (rad/s)^2 of roll and pitch rate from both rotor limits, for a transfer still shorter than the
+// thesis'; without it they ride the limits (back-off aside) whatever the rates.
+TEST(ShapeOptimisation, ARateMarginLeavesRoomWhereTheBodyTurnsFast) {
+  const VehicleParams v;
+  auto [room, options, free] = shapeAcrossTheRoom(v, 4, 4);
+  const auto& [a, b, thesis] = room;
+  options.rate_margin = 0.2;
+  const ShapeResult kept = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
+  ASSERT_TRUE(free.improved) << free.message;
+  ASSERT_TRUE(kept.improved) << kept.message;
+  // The least room left beyond the rate margin over the constraint samples [N], and the fastest roll/pitch.
+  const auto spare = [&](const TransferTrajectory& t, double* fastest) {
+    double least = HUGE_VAL;
+    *fastest = 0.0;
+    for (double s : detail::sampleGrid(t.spans(), t.yawSpans(), options.samples_per_span)) {
+      VehicleState x;
+      EXPECT_EQ(flatToState(v, t.evaluateNormalised(s), &x), FlatMapStatus::kOk);
+      const double w2 = x.omega_B.head<2>().squaredNorm();
+      *fastest = std::max(*fastest, std::sqrt(w2));
+      for (int i = 0; i < 4; ++i) {
+        least = std::min(least, std::min(x.rotor_forces[i] - v.min_rotor_force, v.max_rotor_force - x.rotor_forces[i]) -
+                                    options.rate_margin * w2);
+      }
+    }
+    return least;
+  };
+  double w_free = 0.0, w_kept = 0.0;
+  const double spare_free = spare(free.trajectory, &w_free), spare_kept = spare(kept.trajectory, &w_kept);
+  EXPECT_GE(spare_kept, -1e-6) << "every sample keeps the rate margin";
+  EXPECT_LT(spare_free, -0.1) << "without it, fast-turning samples sit closer to a limit than the margin asks";
+  EXPECT_GT(kept.trajectory.duration(), free.trajectory.duration());
+  EXPECT_LT(kept.trajectory.duration(), thesis.duration);
+  expectWithinTheLimits(v, kept.trajectory, options.max_tilt);
+  std::printf("rate margin 0 / 0.2 N s^2: T %.4f / %.4f s (thesis %.4f s), fastest roll/pitch %.2f / %.2f rad/s\n",
+              free.trajectory.duration(), kept.trajectory.duration(), thesis.duration, w_free, w_kept);
+}
+
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {
   const VehicleParams v;
   const PlanRequest req = testing::thesisRequest(1.0, "local");

@@ -124,7 +124,8 @@ struct PlanRequest {
   // without it. Empty: none.
   TransferShape depart_guess;
   // This request's wall-clock budget when below the planner's (PlannerOptions::time_budget): a re-plan
-  // must answer before its splice instant. <= 0: the planner's.
+  // must answer before its splice instant; it bounds each transfer's shaping too (ShapeOptions::time_budget).
+  // <= 0: the planner's.
   double time_budget = 0.0;  // [s]
   // This request's budget in compound evaluations when below the planner's (PlannerOptions::max_evaluations).
   // <= 0: the planner's.

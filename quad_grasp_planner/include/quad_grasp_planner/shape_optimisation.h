@@ -33,6 +33,9 @@ struct ShapeOptions {
   // The shaped transfer's sampled constraints keep this much more inside the plan's rotor limits [N]
   // (the tilt's in its units): headroom for the feedback where the shaped transfers ride their limits.
   double margin = 0.0;
+  // And this much more per (rad/s)^2 of the body's roll and pitch rate [N s^2/rad^2]: a fast-turning body
+  // needs rotor headroom for the controller (README, Optimality: "Only the departure shaped").
+  double rate_margin = 0.0;
   // kC4: C^4 transfers (transfer.h). GraspPlanner then searches C^4 transfers from the start (the
   // duration search's MinTimeTransferOptions::continuity), and shapes them with the extra points. Given
   // a C^3 transfer, the optimisation makes it C^4 (0 extra points: T alone is optimised) and keeps the

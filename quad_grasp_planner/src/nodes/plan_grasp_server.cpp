@@ -9,6 +9,7 @@
 // ~transfer_extra_yaw_points (0: with ~transfer_extra_points > 0, that many extra yaw control points too),
 // ~transfer_continuity (3: the thesis' C^3 transfers; 4: C^4 ones, no steps of the planned forces),
 // ~shape_approach (true; false: with extra points only the departure is reshaped), ~shape_margin [N] (0),
+// ~shape_rate_margin [N s^2/rad^2] (0: none; more room per (rad/s)^2 of roll and pitch rate),
 // ~plan_max_tilt [rad] (1.2: the controller's max_tilt, kept along the whole plan; 0: none).
 #include <ros/ros.h>
 

@@ -193,7 +193,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "max_tilt",
+                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "max_tilt",
                         "plan_max_tilt",
                         "min_height", "island_extra_points"},
                   "plan_grasp_server");
@@ -209,6 +209,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
                     {"max_tilt", &options.shape.max_tilt},
                     {"plan_max_tilt", &plan_max_tilt},
                     {"shape_margin", &options.shape.margin},
+                    {"shape_rate_margin", &options.shape.rate_margin},
                     {"min_height", &options.min_height}},
                    why) ||
       !readIntegers(pnh,
@@ -225,6 +226,10 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   options.shape.continuity = continuity == 4 ? TransferTrajectory::Continuity::kC4 : TransferTrajectory::Continuity::kC3;
   if (!(options.shape.margin >= 0.0)) {
     *why = pnh.resolveName("shape_margin") + " must be >= 0";
+    return false;
+  }
+  if (!(options.shape.rate_margin >= 0.0)) {
+    *why = pnh.resolveName("shape_rate_margin") + " must be >= 0";
     return false;
   }
   if (pnh.hasParam("shape_approach") && !pnh.getParam("shape_approach", options.shape_approach)) {
