@@ -6,12 +6,12 @@
   <arg name="planning_time_budget" default="1.0" doc="planner wall-clock budget per request [s]"/>
   <arg name="controller" default="true" doc="also start the base-station controller"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the limits [N]"/>
-  <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner (shorter, more tilted)"/>
-  <arg name="transfer_extra_yaw_points" default="0" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
+  <arg name="transfer_extra_points" default="4" doc="k extra position control points per transfer, placed by the planner (shorter plans; README, Optimality); 0: the thesis' transfers"/>
+  <arg name="transfer_extra_yaw_points" default="4" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
   <arg name="transfer_continuity" default="3" doc="3: the thesis' C^3 transfers; 4: C^4 transfers (degree 5), whose planned rotor forces have no steps"/>
-  <arg name="shape_approach" default="true" doc="with transfer_extra_points > 0: reshape a fixed meeting's approach too (false: only the departure)"/>
+  <arg name="shape_approach" default="false" doc="with transfer_extra_points > 0: reshape a fixed meeting's approach too (default: only the departure, which is what flies within the rostests' bounds)"/>
   <arg name="shape_margin" default="0.0" doc="with transfer_extra_points > 0: the shaped transfers keep this much more inside the planning margin [N]"/>
-  <arg name="shape_rate_margin" default="0.0" doc="with transfer_extra_points > 0: and this much more per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
+  <arg name="shape_rate_margin" default="0.15" doc="with transfer_extra_points > 0: the shaped transfers keep this much more room from the rotor limits per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
   <arg name="plan_max_tilt" default="1.2" doc="a tilt limit the whole plan keeps [rad] (the controller's max_tilt; 0: none; see the README, Optimality)"/>
   <arg name="controller_required" default="true" doc="end the launch when the base-station controller dies (false: the planner keeps serving; the vehicle's failsafe lands it)"/>
   <arg name="load_vehicle" default="true" doc="load config/vehicle.yaml at /vehicle, where every node finds it (an including launch file that already did passes false)"/>

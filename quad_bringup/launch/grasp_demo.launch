@@ -10,12 +10,12 @@
   <arg name="real_time_factor" default="1.0"/>
   <arg name="lockstep" default="false" doc="every node that closes the loop holds the simulator: runs as fast as the machine allows, and a seed repeats (README, Lockstep)"/>
   <arg name="planning_time_budget" default="$(eval 10.0 if arg('lockstep') else 1.0)" doc="planner wall-clock budget per request [s]; in lockstep 10 s, a backstop only: plans are budgeted in evaluations there, and the simulator waits while the mission plans"/>
-  <arg name="transfer_extra_points" default="0" doc="0: the thesis' transfers; k: k extra control points placed by the planner"/>
-  <arg name="transfer_extra_yaw_points" default="0" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
+  <arg name="transfer_extra_points" default="4" doc="k extra position control points per transfer, placed by the planner (shorter plans; README, Optimality); 0: the thesis' transfers"/>
+  <arg name="transfer_extra_yaw_points" default="4" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
   <arg name="transfer_continuity" default="3" doc="3: the thesis' C^3 transfers; 4: C^4 transfers (degree 5), whose planned rotor forces have no steps"/>
-  <arg name="shape_approach" default="true" doc="with transfer_extra_points > 0: reshape a fixed meeting's approach too (false: only the departure)"/>
+  <arg name="shape_approach" default="false" doc="with transfer_extra_points > 0: reshape a fixed meeting's approach too (default: only the departure, which is what flies within the rostests' bounds)"/>
   <arg name="shape_margin" default="0.0" doc="with transfer_extra_points > 0: the shaped transfers keep this much more inside the planning margin [N]"/>
-  <arg name="shape_rate_margin" default="0.0" doc="with transfer_extra_points > 0: and this much more per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
+  <arg name="shape_rate_margin" default="0.15" doc="with transfer_extra_points > 0: the shaped transfers keep this much more room from the rotor limits per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the vehicle's limits [N]: the feedback's headroom (base_station.launch)"/>
   <arg name="plan_max_tilt" default="1.2" doc="a tilt limit the whole plan keeps [rad] (the controller's max_tilt; 0: none; see the README, Optimality)"/>
   <arg name="link_drop_probability" default="0.01"/>

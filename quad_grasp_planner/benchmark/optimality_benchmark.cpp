@@ -11,7 +11,9 @@
 // position (J of the yaw; PlannerOptions::shape) and reports both search spaces side by side against the
 // same reference, per transfer; --compare K:J,... adds more such configurations to the same run, each
 // summarised in one line (median ratio, median total, planning time); K:J:c4 plans that configuration
-// with C^4 transfers (TransferTrajectory::Continuity::kC4; there K may be 0).
+// with C^4 transfers (TransferTrajectory::Continuity::kC4; there K may be 0). --departure-only and
+// --rate-margin K plan the extended spaces as the launch files fly them (only the departure shaped,
+// ShapeOptions::rate_margin).
 // Plans the benchmark's scenarios (global mode, the planner's default options and the launch files'
 // 1 N rotor-force margin), then, for each transfer of each plan, solves the minimum-time problem of the
 // full rigid-body model between the same two boundary states (position, velocity, attitude, body rates)
@@ -90,6 +92,8 @@ int main(int argc, char** argv) {
   double shape_budget = 0.0;      // > 0: ShapeOptions::time_budget [s] of the extended spaces
   int shape_iterations = 0;       // > 0: ShapeOptions::max_iterations
   double screen = -1.0;           // >= 0: ShapeOptions::screen_rows [N]
+  bool departure_only = false;    // PlannerOptions::shape_approach false (the launch files')
+  double rate_margin = 0.0;       // ShapeOptions::rate_margin [N s^2/rad^2] (the launch files: 0.15)
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -121,12 +125,14 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-iterations") && i + 1 < argc) shape_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--departure-only")) departure_only = true;
+    else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) rate_margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu_strategy = argv[++i];
     else if (!std::strcmp(argv[i], "--max-iter") && i + 1 < argc) options.max_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--screen N] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -154,6 +160,8 @@ int main(int argc, char** argv) {
   if (shape_budget > 0.0) extended_options.shape.time_budget = shape_budget;
   if (shape_iterations > 0) extended_options.shape.max_iterations = shape_iterations;
   if (screen >= 0.0) extended_options.shape.screen_rows = screen;
+  extended_options.shape_approach = !departure_only;
+  extended_options.shape.rate_margin = rate_margin;
   const GraspPlanner extended(vehicle, extended_options);
   std::vector<GraspPlanner> compared_planners;
   for (const Compared& c : compare) {
