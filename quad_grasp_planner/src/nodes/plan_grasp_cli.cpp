@@ -3,6 +3,8 @@
 //          [--vehicle vehicle.yaml] [--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J]
 //          [--c4] [--max-tilt RAD]  (a tilt limit the whole plan keeps, as plan_grasp_server's ~plan_max_tilt; default none)
 //          [--meeting fixed|free]  (overrides the scenario's target.meeting)
+//          [--departure-only] [--rate-margin K]  (with --extra: as the launch files fly, --extra 4 --extra-yaw 4
+//          --margin 1 --departure-only --rate-margin 0.15)
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
 // scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file
@@ -22,7 +24,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD] [--meeting fixed|free]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD] [--meeting fixed|free] [--departure-only] [--rate-margin K]\n");
   return 2;
 }
 
@@ -30,12 +32,16 @@ int usage() {
 
 int main(int argc, char** argv) {
   std::string scenario, out, vehicle_path, meeting;
-  double budget = 1.0, margin = 0.0, payload = 0.0, max_tilt = 0.0;
+  double budget = 1.0, margin = 0.0, payload = 0.0, max_tilt = 0.0, rate_margin = 0.0;
   int extra = 0, extra_yaw = 0;
-  bool c4 = false;
+  bool c4 = false, departure_only = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--c4")) {
       c4 = true;
+    } else if (!std::strcmp(argv[i], "--departure-only")) {
+      departure_only = true;
+    } else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) {
+      rate_margin = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       out = argv[++i];
     } else if (!std::strcmp(argv[i], "--vehicle") && i + 1 < argc) {
@@ -63,7 +69,7 @@ int main(int argc, char** argv) {
   qgp::Meeting meeting_choice = qgp::Meeting::kFixed;
   if (scenario.empty() || !(budget > 0.0) || extra < 0 || extra > qgp::TransferTrajectory::kMaxExtraControlPoints ||
       extra_yaw < 0 || extra_yaw > qgp::TransferTrajectory::kMaxExtraControlPoints ||
-      !(max_tilt >= 0.0 && max_tilt <= M_PI) || !qgp::parseMeeting(meeting, &meeting_choice)) {
+      !(max_tilt >= 0.0 && max_tilt <= M_PI) || !(rate_margin >= 0.0) || !qgp::parseMeeting(meeting, &meeting_choice)) {
     return usage();
   }
   std::string why;
@@ -97,6 +103,8 @@ int main(int argc, char** argv) {
   options.shape.extra_control_points = extra;
   options.shape.extra_yaw_points = extra_yaw;
   if (c4) options.shape.continuity = qgp::TransferTrajectory::Continuity::kC4;
+  options.shape_approach = !departure_only;
+  options.shape.rate_margin = rate_margin;
   if (max_tilt > 0.0) options.max_tilt = max_tilt;
   const qgp::GraspPlanner planner(vehicle, options);
   qgp::FlatBoundary previous_end;
