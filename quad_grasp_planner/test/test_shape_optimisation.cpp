@@ -49,6 +49,20 @@ ShapedAcross shapeAcrossTheRoom(const VehicleParams& v, int k, int j) {
   return s;
 }
 
+// And shaped once more with one option changed (`tweak`): both must shorten the thesis' transfer.
+struct ShapedTwice : ShapedAcross {
+  ShapeResult tweaked;
+};
+template <class Tweak>
+ShapedTwice shapeAcrossTheRoomTwice(const VehicleParams& v, int k, int j, Tweak tweak) {
+  ShapedTwice s{shapeAcrossTheRoom(v, k, j), ShapeResult()};
+  tweak(&s.options);
+  s.tweaked = optimiseTransferShape(v, s.room.a, s.room.b, s.room.thesis.trajectory, s.options, 1e-3);
+  EXPECT_TRUE(s.result.improved) << s.result.message;
+  EXPECT_TRUE(s.tweaked.improved) << s.tweaked.message;
+  return s;
+}
+
 // Every rotor force within the limits and the tilt within max_tilt, by an independent dense check at 0.5 ms.
 void expectWithinTheLimits(const VehicleParams& v, const TransferTrajectory& t, double max_tilt) {
   const RotorViolation dense = denseTransferViolation(v, t, 5e-4);
@@ -257,12 +271,10 @@ TEST(ShapeOptimisation, ShortensAThesisTransferWithinTheLimitsAndDeterministical
 // still keeps every limit at the dense check's resolution, and is about as short.
 TEST(ShapeOptimisation, ScreenedConstraintRowsKeepTheLimits) {
   const VehicleParams v;
-  auto [room, options, all] = shapeAcrossTheRoom(v, 8, 4);
-  const auto& [a, b, thesis] = room;
-  options.screen_rows = 6.0;
-  const ShapeResult screened = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
-  ASSERT_TRUE(all.improved) << all.message;
-  ASSERT_TRUE(screened.improved) << screened.message;
+  const ShapedTwice s = shapeAcrossTheRoomTwice(v, 8, 4, [](ShapeOptions* o) { o->screen_rows = 6.0; });
+  const ShapeResult &all = s.result, &screened = s.tweaked;
+  const ShapeOptions& options = s.options;
+  ASSERT_TRUE(all.improved && screened.improved);
   expectWithinTheLimits(v, screened.trajectory, options.max_tilt);
   EXPECT_LT(screened.trajectory.duration(), 1.1 * all.trajectory.duration());
   std::printf("8 + 4 points: %.4f s with every row, %.4f s screened (%d and %d SLSQP evaluations)\n",
@@ -292,12 +304,11 @@ TEST(ShapeOptimisation, WithoutTheApproachOnlyTheDepartureIsReshaped) {
 // feedback at the lower limit (the one these transfers ride), for a transfer still shorter than the thesis'.
 TEST(ShapeOptimisation, AShapeMarginLeavesHeadroom) {
   const VehicleParams v;
-  auto [room, options, tight] = shapeAcrossTheRoom(v, 4, 4);
-  const auto& [a, b, thesis] = room;
-  options.margin = 0.5;
-  const ShapeResult roomy = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
-  ASSERT_TRUE(tight.improved) << tight.message;
-  ASSERT_TRUE(roomy.improved) << roomy.message;
+  const ShapedTwice s = shapeAcrossTheRoomTwice(v, 4, 4, [](ShapeOptions* o) { o->margin = 0.5; });
+  const ShapeResult &tight = s.result, &roomy = s.tweaked;
+  const ShapeOptions& options = s.options;
+  const MinTimeTransferResult& thesis = s.room.thesis;
+  ASSERT_TRUE(tight.improved && roomy.improved);
   const double tight_low = denseTransferViolation(v, tight.trajectory, 5e-4).min_force;
   const double roomy_low = denseTransferViolation(v, roomy.trajectory, 5e-4).min_force;
   // (samples, 6 per span, keep the margin; between them the forces dip: 0.2 N of 0.5 kept here)
@@ -400,12 +411,11 @@ TEST(ShapeOptimisation, AReplanShapesTheDepartureFromTheFlownOne) {
 // thesis'; without it they ride the limits (back-off aside) whatever the rates.
 TEST(ShapeOptimisation, ARateMarginLeavesRoomWhereTheBodyTurnsFast) {
   const VehicleParams v;
-  auto [room, options, free] = shapeAcrossTheRoom(v, 4, 4);
-  const auto& [a, b, thesis] = room;
-  options.rate_margin = 0.2;
-  const ShapeResult kept = optimiseTransferShape(v, a, b, thesis.trajectory, options, 1e-3);
-  ASSERT_TRUE(free.improved) << free.message;
-  ASSERT_TRUE(kept.improved) << kept.message;
+  const ShapedTwice s = shapeAcrossTheRoomTwice(v, 4, 4, [](ShapeOptions* o) { o->rate_margin = 0.2; });
+  const ShapeResult &free = s.result, &kept = s.tweaked;
+  const ShapeOptions& options = s.options;
+  const MinTimeTransferResult& thesis = s.room.thesis;
+  ASSERT_TRUE(free.improved && kept.improved);
   // The least room left beyond the rate margin over the constraint samples [N], and the fastest roll/pitch.
   const auto spare = [&](const TransferTrajectory& t, double* fastest) {
     double least = HUGE_VAL;
