@@ -530,6 +530,10 @@ PlanResult GraspPlanner::planFreeGlobal(const PlanRequest& req, Clock::time_poin
   PlannerOptions quarter = options_;
   quarter.time_budget = counted ? options_.time_budget : options_.time_budget / 4;
   if (counted) quarter.max_evaluations = std::max(1, options_.max_evaluations / 4);
+  // The seeds give the free search a closure (and the second one its meeting from the first's t_g, the
+  // thesis' approach duration, which is what a free meeting flies): their transfers are not shaped.
+  quarter.shape.extra_control_points = 0;
+  quarter.island_extra_points = 0;
   const GraspPlanner seeding(limits_, quarter);
   int seeding_evaluations = 0;
   PlanRequest fixed = req;
