@@ -34,7 +34,7 @@ struct ShapeOptions {
   // (the tilt's in its units): headroom for the feedback where the shaped transfers ride their limits.
   double margin = 0.0;
   // And this much more per (rad/s)^2 of the body's roll and pitch rate [N s^2/rad^2]: a fast-turning body
-  // needs rotor headroom for the controller (README, Optimality: "Only the departure shaped").
+  // needs rotor headroom for the controller (README, Optimality: "Flying the faster plans").
   double rate_margin = 0.0;
   // kC4: C^4 transfers (transfer.h). GraspPlanner then searches C^4 transfers from the start (the
   // duration search's MinTimeTransferOptions::continuity), and shapes them with the extra points. Given
