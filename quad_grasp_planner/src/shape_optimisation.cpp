@@ -133,6 +133,7 @@ ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBounda
       fine.time_budget = options.time_budget - 0.5 * options.time_budget;
       ShapeResult refined = optimiseFrom(vehicle, start, end, first.trajectory, fine, dt);
       refined.iterations += first.iterations;
+      refined.margin_misses += first.margin_misses;
       if (!refined.improved) {
         refined = first;
       }
@@ -231,6 +232,17 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const auto started = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
   const std::vector<double> z_start = z;
+  // The margins (constant and per body rate) hold at every sample of an accepted answer, to 1 mN; the
+  // numerical back-off beyond them is not asked for.
+  std::vector<double> held(m);
+  const auto marginsHeld = [&] {
+    if (options.margin <= 0.0 && problem.rate_margin <= 0.0) return true;
+    const double back_off = problem.back_off;
+    problem.back_off = std::max(0.0, options.margin);
+    problem.constraints(z.data(), held.data());
+    problem.back_off = back_off;
+    return *std::max_element(held.begin(), held.end()) <= 1e-3;
+  };
   const double start_back_off = 0.01 + std::max(0.0, options.margin);  // [N], each search's first
   const auto rounds = [&] {
     problem.back_off = start_back_off;
@@ -258,6 +270,12 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       }
       problem.build(z.data());
       const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);
+      if (g <= 0.0 && !marginsHeld()) {
+        // Within the limits, but not the room the margins ask at every sample (SLSQP stopped outside
+        // its own rows): from here, again. The dense check sees the limits only.
+        ++result.margin_misses;
+        continue;
+      }
       if (g <= 0.0) {
         // SLSQP often stops on a small step well before a local optimum: go on from there while it gains.
         // From an infeasible start, any feasible answer is a gain.
@@ -299,7 +317,9 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     m << (converting ? (result.improved ? "C^4" : "no C^4 transfer passes: kept C^3")
                      : (result.improved ? "shorter" : "no shorter transfer"))
       << " with " << extra << " extra control points (" << (c4 ? "C^4, " : "") << problem.iterations
-      << " SLSQP evaluations, constraints backed off by " << problem.back_off << " N)";
+      << " SLSQP evaluations, constraints backed off by " << problem.back_off << " N";
+    if (result.margin_misses > 0) m << "; " << result.margin_misses << " rounds ended outside the margins' room";
+    m << ")";
     result.message = m.str();
   }
   return result;

@@ -406,6 +406,25 @@ TEST(ShapeOptimisation, AReplanShapesTheDepartureFromTheFlownOne) {
   EXPECT_NE(refused.message.find("depart_guess: it is not finite"), std::string::npos) << refused.message;
 }
 
+// The least room a transfer leaves beyond the rate margin over its constraint samples [N], and its fastest
+// roll/pitch rate.
+double spareBeyondTheRateMargin(const VehicleParams& v, const TransferTrajectory& t, const ShapeOptions& options,
+                                double* fastest) {
+  double least = HUGE_VAL;
+  *fastest = 0.0;
+  for (double s : detail::sampleGrid(t.spans(), t.yawSpans(), options.samples_per_span)) {
+    VehicleState x;
+    EXPECT_EQ(flatToState(v, t.evaluateNormalised(s), &x), FlatMapStatus::kOk);
+    const double w2 = x.omega_B.head<2>().squaredNorm();
+    *fastest = std::max(*fastest, std::sqrt(w2));
+    for (int i = 0; i < 4; ++i) {
+      least = std::min(least, std::min(x.rotor_forces[i] - v.min_rotor_force, v.max_rotor_force - x.rotor_forces[i]) -
+                                  options.rate_margin * w2);
+    }
+  }
+  return least;
+}
+
 // ShapeOptions::rate_margin: where the body turns fast the shaped transfer's samples keep that much more
 // room per (rad/s)^2 of roll and pitch rate from both rotor limits, for a transfer still shorter than the
 // thesis'; without it they ride the limits (back-off aside) whatever the rates.
@@ -416,24 +435,9 @@ TEST(ShapeOptimisation, ARateMarginLeavesRoomWhereTheBodyTurnsFast) {
   const ShapeOptions& options = s.options;
   const MinTimeTransferResult& thesis = s.room.thesis;
   ASSERT_TRUE(free.improved && kept.improved);
-  // The least room left beyond the rate margin over the constraint samples [N], and the fastest roll/pitch.
-  const auto spare = [&](const TransferTrajectory& t, double* fastest) {
-    double least = HUGE_VAL;
-    *fastest = 0.0;
-    for (double s : detail::sampleGrid(t.spans(), t.yawSpans(), options.samples_per_span)) {
-      VehicleState x;
-      EXPECT_EQ(flatToState(v, t.evaluateNormalised(s), &x), FlatMapStatus::kOk);
-      const double w2 = x.omega_B.head<2>().squaredNorm();
-      *fastest = std::max(*fastest, std::sqrt(w2));
-      for (int i = 0; i < 4; ++i) {
-        least = std::min(least, std::min(x.rotor_forces[i] - v.min_rotor_force, v.max_rotor_force - x.rotor_forces[i]) -
-                                    options.rate_margin * w2);
-      }
-    }
-    return least;
-  };
   double w_free = 0.0, w_kept = 0.0;
-  const double spare_free = spare(free.trajectory, &w_free), spare_kept = spare(kept.trajectory, &w_kept);
+  const double spare_free = spareBeyondTheRateMargin(v, free.trajectory, options, &w_free);
+  const double spare_kept = spareBeyondTheRateMargin(v, kept.trajectory, options, &w_kept);
   EXPECT_GE(spare_kept, -1e-6) << "every sample keeps the rate margin";
   EXPECT_LT(spare_free, -0.1) << "without it, fast-turning samples sit closer to a limit than the margin asks";
   EXPECT_GT(kept.trajectory.duration(), free.trajectory.duration());
@@ -441,6 +445,30 @@ TEST(ShapeOptimisation, ARateMarginLeavesRoomWhereTheBodyTurnsFast) {
   expectWithinTheLimits(v, kept.trajectory, options.max_tilt);
   std::printf("rate margin 0 / 0.2 N s^2: T %.4f / %.4f s (thesis %.4f s), fastest roll/pitch %.2f / %.2f rad/s\n",
               free.trajectory.duration(), kept.trajectory.duration(), thesis.duration, w_free, w_kept);
+}
+
+// An SLSQP round may stop within the rotor limits (the dense check passes) but outside its own rows, the
+// margins' room: such an answer is not taken, the next round goes on from it. Rounds of a few evaluations
+// stop early on purpose here; whatever comes out holds the rate margin at every sample (taken as it came,
+// the 7-evaluation answer left 34 mN less than the margin asks).
+TEST(ShapeOptimisation, AnAnswerOutsideTheMarginsRoomIsNotTaken) {
+  const VehicleParams v;
+  int misses = 0, improved = 0;
+  for (int evaluations : {3, 4, 5, 6, 7}) {
+    const ShapedTwice s = shapeAcrossTheRoomTwice(v, 4, 4, [&](ShapeOptions* o) {
+      o->rate_margin = 0.2;
+      o->max_iterations = evaluations;
+    });
+    misses += s.tweaked.margin_misses;
+    if (!s.tweaked.improved) continue;
+    ++improved;
+    double fastest = 0.0;
+    EXPECT_GE(spareBeyondTheRateMargin(v, s.tweaked.trajectory, s.options, &fastest), -1e-3)
+        << evaluations << " evaluations per round: " << s.tweaked.message;
+    expectWithinTheLimits(v, s.tweaked.trajectory, s.options.max_tilt);
+  }
+  EXPECT_GT(misses, 0) << "no round stopped outside the rows: the check was not exercised";
+  EXPECT_GT(improved, 0);
 }
 
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {

@@ -49,6 +49,7 @@ struct ShapeResult {
   TransferTrajectory trajectory;  // the better of the two
   double violation = 0.0;         // its dense-check violation [N] (<= 0)
   int iterations = 0;
+  int margin_misses = 0;          // SLSQP rounds that ended within the limits but not the margins' room
   std::string message;
 };
 
