@@ -3,7 +3,7 @@
 //          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
 //          [--compare K:J[:c4],...] [--verbose]
 // --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
-// max_iterations (how far SLSQP gets when given more).
+// max_iterations (how far SLSQP gets when given more), --continuation R their ShapeOptions::continuation.
 // --reference-margin N solves the reference with the rotor limits shrunk by N at both ends (the planner's
 // margin is --margin): the vehicle's minimum under the margin a plan keeps, which splits our ratio into
 // what the margin costs and what the search space does.
@@ -94,6 +94,7 @@ int main(int argc, char** argv) {
   double screen = -1.0;           // >= 0: ShapeOptions::screen_rows [N]
   bool departure_only = false;    // PlannerOptions::shape_approach false (the launch files')
   double rate_margin = 0.0;       // ShapeOptions::rate_margin [N s^2/rad^2] (the launch files: 0.15)
+  double continuation = ShapeOptions().continuation;  // ShapeOptions::continuation
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -123,6 +124,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reference-margin") && i + 1 < argc) reference_margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) continuation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-iterations") && i + 1 < argc) shape_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--departure-only")) departure_only = true;
@@ -132,9 +134,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--continuation R] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
+  }
+  if (!(continuation > 0.0 && continuation < 1.0)) {
+    std::fprintf(stderr, "optimality_benchmark: --continuation must be in (0, 1)\n");
+    return 2;
   }
   if (options.intervals < 4) {
     std::fprintf(stderr, "optimality_benchmark: --intervals must be >= 4\n");
@@ -158,6 +164,7 @@ int main(int argc, char** argv) {
   extended_options.shape.extra_yaw_points = extra_yaw;
   extended_options.shape.max_tilt = options.max_tilt;
   if (shape_budget > 0.0) extended_options.shape.time_budget = shape_budget;
+  extended_options.shape.continuation = continuation;
   if (shape_iterations > 0) extended_options.shape.max_iterations = shape_iterations;
   if (screen >= 0.0) extended_options.shape.screen_rows = screen;
   extended_options.shape_approach = !departure_only;

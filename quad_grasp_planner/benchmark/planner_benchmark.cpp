@@ -3,10 +3,11 @@
 // set of random scenarios, side by side with the thesis-faithful reference configuration.
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
 //          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N]
-//          [--departure-only] [--rate-margin K]
+//          [--departure-only] [--rate-margin K] [--continuation R] [--shape-budget S]
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
 // sets its SLSQP evaluations per round (ShapeOptions::max_iterations); --departure-only shapes only the
-// departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin.
+// departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin,
+// --continuation ShapeOptions::continuation and --shape-budget ShapeOptions::time_budget [s].
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -43,6 +44,8 @@ int main(int argc, char** argv) {
   double screen = -1.0;   // >= 0: ShapeOptions::screen_rows [N]
   bool departure_only = false;  // PlannerOptions::shape_approach false (ours only)
   double rate_margin = 0.0;     // ShapeOptions::rate_margin [N s^2/rad^2]
+  double continuation = ShapeOptions().continuation;  // ShapeOptions::continuation
+  double shape_budget = 0.0;    // > 0: ShapeOptions::time_budget [s]
   bool reference = true, verbose = false;
   std::string only_mode;
   for (int i = 1; i < argc; ++i) {
@@ -59,12 +62,18 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--departure-only")) departure_only = true;
     else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) rate_margin = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) continuation = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--shape-budget S] [--verbose]\n");
       return 2;
     }
+  }
+  if (!(continuation > 0.0 && continuation < 1.0)) {
+    std::fprintf(stderr, "planner_benchmark: --continuation must be in (0, 1)\n");
+    return 2;
   }
   const VehicleParams vehicle;
   std::vector<Scenario> scenarios = thesisScenarios(vehicle);
@@ -81,6 +90,8 @@ int main(int argc, char** argv) {
   if (shape_iterations > 0) fast.shape.max_iterations = shape_iterations;
   fast.shape_approach = !departure_only;
   fast.shape.rate_margin = rate_margin;
+  fast.shape.continuation = continuation;
+  if (shape_budget > 0.0) fast.shape.time_budget = shape_budget;
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
   const GraspPlanner ours(vehicle, fast), reference_planner(vehicle, thesis);

@@ -118,14 +118,16 @@ ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBounda
     result.message = "no extra control points";
     return result;
   }
-  // Continuation: half as many points first (down to 2); the answer, refitted, is the starting point.
+  // Continuation: `continuation` times as many points first (half by default; down to 2); the answer,
+  // refitted, is the starting point.
   // A start already in the asked space (a re-plan's, from the flown transfer) is where it is to start.
   const bool warm = initial.interiorPoints().rows() == extra && initial.interiorYaw().rows() == options.extra_yaw_points &&
                     initial.continuity() == options.continuity;
+  const double ratio = std::clamp(options.continuation, 0.1, 0.9);
   if (extra > 2 && !warm) {
     ShapeOptions coarse = options;
-    coarse.extra_control_points = extra / 2;
-    coarse.extra_yaw_points = options.extra_yaw_points / 2;
+    coarse.extra_control_points = std::clamp(static_cast<int>(extra * ratio), 1, extra - 1);
+    coarse.extra_yaw_points = static_cast<int>(options.extra_yaw_points * ratio);
     coarse.time_budget = 0.5 * options.time_budget;
     const ShapeResult first = optimiseTransferShape(vehicle, start, end, initial, coarse, dt);
     if (first.improved) {

@@ -440,7 +440,9 @@ TEST(GraspPlanner, ATransferAloneJoinsItsStatesWithinTheLimitsAndIsNoLongerThanT
       EXPECT_LE(loaded.rotor_forces.maxCoeff(), v.max_rotor_force - t.rotor_force_margin + 1e-6) << "t = " << s.time;
       EXPECT_LT((s.target_position - s.gripper_position).norm(), 1e-12) << "the held target is on the gripper";
     }
-    if (extra > 0) EXPECT_LT(t.depart_duration, grasp.depart_duration - 0.1) << "the extra points shorten it";
+    if (extra > 0) {
+      EXPECT_LT(t.depart_duration, grasp.depart_duration - 0.1) << "the extra points shorten it";
+    }
   }
   leg.extra_control_points = 25;
   EXPECT_NE(GraspPlanner(v, options).plan(leg).message.find("extra_control_points = 25 is outside [-1, 24]"),

@@ -471,6 +471,30 @@ TEST(ShapeOptimisation, AnAnswerOutsideTheMarginsRoomIsNotTaken) {
   EXPECT_GT(improved, 0);
 }
 
+// ShapeOptions::continuation: the levels the points are placed through (16 -> 8 -> 4 -> 2 by halves,
+// 16 -> 10 -> 6 -> 4 -> 2 by 2/3). Across the room, by halves the 16 + 8 level finds nothing shorter than
+// its refitted 8 + 4 start, and the 8 + 4 answer is what comes out (as in the optimality benchmark); by
+// 2/3 every level gains and the answer has all 16 + 8 points, 10 % shorter. Either answer passes the
+// independent dense check; the default is the halving the planner always had.
+TEST(ShapeOptimisation, SmallerContinuationStepsPlaceManyPointsAndEveryAnswerKeepsTheLimits) {
+  const VehicleParams v;
+  const ShapedTwice s = shapeAcrossTheRoomTwice(v, 16, 8, [](ShapeOptions* o) { o->continuation = 2.0 / 3.0; });
+  const ShapeResult &halves = s.result, &thirds = s.tweaked;
+  EXPECT_EQ(ShapeOptions().continuation, 0.5);
+  ASSERT_TRUE(halves.improved && thirds.improved);
+  for (const ShapeResult* r : {&halves, &thirds}) {
+    EXPECT_LT(r->trajectory.duration(), s.room.thesis.duration);
+    expectWithinTheLimits(v, r->trajectory, s.options.max_tilt);
+  }
+  EXPECT_EQ(halves.trajectory.interiorPoints().rows(), 8) << "the continuation's 8 + 4 answer";
+  EXPECT_EQ(thirds.trajectory.interiorPoints().rows(), 16);
+  EXPECT_EQ(thirds.trajectory.interiorYaw().rows(), 8);
+  EXPECT_LT(thirds.trajectory.duration(), 0.95 * halves.trajectory.duration());
+  std::printf("16 + 8 points across the room: %.4f s by halves (%d evaluations), %.4f s by 2/3 (%d); thesis %.4f s\n",
+              halves.trajectory.duration(), halves.iterations, thirds.trajectory.duration(), thirds.iterations,
+              s.room.thesis.duration);
+}
+
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {
   const VehicleParams v;
   const PlanRequest req = testing::thesisRequest(1.0, "local");

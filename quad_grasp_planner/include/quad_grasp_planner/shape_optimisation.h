@@ -27,6 +27,10 @@ struct ShapeOptions {
   int max_iterations = 150;      // SLSQP evaluations per round (deterministic; the budget is a backstop)
   double time_budget = 1.0;      // wall [s] per transfer
   double tolerance = 1e-7;       // relative, on T and the control points
+  // Continuation: the points are placed first with this fraction of them (rounded down), and so on down
+  // to 2, each answer refitted as the next start. 0.5 halves them (the default); 2/3 takes smaller steps,
+  // which finds shorter transfers with 16 or more points (README, Optimality: "Many points").
+  double continuation = 0.5;
   // A round of SLSQP sees only the constraint rows within this of their limit where it starts [N] (the
   // tilt's in its units, 10 N per unit of cos); <= 0: every row.
   double screen_rows = 0.0;

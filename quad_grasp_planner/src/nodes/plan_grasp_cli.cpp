@@ -5,6 +5,9 @@
 //          [--meeting fixed|free]  (overrides the scenario's target.meeting)
 //          [--departure-only] [--rate-margin K]  (with --extra: as the launch files fly, --extra 4 --extra-yaw 4
 //          --margin 1 --departure-only --rate-margin 0.15)
+//          [--continuation R] [--shape-budget S]  (ShapeOptions::continuation, and the wall budget of each
+//          transfer's shaping [s], default 1: e.g. --extra 24 --extra-yaw 12 --continuation 0.67
+//          --shape-budget 10, README "Many points")
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
 // scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file
@@ -24,7 +27,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD] [--meeting fixed|free] [--departure-only] [--rate-margin K]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD] [--meeting fixed|free] [--departure-only] [--rate-margin K] [--continuation R] [--shape-budget S]\n");
   return 2;
 }
 
@@ -32,7 +35,8 @@ int usage() {
 
 int main(int argc, char** argv) {
   std::string scenario, out, vehicle_path, meeting;
-  double budget = 1.0, margin = 0.0, payload = 0.0, max_tilt = 0.0, rate_margin = 0.0;
+  double budget = 1.0, margin = 0.0, payload = 0.0, max_tilt = 0.0, rate_margin = 0.0, continuation = 0.5,
+         shape_budget = 1.0;
   int extra = 0, extra_yaw = 0;
   bool c4 = false, departure_only = false;
   for (int i = 1; i < argc; ++i) {
@@ -42,6 +46,10 @@ int main(int argc, char** argv) {
       departure_only = true;
     } else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) {
       rate_margin = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) {
+      continuation = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) {
+      shape_budget = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--out") && i + 1 < argc) {
       out = argv[++i];
     } else if (!std::strcmp(argv[i], "--vehicle") && i + 1 < argc) {
@@ -69,7 +77,8 @@ int main(int argc, char** argv) {
   qgp::Meeting meeting_choice = qgp::Meeting::kFixed;
   if (scenario.empty() || !(budget > 0.0) || extra < 0 || extra > qgp::TransferTrajectory::kMaxExtraControlPoints ||
       extra_yaw < 0 || extra_yaw > qgp::TransferTrajectory::kMaxExtraControlPoints ||
-      !(max_tilt >= 0.0 && max_tilt <= M_PI) || !(rate_margin >= 0.0) || !qgp::parseMeeting(meeting, &meeting_choice)) {
+      !(max_tilt >= 0.0 && max_tilt <= M_PI) || !(rate_margin >= 0.0) || !(continuation > 0.0 && continuation < 1.0) || !(shape_budget > 0.0) ||
+      !qgp::parseMeeting(meeting, &meeting_choice)) {
     return usage();
   }
   std::string why;
@@ -105,6 +114,8 @@ int main(int argc, char** argv) {
   if (c4) options.shape.continuity = qgp::TransferTrajectory::Continuity::kC4;
   options.shape_approach = !departure_only;
   options.shape.rate_margin = rate_margin;
+  options.shape.continuation = continuation;
+  options.shape.time_budget = shape_budget;
   if (max_tilt > 0.0) options.max_tilt = max_tilt;
   const qgp::GraspPlanner planner(vehicle, options);
   qgp::FlatBoundary previous_end;

@@ -193,7 +193,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "max_tilt",
+                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "shape_continuation", "shape_time_budget", "max_tilt",
                         "plan_max_tilt",
                         "min_height", "island_extra_points"},
                   "plan_grasp_server");
@@ -210,6 +210,8 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
                     {"plan_max_tilt", &plan_max_tilt},
                     {"shape_margin", &options.shape.margin},
                     {"shape_rate_margin", &options.shape.rate_margin},
+                    {"shape_continuation", &options.shape.continuation},
+                    {"shape_time_budget", &options.shape.time_budget},
                     {"min_height", &options.min_height}},
                    why) ||
       !readIntegers(pnh,
@@ -230,6 +232,14 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   }
   if (!(options.shape.rate_margin >= 0.0)) {
     *why = pnh.resolveName("shape_rate_margin") + " must be >= 0";
+    return false;
+  }
+  if (!(options.shape.continuation > 0.0 && options.shape.continuation < 1.0)) {
+    *why = pnh.resolveName("shape_continuation") + " must be in (0, 1)";
+    return false;
+  }
+  if (!(options.shape.time_budget > 0.0)) {
+    *why = pnh.resolveName("shape_time_budget") + " must be > 0";
     return false;
   }
   if (pnh.hasParam("shape_approach") && !pnh.getParam("shape_approach", options.shape_approach)) {
