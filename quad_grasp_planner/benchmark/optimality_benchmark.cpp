@@ -95,6 +95,7 @@ int main(int argc, char** argv) {
   bool departure_only = false;    // PlannerOptions::shape_approach false (the launch files')
   double rate_margin = 0.0;       // ShapeOptions::rate_margin [N s^2/rad^2] (the launch files: 0.15)
   double continuation = ShapeOptions().continuation;  // ShapeOptions::continuation
+  bool refine_samples = false;  // ShapeOptions::refine_samples
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -125,6 +126,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--reference-margin") && i + 1 < argc) reference_margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) continuation = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--refine-samples")) refine_samples = true;
     else if (!std::strcmp(argv[i], "--shape-iterations") && i + 1 < argc) shape_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--departure-only")) departure_only = true;
@@ -134,7 +136,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--continuation R] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--continuation R] [--refine-samples] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -165,6 +167,7 @@ int main(int argc, char** argv) {
   extended_options.shape.max_tilt = options.max_tilt;
   if (shape_budget > 0.0) extended_options.shape.time_budget = shape_budget;
   extended_options.shape.continuation = continuation;
+  extended_options.shape.refine_samples = refine_samples;
   if (shape_iterations > 0) extended_options.shape.max_iterations = shape_iterations;
   if (screen >= 0.0) extended_options.shape.screen_rows = screen;
   extended_options.shape_approach = !departure_only;

@@ -169,7 +169,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     for (int a = 0; a < 3; ++a) z[1 + 3 * i + a] = fitted.interiorPoints()(i, a);
   }
   for (int i = 0; i < extra_yaw; ++i) z[1 + 3 * extra + i] = fitted.interiorYaw()(i);
-  const unsigned m = static_cast<unsigned>(kPerSample * problem.grid.size());
+  unsigned m = static_cast<unsigned>(kPerSample * problem.grid.size());
   std::vector<double> lower(n, -HUGE_VAL), upper(n, HUGE_VAL);
   lower[0] = 0.05;
   // From a feasible start the answer is shorter; from an infeasible one it may have to be longer.
@@ -245,6 +245,36 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     problem.back_off = back_off;
     return *std::max_element(held.begin(), held.end()) <= 1e-3;
   };
+  // The instants where the trial breaks the sampled constraints between the samples (local maxima of the
+  // largest row on the dense check's grid) become samples; false when there is none new, or the grid has
+  // grown to four times its size.
+  const size_t max_samples = 4 * problem.grid.size();
+  const auto addViolatedInstants = [&] {
+    const int steps = std::max(2, static_cast<int>(std::ceil(problem.trial.duration() / dt)));
+    std::vector<double> worst(steps + 1);
+    double row[kPerSample];
+    for (int i = 0; i <= steps; ++i) {
+      problem.pointConstraints(problem.trial.evaluateNormalised(static_cast<double>(i) / steps), row);
+      worst[i] = *std::max_element(row, row + kPerSample);
+    }
+    std::vector<double> added;
+    for (int i = 0; i <= steps && problem.grid.size() + added.size() < max_samples; ++i) {
+      if (worst[i] <= 1e-6 || (i > 0 && worst[i - 1] > worst[i]) || (i < steps && worst[i + 1] >= worst[i])) continue;
+      const double at = static_cast<double>(i) / steps;
+      const bool known = std::any_of(problem.grid.begin(), problem.grid.end(),
+                                     [&](double g) { return std::abs(g - at) < 0.5 / steps; });
+      if (!known) added.push_back(at);
+    }
+    if (added.empty()) return false;
+    problem.grid.insert(problem.grid.end(), added.begin(), added.end());
+    std::sort(problem.grid.begin(), problem.grid.end());
+    problem.prepareBasis();
+    m = static_cast<unsigned>(kPerSample * problem.grid.size());
+    screened.values.resize(m);
+    screened.jacobian.resize(static_cast<size_t>(m) * n);
+    held.resize(m);
+    return true;
+  };
   const double start_back_off = 0.01 + std::max(0.0, options.margin);  // [N], each search's first
   const auto rounds = [&] {
     problem.back_off = start_back_off;
@@ -291,6 +321,12 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
         if (!gained) break;
         continue;
       }
+      // Between the samples: where the 1 ms check finds the sampled constraints broken, those instants
+      // become samples too, and the round is solved again (the exchange of constraint points). Only when
+      // that finds no new instant are all constraints backed off, by twice the violation: a global
+      // back-off keeps the whole transfer that far from the limits for a peak at one place (0.5-1.2 N
+      // for 0.25-0.6 N between samples, and 10-20 % of T with 16 points).
+      if (options.refine_samples && addViolatedInstants()) continue;
       problem.back_off += 2.0 * g;
     }
   };

@@ -495,6 +495,26 @@ TEST(ShapeOptimisation, SmallerContinuationStepsPlaceManyPointsAndEveryAnswerKee
               s.room.thesis.duration);
 }
 
+// ShapeOptions::refine_samples: an answer that breaks the limits between the samples gets those instants
+// as samples and is solved again, instead of every constraint being backed off by twice the violation.
+// The transfer then passes the independent check closer to the limits it keeps, and is shorter.
+TEST(ShapeOptimisation, InstantsBetweenTheSamplesBecomeSamplesInsteadOfABackOff) {
+  const VehicleParams v;
+  for (int k : {4, 8}) {
+    const ShapedTwice s = shapeAcrossTheRoomTwice(v, k, 4, [](ShapeOptions* o) { o->refine_samples = true; });
+    const ShapeResult &backed_off = s.result, &refined = s.tweaked;
+    ASSERT_TRUE(backed_off.improved && refined.improved);
+    expectWithinTheLimits(v, refined.trajectory, s.options.max_tilt);
+    const RotorViolation a = denseTransferViolation(v, backed_off.trajectory, 5e-4);
+    const RotorViolation b = denseTransferViolation(v, refined.trajectory, 5e-4);
+    // The room left at the nearer limit at the worst instant [N]: the back-off leaves more than it needs.
+    EXPECT_LT(-b.value, -a.value) << k << " points";
+    EXPECT_LT(refined.trajectory.duration(), backed_off.trajectory.duration()) << k << " points";
+    std::printf("%d + 4 points across the room: %.4f s backed off (%.3f N of room left), %.4f s refined (%.3f N)\n",
+                k, backed_off.trajectory.duration(), -a.value, refined.trajectory.duration(), -b.value);
+  }
+}
+
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {
   const VehicleParams v;
   const PlanRequest req = testing::thesisRequest(1.0, "local");

@@ -31,6 +31,9 @@ struct ShapeOptions {
   // to 2, each answer refitted as the next start. 0.5 halves them (the default); 2/3 takes smaller steps,
   // which finds shorter transfers with 16 or more points (README, Optimality: "Many points").
   double continuation = 0.5;
+  // Where an answer breaks the limits between the samples, those instants become samples and it is solved
+  // again; without (false), every constraint is backed off by twice what the 1 ms check found.
+  bool refine_samples = false;
   // A round of SLSQP sees only the constraint rows within this of their limit where it starts [N] (the
   // tilt's in its units, 10 N per unit of cos); <= 0: every row.
   double screen_rows = 0.0;

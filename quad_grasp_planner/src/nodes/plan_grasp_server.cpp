@@ -12,7 +12,9 @@
 // ~shape_rate_margin [N s^2/rad^2] (0: none; more room per (rad/s)^2 of roll and pitch rate),
 // ~plan_max_tilt [rad] (1.2: the controller's max_tilt, kept along the whole plan; 0: none),
 // ~shape_continuation (0.5: each continuation level of the shaping has half the points of the next),
-// ~shape_time_budget [s] (1: wall budget of each transfer's shaping).
+// ~shape_time_budget [s] (1: wall budget of each transfer's shaping), ~shape_refine_samples (false: a
+// shaped answer that breaks the limits between its samples has every constraint backed off; true: those
+// instants become samples).
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"
