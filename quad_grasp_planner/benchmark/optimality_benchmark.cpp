@@ -1,7 +1,7 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
 //          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
-//          [--compare K:J[:c4],...] [--verbose]
+//          [--compare K:J[:c4][:refine][:cont=R][:budget=S],...] [--verbose]
 // --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
 // max_iterations (how far SLSQP gets when given more), --continuation R their ShapeOptions::continuation.
 // --reference-margin N solves the reference with the rotor limits shrunk by N at both ends (the planner's
@@ -11,7 +11,9 @@
 // position (J of the yaw; PlannerOptions::shape) and reports both search spaces side by side against the
 // same reference, per transfer; --compare K:J,... adds more such configurations to the same run, each
 // summarised in one line (median ratio, median total, planning time); K:J:c4 plans that configuration
-// with C^4 transfers (TransferTrajectory::Continuity::kC4; there K may be 0). --departure-only and
+// with C^4 transfers (TransferTrajectory::Continuity::kC4; there K may be 0), :refine with
+// ShapeOptions::refine_samples, :cont=R with ShapeOptions::continuation R, :budget=S with a shaping
+// budget of S seconds per transfer. --departure-only and
 // --rate-margin K plan the extended spaces as the launch files fly them (only the departure shaped,
 // ShapeOptions::rate_margin).
 // Plans the benchmark's scenarios (global mode, the planner's default options and the launch files'
@@ -27,6 +29,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -80,12 +83,48 @@ const char* mark(const OcpSolution& s) { return s.verified() ? "" : s.converged 
 
 }  // namespace
 
+namespace {
+
+// One configuration of --compare: "K:J" and optional suffixes ":c4" (C^4 transfers), ":refine"
+// (ShapeOptions::refine_samples), ":cont=R" (ShapeOptions::continuation), ":budget=S" (its time_budget [s]).
+struct Compared {
+  int k = 0, j = 0;
+  bool c4 = false, refine = false;
+  double continuation = 0.0, budget = 0.0;  // 0: the run's
+  std::string label;                          // the suffixes, for the summary line
+};
+
+bool parseCompared(const std::string& text, Compared* c) {
+  int used = 0;
+  if (std::sscanf(text.c_str(), "%d:%d%n", &c->k, &c->j, &used) != 2) return false;
+  for (size_t at = used; at < text.size();) {
+    if (text[at] != ':') return false;
+    const size_t end = std::min(text.find(':', at + 1), text.size());
+    const std::string suffix = text.substr(at + 1, end - at - 1);
+    char* rest = nullptr;
+    if (suffix == "c4") {
+      c->c4 = true;
+    } else if (suffix == "refine") {
+      c->refine = true;
+    } else if (!suffix.compare(0, 5, "cont=")) {
+      c->continuation = std::strtod(suffix.c_str() + 5, &rest);
+      if (*rest != '\0' || !(c->continuation > 0.0 && c->continuation < 1.0)) return false;
+    } else if (!suffix.compare(0, 7, "budget=")) {
+      c->budget = std::strtod(suffix.c_str() + 7, &rest);
+      if (*rest != '\0' || !(c->budget > 0.0)) return false;
+    } else {
+      return false;
+    }
+    c->label += ", " + suffix;
+    at = end;
+  }
+  return c->k >= (c->c4 ? 0 : 1) && c->j >= 0;
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   int random_count = 6, first = 1 << 30, extra = 0, extra_yaw = 0;
-  struct Compared {
-    int k, j;
-    bool c4;
-  };
   std::vector<Compared> compare;  // --compare K:J[:c4],...: more configurations in the same run
   double margin = 1.0;  // [N], as base_station.launch's rotor_force_margin
   double reference_margin = 0.0;  // [N] the reference's limits: the vehicle's, shrunk by this at both ends
@@ -109,17 +148,17 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--extra") && i + 1 < argc) extra = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--extra-yaw") && i + 1 < argc) extra_yaw = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--compare") && i + 1 < argc) {
-      for (const char* c = argv[++i]; *c != '\0';) {
-        int k = 0, j = 0, used = 0;
-        const bool parsed = std::sscanf(c, "%d:%d%n", &k, &j, &used) == 2;
-        const bool c4 = parsed && !std::strncmp(c + used, ":c4", 3);
-        if (!parsed || k < (c4 ? 0 : 1) || j < 0) {
-          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][,K:J[:c4]...] with K > 0 (K >= 0 with :c4)\n");
+      std::string list = argv[++i];
+      for (size_t from = 0; from <= list.size();) {
+        const size_t comma = std::min(list.find(',', from), list.size());
+        Compared c;
+        if (!parseCompared(list.substr(from, comma - from), &c)) {
+          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][:refine][:cont=R][:budget=S][,...] with "
+                               "K > 0 (K >= 0 with :c4), 0 < R < 1, S > 0\n");
           return 2;
         }
-        compare.push_back({k, j, c4});
-        c += used + (c4 ? 3 : 0);
-        if (*c == ',') ++c;
+        compare.push_back(c);
+        from = comma + 1;
       }
     }
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
@@ -179,6 +218,9 @@ int main(int argc, char** argv) {
     o.shape.extra_control_points = c.k;
     o.shape.extra_yaw_points = c.j;
     if (c.c4) o.shape.continuity = TransferTrajectory::Continuity::kC4;
+    if (c.refine) o.shape.refine_samples = true;
+    if (c.continuation > 0.0) o.shape.continuation = c.continuation;
+    if (c.budget > 0.0) o.shape.time_budget = c.budget;
     compared_planners.emplace_back(vehicle, o);
   }
   std::vector<std::vector<double>> compared_totals(compare.size()), compared_planning(compare.size());
@@ -317,7 +359,7 @@ int main(int argc, char** argv) {
     for (const Leg& l : legs) r.push_back(l.compared[c] / l.free());
     std::printf("%2d + %2d extra points (position + yaw)%s: median ratio %.2f, median total %.3f s (%.0f %% shorter), "
                 "%zu of %zu plans, planning median %.0f ms\n",
-                compare[c].k, compare[c].j, compare[c].c4 ? ", C^4" : "", median(r), median(compared_totals[c]),
+                compare[c].k, compare[c].j, compare[c].label.c_str(), median(r), median(compared_totals[c]),
                 100.0 * (1.0 - median(compared_totals[c]) / median(totals)), compared_totals[c].size(), totals.size(),
                 1e3 * median(compared_planning[c]));
   }

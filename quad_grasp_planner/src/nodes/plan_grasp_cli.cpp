@@ -5,9 +5,9 @@
 //          [--meeting fixed|free]  (overrides the scenario's target.meeting)
 //          [--departure-only] [--rate-margin K]  (with --extra: as the launch files fly, --extra 4 --extra-yaw 4
 //          --margin 1 --departure-only --rate-margin 0.15)
-//          [--continuation R] [--shape-budget S]  (ShapeOptions::continuation, and the wall budget of each
-//          transfer's shaping [s], default 1: e.g. --extra 24 --extra-yaw 12 --continuation 0.67
-//          --shape-budget 10, README "Many points")
+//          [--continuation R] [--shape-budget S] [--refine-samples]  (ShapeOptions::continuation, the wall
+//          budget of each transfer's shaping [s], default 1, and ShapeOptions::refine_samples: e.g.
+//          --extra 24 --extra-yaw 12 --continuation 0.67 --shape-budget 10 --refine-samples, README "Many points")
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
 // scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file
@@ -27,7 +27,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD] [--meeting fixed|free] [--departure-only] [--rate-margin K] [--continuation R] [--shape-budget S]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD] [--meeting fixed|free] [--departure-only] [--rate-margin K] [--continuation R] [--shape-budget S] [--refine-samples]\n");
   return 2;
 }
 
@@ -38,12 +38,14 @@ int main(int argc, char** argv) {
   double budget = 1.0, margin = 0.0, payload = 0.0, max_tilt = 0.0, rate_margin = 0.0, continuation = 0.5,
          shape_budget = 1.0;
   int extra = 0, extra_yaw = 0;
-  bool c4 = false, departure_only = false;
+  bool c4 = false, departure_only = false, refine_samples = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--c4")) {
       c4 = true;
     } else if (!std::strcmp(argv[i], "--departure-only")) {
       departure_only = true;
+    } else if (!std::strcmp(argv[i], "--refine-samples")) {
+      refine_samples = true;
     } else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) {
       rate_margin = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) {
@@ -116,6 +118,7 @@ int main(int argc, char** argv) {
   options.shape.rate_margin = rate_margin;
   options.shape.continuation = continuation;
   options.shape.time_budget = shape_budget;
+  options.shape.refine_samples = refine_samples;
   if (max_tilt > 0.0) options.max_tilt = max_tilt;
   const qgp::GraspPlanner planner(vehicle, options);
   qgp::FlatBoundary previous_end;
