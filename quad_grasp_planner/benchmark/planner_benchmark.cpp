@@ -3,7 +3,7 @@
 // set of random scenarios, side by side with the thesis-faithful reference configuration.
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
 //          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N]
-//          [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--shape-budget S]
+//          [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--samples-per-span N] [--shape-budget S]
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
 // sets its SLSQP evaluations per round (ShapeOptions::max_iterations); --departure-only shapes only the
 // departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin,
@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
   double rate_margin = 0.0;     // ShapeOptions::rate_margin [N s^2/rad^2]
   double continuation = ShapeOptions().continuation;  // ShapeOptions::continuation
   bool refine_samples = false;  // ShapeOptions::refine_samples
+  int samples_per_span = 0;     // > 0: ShapeOptions::samples_per_span
   double shape_budget = 0.0;    // > 0: ShapeOptions::time_budget [s]
   bool reference = true, verbose = false;
   std::string only_mode;
@@ -65,11 +66,12 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) rate_margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) continuation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--refine-samples")) refine_samples = true;
+    else if (!std::strcmp(argv[i], "--samples-per-span") && i + 1 < argc) samples_per_span = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--shape-budget S] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--samples-per-span N] [--shape-budget S] [--verbose]\n");
       return 2;
     }
   }
@@ -94,6 +96,7 @@ int main(int argc, char** argv) {
   fast.shape.rate_margin = rate_margin;
   fast.shape.continuation = continuation;
   fast.shape.refine_samples = refine_samples;
+  if (samples_per_span > 0) fast.shape.samples_per_span = samples_per_span;
   if (shape_budget > 0.0) fast.shape.time_budget = shape_budget;
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
