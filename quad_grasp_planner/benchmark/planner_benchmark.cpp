@@ -7,7 +7,8 @@
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
 // sets its SLSQP evaluations per round (ShapeOptions::max_iterations); --departure-only shapes only the
 // departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin,
-// --continuation ShapeOptions::continuation and --shape-budget ShapeOptions::time_budget [s].
+// --continuation ShapeOptions::continuation, --refine-samples ShapeOptions::refine_samples,
+// --samples-per-span ShapeOptions::samples_per_span and --shape-budget ShapeOptions::time_budget [s].
 #include <algorithm>
 #include <chrono>
 #include <cmath>

@@ -35,8 +35,9 @@ int usage() {
 
 int main(int argc, char** argv) {
   std::string scenario, out, vehicle_path, meeting;
-  double budget = 1.0, margin = 0.0, payload = 0.0, max_tilt = 0.0, rate_margin = 0.0, continuation = 0.5,
-         shape_budget = 1.0;
+  const qgp::ShapeOptions shape_defaults;
+  double budget = 1.0, margin = 0.0, payload = 0.0, max_tilt = 0.0, rate_margin = 0.0,
+         continuation = shape_defaults.continuation, shape_budget = shape_defaults.time_budget;
   int extra = 0, extra_yaw = 0;
   bool c4 = false, departure_only = false, refine_samples = false;
   for (int i = 1; i < argc; ++i) {
