@@ -40,9 +40,10 @@ inline std::vector<double> sampleGrid(int spans, int yaw_spans, int per_span, co
 // The constraints c(z) <= 0 of z = (T, P_1..P_k, psi_1..psi_j) at the samples, and their Jacobian by
 // the chain rule: c depends on z only through the flat outputs at each sample, which are linear in the
 // interior points (the B-spline basis: fixed in normalised time, divided by T^order), so
-// dc/dP = dc/dflat * basis. dc/dflat comes from forward differences of the flat map in its 12 inputs
-// that the forces and the tilt depend on (acceleration, jerk, snap, yaw and its two rates), dc/dT from
-// one more pass with T perturbed. That is 13 flat-map calls per sample whatever the number of points.
+// dc/dP = dc/dflat * basis. dc/dflat, in the 12 inputs the forces and the tilt depend on (acceleration,
+// jerk, snap, yaw and its two rates), is in closed form for the snap and the yaw acceleration (the forces
+// are affine in them) and by forward differences of the flat map for the other eight; dc/dT is dc/dflat
+// times the flat inputs' change with T. That is 9 flat-map calls per sample whatever the number of points.
 struct ShapeConstraints {
   static constexpr int kFlatInputs = 12;
   ShapeConstraints(const VehicleParams* v, const FlatBoundary* a, const FlatBoundary* b, int k, int j, double cos_tilt)
@@ -96,6 +97,10 @@ struct ShapeConstraints {
   // false at a flat-map singularity.
   bool pointConstraints(const FlatOutput& f, double* out) const {
     VehicleState state;
+    return pointConstraints(f, out, &state);
+  }
+  bool pointConstraints(const FlatOutput& f, double* out, VehicleState* state_out) const {
+    VehicleState& state = *state_out;
     if (flatToState(*vehicle, f, &state) != FlatMapStatus::kOk) {
       std::fill(out, out + kPerSample, kSingularViolation);
       return false;
@@ -120,13 +125,42 @@ struct ShapeConstraints {
       build(z, T + h_T, &perturbed);
     }
     const double inv[5] = {1.0, 1.0 / T, 1.0 / (T * T), 1.0 / (T * T * T), 1.0 / (T * T * T * T)};
+    // The rotor forces per unit of body torque (the allocation is linear), times the inertia.
+    Eigen::Matrix<double, 4, 3> forces_per_w_dot;
+    for (int k = 0; k < 3; ++k) {
+      forces_per_w_dot.col(k) = vehicle->rotorForcesFromWrench(0.0, Eigen::Vector3d::Unit(k));
+    }
+    forces_per_w_dot = forces_per_w_dot * vehicle->inertia;
+    VehicleState state;
     for (size_t j = 0; j < grid.size(); ++j) {
       double* out = c + kPerSample * j;
       const FlatOutput f = trial.evaluateNormalised(grid[j]);
-      if (!pointConstraints(f, out) || grad == nullptr) continue;
-      // dc/dflat by forward differences in the 12 inputs.
+      if (!pointConstraints(f, out, &state) || grad == nullptr) continue;
       Eigen::Matrix<double, kPerSample, kFlatInputs> D;
+      // The snap and the yaw acceleration enter the forces only through w_dot, linearly, and neither the
+      // tilt nor the body rates (flat_map.cpp): with k = m / u1, dw_dot/ds = k (-y_B; x_B; (c1 / n) x_B)
+      // and dw_dot_z / dpsi_ddot = c2 / n. Their columns in closed form; the other eight by forward
+      // differences of the flat map.
+      {
+        const Eigen::Matrix3d& R = state.R_W_B;
+        const Eigen::Vector3d x_c(std::cos(f.yaw), std::sin(f.yaw), 0.0), y_c(-x_c.y(), x_c.x(), 0.0);
+        const double n_yaw = R.col(1).dot(y_c), c1 = y_c.dot(R.col(2)), c2 = R.col(0).dot(x_c);
+        const double k = vehicle->mass / state.thrust;
+        Eigen::Matrix3d w_dot_per_snap;
+        w_dot_per_snap.row(0) = -k * R.col(1).transpose();
+        w_dot_per_snap.row(1) = k * R.col(0).transpose();
+        w_dot_per_snap.row(2) = (c1 / n_yaw) * w_dot_per_snap.row(1);
+        const Eigen::Matrix<double, 4, 3> per_snap = forces_per_w_dot * w_dot_per_snap;
+        const Eigen::Vector4d per_yaw_acceleration = forces_per_w_dot.col(2) * (c2 / n_yaw);
+        D.block<4, 3>(0, 6) = per_snap;
+        D.block<4, 3>(4, 6) = -per_snap;
+        D.block<1, 3>(8, 6).setZero();
+        D.block<4, 1>(0, 11) = per_yaw_acceleration;
+        D.block<4, 1>(4, 11) = -per_yaw_acceleration;
+        D(8, 11) = 0.0;
+      }
       for (int q = 0; q < kFlatInputs; ++q) {
+        if ((q >= 6 && q < 9) || q == 11) continue;  // in closed form above
         FlatOutput g = f;
         double* x = q < 3 ? &g.acceleration[q] : q < 6 ? &g.jerk[q - 3] : q < 9 ? &g.snap[q - 6]
                   : q == 9 ? &g.yaw : q == 10 ? &g.yaw_rate : &g.yaw_acceleration;
@@ -139,13 +173,18 @@ struct ShapeConstraints {
         }
         for (int r = 0; r < kPerSample; ++r) D(r, q) = (ch[r] - out[r]) / h;
       }
-      double ct[kPerSample];
-      const bool t_ok = pointConstraints(perturbed.evaluateNormalised(grid[j]), ct);
+      // dc/dT through the same D: the flat inputs' change with T at this sample (the boundary states
+      // are fixed in time, so the shape changes with T too: differences of the spline, not a scaling).
+      const FlatOutput ft = perturbed.evaluateNormalised(grid[j]);
+      Eigen::Matrix<double, kFlatInputs, 1> flat_per_T;
+      flat_per_T << (ft.acceleration - f.acceleration) / h_T, (ft.jerk - f.jerk) / h_T, (ft.snap - f.snap) / h_T,
+          (ft.yaw - f.yaw) / h_T, (ft.yaw_rate - f.yaw_rate) / h_T, (ft.yaw_acceleration - f.yaw_acceleration) / h_T;
+      const Eigen::Matrix<double, kPerSample, 1> per_T = D * flat_per_T;
       const auto& B = position_basis[j];
       const auto& Y = yaw_basis[j];
       for (int r = 0; r < kPerSample; ++r) {
         double* row = grad + (kPerSample * j + r) * n;
-        row[0] = t_ok ? (ct[r] - out[r]) / h_T : 0.0;
+        row[0] = per_T[r];
         for (int i = 0; i < extra; ++i) {
           for (int a = 0; a < 3; ++a) {
             row[1 + 3 * i + a] = D(r, a) * B(2, i) * inv[2] + D(r, 3 + a) * B(3, i) * inv[3] +

@@ -472,9 +472,9 @@ TEST(ShapeOptimisation, AnAnswerOutsideTheMarginsRoomIsNotTaken) {
 }
 
 // ShapeOptions::continuation: the levels the points are placed through (16 -> 8 -> 4 -> 2 by halves,
-// 16 -> 10 -> 6 -> 4 -> 2 by 2/3). Across the room, by halves the 16 + 8 level finds nothing shorter than
-// its refitted 8 + 4 start, and the 8 + 4 answer is what comes out (as in the optimality benchmark); by
-// 2/3 every level gains and the answer has all 16 + 8 points, 10 % shorter. Either answer passes the
+// 16 -> 10 -> 6 -> 4 -> 2 by 2/3). Across the room both paths place all 16 + 8 points and more than halve
+// the thesis' transfer (1.646 s by halves, 1.650 s by 2/3; with the Jacobian's snap columns by finite
+// differences, halves stopped at the 8 + 4 answer, 1.828 s, and 2/3 gave 1.652 s). Either answer passes the
 // independent dense check; the default is the halving the planner always had.
 TEST(ShapeOptimisation, SmallerContinuationStepsPlaceManyPointsAndEveryAnswerKeepsTheLimits) {
   const VehicleParams v;
@@ -486,10 +486,15 @@ TEST(ShapeOptimisation, SmallerContinuationStepsPlaceManyPointsAndEveryAnswerKee
     EXPECT_LT(r->trajectory.duration(), s.room.thesis.duration);
     expectWithinTheLimits(v, r->trajectory, s.options.max_tilt);
   }
-  EXPECT_EQ(halves.trajectory.interiorPoints().rows(), 8) << "the continuation's 8 + 4 answer";
-  EXPECT_EQ(thirds.trajectory.interiorPoints().rows(), 16);
-  EXPECT_EQ(thirds.trajectory.interiorYaw().rows(), 8);
-  EXPECT_LT(thirds.trajectory.duration(), 0.95 * halves.trajectory.duration());
+  // Each path ends with all 16 + 8 points placed (by halves it used to end at its 8 + 4 level's answer,
+  // before the Jacobian's snap columns were in closed form) and under half the thesis' duration; the
+  // steps differ, and so does the work.
+  for (const ShapeResult* r : {&halves, &thirds}) {
+    EXPECT_EQ(r->trajectory.interiorPoints().rows(), 16);
+    EXPECT_EQ(r->trajectory.interiorYaw().rows(), 8);
+    EXPECT_LT(r->trajectory.duration(), 0.5 * s.room.thesis.duration);
+  }
+  EXPECT_NE(halves.iterations, thirds.iterations);
   std::printf("16 + 8 points across the room: %.4f s by halves (%d evaluations), %.4f s by 2/3 (%d); thesis %.4f s\n",
               halves.trajectory.duration(), halves.iterations, thirds.trajectory.duration(), thirds.iterations,
               s.room.thesis.duration);
