@@ -36,6 +36,7 @@ add_library(quad_grasp_planner_core
   src/transfer_violation.cpp
   src/min_time_transfer.cpp
   src/shape_optimisation.cpp
+  src/sqp.cpp
   src/plan_validation.cpp
   src/grasp_planner.cpp
 )
@@ -112,6 +113,7 @@ if(CATKIN_ENABLE_TESTING)
     test/test_grasp_planner.cpp
     test/test_shape_optimisation.cpp
     test/test_c4_transfers.cpp
+    test/test_sqp.cpp
   )
   target_link_libraries(test_planner_core quad_grasp_planner_io gtest_main)
   target_include_directories(test_planner_core PRIVATE src)  # the core's private headers

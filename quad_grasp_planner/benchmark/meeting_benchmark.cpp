@@ -5,7 +5,7 @@
 // the free plan's own states (what the mission's Replanner asks in flight: fixed mode with the flown
 // closure and the remaining t_g and T_f, local mode when that is refused, 40 ms budget), 1 N margin.
 //   rosrun quad_grasp_planner meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only]
-//          [--rate-margin K] [--refine-samples] [--max-tilt RAD]
+//          [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD]
 // --extra, --extra-yaw and --c4 plan in the larger transfer space (PlannerOptions::shape), re-plans too:
 // there each re-plan is made twice, cold and with the flown plan's departure as the guess (depart_guess).
 #include <algorithm>
@@ -42,10 +42,12 @@ int main(int argc, char** argv) {
       options.shape.rate_margin = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--refine-samples")) {
       options.shape.refine_samples = true;
+    } else if (!std::strcmp(argv[i], "--sqp")) {
+      options.shape.solver = ShapeSolver::kSqp;
     } else if (!std::strcmp(argv[i], "--max-tilt") && i + 1 < argc) {
       options.max_tilt = std::atof(argv[++i]);  // as plan_grasp_server's plan_max_tilt
     } else {
-      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only] [--rate-margin K] [--refine-samples] [--max-tilt RAD]\n");
+      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only] [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD]\n");
       return 2;
     }
   }

@@ -1,7 +1,7 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
 //          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
-//          [--compare K:J[:c4][:refine][:cont=R][:budget=S],...] [--verbose]
+//          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S],...] [--verbose]
 // --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
 // max_iterations (how far SLSQP gets when given more), --continuation R their ShapeOptions::continuation.
 // --reference-margin N solves the reference with the rotor limits shrunk by N at both ends (the planner's
@@ -12,7 +12,8 @@
 // same reference, per transfer; --compare K:J,... adds more such configurations to the same run, each
 // summarised in one line (median ratio, median total, planning time); K:J:c4 plans that configuration
 // with C^4 transfers (TransferTrajectory::Continuity::kC4; there K may be 0), :refine with
-// ShapeOptions::refine_samples, :cont=R with ShapeOptions::continuation R, :budget=S with a shaping
+// ShapeOptions::refine_samples, :sqp with the planner's own SQP (ShapeOptions::solver kSqp; --sqp for
+// --extra), :cont=R with ShapeOptions::continuation R, :budget=S with a shaping
 // budget of S seconds per transfer. --departure-only and
 // --rate-margin K plan the extended spaces as the launch files fly them (only the departure shaped,
 // ShapeOptions::rate_margin).
@@ -86,10 +87,11 @@ const char* mark(const OcpSolution& s) { return s.verified() ? "" : s.converged 
 namespace {
 
 // One configuration of --compare: "K:J" and optional suffixes ":c4" (C^4 transfers), ":refine"
-// (ShapeOptions::refine_samples), ":cont=R" (ShapeOptions::continuation), ":budget=S" (its time_budget [s]).
+// (ShapeOptions::refine_samples), ":cont=R" (ShapeOptions::continuation), ":budget=S" (its time_budget [s]),
+// ":sqp" (ShapeOptions::solver kSqp).
 struct Compared {
   int k = 0, j = 0;
-  bool c4 = false, refine = false;
+  bool c4 = false, refine = false, sqp = false;
   double continuation = 0.0, budget = 0.0;  // 0: the run's
   std::string label;                          // the suffixes, for the summary line
 };
@@ -106,6 +108,8 @@ bool parseCompared(const std::string& text, Compared* c) {
       c->c4 = true;
     } else if (suffix == "refine") {
       c->refine = true;
+    } else if (suffix == "sqp") {
+      c->sqp = true;
     } else if (!suffix.compare(0, 5, "cont=")) {
       c->continuation = std::strtod(suffix.c_str() + 5, &rest);
       if (*rest != '\0' || !(c->continuation > 0.0 && c->continuation < 1.0)) return false;
@@ -135,6 +139,7 @@ int main(int argc, char** argv) {
   double rate_margin = 0.0;       // ShapeOptions::rate_margin [N s^2/rad^2] (the launch files: 0.15)
   double continuation = ShapeOptions().continuation;  // ShapeOptions::continuation
   bool refine_samples = false;  // ShapeOptions::refine_samples
+  bool sqp = false;             // ShapeOptions::solver kSqp
   bool all_guesses = false, lag = true, verbose = false;
   OcpOptions options;
   for (int i = 1; i < argc; ++i) {
@@ -166,6 +171,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) continuation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--refine-samples")) refine_samples = true;
+    else if (!std::strcmp(argv[i], "--sqp")) sqp = true;
     else if (!std::strcmp(argv[i], "--shape-iterations") && i + 1 < argc) shape_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--departure-only")) departure_only = true;
@@ -175,7 +181,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--continuation R] [--refine-samples] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--continuation R] [--refine-samples] [--sqp] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -207,6 +213,7 @@ int main(int argc, char** argv) {
   if (shape_budget > 0.0) extended_options.shape.time_budget = shape_budget;
   extended_options.shape.continuation = continuation;
   extended_options.shape.refine_samples = refine_samples;
+  if (sqp) extended_options.shape.solver = ShapeSolver::kSqp;
   if (shape_iterations > 0) extended_options.shape.max_iterations = shape_iterations;
   if (screen >= 0.0) extended_options.shape.screen_rows = screen;
   extended_options.shape_approach = !departure_only;
@@ -219,6 +226,7 @@ int main(int argc, char** argv) {
     o.shape.extra_yaw_points = c.j;
     if (c.c4) o.shape.continuity = TransferTrajectory::Continuity::kC4;
     if (c.refine) o.shape.refine_samples = true;
+    if (c.sqp) o.shape.solver = ShapeSolver::kSqp;
     if (c.continuation > 0.0) o.shape.continuation = c.continuation;
     if (c.budget > 0.0) o.shape.time_budget = c.budget;
     compared_planners.emplace_back(vehicle, o);

@@ -3,11 +3,12 @@
 // set of random scenarios, side by side with the thesis-faithful reference configuration.
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
 //          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N]
-//          [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--samples-per-span N] [--shape-budget S]
+//          [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S]
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
 // sets its SLSQP evaluations per round (ShapeOptions::max_iterations); --departure-only shapes only the
 // departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin,
-// --continuation ShapeOptions::continuation, --refine-samples ShapeOptions::refine_samples,
+// --continuation ShapeOptions::continuation, --refine-samples ShapeOptions::refine_samples, --sqp
+// ShapeOptions::solver kSqp (the planner's own SQP instead of NLopt's SLSQP),
 // --samples-per-span ShapeOptions::samples_per_span and --shape-budget ShapeOptions::time_budget [s].
 #include <algorithm>
 #include <chrono>
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
   double rate_margin = 0.0;     // ShapeOptions::rate_margin [N s^2/rad^2]
   double continuation = ShapeOptions().continuation;  // ShapeOptions::continuation
   bool refine_samples = false;  // ShapeOptions::refine_samples
+  bool sqp = false;  // ShapeOptions::solver = kSqp
   int samples_per_span = 0;     // > 0: ShapeOptions::samples_per_span
   double shape_budget = 0.0;    // > 0: ShapeOptions::time_budget [s]
   bool reference = true, verbose = false;
@@ -67,12 +69,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) rate_margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) continuation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--refine-samples")) refine_samples = true;
+    else if (!std::strcmp(argv[i], "--sqp")) sqp = true;
     else if (!std::strcmp(argv[i], "--samples-per-span") && i + 1 < argc) samples_per_span = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--samples-per-span N] [--shape-budget S] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S] [--verbose]\n");
       return 2;
     }
   }
@@ -97,6 +100,7 @@ int main(int argc, char** argv) {
   fast.shape.rate_margin = rate_margin;
   fast.shape.continuation = continuation;
   fast.shape.refine_samples = refine_samples;
+  if (sqp) fast.shape.solver = ShapeSolver::kSqp;
   if (samples_per_span > 0) fast.shape.samples_per_span = samples_per_span;
   if (shape_budget > 0.0) fast.shape.time_budget = shape_budget;
   thesis.thesis_reference = true;

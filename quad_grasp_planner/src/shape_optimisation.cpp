@@ -2,6 +2,7 @@
 #include "quad_grasp_planner/shape_optimisation.h"
 
 #include "shape_constraints.h"
+#include "sqp.h"
 
 #include <algorithm>
 #include <chrono>
@@ -18,6 +19,9 @@ namespace {
 using detail::kPerSample;
 using detail::ShapeConstraints;
 using detail::sampleGrid;
+using detail::SqpOptions;
+using detail::SqpResult;
+using detail::minimiseLinearSqp;
 
 double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t, double dt, double max_tilt) {
   MinTimeTransferOptions limits;
@@ -280,14 +284,31 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     problem.back_off = start_back_off;
     for (int round = 0; round < 12 && elapsed() < options.time_budget; ++round) {
       screen();
-      nlopt::opt opt = solver(std::max(1e-3, options.time_budget - elapsed()));
-      double T = z[0];
-      try {
-        opt.optimize(z, T);
-      } catch (const std::exception& e) {
-        result.message = std::string("SLSQP: ") + e.what();  // z holds the last iterate
+      if (options.solver == ShapeSolver::kSqp) {
+        // Our SQP: every row, the QP works first with those near their limit (sqp.h).
+        SqpOptions sqp;
+        sqp.max_iterations = options.max_iterations;
+        sqp.xtol_rel = options.tolerance;
+        sqp.max_time = std::max(1e-3, options.time_budget - elapsed());
+        std::vector<double> g(n, 0.0);
+        g[0] = 1.0;
+        const SqpResult r = minimiseLinearSqp(
+            g, static_cast<int>(m), [&](const double* x, double* c, double* jacobian) {
+              ++problem.iterations;
+              problem.constraints(x, c, jacobian);
+            },
+            lower, upper, z, sqp);
+        z = r.z;
+      } else {
+        nlopt::opt opt = solver(std::max(1e-3, options.time_budget - elapsed()));
+        double T = z[0];
+        try {
+          opt.optimize(z, T);
+        } catch (const std::exception& e) {
+          result.message = std::string("SLSQP: ") + e.what();  // z holds the last iterate
+        }
       }
-      if (screened.rows.size() < m) {
+      if (options.solver != ShapeSolver::kSqp && screened.rows.size() < m) {
         // A row left out that the answer breaks at its sample: solve again with it, not backed off.
         problem.constraints(z.data(), screened.values.data());
         bool missed = false;

@@ -520,6 +520,36 @@ TEST(ShapeOptimisation, InstantsBetweenTheSamplesBecomeSamplesInsteadOfABackOff)
   }
 }
 
+// ShapeOptions::solver kSqp: the planner's own SQP (sqp.h) places the points instead of NLopt's SLSQP.
+// Across the room, with refined samples, its transfers pass the independent check, keep the boundary
+// data, and are as short as SLSQP's or shorter (planning time is the benchmarks' business).
+TEST(ShapeOptimisation, OurOwnSqpPlacesThePointsAtLeastAsWellAsSlsqpWithinTheLimits) {
+  const VehicleParams v;
+  for (const auto& [k, j] : {std::pair<int, int>{4, 4}, std::pair<int, int>{10, 5}}) {
+    const ShapedTwice s = shapeAcrossTheRoomTwice(v, k, j, [](ShapeOptions* o) { o->solver = ShapeSolver::kSqp; });
+    ShapeOptions refined = s.options;  // (the tweaked options: the SQP's)
+    refined.refine_samples = true;
+    refined.solver = ShapeSolver::kSlsqp;
+    const ShapeResult slsqp = optimiseTransferShape(v, s.room.a, s.room.b, s.room.thesis.trajectory, refined, 1e-3);
+    refined.solver = ShapeSolver::kSqp;
+    const ShapeResult sqp = optimiseTransferShape(v, s.room.a, s.room.b, s.room.thesis.trajectory, refined, 1e-3);
+    ASSERT_TRUE(slsqp.improved && sqp.improved) << sqp.message;
+    for (const ShapeResult* r : {&s.tweaked, &sqp}) {
+      expectWithinTheLimits(v, r->trajectory, s.options.max_tilt);
+      expectBoundary(r->trajectory.evaluate(0.0), s.room.a, 1e-9);
+      expectBoundary(r->trajectory.evaluate(r->trajectory.duration()), s.room.b, 1e-8);
+      EXPECT_EQ(r->trajectory.interiorPoints().rows(), k);
+    }
+    EXPECT_LT(s.tweaked.trajectory.duration(), 1.02 * s.result.trajectory.duration()) << k << " + " << j;
+    EXPECT_LT(sqp.trajectory.duration(), 1.02 * slsqp.trajectory.duration()) << k << " + " << j << " refined";
+    std::printf("%d + %d points across the room: SLSQP %.4f s (%d evaluations), SQP %.4f s (%d); refined %.4f s "
+                "(%d), %.4f s (%d)\n",
+                k, j, s.result.trajectory.duration(), s.result.iterations, s.tweaked.trajectory.duration(),
+                s.tweaked.iterations, slsqp.trajectory.duration(), slsqp.iterations, sqp.trajectory.duration(),
+                sqp.iterations);
+  }
+}
+
 TEST(ShapeOptimisation, ThePlannerFliesTheShorterTransfersThroughItsDenseCheck) {
   const VehicleParams v;
   const PlanRequest req = testing::thesisRequest(1.0, "local");

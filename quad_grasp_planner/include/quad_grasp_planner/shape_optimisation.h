@@ -19,6 +19,10 @@
 
 namespace quad_grasp_planner {
 
+// What places the points: NLopt's SLSQP (the default), or the planner's own SQP, whose QP works with the
+// constraint rows near their limit first (README, Optimality: "Our own SQP").
+enum class ShapeSolver { kSlsqp, kSqp };
+
 struct ShapeOptions {
   int extra_control_points = 0;  // k; 0 = the thesis' transfer, nothing is optimised
   int extra_yaw_points = 0;      // of the yaw, placed with the k of the position (only when k > 0)
@@ -48,6 +52,7 @@ struct ShapeOptions {
   // a C^3 transfer, the optimisation makes it C^4 (0 extra points: T alone is optimised) and keeps the
   // C^3 one only when no C^4 transfer passes the dense check.
   TransferTrajectory::Continuity continuity = TransferTrajectory::Continuity::kC3;
+  ShapeSolver solver = ShapeSolver::kSlsqp;
 };
 
 struct ShapeResult {

@@ -8,6 +8,7 @@
 //          [--continuation R] [--shape-budget S] [--refine-samples]  (ShapeOptions::continuation, the wall
 //          budget of each transfer's shaping [s], default 1, and ShapeOptions::refine_samples: e.g.
 //          --extra 24 --extra-yaw 12 --continuation 0.67 --shape-budget 10 --refine-samples, README "Many points")
+//          [--sqp]  (ShapeOptions::solver kSqp: the planner's own SQP places the points, README "Our own SQP")
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
 // scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file
@@ -27,7 +28,7 @@ namespace {
 int usage() {
   std::fprintf(stderr,
                "usage: plan_grasp <scenario.yaml|name> [--out traj.csv|traj.json] [--vehicle vehicle.yaml] "
-               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD] [--meeting fixed|free] [--departure-only] [--rate-margin K] [--continuation R] [--shape-budget S] [--refine-samples]\n");
+               "[--budget seconds] [--margin newtons] [--payload kg] [--extra K] [--extra-yaw J] [--c4] [--max-tilt RAD] [--meeting fixed|free] [--departure-only] [--rate-margin K] [--continuation R] [--shape-budget S] [--refine-samples] [--sqp]\n");
   return 2;
 }
 
@@ -39,7 +40,7 @@ int main(int argc, char** argv) {
   double budget = 1.0, margin = 0.0, payload = 0.0, max_tilt = 0.0, rate_margin = 0.0,
          continuation = shape_defaults.continuation, shape_budget = shape_defaults.time_budget;
   int extra = 0, extra_yaw = 0;
-  bool c4 = false, departure_only = false, refine_samples = false;
+  bool c4 = false, departure_only = false, refine_samples = false, sqp = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--c4")) {
       c4 = true;
@@ -47,6 +48,8 @@ int main(int argc, char** argv) {
       departure_only = true;
     } else if (!std::strcmp(argv[i], "--refine-samples")) {
       refine_samples = true;
+    } else if (!std::strcmp(argv[i], "--sqp")) {
+      sqp = true;
     } else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) {
       rate_margin = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) {
@@ -120,6 +123,7 @@ int main(int argc, char** argv) {
   options.shape.continuation = continuation;
   options.shape.time_budget = shape_budget;
   options.shape.refine_samples = refine_samples;
+  if (sqp) options.shape.solver = quad_grasp_planner::ShapeSolver::kSqp;
   if (max_tilt > 0.0) options.max_tilt = max_tilt;
   const qgp::GraspPlanner planner(vehicle, options);
   qgp::FlatBoundary previous_end;

@@ -14,7 +14,8 @@
 // ~shape_continuation (0.5: each continuation level of the shaping has half the points of the next),
 // ~shape_time_budget [s] (1: wall budget of each transfer's shaping), ~shape_refine_samples (false: a
 // shaped answer that breaks the limits between its samples has every constraint backed off; true: those
-// instants become samples).
+// instants become samples), ~shape_solver ("slsqp": NLopt's SLSQP places the points; "sqp": the planner's
+// own SQP, several times faster with many points: README, Optimality, "Our own SQP").
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"

@@ -193,7 +193,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "shape_continuation", "shape_time_budget", "shape_refine_samples", "max_tilt",
+                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "shape_continuation", "shape_time_budget", "shape_refine_samples", "shape_solver", "max_tilt",
                         "plan_max_tilt",
                         "min_height", "island_extra_points"},
                   "plan_grasp_server");
@@ -249,6 +249,14 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   if (pnh.hasParam("shape_refine_samples") && !pnh.getParam("shape_refine_samples", options.shape.refine_samples)) {
     *why = pnh.resolveName("shape_refine_samples") + " must be a bool";
     return false;
+  }
+  if (pnh.hasParam("shape_solver")) {
+    std::string solver;
+    if (!pnh.getParam("shape_solver", solver) || (solver != "slsqp" && solver != "sqp")) {
+      *why = pnh.resolveName("shape_solver") + " must be \"slsqp\" (NLopt's) or \"sqp\" (the planner's own)";
+      return false;
+    }
+    options.shape.solver = solver == "sqp" ? ShapeSolver::kSqp : ShapeSolver::kSlsqp;
   }
   if (!(options.shape.max_tilt > 0.0)) {
     *why = pnh.resolveName("max_tilt") + " must be > 0";

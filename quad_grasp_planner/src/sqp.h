@@ -1,0 +1,70 @@
+// A sequential quadratic programming solver for the transfer shaping (shape_optimisation.cpp): a linear
+// objective, many smooth inequality constraints, few variables. Private to the planner core; gtests in
+// test_sqp.cpp.
+//
+// Why not NLopt's SLSQP, which the shaping used first (and still does by default): its subproblem costs
+// grow with every constraint row, active or not; with 10 or more extra control points a thousand rows
+// (nine per sample) make it 80 % of the planning time, although at most a few dozen are near their limit.
+// Here the QP is solved by the dual active-set method of Goldfarb and Idnani, which adds one violated
+// constraint at a time: it is solved first over the rows near their limit, and only then is every row
+// checked (once, or a few times), so a row far from its limit costs one dot product per check.
+#pragma once
+
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace quad_grasp_planner {
+namespace detail {
+
+// min 1/2 x'Gx + a'x  s.t.  C_i x >= b_i (i < rows of C), G symmetric positive definite.
+// `candidates`: the rows to work with first; every row is checked before an answer is returned (empty:
+// every row from the start). Returns false when the constraints are inconsistent (or the iteration limit
+// is reached); `x` then holds the last iterate. `multipliers` (size rows of C) are >= 0, zero off the
+// active set. `hint`: rows to add first, in order, where violated (a warm start: the last active set).
+struct DualQpResult {
+  bool solved = false;
+  int iterations = 0;  // constraints added or dropped
+  int full_checks = 0;
+  std::vector<int> active;  // the rows active at the answer, in the order they were added
+};
+DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
+                         const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& C,
+                         const Eigen::VectorXd& b, const std::vector<int>& candidates, Eigen::VectorXd* x,
+                         Eigen::VectorXd* multipliers, const std::vector<int>& hint = {});
+
+// min g'z  s.t.  c(z) <= 0, lower <= z <= upper, by SQP: damped BFGS of the Lagrangian's Hessian, the QP
+// made always consistent by one elastic variable, and a backtracking line search on the L1 exact penalty.
+struct SqpOptions {
+  int max_iterations = 150;     // QPs (each after one constraint and Jacobian evaluation)
+  double xtol_rel = 1e-7;       // stop when every step component is below this relative to the variable
+  double max_time = 1e30;       // wall [s], a backstop
+  double screen = 3.0;          // rows with c_i > -screen are the QP's first candidates (units of c)
+  double feasibility = 1e-4;    // c_i <= this counts as feasible
+  // Converged too when feasible and each of the last stall_window steps gained less than ftol_rel of g'z.
+  // The QP's steps are kept within this of the iterate in every variable (units of z), the radius
+  // shrinking to what the line search takes and growing where full steps reach it; <= 0: none. Without
+  // it, steps along the active constraints (which T does not see) run far and the line search cuts them
+  // by 100-500x, 7 evaluations per iteration instead of 4.
+  double trust_radius = 1.0;
+  int stall_window = 10;
+  double ftol_rel = 1e-6;
+};
+struct SqpResult {
+  std::vector<double> z;        // the last iterate if feasible, else the best feasible one (lowest g'z),
+                                // else the last
+  bool feasible = false;
+  int iterations = 0;
+  int evaluations = 0;          // constraint evaluations (with or without the Jacobian)
+  int qp_iterations = 0, qp_checks = 0;  // the QPs' constraints added or dropped, and full checks
+  std::string status;
+};
+// `constraints(z, c, jacobian)`: c (m) at z; with jacobian != nullptr also dc/dz (row-major m x n).
+using SqpConstraints = std::function<void(const double* z, double* c, double* jacobian)>;
+SqpResult minimiseLinearSqp(const std::vector<double>& g, int m, const SqpConstraints& constraints,
+                            const std::vector<double>& lower, const std::vector<double>& upper,
+                            const std::vector<double>& z0, const SqpOptions& options);
+
+}  // namespace detail
+}  // namespace quad_grasp_planner
