@@ -13,7 +13,7 @@
   <arg name="shape_margin" default="0.0" doc="with transfer_extra_points > 0: the shaped transfers keep this much more inside the planning margin [N]"/>
   <arg name="shape_rate_margin" default="0.15" doc="with transfer_extra_points > 0: the shaped transfers keep this much more room from the rotor limits per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
   <arg name="shape_refine_samples" default="true" doc="with transfer_extra_points > 0: where a shaped transfer breaks the limits between its constraint samples, those instants become samples (false: every constraint is backed off by twice the violation, the library's default)"/>
-  <arg name="shape_solver" default="slsqp" doc="with transfer_extra_points > 0: what places the extra points, slsqp (NLopt's SLSQP) or sqp (the planner's own, several times faster with many points)"/>
+  <arg name="shape_solver" default="sqp" doc="with transfer_extra_points > 0: what places the extra points, sqp (the planner's own, several times faster with many points) or slsqp (NLopt's SLSQP, the library's default)"/>
   <arg name="plan_max_tilt" default="1.2" doc="a tilt limit the whole plan keeps [rad] (the controller's max_tilt; 0: none; see the README, Optimality)"/>
   <arg name="controller_required" default="true" doc="end the launch when the base-station controller dies (false: the planner keeps serving; the vehicle's failsafe lands it)"/>
   <arg name="load_vehicle" default="true" doc="load config/vehicle.yaml at /vehicle, where every node finds it (an including launch file that already did passes false)"/>

@@ -17,7 +17,7 @@
   <arg name="shape_margin" default="0.0" doc="with transfer_extra_points > 0: the shaped transfers keep this much more inside the planning margin [N]"/>
   <arg name="shape_rate_margin" default="0.15" doc="with transfer_extra_points > 0: the shaped transfers keep this much more room from the rotor limits per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
   <arg name="shape_refine_samples" default="true" doc="with transfer_extra_points > 0: where a shaped transfer breaks the limits between its constraint samples, those instants become samples (false: every constraint is backed off by twice the violation, the library's default)"/>
-  <arg name="shape_solver" default="slsqp" doc="with transfer_extra_points > 0: what places the extra points, slsqp (NLopt's SLSQP) or sqp (the planner's own, several times faster with many points)"/>
+  <arg name="shape_solver" default="sqp" doc="with transfer_extra_points > 0: what places the extra points, sqp (the planner's own, several times faster with many points) or slsqp (NLopt's SLSQP, the library's default)"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the vehicle's limits [N]: the feedback's headroom (base_station.launch)"/>
   <arg name="plan_max_tilt" default="1.2" doc="a tilt limit the whole plan keeps [rad] (the controller's max_tilt; 0: none; see the README, Optimality)"/>
   <arg name="link_drop_probability" default="0.01"/>

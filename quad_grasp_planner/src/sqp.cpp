@@ -219,6 +219,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
     constraints(at.data(), values->data(), jacobian != nullptr ? jacobian->data() : nullptr);
   };
   const auto l1Violation = [&](const Eigen::VectorXd& values) { return values.cwiseMax(0.0).sum(); };
+  const auto largest = [&](const Eigen::VectorXd& values) { return m > 0 ? values.maxCoeff() : -kInf; };
   evaluate(z, &c, &jac);
 
   // The QP's variables are (d, e): the step and one elastic variable e >= 0 by which every linearised
@@ -245,7 +246,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
   double best = kInf;
   std::vector<double> recent;  // g'z of the last accepted steps
   const auto keepIfBest = [&] {
-    if (c.maxCoeff() <= options.feasibility && g.dot(z) < best) {
+    if (largest(c) <= options.feasibility && g.dot(z) < best) {
       best = g.dot(z);
       result.z.assign(z.data(), z.data() + n);
       result.feasible = true;
@@ -318,7 +319,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
     // It is set afresh each iteration: a weight raised by one elastic QP (whose multipliers are of the
     // order of kElastic) would hold every later step to a feasibility it already has.
     const bool elastic = x[n] > options.feasibility;
-    penalty = 1.1 * lambda.maxCoeff() + 1e-6;
+    penalty = 1.1 * std::max(0.0, largest(lambda)) + 1e-6;
     if (violation - linearised > 1e-12) {
       penalty = std::max(penalty, (g.dot(step) + 0.5 * step.dot(B * step)) / (0.7 * (violation - linearised)));
     }
@@ -392,7 +393,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
     const size_t window = static_cast<size_t>(std::max(1, options.stall_window));
     recent.push_back(g.dot(z));
     if (recent.size() > window + 1) recent.erase(recent.begin());
-    if (recent.size() == window + 1 && c.maxCoeff() <= options.feasibility &&
+    if (recent.size() == window + 1 && largest(c) <= options.feasibility &&
         recent.front() - recent.back() <= window * options.ftol_rel * std::max(1.0, std::abs(recent.back()))) {
       result.status = "converged (objective)";
       break;
@@ -400,8 +401,8 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
   }
   // The last iterate when it is feasible (it is the converged one; an earlier one may be lower only by
   // lying outside by less than the tolerance), else the best feasible one, else the last.
-  if (c.maxCoeff() <= options.feasibility || !result.feasible) {
-    result.feasible = c.maxCoeff() <= options.feasibility;
+  if (largest(c) <= options.feasibility || !result.feasible) {
+    result.feasible = largest(c) <= options.feasibility;
     result.z.assign(z.data(), z.data() + n);
   }
   return result;

@@ -4,7 +4,7 @@
 //          [--c4] [--max-tilt RAD]  (a tilt limit the whole plan keeps, as plan_grasp_server's ~plan_max_tilt; default none)
 //          [--meeting fixed|free]  (overrides the scenario's target.meeting)
 //          [--departure-only] [--rate-margin K]  (with --extra: as the launch files fly, --extra 4 --extra-yaw 4
-//          --margin 1 --departure-only --rate-margin 0.15)
+//          --margin 1 --departure-only --rate-margin 0.15 --refine-samples --sqp)
 //          [--continuation R] [--shape-budget S] [--refine-samples]  (ShapeOptions::continuation, the wall
 //          budget of each transfer's shaping [s], default 1, and ShapeOptions::refine_samples: e.g.
 //          --extra 24 --extra-yaw 12 --continuation 0.67 --shape-budget 10 --refine-samples, README "Many points")
