@@ -85,6 +85,19 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
       rotateColumns(j, j + 1, g);
     }
   };
+  // Adds row p to the active set, given d = J' n_p: rotations of J's last n - q columns make d zero below
+  // q, and R gains d's first q + 1 entries as its column q.
+  const auto add = [&](int p) {
+    const int q = static_cast<int>(active.size());
+    for (int j = n - 1; j > q; --j) {
+      const Rotation g = Rotation::zeroing(d[j - 1], d[j]);
+      g.apply(&d[j - 1], &d[j]);
+      rotateColumns(j - 1, j, g);
+    }
+    R.col(q).head(q + 1) = d.head(q + 1);
+    active.push_back(p);
+    is_active[p] = 1;
+  };
   const int max_iterations = 10 * (n + m) + 100;
   // A warm start: the hinted rows made active as equalities at once (skipping any that depends on those
   // before it), then those whose multiplier comes out negative dropped, the most negative first, until
@@ -96,14 +109,7 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
       if (p < 0 || p >= m || is_active[p] || q == n) continue;
       d.noalias() = J.transpose() * C.row(p).transpose();
       if (d.tail(n - q).norm() <= 1e-9 * C.row(p).norm()) continue;
-      for (int j = n - 1; j > q; --j) {
-        const Rotation g = Rotation::zeroing(d[j - 1], d[j]);
-        g.apply(&d[j - 1], &d[j]);
-        rotateColumns(j - 1, j, g);
-      }
-      R.col(q).head(q + 1) = d.head(q + 1);
-      active.push_back(p);
-      is_active[p] = 1;
+      add(p);
     }
     for (;;) {
       const int q = static_cast<int>(active.size());
@@ -182,14 +188,7 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
       }
       *x += t * z;
       if (t2 <= t1) {  // full step: p joins the active set
-        for (int j = n - 1; j > q; --j) {
-          const Rotation g = Rotation::zeroing(d[j - 1], d[j]);
-          g.apply(&d[j - 1], &d[j]);
-          rotateColumns(j - 1, j, g);
-        }
-        R.col(q).head(q + 1) = d.head(q + 1);
-        active.push_back(p);
-        is_active[p] = 1;
+        add(p);
         break;
       }
       drop(l);
