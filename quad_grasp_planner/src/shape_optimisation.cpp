@@ -283,7 +283,6 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const auto rounds = [&] {
     problem.back_off = start_back_off;
     for (int round = 0; round < 12 && elapsed() < options.time_budget; ++round) {
-      screen();
       if (options.solver == ShapeSolver::kSqp) {
         // Our SQP: every row, the QP works first with those near their limit (sqp.h).
         SqpOptions sqp;
@@ -300,6 +299,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
             lower, upper, z, sqp);
         z = r.z;
       } else {
+        screen();
         nlopt::opt opt = solver(std::max(1e-3, options.time_budget - elapsed()));
         double T = z[0];
         try {
@@ -376,7 +376,8 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     m << (converting ? (result.improved ? "C^4" : "no C^4 transfer passes: kept C^3")
                      : (result.improved ? "shorter" : "no shorter transfer"))
       << " with " << extra << " extra control points (" << (c4 ? "C^4, " : "") << problem.iterations
-      << " SLSQP evaluations, constraints backed off by " << problem.back_off << " N";
+      << (options.solver == ShapeSolver::kSqp ? " SQP" : " SLSQP")
+      << " evaluations, constraints backed off by " << problem.back_off << " N";
     if (result.margin_misses > 0) m << "; " << result.margin_misses << " rounds ended outside the margins' room";
     m << ")";
     result.message = m.str();

@@ -39,7 +39,8 @@ struct ShapeOptions {
   // again; without (false), every constraint is backed off by twice what the 1 ms check found.
   bool refine_samples = false;
   // A round of SLSQP sees only the constraint rows within this of their limit where it starts [N] (the
-  // tilt's in its units, 10 N per unit of cos); <= 0: every row.
+  // tilt's in its units, 10 N per unit of cos); <= 0: every row. (SLSQP's only: the SQP's QP checks
+  // every row itself.)
   double screen_rows = 0.0;
   // The shaped transfer's sampled constraints keep this much more inside the plan's rotor limits [N]
   // (the tilt's in its units): headroom for the feedback where the shaped transfers ride their limits.
