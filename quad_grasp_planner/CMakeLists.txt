@@ -117,9 +117,10 @@ if(CATKIN_ENABLE_TESTING)
   )
   target_link_libraries(test_planner_core quad_grasp_planner_io gtest_main)
   target_include_directories(test_planner_core PRIVATE src)  # the core's private headers
-  # The parameter readers over a launch's dump, without a master (the ROS layer's library, not the core).
+  # The parameter readers over a launch's dump, without a master (the ROS layer's libraries, not the core),
+  # and plan_grasp_server's options read through them.
   catkin_add_gtest(test_param_source test/test_param_source.cpp)
-  target_link_libraries(test_param_source quad_grasp_planner_model_ros gtest_main)
+  target_link_libraries(test_param_source quad_grasp_planner_ros gtest_main)  # (and so the model's ROS layer)
   if(IPOPT_FOUND)
     catkin_add_gtest(test_optimality test/test_optimality.cpp)
     target_link_libraries(test_optimality quad_grasp_planner_optimality quad_grasp_planner_core gtest_main)

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "quad_grasp_planner/model_ros_conversions.h"
-#include "quad_grasp_planner/model_ros_conversions.h"
+#include "quad_grasp_planner/ros_conversions.h"
 
 namespace {
 
@@ -123,6 +123,40 @@ TEST_F(ParamDump, TheSuitesReadersGiveTheMastersAnswersAndErrors) {
   ASSERT_TRUE(qgp::loadVehicleParams(root_->at("/quad"), &vehicle, &why)) << why;
   EXPECT_DOUBLE_EQ(vehicle.mass, 0.75);
   EXPECT_DOUBLE_EQ(vehicle.inertia(2, 2), 0.02);
+}
+
+// plan_grasp_server's options from a launch's dump: the shaping's solver and continuation as given, and
+// a value the planner cannot use refused with the parameter's name.
+TEST(ParamDumpFile, ThePlannersShapeOptionsAreReadAndBadValuesRefused) {
+  const qgp::VehicleParams vehicle;
+  const auto load = [&](const std::string& lines, qgp::PlannerOptions* options, std::string* why) {
+    const std::string path = writeDump(lines);
+    const std::optional<qgp::ParamSource> root = qgp::loadParamDump(path, why);
+    std::remove(path.c_str());
+    return root.has_value() && qgp::loadPlannerOptions(root->at("/plan_grasp_server"), vehicle, options, why);
+  };
+  qgp::PlannerOptions options;
+  std::string why;
+  ASSERT_TRUE(load("/plan_grasp_server/transfer_extra_points: 10\n/plan_grasp_server/shape_solver: sqp\n"
+                   "/plan_grasp_server/shape_continuation: 0.67\n",
+                   &options, &why))
+      << why;
+  EXPECT_EQ(options.shape.extra_control_points, 10);
+  EXPECT_EQ(options.shape.solver, qgp::ShapeSolver::kSqp);
+  EXPECT_DOUBLE_EQ(options.shape.continuation, 0.67);
+  qgp::PlannerOptions defaults;
+  ASSERT_TRUE(load("/plan_grasp_server/time_budget: 1.0\n", &defaults, &why)) << why;
+  EXPECT_EQ(defaults.shape.solver, qgp::ShapeSolver::kSlsqp) << "the node's default";
+  ASSERT_TRUE(load("/plan_grasp_server/shape_solver: slsqp\n", &options, &why)) << why;
+  EXPECT_EQ(options.shape.solver, qgp::ShapeSolver::kSlsqp);
+  for (const char* bad : {"/plan_grasp_server/shape_solver: ipopt\n", "/plan_grasp_server/shape_solver: 1\n"}) {
+    qgp::PlannerOptions refused;
+    EXPECT_FALSE(load(bad, &refused, &why)) << bad;
+    EXPECT_NE(why.find("/plan_grasp_server/shape_solver must be"), std::string::npos) << why;
+  }
+  qgp::PlannerOptions refused;
+  EXPECT_FALSE(load("/plan_grasp_server/shape_continuation: 1.5\n", &refused, &why));
+  EXPECT_NE(why.find("/plan_grasp_server/shape_continuation must be in (0, 1)"), std::string::npos) << why;
 }
 
 TEST(ParamDumpFile, AnUnusableFileIsAnErrorThatSaysWhy) {
