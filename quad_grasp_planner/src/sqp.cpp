@@ -240,7 +240,6 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
   a[n] = kElastic;
   Eigen::MatrixXd B = Eigen::MatrixXd::Identity(n, n), G = Eigen::MatrixXd::Identity(n + 1, n + 1);
   G(n, n) = kElastic * kElastic;
-  double penalty = 1.0;  // of the L1 merit
   std::vector<int> candidates, active;  // the last QP's active set starts the next one
   double best = kInf;
   std::vector<double> recent;  // g'z of the last accepted steps
@@ -293,8 +292,6 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
     G.topLeftCorner(n, n) = B;
     const DualQpResult qp = solveDualQp(G, a, C, b, candidates, &x, &multipliers, active);
     active = qp.active;
-    result.qp_iterations += qp.iterations;
-    result.qp_checks += qp.full_checks;
     if (!qp.solved) {
       result.status = "QP failed";
       if (reset) break;
@@ -318,7 +315,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
     // It is set afresh each iteration: a weight raised by one elastic QP (whose multipliers are of the
     // order of kElastic) would hold every later step to a feasibility it already has.
     const bool elastic = x[n] > options.feasibility;
-    penalty = 1.1 * std::max(0.0, largest(lambda)) + 1e-6;
+    double penalty = 1.1 * std::max(0.0, largest(lambda)) + 1e-6;  // of the L1 merit
     if (violation - linearised > 1e-12) {
       penalty = std::max(penalty, (g.dot(step) + 0.5 * step.dot(B * step)) / (0.7 * (violation - linearised)));
     }

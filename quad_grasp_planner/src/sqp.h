@@ -57,7 +57,6 @@ struct SqpResult {
   bool feasible = false;
   int iterations = 0;
   int evaluations = 0;          // constraint evaluations (with or without the Jacobian)
-  int qp_iterations = 0, qp_checks = 0;  // the QPs' constraints added or dropped, and full checks
   std::string status;
 };
 // `constraints(z, c, jacobian)`: c (m) at z; with jacobian != nullptr also dc/dz (row-major m x n).
