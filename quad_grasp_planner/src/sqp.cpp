@@ -30,6 +30,59 @@ struct Rotation {
 
 }  // namespace
 
+RowRuns::RowRuns(const RowMajorMatrix& C) {
+  constexpr int kGap = 4;
+  const int m = static_cast<int>(C.rows()), cols = static_cast<int>(C.cols());
+  first_.reserve(m + 1);
+  for (int i = 0; i < m; ++i) {
+    first_.push_back(static_cast<int>(begin_.size()));
+    const double* row = C.row(i).data();
+    for (int j = 0; j < cols;) {
+      if (row[j] == 0.0) {
+        ++j;
+        continue;
+      }
+      int end = j + 1;
+      for (int k = j + 1; k < cols && k - end <= kGap; ++k) {
+        if (row[k] != 0.0) end = k + 1;
+      }
+      begin_.push_back(j);
+      length_.push_back(end - j);
+      j = end;
+    }
+  }
+  first_.push_back(static_cast<int>(begin_.size()));
+}
+
+double RowRuns::dot(const RowMajorMatrix& C, int i, const Eigen::VectorXd& v) const {
+  const double* row = C.row(i).data();
+  double sum = 0.0;
+  for (int r = first_[i]; r < first_[i + 1]; ++r) {
+    sum += Eigen::Map<const Eigen::VectorXd>(row + begin_[r], length_[r]).dot(v.segment(begin_[r], length_[r]));
+  }
+  return sum;
+}
+
+double RowRuns::squaredNorm(const RowMajorMatrix& C, int i) const {
+  const double* row = C.row(i).data();
+  double sum = 0.0;
+  for (int r = first_[i]; r < first_[i + 1]; ++r) {
+    sum += Eigen::Map<const Eigen::VectorXd>(row + begin_[r], length_[r]).squaredNorm();
+  }
+  return sum;
+}
+
+void RowRuns::transposedProduct(const RowMajorMatrix& C, const Eigen::MatrixXd& J, int i, Eigen::VectorXd* d) const {
+  const double* row = C.row(i).data();
+  for (int j = 0; j < static_cast<int>(J.cols()); ++j) {
+    double sum = 0.0;
+    for (int r = first_[i]; r < first_[i + 1]; ++r) {
+      sum += Eigen::Map<const Eigen::VectorXd>(row + begin_[r], length_[r]).dot(J.col(j).segment(begin_[r], length_[r]));
+    }
+    (*d)[j] = sum;
+  }
+}
+
 // Goldfarb and Idnani's dual method (Math. Programming 27, 1983), in the factored form: with G = L L',
 // J = L^-T, kept as J Q over the active set's rotations, and R upper triangular with J' N = [R; 0] for
 // the active constraints' normals N. From the unconstrained minimum, the most violated constraint is
@@ -38,19 +91,38 @@ struct Rotation {
 DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
                          const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& C,
                          const Eigen::VectorXd& b, const std::vector<int>& candidates, Eigen::VectorXd* x,
-                         Eigen::VectorXd* multipliers, const std::vector<int>& hint) {
+                         Eigen::VectorXd* multipliers, const std::vector<int>& hint, DualQpFactors* factors) {
   DualQpResult result;
   const int n = static_cast<int>(G.rows());
   const int m = static_cast<int>(C.rows());
   multipliers->setZero(m);
-  const Eigen::LLT<Eigen::MatrixXd> llt(G);
-  if (llt.info() != Eigen::Success) return result;
-  Eigen::MatrixXd J = llt.matrixU().solve(Eigen::MatrixXd::Identity(n, n));  // L^-T
-  *x = -llt.solve(a);
-  Eigen::MatrixXd R = Eigen::MatrixXd::Zero(n, n);
+  DualQpFactors own;
+  DualQpFactors& f = factors != nullptr ? *factors : own;
+  const bool resolve = f.valid;
+  f.valid = false;
+  if (!resolve) {
+    const Eigen::LLT<Eigen::MatrixXd> llt(G);
+    if (llt.info() != Eigen::Success) return result;
+    f.J = llt.matrixU().solve(Eigen::MatrixXd::Identity(n, n));  // L^-T
+    f.R = Eigen::MatrixXd::Zero(n, n);
+    f.active.clear();
+    f.rows = RowRuns(C);
+    // Violations are compared as distances (divided by the row's norm), as Powell advises.
+    f.inv_norm.resize(m);
+    for (int i = 0; i < m; ++i) {
+      const double norm = std::sqrt(f.rows.squaredNorm(C, i));
+      f.inv_norm[i] = norm > 0.0 ? 1.0 / norm : 0.0;
+    }
+  }
+  Eigen::MatrixXd& J = f.J;
+  Eigen::MatrixXd& R = f.R;
+  std::vector<int>& active = f.active;
+  const RowRuns& rows = f.rows;
+  const Eigen::VectorXd& inv_norm = f.inv_norm;
+  *x = -J * (J.transpose() * a);  // the unconstrained minimum (J J' = G^-1)
   Eigen::VectorXd u = Eigen::VectorXd::Zero(n + 1), d(n), z(n), r(n);
-  std::vector<int> active;
   std::vector<char> is_active(m, 0), in_scan(m, 0);
+  for (int i : active) is_active[i] = 1;
   std::vector<int> scan;
   for (int i : candidates) {
     if (i >= 0 && i < m && !in_scan[i]) {
@@ -59,16 +131,16 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
     }
   }
   const bool screened = !scan.empty();
-  // Violations are compared as distances (divided by the row's norm), as Powell advises.
-  Eigen::VectorXd inv_norm(m);
-  for (int i = 0; i < m; ++i) {
-    const double norm = C.row(i).norm();
-    inv_norm[i] = norm > 0.0 ? 1.0 / norm : 0.0;
-  }
-  const auto violation = [&](int i) { return (C.row(i).dot(*x) - b[i]) * inv_norm[i]; };
+  const auto violation = [&](int i) { return (rows.dot(C, i, *x) - b[i]) * inv_norm[i]; };
   const double tol = 1e-10;
   const auto rotateColumns = [&](int j, int k, const Rotation& g) {
-    for (int i = 0; i < n; ++i) g.apply(&J(i, j), &J(i, k));
+    double* __restrict u = J.col(j).data();
+    double* __restrict v = J.col(k).data();
+    for (int i = 0; i < n; ++i) {
+      const double uj = u[i], vk = v[i];
+      u[i] = g.c * uj + g.s * vk;
+      v[i] = -g.s * uj + g.c * vk;
+    }
   };
   // Drops the l-th active constraint (its multiplier leaves u, which has q + 1 entries in use).
   const auto drop = [&](int l) {
@@ -102,12 +174,13 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
   // A warm start: the hinted rows made active as equalities at once (skipping any that depends on those
   // before it), then those whose multiplier comes out negative dropped, the most negative first, until
   // none is: the minimum over that active set with u >= 0, which is where the dual method may go on from.
-  // With x = J y, the QP becomes min |y|^2 / 2 + (J'a)'y s.t. R'y_1 = b_W.
-  if (!hint.empty()) {
-    for (int p : hint) {
+  // With x = J y, the QP becomes min |y|^2 / 2 + (J'a)'y s.t. R'y_1 = b_W. A re-solve (the same G and C,
+  // another b) starts the same way from the active set and factors its last solve left.
+  if (!hint.empty() || resolve) {
+    for (int p : resolve ? std::vector<int>{} : hint) {
       const int q = static_cast<int>(active.size());
       if (p < 0 || p >= m || is_active[p] || q == n) continue;
-      d.noalias() = J.transpose() * C.row(p).transpose();
+      rows.transposedProduct(C, J, p, &d);
       if (d.tail(n - q).norm() <= 1e-9 * C.row(p).norm()) continue;
       add(p);
     }
@@ -163,7 +236,7 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
         return result;
       }
       q = static_cast<int>(active.size());
-      d.noalias() = J.transpose() * np;
+      rows.transposedProduct(C, J, p, &d);
       z.noalias() = J.rightCols(n - q) * d.tail(n - q);
       if (q > 0) r.head(q) = R.topLeftCorner(q, q).triangularView<Eigen::Upper>().solve(d.head(q));
       double t1 = kInf;
@@ -174,8 +247,8 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
           l = j;
         }
       }
-      const double zn = z.dot(np);
-      const double t2 = zn > 1e-14 * np.squaredNorm() ? (b[p] - np.dot(*x)) / zn : kInf;
+      const double zn = rows.dot(C, p, z);
+      const double t2 = zn > 1e-14 * np.squaredNorm() ? (b[p] - rows.dot(C, p, *x)) / zn : kInf;
       if (!std::isfinite(t1) && !std::isfinite(t2)) {
         return result;  // inconsistent
       }
@@ -197,6 +270,7 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
   for (size_t j = 0; j < active.size(); ++j) (*multipliers)[active[j]] = std::max(0.0, u[static_cast<int>(j)]);
   result.active = active;
   result.solved = true;
+  f.valid = true;
   return result;
 }
 
@@ -241,6 +315,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
   Eigen::MatrixXd B = Eigen::MatrixXd::Identity(n, n), G = Eigen::MatrixXd::Identity(n + 1, n + 1);
   G(n, n) = kElastic * kElastic;
   std::vector<int> candidates, active;  // the last QP's active set starts the next one
+  DualQpFactors factors;                 // and its factors the second-order correction's
   double best = kInf;
   std::vector<double> recent;  // g'z of the last accepted steps
   const auto keepIfBest = [&] {
@@ -290,7 +365,8 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
       B.diagonal().array() += shift;
     }
     G.topLeftCorner(n, n) = B;
-    const DualQpResult qp = solveDualQp(G, a, C, b, candidates, &x, &multipliers, active);
+    factors.valid = false;
+    const DualQpResult qp = solveDualQp(G, a, C, b, candidates, &x, &multipliers, active, &factors);
     active = qp.active;
     if (!qp.solved) {
       result.status = "QP failed";
@@ -342,7 +418,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
       if (!c_trial.allFinite()) continue;
       b.head(m) = c_trial - jac * step;
       Eigen::VectorXd x_soc(n + 1), multipliers_soc(rows);
-      if (!solveDualQp(G, a, C, b, candidates, &x_soc, &multipliers_soc, active).solved) continue;
+      if (!solveDualQp(G, a, C, b, candidates, &x_soc, &multipliers_soc, {}, &factors).solved) continue;
       trial = z + x_soc.head(n);
       clampToBounds(&trial);
       evaluate(trial, &c_trial, nullptr);

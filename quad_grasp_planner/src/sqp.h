@@ -18,11 +18,42 @@
 namespace quad_grasp_planner {
 namespace detail {
 
+using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The rows of C as runs of nonzero columns: the shaping's rows touch T, the few control points whose
+// basis functions are nonzero at their sample and the elastic variable (a quarter of the columns at 24
+// points), so the QP's many violation checks (each candidate row once per added constraint) read only
+// those. Runs closer than kGap zeros are joined (one short loop is cheaper than two).
+class RowRuns {
+ public:
+  RowRuns() = default;
+  explicit RowRuns(const RowMajorMatrix& C);
+  double dot(const RowMajorMatrix& C, int i, const Eigen::VectorXd& v) const;  // C_i v
+  double squaredNorm(const RowMajorMatrix& C, int i) const;
+  // d = J' C_i' (J column-major): each column of J against the row's nonzeros only.
+  void transposedProduct(const RowMajorMatrix& C, const Eigen::MatrixXd& J, int i, Eigen::VectorXd* d) const;
+
+ private:
+  std::vector<int> first_, begin_, length_;
+};
+
+// What a solve leaves behind (J, R, the active set, C's runs and row norms), from which the same G and C
+// are solved again with another b (the SQP's second-order correction) without factoring anew.
+struct DualQpFactors {
+  bool valid = false;
+  Eigen::MatrixXd J, R;
+  std::vector<int> active;
+  RowRuns rows;
+  Eigen::VectorXd inv_norm;
+};
+
 // min 1/2 x'Gx + a'x  s.t.  C_i x >= b_i (i < rows of C), G symmetric positive definite.
 // `candidates`: the rows to work with first; every row is checked before an answer is returned (empty:
 // every row from the start). Returns false when the constraints are inconsistent (or the iteration limit
 // is reached); `x` then holds the last iterate. `multipliers` (size rows of C) are >= 0, zero off the
 // active set. `hint`: rows to add first, in order, where violated (a warm start: the last active set).
+// `factors` (optional): where valid, left by a solve of the same G and C, and the solve starts from them
+// (the hint is then not used); they are left valid by a solve that succeeds.
 struct DualQpResult {
   bool solved = false;
   int iterations = 0;  // constraints added or dropped
@@ -32,7 +63,8 @@ struct DualQpResult {
 DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
                          const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& C,
                          const Eigen::VectorXd& b, const std::vector<int>& candidates, Eigen::VectorXd* x,
-                         Eigen::VectorXd* multipliers, const std::vector<int>& hint = {});
+                         Eigen::VectorXd* multipliers, const std::vector<int>& hint = {},
+                         DualQpFactors* factors = nullptr);
 
 // min g'z  s.t.  c(z) <= 0, lower <= z <= upper, by SQP: damped BFGS of the Lagrangian's Hessian, the QP
 // made always consistent by one elastic variable, and a backtracking line search on the L1 exact penalty.
