@@ -120,10 +120,7 @@ struct ShapeConstraints {
     const unsigned n = 1 + 3 * extra + extra_yaw;
     const double T = z[0];
     const double h_T = 1e-7 * std::max(1.0, T);
-    if (grad != nullptr) {
-      std::fill(grad, grad + kPerSample * grid.size() * n, 0.0);
-      build(z, T + h_T, &perturbed);
-    }
+    if (grad != nullptr) build(z, T + h_T, &perturbed);
     const double inv[5] = {1.0, 1.0 / T, 1.0 / (T * T), 1.0 / (T * T * T), 1.0 / (T * T * T * T)};
     // The rotor forces per unit of body torque (the allocation is linear), times the inertia.
     Eigen::Matrix<double, 4, 3> forces_per_w_dot;
@@ -135,7 +132,16 @@ struct ShapeConstraints {
     for (size_t j = 0; j < grid.size(); ++j) {
       double* out = c + kPerSample * j;
       const FlatOutput f = trial.evaluateNormalised(grid[j]);
-      if (!pointConstraints(f, out, &state) || grad == nullptr) continue;
+      if (grad == nullptr) {
+        pointConstraints(f, out, &state);
+        continue;
+      }
+      // (every entry of the sample's rows is written below, or here at a singularity: no fill of the
+      // whole Jacobian, which is megabytes with many points)
+      if (!pointConstraints(f, out, &state)) {
+        std::fill(grad + kPerSample * j * n, grad + kPerSample * (j + 1) * n, 0.0);
+        continue;
+      }
       Eigen::Matrix<double, kPerSample, kFlatInputs> D;
       // The snap and the yaw acceleration enter the forces only through w_dot, linearly, and neither the
       // tilt nor the body rates (flat_map.cpp): with k = m / u1, dw_dot/ds = k (-y_B; x_B; (c1 / n) x_B)

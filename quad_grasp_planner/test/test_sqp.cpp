@@ -82,6 +82,34 @@ TEST(DualQp, MeetsTheKktConditionsFromEveryRowFromCandidatesAndFromAHint) {
   }
 }
 
+// The second-order correction's re-solve: the same G and C with another b, from the factors the first
+// solve left (its active set, J and R), meets the KKT conditions of the new QP and finds what a solve
+// from scratch finds; sparse rows (most entries zero, as the shaping's) are read correctly.
+TEST(DualQp, ReSolvesAnotherRightHandSideFromTheFactorsItLeft) {
+  testing::Random rng(12);
+  for (int trial = 0; trial < 20; ++trial) {
+    RandomQp q = randomQp(rng, 12, 80);
+    for (int r = 0; r < q.C.rows(); ++r) {
+      for (int j = 0; j < q.C.cols(); ++j) {
+        if (j != 0 && std::abs(j - r % 12) > 2) q.C(r, j) = 0.0;  // a band and the first column
+      }
+      q.b[r] = -rng.uniform(0.0, 1.0);  // x = 0 inside
+    }
+    Eigen::VectorXd x, lambda;
+    detail::DualQpFactors factors;
+    ASSERT_TRUE(solveDualQp(q.G, q.a, q.C, q.b, {}, &x, &lambda, {}, &factors).solved);
+    expectKkt(q, x, lambda);
+    ASSERT_TRUE(factors.valid);
+    ASSERT_FALSE(factors.active.empty()) << "some constraint binds";
+    for (int r = 0; r < q.b.size(); ++r) q.b[r] = std::min(q.b[r] + rng.uniform(-0.2, 0.2), -0.01);
+    Eigen::VectorXd x_again, lambda_again, x_fresh, lambda_fresh;
+    ASSERT_TRUE(solveDualQp(q.G, q.a, q.C, q.b, {}, &x_again, &lambda_again, {}, &factors).solved) << "trial " << trial;
+    expectKkt(q, x_again, lambda_again);
+    ASSERT_TRUE(solveDualQp(q.G, q.a, q.C, q.b, {}, &x_fresh, &lambda_fresh).solved);
+    EXPECT_LT((x_again - x_fresh).norm(), 1e-8);
+  }
+}
+
 TEST(DualQp, ReportsInconsistentConstraints) {
   const Eigen::MatrixXd G = Eigen::MatrixXd::Identity(2, 2);
   const Eigen::VectorXd a = Eigen::VectorXd::Zero(2);
