@@ -253,6 +253,9 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   // largest row on the dense check's grid) become samples; false when there is none new, or the grid has
   // grown to four times its size.
   const size_t max_samples = 4 * problem.grid.size();
+  // The SQP's last active set starts the next round's first QP (from the same point, on the same or a
+  // refined grid: a cold first QP at 24 + 12 points takes some 850 add / drop steps).
+  std::vector<int> warm_rows;
   const auto addViolatedInstants = [&] {
     const int steps = std::max(2, static_cast<int>(std::ceil(problem.trial.duration() / dt)));
     std::vector<double> worst(steps + 1);
@@ -270,10 +273,23 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       if (!known) added.push_back(at);
     }
     if (added.empty()) return false;
+    const std::vector<double> old_grid = problem.grid;
+    const int old_m = static_cast<int>(m);
     problem.grid.insert(problem.grid.end(), added.begin(), added.end());
     std::sort(problem.grid.begin(), problem.grid.end());
     problem.prepareBasis();
     m = static_cast<unsigned>(kPerSample * problem.grid.size());
+    // The last QP's active rows, renumbered: the old samples keep their instants, the bounds' rows follow
+    // the constraints'.
+    for (int& row : warm_rows) {
+      if (row >= old_m) {
+        row += static_cast<int>(m) - old_m;
+        continue;
+      }
+      const double at = old_grid[row / kPerSample];
+      const auto j = std::lower_bound(problem.grid.begin(), problem.grid.end(), at) - problem.grid.begin();
+      row = static_cast<int>(j) * kPerSample + row % kPerSample;
+    }
     screened.values.resize(m);
     screened.jacobian.resize(static_cast<size_t>(m) * n);
     held.resize(m);
@@ -296,8 +312,9 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
               ++problem.iterations;
               problem.constraints(x, c, jacobian);
             },
-            lower, upper, z, sqp);
+            lower, upper, z, sqp, warm_rows);
         z = r.z;
+        warm_rows = r.active;
       } else {
         screen();
         nlopt::opt opt = solver(std::max(1e-3, options.time_budget - elapsed()));

@@ -276,7 +276,8 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
 
 SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpConstraints& constraints,
                             const std::vector<double>& lower, const std::vector<double>& upper,
-                            const std::vector<double>& z0, const SqpOptions& options) {
+                            const std::vector<double>& z0, const SqpOptions& options,
+                            const std::vector<int>& active_hint) {
   using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const auto started = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
@@ -314,7 +315,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
   a[n] = kElastic;
   Eigen::MatrixXd B = Eigen::MatrixXd::Identity(n, n), G = Eigen::MatrixXd::Identity(n + 1, n + 1);
   G(n, n) = kElastic * kElastic;
-  std::vector<int> candidates, active;  // the last QP's active set starts the next one
+  std::vector<int> candidates, active = active_hint;  // the last QP's active set starts the next one
   DualQpFactors factors;                 // and its factors the second-order correction's
   double best = kInf;
   std::vector<double> recent;  // g'z of the last accepted steps
@@ -477,6 +478,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
     result.feasible = largest(c) <= options.feasibility;
     result.z.assign(z.data(), z.data() + n);
   }
+  result.active = active;
   return result;
 }
 

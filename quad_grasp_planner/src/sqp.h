@@ -90,12 +90,17 @@ struct SqpResult {
   int iterations = 0;
   int evaluations = 0;          // constraint evaluations (with or without the Jacobian)
   std::string status;
+  // The last QP's active set, in its rows: constraint i (< m), the elastic variable's (m), the bounds of
+  // variable k (m + 1 + 2k lower, m + 2 + 2k upper); a later solve of a like problem may start from it.
+  std::vector<int> active;
 };
 // `constraints(z, c, jacobian)`: c (m) at z; with jacobian != nullptr also dc/dz (row-major m x n).
+// `active_hint`: the first QP's warm start (SqpResult::active of a solve from near z0); else it starts cold.
 using SqpConstraints = std::function<void(const double* z, double* c, double* jacobian)>;
 SqpResult minimiseLinearSqp(const std::vector<double>& g, int m, const SqpConstraints& constraints,
                             const std::vector<double>& lower, const std::vector<double>& upper,
-                            const std::vector<double>& z0, const SqpOptions& options);
+                            const std::vector<double>& z0, const SqpOptions& options,
+                            const std::vector<int>& active_hint = {});
 
 }  // namespace detail
 }  // namespace quad_grasp_planner
