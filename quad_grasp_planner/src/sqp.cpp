@@ -88,8 +88,7 @@ void RowRuns::transposedProduct(const RowMajorMatrix& C, const Eigen::MatrixXd& 
 // the active constraints' normals N. From the unconstrained minimum, the most violated constraint is
 // added by a step that keeps the active ones satisfied and their multipliers non-negative, dropping a
 // constraint whose multiplier would turn negative first; every iterate minimises over its active set.
-DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
-                         const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& C,
+DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, const RowMajorMatrix& C,
                          const Eigen::VectorXd& b, const std::vector<int>& candidates, Eigen::VectorXd* x,
                          Eigen::VectorXd* multipliers, const std::vector<int>& hint, DualQpFactors* factors) {
   DualQpResult result;
@@ -177,8 +176,8 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
   // With x = J y, the QP becomes min |y|^2 / 2 + (J'a)'y s.t. R'y_1 = b_W. A re-solve (the same G and C,
   // another b) starts the same way from the active set and factors its last solve left.
   if (!hint.empty() || resolve) {
-    for (int p : resolve ? std::vector<int>{} : hint) {
-      const int q = static_cast<int>(active.size());
+    for (size_t k = 0; k < (resolve ? 0 : hint.size()); ++k) {
+      const int p = hint[k], q = static_cast<int>(active.size());
       if (p < 0 || p >= m || is_active[p] || q == n) continue;
       rows.transposedProduct(C, J, p, &d);
       if (d.tail(n - q).norm() <= 1e-9 * C.row(p).norm()) continue;
@@ -278,7 +277,6 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
                             const std::vector<double>& lower, const std::vector<double>& upper,
                             const std::vector<double>& z0, const SqpOptions& options,
                             const std::vector<int>& active_hint) {
-  using RowMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
   const auto started = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
   const int n = static_cast<int>(z0.size());
@@ -287,8 +285,8 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
   Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(z0.data(), n);
   for (int k = 0; k < n; ++k) z[k] = std::clamp(z[k], lower[k], upper[k]);
   Eigen::VectorXd c(m), c_trial(m);
-  RowMatrix jac(m, n), jac_new(m, n);
-  const auto evaluate = [&](const Eigen::VectorXd& at, Eigen::VectorXd* values, RowMatrix* jacobian) {
+  RowMajorMatrix jac(m, n), jac_new(m, n);
+  const auto evaluate = [&](const Eigen::VectorXd& at, Eigen::VectorXd* values, RowMajorMatrix* jacobian) {
     ++result.evaluations;
     constraints(at.data(), values->data(), jacobian != nullptr ? jacobian->data() : nullptr);
   };
@@ -309,7 +307,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
   }
   double radius = options.trust_radius > 0.0 ? options.trust_radius : kInf;
   const int rows = m + 1 + static_cast<int>(bound_rows.size());
-  RowMatrix C = RowMatrix::Zero(rows, n + 1);
+  RowMajorMatrix C = RowMajorMatrix::Zero(rows, n + 1);
   Eigen::VectorXd b(rows), x(n + 1), multipliers(rows), a = Eigen::VectorXd::Zero(n + 1);
   a.head(n) = g;
   a[n] = kElastic;

@@ -7,7 +7,8 @@
 // (nine per sample) make it 80 % of the planning time, although at most a few dozen are near their limit.
 // Here the QP is solved by the dual active-set method of Goldfarb and Idnani, which adds one violated
 // constraint at a time: it is solved first over the rows near their limit, and only then is every row
-// checked (once, or a few times), so a row far from its limit costs one dot product per check.
+// checked (once, or a few times), so a row far from its limit costs one dot product per check, over its
+// nonzeros only (RowRuns).
 #pragma once
 
 #include <Eigen/Core>
@@ -60,8 +61,7 @@ struct DualQpResult {
   int full_checks = 0;
   std::vector<int> active;  // the rows active at the answer, in the order they were added
 };
-DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a,
-                         const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>& C,
+DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, const RowMajorMatrix& C,
                          const Eigen::VectorXd& b, const std::vector<int>& candidates, Eigen::VectorXd* x,
                          Eigen::VectorXd* multipliers, const std::vector<int>& hint = {},
                          DualQpFactors* factors = nullptr);
