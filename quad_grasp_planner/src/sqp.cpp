@@ -21,10 +21,14 @@ struct Rotation {
     const double h = std::sqrt(a * a + b * b);  // (no overflow at these magnitudes; hypot is slower)
     return h > 0.0 ? Rotation{a / h, b / h} : Rotation{};
   }
-  void apply(double* x, double* y) const {
-    const double u = *x, v = *y;
-    *x = c * u + s * v;
-    *y = -s * u + c * v;
+  void apply(double* x, double* y) const { apply(x, y, 1); }
+  // To n pairs (x_i, y_i) of two arrays that do not overlap (J's columns; vectorised).
+  void apply(double* __restrict x, double* __restrict y, int n) const {
+    for (int i = 0; i < n; ++i) {
+      const double u = x[i], v = y[i];
+      x[i] = c * u + s * v;
+      y[i] = -s * u + c * v;
+    }
   }
 };
 
@@ -133,13 +137,7 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, con
   const auto violation = [&](int i) { return (rows.dot(C, i, *x) - b[i]) * inv_norm[i]; };
   const double tol = 1e-10;
   const auto rotateColumns = [&](int j, int k, const Rotation& g) {
-    double* __restrict u = J.col(j).data();
-    double* __restrict v = J.col(k).data();
-    for (int i = 0; i < n; ++i) {
-      const double uj = u[i], vk = v[i];
-      u[i] = g.c * uj + g.s * vk;
-      v[i] = -g.s * uj + g.c * vk;
-    }
+    g.apply(J.col(j).data(), J.col(k).data(), n);
   };
   // Drops the l-th active constraint (its multiplier leaves u, which has q + 1 entries in use).
   const auto drop = [&](int l) {
