@@ -370,6 +370,10 @@ int main(int argc, char** argv) {
                 compare[c].k, compare[c].j, compare[c].label.c_str(), median(r), median(compared_totals[c]),
                 100.0 * (1.0 - median(compared_totals[c]) / median(totals)), compared_totals[c].size(), totals.size(),
                 1e3 * median(compared_planning[c]));
+    std::sort(r.begin(), r.end());
+    std::printf("  its ratios, sorted:");
+    for (double x : r) std::printf(" %.2f", x);
+    std::printf("\n");
   }
   return 0;
 }

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <utility>
 #include <vector>
 
 #include "quad_grasp_planner/flat_map.h"
@@ -63,6 +64,9 @@ struct ShapeConstraints {
   // each interior point.
   std::vector<Eigen::Matrix<double, 5, Eigen::Dynamic>> position_basis;
   std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> yaw_basis;
+  // Per sample, the interior points whose basis functions are nonzero there: [first, end) of the
+  // position's (orders 2..4, the ones the forces see) and of the yaw's. A B-spline's are a few.
+  std::vector<std::pair<int, int>> position_support, yaw_support;
 
   void prepareBasis() {
     const FlatBoundary zero;
@@ -82,6 +86,22 @@ struct ShapeConstraints {
         }
         if (i < extra_yaw) yaw_basis[j].col(i) << f.yaw, f.yaw_rate, f.yaw_acceleration;
       }
+    }
+    const auto support = [](const auto& basis, int first_row) {
+      int first = static_cast<int>(basis.cols()), end = 0;
+      for (int i = 0; i < static_cast<int>(basis.cols()); ++i) {
+        if ((basis.col(i).tail(basis.rows() - first_row).array() != 0.0).any()) {
+          first = std::min(first, i);
+          end = i + 1;
+        }
+      }
+      return first < end ? std::make_pair(first, end) : std::make_pair(0, 0);
+    };
+    position_support.resize(grid.size());
+    yaw_support.resize(grid.size());
+    for (size_t j = 0; j < grid.size(); ++j) {
+      position_support[j] = support(position_basis[j], 2);
+      yaw_support[j] = support(yaw_basis[j], 0);
     }
   }
 
@@ -188,16 +208,19 @@ struct ShapeConstraints {
       const Eigen::Matrix<double, kPerSample, 1> per_T = D * flat_per_T;
       const auto& B = position_basis[j];
       const auto& Y = yaw_basis[j];
+      const auto [p_first, p_end] = position_support[j];
+      const auto [y_first, y_end] = yaw_support[j];
       for (int r = 0; r < kPerSample; ++r) {
         double* row = grad + (kPerSample * j + r) * n;
+        std::fill(row, row + n, 0.0);  // the points without support here
         row[0] = per_T[r];
-        for (int i = 0; i < extra; ++i) {
+        for (int i = p_first; i < p_end; ++i) {
           for (int a = 0; a < 3; ++a) {
             row[1 + 3 * i + a] = D(r, a) * B(2, i) * inv[2] + D(r, 3 + a) * B(3, i) * inv[3] +
                                  D(r, 6 + a) * B(4, i) * inv[4];
           }
         }
-        for (int i = 0; i < extra_yaw; ++i) {
+        for (int i = y_first; i < y_end; ++i) {
           row[1 + 3 * extra + i] = D(r, 9) * Y(0, i) + D(r, 10) * Y(1, i) * inv[1] + D(r, 11) * Y(2, i) * inv[2];
         }
       }

@@ -94,7 +94,8 @@ void RowRuns::transposedProduct(const RowMajorMatrix& C, const Eigen::MatrixXd& 
 // constraint whose multiplier would turn negative first; every iterate minimises over its active set.
 DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, const RowMajorMatrix& C,
                          const Eigen::VectorXd& b, const std::vector<int>& candidates, Eigen::VectorXd* x,
-                         Eigen::VectorXd* multipliers, const std::vector<int>& hint, DualQpFactors* factors) {
+                         Eigen::VectorXd* multipliers, const std::vector<int>& hint, DualQpFactors* factors,
+                         int pricing) {
   DualQpResult result;
   const int n = static_cast<int>(G.rows());
   const int m = static_cast<int>(C.rows());
@@ -134,6 +135,8 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, con
     }
   }
   const bool screened = !scan.empty();
+  std::vector<int> priced;  // partial pricing: the candidates looked at first
+  std::vector<double> priced_violation;
   const auto violation = [&](int i) { return (rows.dot(C, i, *x) - b[i]) * inv_norm[i]; };
   const double tol = 1e-10;
   const auto rotateColumns = [&](int j, int k, const Rotation& g) {
@@ -210,7 +213,31 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, con
         p = i;
       }
     };
-    if (screened) {
+    if (screened && pricing > 0) {
+      for (int i : priced) consider(i);
+      if (p < 0) {  // none of them is violated now: the most violated of every candidate, anew
+        priced.clear();
+        priced_violation.clear();
+        for (int i : scan) {
+          if (is_active[i]) continue;
+          const double s = violation(i);
+          if (s < -tol) {
+            priced.push_back(i);
+            priced_violation.push_back(s);
+          }
+        }
+        if (static_cast<int>(priced.size()) > pricing) {
+          std::vector<int> order(priced.size());
+          for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+          std::nth_element(order.begin(), order.begin() + pricing, order.end(),
+                           [&](int u, int v) { return priced_violation[u] < priced_violation[v]; });
+          std::vector<int> most(pricing);
+          for (int k = 0; k < pricing; ++k) most[k] = priced[order[k]];
+          priced.swap(most);
+        }
+        for (int i : priced) consider(i);
+      }
+    } else if (screened) {
       for (int i : scan) consider(i);
     }
     if (p < 0) {
@@ -363,7 +390,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
     }
     G.topLeftCorner(n, n) = B;
     factors.valid = false;
-    const DualQpResult qp = solveDualQp(G, a, C, b, candidates, &x, &multipliers, active, &factors);
+    const DualQpResult qp = solveDualQp(G, a, C, b, candidates, &x, &multipliers, active, &factors, options.pricing);
     active = qp.active;
     if (!qp.solved) {
       result.status = "QP failed";
@@ -377,6 +404,11 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
     for (int k = 0; k < n; ++k) small = small && std::abs(step[k]) <= options.xtol_rel * std::max(1.0, std::abs(z[k]));
     if (small && x[n] <= options.feasibility) {
       result.status = "converged";
+      break;
+    }
+    if (options.predicted_rel > 0.0 && x[n] <= options.feasibility && largest(c) <= options.feasibility &&
+        -g.dot(step) <= options.predicted_rel * std::max(1.0, std::abs(g.dot(z)))) {
+      result.status = "converged (predicted gain)";
       break;
     }
     // L1 exact penalty, its weight above every multiplier; the predicted decrease from the QP's model.
@@ -415,7 +447,7 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
       if (!c_trial.allFinite()) continue;
       b.head(m) = c_trial - jac * step;
       Eigen::VectorXd x_soc(n + 1), multipliers_soc(rows);
-      if (!solveDualQp(G, a, C, b, candidates, &x_soc, &multipliers_soc, {}, &factors).solved) continue;
+      if (!solveDualQp(G, a, C, b, candidates, &x_soc, &multipliers_soc, {}, &factors, options.pricing).solved) continue;
       trial = z + x_soc.head(n);
       clampToBounds(&trial);
       evaluate(trial, &c_trial, nullptr);

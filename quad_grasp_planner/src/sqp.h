@@ -54,7 +54,11 @@ struct DualQpFactors {
 // is reached); `x` then holds the last iterate. `multipliers` (size rows of C) are >= 0, zero off the
 // active set. `hint`: rows to add first, in order, where violated (a warm start: the last active set).
 // `factors` (optional): where valid, left by a solve of the same G and C, and the solve starts from them
-// (the hint is then not used); they are left valid by a solve that succeeds.
+// (the hint is then not used); they are left valid by a solve that succeeds. `pricing` > 0: each step adds
+// the most violated of the `pricing` most violated candidates of the last scan of all candidates, which is
+// repeated only when none of those is violated any more (partial pricing: at 24 + 12 points a scan reads
+// some 700 rows, and a cold QP takes thousands of steps); 0: the most violated candidate, scanned each step.
+// Either way the answer is the QP's minimum; the path to it, and so its rounding, differ.
 struct DualQpResult {
   bool solved = false;
   int iterations = 0;  // constraints added or dropped
@@ -64,7 +68,7 @@ struct DualQpResult {
 DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, const RowMajorMatrix& C,
                          const Eigen::VectorXd& b, const std::vector<int>& candidates, Eigen::VectorXd* x,
                          Eigen::VectorXd* multipliers, const std::vector<int>& hint = {},
-                         DualQpFactors* factors = nullptr);
+                         DualQpFactors* factors = nullptr, int pricing = 0);
 
 // min g'z  s.t.  c(z) <= 0, lower <= z <= upper, by SQP: damped BFGS of the Lagrangian's Hessian, the QP
 // made always consistent by one elastic variable, and a backtracking line search on the L1 exact penalty.
@@ -82,6 +86,15 @@ struct SqpOptions {
   double trust_radius = 1.0;
   int stall_window = 10;
   double ftol_rel = 1e-6;
+  // Converged too when feasible (the iterate, and the QP's elastic variable) and the QP's step, the
+  // model's best within the trust region, predicts a gain g'd of less than predicted_rel of |g'z|. The
+  // shaping's iterates reach that after 20-40 iterations and then creep along the active constraints,
+  // each step gaining about as much (radii of millimetres, half the steps cut by the line search), until
+  // the stall test ends them tens of iterations later a few tenths of a per cent lower. <= 0: off (an
+  // SQP that converges superlinearly passes such a gain within an iteration or two anyway).
+  double predicted_rel = 0.0;
+  // The QP's partial pricing (solveDualQp's `pricing`).
+  int pricing = 32;
 };
 struct SqpResult {
   std::vector<double> z;        // the last iterate if feasible, else the best feasible one (lowest g'z),

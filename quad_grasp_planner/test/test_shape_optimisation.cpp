@@ -540,8 +540,11 @@ TEST(ShapeOptimisation, OurOwnSqpPlacesThePointsAtLeastAsWellAsSlsqpWithinTheLim
       expectBoundary(r->trajectory.evaluate(r->trajectory.duration()), s.room.b, 1e-8);
       EXPECT_EQ(r->trajectory.interiorPoints().rows(), k);
     }
-    EXPECT_LT(s.tweaked.trajectory.duration(), 1.02 * s.result.trajectory.duration()) << k << " + " << j;
-    EXPECT_LT(sqp.trajectory.duration(), 1.02 * slsqp.trajectory.duration()) << k << " + " << j << " refined";
+    // Backed off globally (not refined: no configuration flies that with the SQP) each solver ends in a
+    // local optimum of its own, 10 + 5 2.2 % apart since the SQP stops on the QP's predicted gain (1.9 %
+    // before); refined, as the launch files and benchmarks shape, the two agree to 0.02 %.
+    EXPECT_LT(s.tweaked.trajectory.duration(), 1.03 * s.result.trajectory.duration()) << k << " + " << j;
+    EXPECT_LT(sqp.trajectory.duration(), 1.005 * slsqp.trajectory.duration()) << k << " + " << j << " refined";
     std::printf("%d + %d points across the room: SLSQP %.4f s (%d evaluations), SQP %.4f s (%d); refined %.4f s "
                 "(%d), %.4f s (%d)\n",
                 k, j, s.result.trajectory.duration(), s.result.iterations, s.tweaked.trajectory.duration(),
