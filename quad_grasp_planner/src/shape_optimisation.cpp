@@ -163,6 +163,19 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
                             TransferTrajectory::baseYawSpans(options.continuity) + extra_yaw,
                             std::max(2, options.samples_per_span));
   problem.prepareBasis();
+  // The shape margin, where the transfer's own boundary states (fixed: the request's and the closure's)
+  // leave less room than it asks: half of what they leave, as GraspPlanner::marginFor does with the
+  // rotor-force margin. Otherwise no shape keeps it at the first or last sample, and the search spends
+  // its whole budget finding that out (re-plans then arrive too late to be flown).
+  double margin = std::max(0.0, options.margin);
+  if (margin > 0.0) {
+    double row[kPerSample];
+    for (const FlatBoundary* b : {&start, &end}) {
+      if (!problem.pointConstraints(b->toFlatOutput(), row)) continue;  // (back_off 0 here)
+      const double room = -*std::max_element(row, row + 8) - 0.01;
+      if (room < margin) margin = std::max(0.0, 0.5 * room);
+    }
+  }
   const TransferTrajectory fitted = initial.withExtraPoints(extra, extra_yaw, options.continuity);
   // Made smoother than it is: any transfer of the asked continuity that passes is kept, longer or not.
   const bool converting = initial.continuity() != options.continuity;
@@ -242,9 +255,9 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   // numerical back-off beyond them is not asked for.
   std::vector<double> held(m);
   const auto marginsHeld = [&] {
-    if (options.margin <= 0.0 && problem.rate_margin <= 0.0) return true;
+    if (margin <= 0.0 && problem.rate_margin <= 0.0) return true;
     const double back_off = problem.back_off;
-    problem.back_off = std::max(0.0, options.margin);
+    problem.back_off = margin;
     problem.constraints(z.data(), held.data());
     problem.back_off = back_off;
     return *std::max_element(held.begin(), held.end()) <= 1e-3;
@@ -295,7 +308,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     held.resize(m);
     return true;
   };
-  const double start_back_off = 0.01 + std::max(0.0, options.margin);  // [N], each search's first
+  const double start_back_off = 0.01 + margin;  // [N], each search's first
   const auto rounds = [&] {
     problem.back_off = start_back_off;
     for (int round = 0; round < 12 && elapsed() < options.time_budget; ++round) {

@@ -318,6 +318,33 @@ TEST(ShapeOptimisation, AShapeMarginLeavesHeadroom) {
   expectWithinTheLimits(v, roomy.trajectory, options.max_tilt);
 }
 
+// A shape margin the transfer's own ends cannot leave (they hover nearer a limit than it asks): half of
+// what they leave is kept instead, and the transfer is still shortened. Before, no shape could keep the
+// margin at the first and last samples, and the search spent its whole budget finding that out (in
+// flight, with the approach shaped, re-plans then came too late and grasps were missed).
+TEST(ShapeOptimisation, AShapeMarginTheEndsCannotLeaveBecomesHalfOfWhatTheyLeave) {
+  const VehicleParams v;
+  const AcrossTheRoom room = acrossTheRoom(v);
+  VehicleState hover;
+  ASSERT_EQ(flatToState(v, room.a.toFlatOutput(), &hover), FlatMapStatus::kOk);
+  const double left = std::min(hover.rotor_forces.minCoeff() - v.min_rotor_force,
+                               v.max_rotor_force - hover.rotor_forces.maxCoeff());
+  ShapeOptions options;
+  options.extra_control_points = 4;
+  options.extra_yaw_points = 4;
+  options.time_budget = 60.0;
+  options.margin = left + 0.5;
+  const ShapeResult r = optimiseTransferShape(v, room.a, room.b, room.thesis.trajectory, options, 1e-3);
+  ASSERT_TRUE(r.improved) << r.message;
+  EXPECT_LT(r.trajectory.duration(), room.thesis.duration);
+  expectWithinTheLimits(v, r.trajectory, options.max_tilt);
+  const RotorViolation dense = denseTransferViolation(v, r.trajectory, 5e-4);
+  // (half of what the ends leave at the samples; between them the forces dip a little)
+  EXPECT_GT(dense.min_force - v.min_rotor_force, 0.4 * left) << "the margin kept [N]";
+  std::printf("ends leave %.3f N, margin asked %.3f N: T %.4f s (thesis %.4f s), lowest force %.3f N, %d evaluations\n",
+              left, options.margin, r.trajectory.duration(), room.thesis.duration, dense.min_force, r.iterations);
+}
+
 // A shaped transfer's free part (freeShape) rebuilds it between the same ends, and between moved ends
 // keeps their boundary data while its interior points move with them.
 TEST(TransferShape, RebuildsTheTransferAndMovesItsInteriorWithTheEnds) {

@@ -44,6 +44,7 @@ struct ShapeOptions {
   double screen_rows = 0.0;
   // The shaped transfer's sampled constraints keep this much more inside the plan's rotor limits [N]
   // (the tilt's in its units): headroom for the feedback where the shaped transfers ride their limits.
+  // Where the transfer's own ends leave less room than that, half of what they leave.
   double margin = 0.0;
   // And this much more per (rad/s)^2 of the body's roll and pitch rate [N s^2/rad^2]: a fast-turning body
   // needs rotor headroom for the controller (README, Optimality: "Flying the faster plans").
