@@ -172,7 +172,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     double row[kPerSample];
     for (const FlatBoundary* b : {&start, &end}) {
       if (!problem.pointConstraints(b->toFlatOutput(), row)) continue;  // (back_off 0 here)
-      const double room = -*std::max_element(row, row + 8) - 0.01;
+      const double room = -*std::max_element(row, row + 8) - 0.01;  // the eight rotor rows (the tilt's is the ninth)
       if (room < margin) margin = std::max(0.0, 0.5 * room);
     }
   }
