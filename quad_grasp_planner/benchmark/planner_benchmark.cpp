@@ -18,6 +18,7 @@
 #include <map>
 #include <random>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "benchmark_scenarios.h"
@@ -153,8 +154,9 @@ int main(int argc, char** argv) {
   }
 
   std::printf("\nquad_grasp planner benchmark: %zu scenarios (%d thesis cases, %d random), %d repeat(s), "
-              "table 7.1 vehicle, one thread (two while a fixed meeting's transfers are shaped), %d extra transfer control points%s\n\n", scenarios.size(), 16, random_count,
-              repeat, extra, c4 ? ", C^4 transfers" : "");
+              "table 7.1 vehicle, %u cores (the global search's tasks on as many threads; a fixed meeting's two "
+              "transfers shaped on two), %d extra transfer control points%s\n\n", scenarios.size(), 16, random_count,
+              repeat, std::max(1u, std::thread::hardware_concurrency()), extra, c4 ? ", C^4 transfers" : "");
   std::printf("%-30s %6s %6s %12s %12s %14s\n", "mode", "plans", "fails", "median [ms]", "p95 [ms]",
               "median T [s]");
   for (const auto& [key, st] : stats) {

@@ -37,6 +37,7 @@ class ClosureSearch {
   }
 
   int dimension() const { return static_cast<int>(lower_.size()); }
+  const CompoundProblem& problem() const { return *problem_; }
 
   ClosureParams toParams(const std::vector<double>& x) const {
     ClosureParams p;

@@ -276,6 +276,20 @@ class CompoundProblem {
   }
 
   void resetWarmStart() { warm_approach_ = warm_depart_ = 0.0; }
+  // Takes in what another problem of the same request evaluated (a class/direction searched on its own):
+  // its evaluations, its best where better, its improvements and its last failure.
+  void absorb(const CompoundProblem& other) {
+    evaluations_ += other.evaluations_;
+    if (!other.last_failure_.empty()) last_failure_ = other.last_failure_;
+    std::vector<PlanResult::Improvement> all = progress_;
+    all.insert(all.end(), other.progress_.begin(), other.progress_.end());
+    std::stable_sort(all.begin(), all.end(), [](const auto& a, const auto& b) { return a.time < b.time; });
+    progress_.clear();
+    for (const auto& i : all) {
+      if (progress_.empty() || i.total < progress_.back().total) progress_.push_back(i);
+    }
+    if (other.best_.feasible && (!best_.feasible || other.best_.cost < best_.cost)) best_ = other.best_;
+  }
   // Warm starts from an earlier evaluation's transfers (those it found).
   void warmStartFrom(const Evaluation& e) {
     warm_approach_ = e.approach.feasible ? e.approach.duration : 0.0;

@@ -11,12 +11,15 @@
 #include "quad_grasp_planner/shape_optimisation.h"
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <future>
 #include <limits>
+#include <memory>
 #include <nlopt.hpp>
 #include <sstream>
+#include <thread>
 
 #include "closure_search.h"
 #include "compound_problem.h"
@@ -30,6 +33,19 @@ using detail::elapsed;
 using detail::Evaluation;
 
 namespace {
+
+// Runs task(0) .. task(n - 1) on up to `threads` threads (this one among them), each task once.
+template <typename Task>
+void runTasks(int n, int threads, const Task& task) {
+  std::atomic<int> next{0};
+  const auto worker = [&] {
+    for (int i = next++; i < n; i = next++) task(i);
+  };
+  std::vector<std::future<void>> helpers;
+  for (int t = 1; t < std::min(threads, n); ++t) helpers.push_back(std::async(std::launch::async, worker));
+  worker();
+  for (auto& h : helpers) h.get();
+}
 
 void addTrajectorySamples(const VehicleParams& vehicle, PlanResult* r) {
   const double total = r->totalDuration();
@@ -606,50 +622,70 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       candidates.push_back({ClosureClass::kHorizontal, -1});
     }
     if (any || req.closure_class == ClassChoice::kVertical) candidates.push_back({ClosureClass::kVertical, 1});
-    std::vector<ClosureSearch> searches;
-    for (const auto& [cls, direction] : candidates) {
-      searches.emplace_back(&problem, vehicle_, options_, cls, direction, t_g_min);
-    }
-    // The thesis' own method, one local run from the guess, comes first: global is never worse than
-    // local for the same request, even when the budget stops the exploration.
-    if (req.guess.duration > 0.0) {
-      for (size_t c = 0; c < candidates.size(); ++c) {
-        if (candidates[c].first != req.guess.closure_class ||
-            (candidates[c].first == ClosureClass::kHorizontal &&
-             candidates[c].second != (req.guess.direction >= 0 ? 1 : -1))) {
-          continue;
-        }
+    // The exploration as independent tasks on threads of their own: each class/direction's seeding (after
+    // the guess's local run in its class), then each local run from the best seeds, then the polish. Each
+    // task evaluates on a problem of its own: a run starts its warm starts afresh from its seed, so every
+    // task sees the evaluations it would see in turn with the others, and the plan is the same, bit for
+    // bit, whatever the threads. A budget in evaluations caps each task (deterministic whatever their
+    // timing) rather than their sum.
+    const int k = static_cast<int>(candidates.size());
+    const int runs = std::max(0, options_.global_local_runs);
+    std::vector<std::unique_ptr<CompoundProblem>> problems;  // seeding per class, then runs, then polish
+    const auto fresh = [&] {
+      problems.push_back(std::make_unique<CompoundProblem>(approach_vehicle, depart_vehicle, options_, req, start));
+      return problems.back().get();
+    };
+    std::vector<ClosureSearch> searches;  // per class, on its seeding problem
+    for (const auto& [cls, direction] : candidates) searches.emplace_back(fresh(), vehicle_, options_, cls, direction, t_g_min);
+    std::vector<StopReason> stops(static_cast<size_t>(k * (1 + runs) + 1), StopReason::kDone);
+    const auto noteStop = [&](size_t task, StopReason s) {
+      if (s == StopReason::kTimeBudget) stops[task] = s;
+    };
+    const int threads = std::max(1, options_.search_threads > 0 ? options_.search_threads
+                                                                : static_cast<int>(std::thread::hardware_concurrency()));
+    std::vector<std::vector<Evaluation>> seeded(candidates.size());
+    runTasks(k, threads, [&](int c) {
+      CompoundProblem& own = *problems[c];
+      // The thesis' own method, one local run from the guess, comes first: global is never worse than
+      // local for the same request, even when the budget stops the exploration.
+      if (req.guess.duration > 0.0 && candidates[c].first == req.guess.closure_class &&
+          (candidates[c].first != ClosureClass::kHorizontal || candidates[c].second == (req.guess.direction >= 0 ? 1 : -1))) {
         ClosureParams from = req.guess;
         from.duration = std::max(from.duration, t_g_min);
         StopReason s = StopReason::kDone;
         searches[c].optimise(from, options_, &s);
-        if (s == StopReason::kTimeBudget) stop = s;
+        noteStop(c, s);
       }
-    }
-    // Seed closures spread over every class/direction; the seeds chain warm starts (neighbouring
-    // closures have similar transfer durations).
-    std::vector<std::vector<Evaluation>> seeded(candidates.size());
-    for (size_t c = 0; c < candidates.size(); ++c) {
-      problem.resetWarmStart();
+      // Seed closures spread over the class' parameters; the seeds chain warm starts (neighbouring
+      // closures have similar transfer durations).
+      own.resetWarmStart();
       for (const ClosureParams& p : searches[c].seeds(vehicle_, t_g_min)) {
-        if (problem.outOfTime()) {
-          stop = StopReason::kTimeBudget;
+        if (own.outOfTime()) {
+          noteStop(c, StopReason::kTimeBudget);
           break;
         }
-        seeded[c].push_back(problem.evaluate(p, options_.warm_start_seeds));
+        seeded[c].push_back(own.evaluate(p, options_.warm_start_seeds));
       }
       std::sort(seeded[c].begin(), seeded[c].end(),
                 [](const Evaluation& a, const Evaluation& b) { return a.penalised < b.penalised; });
-    }
+    });
     // Explore: a local run from the best seeds of every class/direction.
-    for (int run = 0; run < options_.global_local_runs && !problem.outOfTime(); ++run) {
-      for (size_t c = 0; c < candidates.size() && !problem.outOfTime(); ++c) {
-        if (run >= static_cast<int>(seeded[c].size())) continue;
-        StopReason s = StopReason::kDone;
-        searches[c].optimise(seeded[c][run].params, options_, &s, options_.explore_algorithm, &seeded[c][run]);
-        if (s == StopReason::kTimeBudget) stop = s;
+    std::vector<ClosureSearch> run_searches;
+    std::vector<std::pair<int, int>> run_of;  // (class, seed)
+    for (int c = 0; c < k; ++c) {
+      for (int run = 0; run < runs && run < static_cast<int>(seeded[c].size()); ++run) {
+        run_searches.emplace_back(fresh(), vehicle_, options_, candidates[c].first, candidates[c].second, t_g_min);
+        run_of.push_back({c, run});
       }
     }
+    runTasks(static_cast<int>(run_of.size()), threads, [&](int r) {
+      const auto [c, run] = run_of[r];
+      if (run_searches[r].problem().outOfTime()) return;
+      StopReason s = StopReason::kDone;
+      run_searches[r].optimise(seeded[c][run].params, options_, &s, options_.explore_algorithm, &seeded[c][run]);
+      noteStop(static_cast<size_t>(k + r), s);
+    });
+    for (const auto& own : problems) problem.absorb(*own);
     // Polish the best closure found with the robust simplex (Sbplx).
     if (options_.polish && problem.best().feasible && !problem.outOfTime()) {
       const Evaluation best = problem.best();
@@ -659,10 +695,16 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
             (b.closure_class == ClosureClass::kHorizontal && candidates[c].second != b.direction)) {
           continue;
         }
+        CompoundProblem* polish = fresh();
+        ClosureSearch search(polish, vehicle_, options_, candidates[c].first, candidates[c].second, t_g_min);
         StopReason s = StopReason::kDone;
-        searches[c].optimise(b, options_, &s, nlopt::LN_SBPLX, &best);
-        if (s == StopReason::kTimeBudget) stop = s;
+        search.optimise(b, options_, &s, nlopt::LN_SBPLX, &best);
+        noteStop(stops.size() - 1, s);
+        problem.absorb(*polish);
       }
+    }
+    for (StopReason s : stops) {
+      if (s == StopReason::kTimeBudget) stop = s;
     }
     chosen = problem.best();
     if (!chosen.feasible && chosen.why.empty()) chosen.why = problem.lastFailure();

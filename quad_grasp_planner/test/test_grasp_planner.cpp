@@ -471,6 +471,42 @@ TEST(GraspPlanner, ABudgetInEvaluationsStopsTheSearchTheSameWayEveryTime) {
   EXPECT_LE(more.totalDuration(), a.totalDuration() + 1e-9);
 }
 
+// The global search's classes, local runs and polish run as tasks on threads of their own (each on a
+// problem of its own): on one thread or three, fixed or free meeting, with or without a budget in
+// evaluations, the plan is the same bit for bit, and so are the evaluations it took (not the times of
+// its improvements).
+TEST(GraspPlanner, TheGlobalSearchPlansTheSameOnOneThreadOrMany) {
+  const VehicleParams v;
+  PlannerOptions options;
+  options.time_budget = 1e3;  // the wall clock never binds here
+  for (int budget : {0, 60}) {
+    for (const char* meeting : {"fixed", "free"}) {
+      PlanRequest req = thesisRequest(1.0, "global");
+      ASSERT_TRUE(parseMeeting(meeting, &req.meeting));
+      req.max_evaluations = budget;
+      PlannerOptions one = options, many = options;
+      one.search_threads = 1;
+      many.search_threads = 3;
+      const PlanResult a = GraspPlanner(v, one).plan(req), b = GraspPlanner(v, many).plan(req);
+      ASSERT_TRUE(a.success) << a.message;
+      ASSERT_TRUE(b.success) << b.message;
+      EXPECT_EQ(a.totalDuration(), b.totalDuration()) << meeting << ", budget " << budget;
+      EXPECT_EQ(a.closure.zeta, b.closure.zeta);
+      EXPECT_EQ(a.closure.xi, b.closure.xi);
+      EXPECT_EQ(a.evaluations, b.evaluations);
+      if (budget > 0) {
+        EXPECT_NE(a.message.find("evaluation budget"), std::string::npos) << "the budget binds: " << a.message;
+      }
+      // The improvements over time depend on the threads' timing; they still only improve.
+      ASSERT_FALSE(b.progress.empty());
+      for (size_t i = 1; i < b.progress.size(); ++i) {
+        EXPECT_LT(b.progress[i].total, b.progress[i - 1].total);
+        EXPECT_GE(b.progress[i].time, b.progress[i - 1].time);
+      }
+    }
+  }
+}
+
 // The search knows no floor (z = 0): a plan that takes the body or the gripper below min_height is
 // refused with where it goes, not flown into the ground.
 TEST(GraspPlanner, APlanIntoTheFloorIsRefusedWithWhereItGoes) {

@@ -51,7 +51,9 @@ const char* toString(StopReason reason);
 struct PlannerOptions {
   double time_budget = 1.0;          // wall-clock budget per plan [s]; best feasible so far wins
   // A budget in compound evaluations per plan (0: none), which, unlike the wall clock, does not depend on
-  // the machine: in lockstep the same request gives the same plan in every run.
+  // the machine: in lockstep the same request gives the same plan in every run. The global search's
+  // tasks, which run in parallel (search_threads), are capped by it each: a class/direction's seeding
+  // (with the guess' local run), each local run and the polish.
   int max_evaluations = 0;
   MinTimeTransferOptions transfer;   // Alg. 2 search
   double max_grasp_duration = 2.0;   // upper bound on T_g [s]
@@ -63,6 +65,9 @@ struct PlannerOptions {
   bool warm_start_seeds = true;      // global: chain transfer warm starts through the seed grid
   nlopt::algorithm explore_algorithm = nlopt::LN_SBPLX;  // global: local runs from the seeds
   bool polish = true;                // global: one more Sbplx run from the best closure found
+  // global: threads for the class/direction searches (0: one per class/direction, at most the machine's
+  // cores; 1: one after the other). The plan is the same either way.
+  int search_threads = 0;
   double verify_dt = 1e-3;           // independent dense check of the final plan [s]
   // A departure island (thesis section 6.6): when the departure comes out more than island_slack longer
   // than the request's depart_duration_guess (a re-plan: the flown one), or takes the vehicle below

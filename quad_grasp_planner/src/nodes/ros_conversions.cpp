@@ -195,10 +195,11 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
                         "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "shape_continuation", "shape_time_budget", "shape_refine_samples", "shape_solver", "max_tilt",
                         "plan_max_tilt",
-                        "min_height", "island_extra_points"},
+                        "min_height", "island_extra_points", "search_threads"},
                   "plan_grasp_server");
   constexpr long kMaxPoints = TransferTrajectory::kMaxExtraControlPoints;
-  long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points, continuity = 3;
+  long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points, continuity = 3,
+       search_threads = options.search_threads;
   options.min_height = 0.05;  // the lab has a floor
   double plan_max_tilt = 1.2;  // [rad] along the whole plan, the controller's max_tilt; 0: none (README, Optimality)
   if (!readNumbers(pnh,
@@ -218,13 +219,15 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
                     {{"transfer_extra_points", &extra_points, 0, kMaxPoints},
                      {"transfer_extra_yaw_points", &extra_yaw_points, 0, kMaxPoints},
                      {"island_extra_points", &island_points, 0, kMaxPoints},
-                     {"transfer_continuity", &continuity, 3, 4}},
+                     {"transfer_continuity", &continuity, 3, 4},
+                     {"search_threads", &search_threads, 0, 64}},
                     why)) {
     return false;
   }
   options.shape.extra_control_points = static_cast<int>(extra_points);
   options.shape.extra_yaw_points = static_cast<int>(extra_yaw_points);
   options.island_extra_points = static_cast<int>(island_points);
+  options.search_threads = static_cast<int>(search_threads);
   options.shape.continuity = continuity == 4 ? TransferTrajectory::Continuity::kC4 : TransferTrajectory::Continuity::kC3;
   if (!(options.shape.margin >= 0.0)) {
     *why = pnh.resolveName("shape_margin") + " must be >= 0";
