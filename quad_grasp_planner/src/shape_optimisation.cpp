@@ -199,7 +199,10 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     unsigned n;
     std::vector<unsigned> rows;
     std::vector<double> values, jacobian;
-  } screened{&problem, static_cast<unsigned>(n), {}, std::vector<double>(m), std::vector<double>(static_cast<size_t>(m) * n)};
+  } screened{&problem, static_cast<unsigned>(n), {}, std::vector<double>(m), {}};
+  const bool slsqp = options.solver != ShapeSolver::kSqp;  // (the SQP takes every row: no copy of the Jacobian)
+  if (slsqp) screened.jacobian.resize(static_cast<size_t>(m) * n);
+  detail::SqpWorkspace workspace;  // the SQP's buffers, for every round
   const bool screening = options.screen_rows > 0.0;
   const auto screen = [&] {
     screened.rows.clear();
@@ -304,7 +307,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       row = static_cast<int>(j) * kPerSample + row % kPerSample;
     }
     screened.values.resize(m);
-    screened.jacobian.resize(static_cast<size_t>(m) * n);
+    if (slsqp) screened.jacobian.resize(static_cast<size_t>(m) * n);
     held.resize(m);
     return true;
   };
@@ -328,7 +331,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
               ++problem.iterations;
               problem.constraints(x, c, jacobian);
             },
-            lower, upper, z, sqp, warm_rows);
+            lower, upper, z, sqp, warm_rows, &workspace);
         z = r.z;
         warm_rows = r.active;
       } else {

@@ -34,7 +34,7 @@ struct Rotation {
 
 }  // namespace
 
-RowRuns::RowRuns(const RowMajorMatrix& C) {
+RowRuns::RowRuns(const RowMajorRef& C) {
   constexpr int kGap = 4;
   const int m = static_cast<int>(C.rows()), cols = static_cast<int>(C.cols());
   first_.reserve(m + 1);
@@ -58,7 +58,7 @@ RowRuns::RowRuns(const RowMajorMatrix& C) {
   first_.push_back(static_cast<int>(begin_.size()));
 }
 
-double RowRuns::dot(const RowMajorMatrix& C, int i, const Eigen::VectorXd& v) const {
+double RowRuns::dot(const RowMajorRef& C, int i, const Eigen::VectorXd& v) const {
   const double* row = C.row(i).data();
   double sum = 0.0;
   for (int r = first_[i]; r < first_[i + 1]; ++r) {
@@ -67,7 +67,7 @@ double RowRuns::dot(const RowMajorMatrix& C, int i, const Eigen::VectorXd& v) co
   return sum;
 }
 
-double RowRuns::squaredNorm(const RowMajorMatrix& C, int i) const {
+double RowRuns::squaredNorm(const RowMajorRef& C, int i) const {
   const double* row = C.row(i).data();
   double sum = 0.0;
   for (int r = first_[i]; r < first_[i + 1]; ++r) {
@@ -76,7 +76,7 @@ double RowRuns::squaredNorm(const RowMajorMatrix& C, int i) const {
   return sum;
 }
 
-void RowRuns::transposedProduct(const RowMajorMatrix& C, const Eigen::MatrixXd& J, int i, Eigen::VectorXd* d) const {
+void RowRuns::transposedProduct(const RowMajorRef& C, const Eigen::MatrixXd& J, int i, Eigen::VectorXd* d) const {
   const double* row = C.row(i).data();
   for (int j = 0; j < static_cast<int>(J.cols()); ++j) {
     double sum = 0.0;
@@ -92,7 +92,7 @@ void RowRuns::transposedProduct(const RowMajorMatrix& C, const Eigen::MatrixXd& 
 // the active constraints' normals N. From the unconstrained minimum, the most violated constraint is
 // added by a step that keeps the active ones satisfied and their multipliers non-negative, dropping a
 // constraint whose multiplier would turn negative first; every iterate minimises over its active set.
-DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, const RowMajorMatrix& C,
+DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, const RowMajorRef& C,
                          const Eigen::VectorXd& b, const std::vector<int>& candidates, Eigen::VectorXd* x,
                          Eigen::VectorXd* multipliers, const std::vector<int>& hint, DualQpFactors* factors,
                          int pricing) {
@@ -301,7 +301,7 @@ DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, con
 SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpConstraints& constraints,
                             const std::vector<double>& lower, const std::vector<double>& upper,
                             const std::vector<double>& z0, const SqpOptions& options,
-                            const std::vector<int>& active_hint) {
+                            const std::vector<int>& active_hint, SqpWorkspace* workspace) {
   const auto started = std::chrono::steady_clock::now();
   const auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count(); };
   const int n = static_cast<int>(z0.size());
@@ -310,8 +310,13 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
   Eigen::VectorXd z = Eigen::Map<const Eigen::VectorXd>(z0.data(), n);
   for (int k = 0; k < n; ++k) z[k] = std::clamp(z[k], lower[k], upper[k]);
   Eigen::VectorXd c(m), c_trial(m);
-  RowMajorMatrix jac(m, n), jac_new(m, n);
-  const auto evaluate = [&](const Eigen::VectorXd& at, Eigen::VectorXd* values, RowMajorMatrix* jacobian) {
+  SqpWorkspace own;
+  SqpWorkspace& ws = workspace != nullptr ? *workspace : own;
+  ws.jacobian.resize(static_cast<size_t>(m) * n);
+  ws.jacobian_new.resize(static_cast<size_t>(m) * n);
+  using Matrix = Eigen::Map<RowMajorMatrix>;
+  Matrix jac(ws.jacobian.data(), m, n), jac_new(ws.jacobian_new.data(), m, n);
+  const auto evaluate = [&](const Eigen::VectorXd& at, Eigen::VectorXd* values, Matrix* jacobian) {
     ++result.evaluations;
     constraints(at.data(), values->data(), jacobian != nullptr ? jacobian->data() : nullptr);
   };
@@ -332,7 +337,8 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
   }
   double radius = options.trust_radius > 0.0 ? options.trust_radius : kInf;
   const int rows = m + 1 + static_cast<int>(bound_rows.size());
-  RowMajorMatrix C = RowMajorMatrix::Zero(rows, n + 1);
+  ws.rows.resize(static_cast<size_t>(rows) * (n + 1));
+  Matrix C(ws.rows.data(), rows, n + 1);  // every row is written below, each iteration
   Eigen::VectorXd b(rows), x(n + 1), multipliers(rows), a = Eigen::VectorXd::Zero(n + 1);
   a.head(n) = g;
   a[n] = kElastic;
@@ -486,7 +492,10 @@ SqpResult minimiseLinearSqp(const std::vector<double>& g_in, int m, const SqpCon
       if (sy_damped > 1e-300) B += y * y.transpose() / sy_damped - Bs * Bs.transpose() / sBs;
     }
     z = trial;
-    jac.swap(jac_new);
+    // (the two buffers trade places: a Map is pointed elsewhere by placement new, as Eigen documents)
+    double* const taken = jac_new.data();
+    new (&jac_new) Matrix(jac.data(), m, n);
+    new (&jac) Matrix(taken, m, n);
     keepIfBest();
     // Sliding along the active constraints with g'z standing still (short steps where the constraints
     // curve): a local optimum as far as g'z can tell, once feasible and the last stall_window steps

@@ -20,6 +20,7 @@ namespace quad_grasp_planner {
 namespace detail {
 
 using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+using RowMajorRef = Eigen::Ref<const RowMajorMatrix>;  // a matrix or a map of one, without a copy
 
 // The rows of C as runs of nonzero columns: the shaping's rows touch T, the few control points whose
 // basis functions are nonzero at their sample and the elastic variable (a quarter of the columns at 24
@@ -28,11 +29,11 @@ using RowMajorMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eig
 class RowRuns {
  public:
   RowRuns() = default;
-  explicit RowRuns(const RowMajorMatrix& C);
-  double dot(const RowMajorMatrix& C, int i, const Eigen::VectorXd& v) const;  // C_i v
-  double squaredNorm(const RowMajorMatrix& C, int i) const;
+  explicit RowRuns(const RowMajorRef& C);
+  double dot(const RowMajorRef& C, int i, const Eigen::VectorXd& v) const;  // C_i v
+  double squaredNorm(const RowMajorRef& C, int i) const;
   // d = J' C_i' (J column-major): each column of J against the row's nonzeros only.
-  void transposedProduct(const RowMajorMatrix& C, const Eigen::MatrixXd& J, int i, Eigen::VectorXd* d) const;
+  void transposedProduct(const RowMajorRef& C, const Eigen::MatrixXd& J, int i, Eigen::VectorXd* d) const;
 
  private:
   std::vector<int> first_, begin_, length_;
@@ -65,7 +66,7 @@ struct DualQpResult {
   int full_checks = 0;
   std::vector<int> active;  // the rows active at the answer, in the order they were added
 };
-DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, const RowMajorMatrix& C,
+DualQpResult solveDualQp(const Eigen::MatrixXd& G, const Eigen::VectorXd& a, const RowMajorRef& C,
                          const Eigen::VectorXd& b, const std::vector<int>& candidates, Eigen::VectorXd* x,
                          Eigen::VectorXd* multipliers, const std::vector<int>& hint = {},
                          DualQpFactors* factors = nullptr, int pricing = 0);
@@ -107,13 +108,20 @@ struct SqpResult {
   // variable k (m + 1 + 2k lower, m + 2 + 2k upper); a later solve of a like problem may start from it.
   std::vector<int> active;
 };
-// `constraints(z, c, jacobian)`: c (m) at z; with jacobian != nullptr also dc/dz (row-major m x n).
+// The SQP's large buffers (the constraint Jacobian twice, the QP's rows: megabytes with many points),
+// kept by a caller that solves many problems in turn: they grow to the largest asked and are not
+// allocated (and faulted in, page by page) again for every solve.
+struct SqpWorkspace {
+  std::vector<double> jacobian, jacobian_new, rows;
+};
+// `constraints(z, c, jacobian)`: c (m) at z; with jacobian != nullptr also dc/dz (row-major m x n, every
+// entry written).
 // `active_hint`: the first QP's warm start (SqpResult::active of a solve from near z0); else it starts cold.
 using SqpConstraints = std::function<void(const double* z, double* c, double* jacobian)>;
 SqpResult minimiseLinearSqp(const std::vector<double>& g, int m, const SqpConstraints& constraints,
                             const std::vector<double>& lower, const std::vector<double>& upper,
                             const std::vector<double>& z0, const SqpOptions& options,
-                            const std::vector<int>& active_hint = {});
+                            const std::vector<int>& active_hint = {}, SqpWorkspace* workspace = nullptr);
 
 }  // namespace detail
 }  // namespace quad_grasp_planner
