@@ -157,6 +157,15 @@ TEST(ParamDumpFile, ThePlannersShapeOptionsAreReadAndBadValuesRefused) {
   qgp::PlannerOptions refused;
   EXPECT_FALSE(load("/plan_grasp_server/shape_continuation: 1.5\n", &refused, &why));
   EXPECT_NE(why.find("/plan_grasp_server/shape_continuation must be in (0, 1)"), std::string::npos) << why;
+  // The global search's threads: 0 (one per core) by default, as given, and a count it cannot use refused.
+  EXPECT_EQ(defaults.search_threads, 0);
+  ASSERT_TRUE(load("/plan_grasp_server/search_threads: 1\n", &options, &why)) << why;
+  EXPECT_EQ(options.search_threads, 1);
+  for (const char* bad : {"/plan_grasp_server/search_threads: -1\n", "/plan_grasp_server/search_threads: 1.5\n"}) {
+    qgp::PlannerOptions no;
+    EXPECT_FALSE(load(bad, &no, &why)) << bad;
+    EXPECT_NE(why.find("search_threads"), std::string::npos) << why;
+  }
 }
 
 TEST(ParamDumpFile, AnUnusableFileIsAnErrorThatSaysWhy) {
