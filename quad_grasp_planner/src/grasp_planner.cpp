@@ -637,9 +637,9 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     };
     std::vector<ClosureSearch> searches;  // per class, on its seeding problem
     for (const auto& [cls, direction] : candidates) searches.emplace_back(fresh(), vehicle_, options_, cls, direction, t_g_min);
-    std::vector<StopReason> stops(static_cast<size_t>(k * (1 + runs) + 1), StopReason::kDone);
-    const auto noteStop = [&](size_t task, StopReason s) {
-      if (s == StopReason::kTimeBudget) stops[task] = s;
+    std::atomic<bool> budget_spent{false};  // by any task
+    const auto noteStop = [&](StopReason s) {
+      if (s == StopReason::kTimeBudget) budget_spent = true;
     };
     const int threads = std::max(1, options_.search_threads > 0 ? options_.search_threads
                                                                 : static_cast<int>(std::thread::hardware_concurrency()));
@@ -654,14 +654,14 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
         from.duration = std::max(from.duration, t_g_min);
         StopReason s = StopReason::kDone;
         searches[c].optimise(from, options_, &s);
-        noteStop(c, s);
+        noteStop(s);
       }
       // Seed closures spread over the class' parameters; the seeds chain warm starts (neighbouring
       // closures have similar transfer durations).
       own.resetWarmStart();
       for (const ClosureParams& p : searches[c].seeds(vehicle_, t_g_min)) {
         if (own.outOfTime()) {
-          noteStop(c, StopReason::kTimeBudget);
+          noteStop(StopReason::kTimeBudget);
           break;
         }
         seeded[c].push_back(own.evaluate(p, options_.warm_start_seeds));
@@ -683,7 +683,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       if (run_searches[r].problem().outOfTime()) return;
       StopReason s = StopReason::kDone;
       run_searches[r].optimise(seeded[c][run].params, options_, &s, options_.explore_algorithm, &seeded[c][run]);
-      noteStop(static_cast<size_t>(k + r), s);
+      noteStop(s);
     });
     for (const auto& own : problems) problem.absorb(*own);
     // Polish the best closure found with the robust simplex (Sbplx).
@@ -699,13 +699,11 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
         ClosureSearch search(polish, vehicle_, options_, candidates[c].first, candidates[c].second, t_g_min);
         StopReason s = StopReason::kDone;
         search.optimise(b, options_, &s, nlopt::LN_SBPLX, &best);
-        noteStop(stops.size() - 1, s);
+        noteStop(s);
         problem.absorb(*polish);
       }
     }
-    for (StopReason s : stops) {
-      if (s == StopReason::kTimeBudget) stop = s;
-    }
+    if (budget_spent) stop = StopReason::kTimeBudget;
     chosen = problem.best();
     if (!chosen.feasible && chosen.why.empty()) chosen.why = problem.lastFailure();
   }

@@ -65,8 +65,8 @@ struct PlannerOptions {
   bool warm_start_seeds = true;      // global: chain transfer warm starts through the seed grid
   nlopt::algorithm explore_algorithm = nlopt::LN_SBPLX;  // global: local runs from the seeds
   bool polish = true;                // global: one more Sbplx run from the best closure found
-  // global: threads for the class/direction searches (0: one per class/direction, at most the machine's
-  // cores; 1: one after the other). The plan is the same either way.
+  // global: threads for the search's tasks (each class/direction's seeding, each local run; 0: as many as
+  // the machine has cores; 1: one after the other). The plan is the same either way.
   int search_threads = 0;
   double verify_dt = 1e-3;           // independent dense check of the final plan [s]
   // A departure island (thesis section 6.6): when the departure comes out more than island_slack longer
