@@ -106,6 +106,7 @@ int main(int argc, char** argv) {
   if (shape_budget > 0.0) fast.shape.time_budget = shape_budget;
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
+  thesis.search_threads = 1;  // the reference as it always ran: its global search's tasks in turn
   const GraspPlanner ours(vehicle, fast), reference_planner(vehicle, thesis);
 
   std::map<std::string, Stats> stats;
@@ -154,8 +155,8 @@ int main(int argc, char** argv) {
   }
 
   std::printf("\nquad_grasp planner benchmark: %zu scenarios (%d thesis cases, %d random), %d repeat(s), "
-              "table 7.1 vehicle, %u cores (the global search's tasks on as many threads; a fixed meeting's two "
-              "transfers shaped on two), %d extra transfer control points%s\n\n", scenarios.size(), 16, random_count,
+              "table 7.1 vehicle, %u cores (ours: the global search's tasks on as many threads, a fixed meeting's "
+              "two transfers shaped on two; the reference: one thread), %d extra transfer control points%s\n\n", scenarios.size(), 16, random_count,
               repeat, std::max(1u, std::thread::hardware_concurrency()), extra, c4 ? ", C^4 transfers" : "");
   std::printf("%-30s %6s %6s %12s %12s %14s\n", "mode", "plans", "fails", "median [ms]", "p95 [ms]",
               "median T [s]");
