@@ -89,6 +89,39 @@ void restoreFeasibility(ShapeConstraints* problem, const std::vector<double>& lo
   z->assign(x.begin(), x.end() - 1);
 }
 
+// The same minimax by our SQP (with the SQP solver): min s over (z, s) s.t. c_i(z) - s <= 0, s >= -0.25 N
+// (the room asked: the SQP stops there), in a quarter as many QPs as SLSQP is given evaluations (each QP
+// takes about four). SLSQP's ends 0.1-0.6 N outside in most of its calls on the section 6.6 transfers,
+// and which of them a later round still gets into depends on rounding (README, Optimality).
+void restoreFeasibilitySqp(ShapeConstraints* problem, const std::vector<double>& lower, const std::vector<double>& upper,
+                           int max_evaluations, double max_time, std::vector<double>* z) {
+  const int n = static_cast<int>(z->size());
+  const int m = kPerSample * static_cast<int>(problem->grid.size());
+  std::vector<double> g(n + 1, 0.0), lo = lower, hi = upper, c(m), jacobian(static_cast<size_t>(m) * n);
+  g[n] = 1.0;
+  lo.push_back(-0.25);
+  hi.push_back(HUGE_VAL);
+  problem->constraints(z->data(), c.data());
+  std::vector<double> x = *z;
+  x.push_back(*std::max_element(c.begin(), c.end()) + 0.1);
+  SqpOptions sqp;
+  sqp.max_iterations = std::max(1, max_evaluations / 4);
+  sqp.max_time = std::max(1e-3, max_time);
+  const SqpResult r = minimiseLinearSqp(
+      g, m, [&](const double* xs, double* out, double* jac) {
+        ++problem->iterations;
+        problem->constraints(xs, out, jac != nullptr ? jacobian.data() : nullptr);
+        for (int i = 0; i < m; ++i) {
+          out[i] -= xs[n];
+          if (jac == nullptr) continue;
+          std::copy_n(jacobian.data() + static_cast<size_t>(i) * n, n, jac + static_cast<size_t>(i) * (n + 1));
+          jac[static_cast<size_t>(i) * (n + 1) + n] = -1.0;
+        }
+      },
+      lo, hi, x, sqp);
+  z->assign(r.z.begin(), r.z.end() - 1);
+}
+
 // The result that keeps `initial`, with its dense-check violation.
 ShapeResult unchanged(const VehicleParams& vehicle, const TransferTrajectory& initial, const ShapeOptions& options,
                       double dt) {
@@ -394,7 +427,11 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   if (result.violation > 0.0 && elapsed() < options.time_budget) {
     z = z_start;
     problem.back_off = start_back_off;
-    restoreFeasibility(&problem, lower, upper, 2 * options.max_iterations, &z);
+    if (options.solver == ShapeSolver::kSqp) {
+      restoreFeasibilitySqp(&problem, lower, upper, 2 * options.max_iterations, options.time_budget - elapsed(), &z);
+    } else {
+      restoreFeasibility(&problem, lower, upper, 2 * options.max_iterations, &z);
+    }
     problem.build(z.data());
     const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);
     if (g <= 0.0) {

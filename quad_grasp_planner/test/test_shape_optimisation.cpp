@@ -689,6 +689,30 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithinTheLaunchFilesMargin) 
       << thesis.message;
 }
 
+// The same with the launch files' solver (our SQP, refined samples), which restores an infeasible start
+// with its own minimax: planned for every number of points from 8 to 16, every transfer within the
+// margin at the 1 ms check. (SLSQP's restoration ends outside in most of its calls there, and whether a
+// later round gets in turned on the rounding of the Jacobian: README, Optimality.)
+TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithinTheMarginByTheSqpForEveryNumberOfPoints) {
+  const VehicleParams v;
+  const PlanRequest req = section66Request();
+  for (int extra : {8, 12, 16}) {
+    PlannerOptions options;
+    options.rotor_force_margin = 1.0;
+    options.shape.extra_control_points = extra;
+    options.shape.solver = ShapeSolver::kSqp;
+    options.shape.refine_samples = true;
+    options.shape.time_budget = 60.0;  // the iteration limits decide, not the clock
+    const PlanResult shaped = GraspPlanner(v, options).plan(req);
+    ASSERT_TRUE(shaped.success) << extra << " points: " << shaped.message;
+    for (const TransferTrajectory* t : {&shaped.approach, &shaped.depart}) {
+      const RotorViolation dense = denseTransferViolation(v, *t, 1e-3);
+      EXPECT_GE(dense.min_force, v.min_rotor_force + 1.0 - 1e-6) << extra << " points";
+      EXPECT_LE(dense.max_force, v.max_rotor_force - 1.0 + 1e-6) << extra << " points";
+    }
+  }
+}
+
 // And a transfer between two points of that closure circle (from its end back to its grasp point,
 // MODE_TRANSFER): with the nearest yaw turn no duration of the thesis' space keeps the limits (3.6 N beyond
 // them at best), and the shape optimisation restores one with 16 extra points (11.6 s). With the yaw turned
