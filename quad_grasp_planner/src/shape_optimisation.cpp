@@ -36,14 +36,37 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
 // little below zero (the sampled constraints then hold with room) or the evaluations run out. A min-T
 // search from an infeasible start wanders (its merit function trades T against violation); this one
 // only looks for room.
+// The minimax's constraints over x = (z, s): c_i(z) - s <= 0, their Jacobian (dc/dz, -1); both
+// restorations below evaluate them.
+struct ShiftedConstraints {
+  ShiftedConstraints(ShapeConstraints* p, int variables)
+      : problem(p), n(variables), m(kPerSample * static_cast<int>(p->grid.size())), jacobian(static_cast<size_t>(m) * n) {}
+  // (z, s) with s 0.1 N above the largest row at z.
+  std::vector<double> start(const std::vector<double>& z) const {
+    std::vector<double> c(m), x = z;
+    problem->constraints(z.data(), c.data());
+    x.push_back(*std::max_element(c.begin(), c.end()) + 0.1);
+    return x;
+  }
+  void operator()(const double* x, double* c, double* grad) {
+    ++problem->iterations;
+    problem->constraints(x, c, grad != nullptr ? jacobian.data() : nullptr);
+    for (int r = 0; r < m; ++r) {
+      c[r] -= x[n];
+      if (grad == nullptr) continue;
+      std::copy_n(jacobian.data() + static_cast<size_t>(r) * n, n, grad + static_cast<size_t>(r) * (n + 1));
+      grad[static_cast<size_t>(r) * (n + 1) + n] = -1.0;
+    }
+  }
+  ShapeConstraints* problem;
+  int n, m;
+  std::vector<double> jacobian;  // dc/dz, m x n
+};
+
 void restoreFeasibility(ShapeConstraints* problem, const std::vector<double>& lower, const std::vector<double>& upper,
                         int max_evaluations, std::vector<double>* z) {
+  ShiftedConstraints shifted(problem, static_cast<int>(z->size()));
   const unsigned n = static_cast<unsigned>(z->size());
-  const unsigned m = static_cast<unsigned>(kPerSample * problem->grid.size());
-  struct Data {
-    ShapeConstraints* problem;
-    std::vector<double> jacobian;
-  } data{problem, std::vector<double>(static_cast<size_t>(m) * n)};
   nlopt::opt opt(nlopt::LD_SLSQP, n + 1);
   opt.set_min_objective(
       [](unsigned n1, const double* x, double* grad, void*) {
@@ -55,27 +78,15 @@ void restoreFeasibility(ShapeConstraints* problem, const std::vector<double>& lo
       },
       nullptr);
   opt.add_inequality_mconstraint(
-      [](unsigned m, double* c, unsigned n1, const double* x, double* grad, void* raw) {
-        Data& d = *static_cast<Data*>(raw);
-        const unsigned n = n1 - 1;
-        ++d.problem->iterations;
-        d.problem->constraints(x, c, grad != nullptr ? d.jacobian.data() : nullptr);
-        for (unsigned r = 0; r < m; ++r) {
-          c[r] -= x[n];
-          if (grad == nullptr) continue;
-          std::copy_n(d.jacobian.data() + static_cast<size_t>(r) * n, n, grad + static_cast<size_t>(r) * n1);
-          grad[static_cast<size_t>(r) * n1 + n] = -1.0;
-        }
+      [](unsigned, double* c, unsigned, const double* x, double* grad, void* raw) {
+        (*static_cast<ShiftedConstraints*>(raw))(x, c, grad);
       },
-      &data, std::vector<double>(m, 1e-6));
-  std::vector<double> lo = lower, hi = upper, x = *z;
+      &shifted, std::vector<double>(static_cast<size_t>(shifted.m), 1e-6));
+  std::vector<double> lo = lower, hi = upper, x = shifted.start(*z);
   lo.push_back(-HUGE_VAL);
   hi.push_back(HUGE_VAL);
   opt.set_lower_bounds(lo);
   opt.set_upper_bounds(hi);
-  std::vector<double> c(m);
-  problem->constraints(z->data(), c.data());
-  x.push_back(*std::max_element(c.begin(), c.end()) + 0.1);
   opt.set_stopval(-0.25);  // [N]: room for what happens between the samples
   opt.set_maxeval(max_evaluations);
   opt.set_xtol_rel(1e-9);
@@ -95,30 +106,17 @@ void restoreFeasibility(ShapeConstraints* problem, const std::vector<double>& lo
 // and which of them a later round still gets into depends on rounding (README, Optimality).
 void restoreFeasibilitySqp(ShapeConstraints* problem, const std::vector<double>& lower, const std::vector<double>& upper,
                            int max_evaluations, double max_time, std::vector<double>* z) {
-  const int n = static_cast<int>(z->size());
-  const int m = kPerSample * static_cast<int>(problem->grid.size());
-  std::vector<double> g(n + 1, 0.0), lo = lower, hi = upper, c(m), jacobian(static_cast<size_t>(m) * n);
-  g[n] = 1.0;
+  ShiftedConstraints shifted(problem, static_cast<int>(z->size()));
+  std::vector<double> g(z->size() + 1, 0.0), lo = lower, hi = upper;
+  g.back() = 1.0;
   lo.push_back(-0.25);
   hi.push_back(HUGE_VAL);
-  problem->constraints(z->data(), c.data());
-  std::vector<double> x = *z;
-  x.push_back(*std::max_element(c.begin(), c.end()) + 0.1);
   SqpOptions sqp;
   sqp.max_iterations = std::max(1, max_evaluations / 4);
   sqp.max_time = std::max(1e-3, max_time);
   const SqpResult r = minimiseLinearSqp(
-      g, m, [&](const double* xs, double* out, double* jac) {
-        ++problem->iterations;
-        problem->constraints(xs, out, jac != nullptr ? jacobian.data() : nullptr);
-        for (int i = 0; i < m; ++i) {
-          out[i] -= xs[n];
-          if (jac == nullptr) continue;
-          std::copy_n(jacobian.data() + static_cast<size_t>(i) * n, n, jac + static_cast<size_t>(i) * (n + 1));
-          jac[static_cast<size_t>(i) * (n + 1) + n] = -1.0;
-        }
-      },
-      lo, hi, x, sqp);
+      g, shifted.m, [&](const double* x, double* c, double* jacobian) { shifted(x, c, jacobian); }, lo, hi,
+      shifted.start(*z), sqp);
   z->assign(r.z.begin(), r.z.end() - 1);
 }
 
