@@ -80,6 +80,12 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+std::string format2(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof(buffer), "%.2f", x);
+  return buffer;
+}
+
 const char* mark(const OcpSolution& s) { return s.verified() ? "" : s.converged ? " (unverified)" : " (not converged)"; }
 
 }  // namespace
@@ -363,13 +369,17 @@ int main(int argc, char** argv) {
   std::printf("\n");
   // The configurations of --compare, side by side with the thesis' space of this same run.
   for (size_t c = 0; c < compare.size(); ++c) {
-    std::vector<double> r;
-    for (const Leg& l : legs) r.push_back(l.compared[c] / l.free());
-    std::printf("%2d + %2d extra points (position + yaw)%s: median ratio %.2f, median total %.3f s (%.0f %% shorter), "
+    std::vector<double> r, r_lag;
+    for (const Leg& l : legs) {
+      r.push_back(l.compared[c] / l.free());
+      if (lag && l.lagged.verified()) r_lag.push_back(l.compared[c] / l.lagged.duration);
+    }
+    const std::string lag_ratio = lag ? " (motor lag " + format2(median(r_lag)) + ")" : "";
+    std::printf("%2d + %2d extra points (position + yaw)%s: median ratio %.2f%s, median total %.3f s (%.0f %% shorter), "
                 "%zu of %zu plans, planning median %.0f ms\n",
-                compare[c].k, compare[c].j, compare[c].label.c_str(), median(r), median(compared_totals[c]),
-                100.0 * (1.0 - median(compared_totals[c]) / median(totals)), compared_totals[c].size(), totals.size(),
-                1e3 * median(compared_planning[c]));
+                compare[c].k, compare[c].j, compare[c].label.c_str(), median(r), lag_ratio.c_str(),
+                median(compared_totals[c]), 100.0 * (1.0 - median(compared_totals[c]) / median(totals)),
+                compared_totals[c].size(), totals.size(), 1e3 * median(compared_planning[c]));
     std::sort(r.begin(), r.end());
     std::printf("  its ratios, sorted:");
     for (double x : r) std::printf(" %.2f", x);
