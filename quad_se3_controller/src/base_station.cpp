@@ -295,6 +295,7 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
   const double acting = now + params_.reference_lead, measured = estimator_.stamp(), ahead = acting - measured;
   state.position = estimator_.positionAt(acting);
   state.velocity = estimator_.velocityAt(acting);
+  state.R_W_B = attitude_.toRotationMatrix();
   if (!trajectory_.empty() && ahead > 0.0) {
     // The filter carries the pose forward with the acceleration it knows (the last thrust along the
     // measured z_B), held over the ~20 ms from capture to actuation, while a maneuver's jerk changes it.
@@ -303,8 +304,16 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
     const qgp::FlatOutput a = flatAt(measured), b = flatAt(acting);
     state.position += b.position - a.position - a.velocity * ahead - 0.5 * a.acceleration * ahead * ahead;
     state.velocity += b.velocity - a.velocity - a.acceleration * ahead;
+    // And the attitude, for the thrust's direction: the measured one turned by the reference's own
+    // rotation over the span (in process, 5 seeds x 8 scenarios: closure max 13.2 -> 4.9 mm in
+    // pick_and_place, 10.0 -> 5.7 mm at the thesis' 7.4; README, "Notes on the mathematics and the control").
+    qgp::VehicleState at_measured, at_acting;
+    if (qgp::flatToState(vehicle_, a, &at_measured) == qgp::FlatMapStatus::kOk &&
+        qgp::flatToState(vehicle_, b, &at_acting) == qgp::FlatMapStatus::kOk) {
+      state.has_acting_attitude = true;
+      state.R_W_B_acting = state.R_W_B * at_measured.R_W_B.transpose() * at_acting.R_W_B;
+    }
   }
-  state.R_W_B = attitude_.toRotationMatrix();
   out.command = controller_.update(state, ref, last_update_ > 0.0 ? now - last_update_ : 0.0, &out.errors);
   last_update_ = now;
   last_thrust_ = out.command.thrust;

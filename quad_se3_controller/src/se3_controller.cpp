@@ -77,7 +77,9 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
     f_d.head<2>() *= allowed / horizontal;
     e.tilt_limited = true;
   }
-  const Eigen::Vector3d z_b = s.R_W_B.col(2);
+  // z_B when the command acts: the measured one is a capture and a link delay old (~20 ms), and in a fast
+  // rotation (3 rad/s) 60 mrad off, which e_a below would take for an acceleration error of 0.6 m/s^2.
+  const Eigen::Vector3d z_b = s.has_acting_attitude ? s.R_W_B_acting.col(2) : s.R_W_B.col(2);
   AttitudeCommand cmd;
   // Eq. 8.4, floored so that the rotors keep attitude authority when z_B points away from f_d (a
   // thrust of zero leaves no torque once the forces saturate at F_min = 0).

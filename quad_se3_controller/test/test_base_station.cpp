@@ -267,6 +267,68 @@ TEST(BaseStation, TheSnapAcrossASpliceIsARampNotAStep) {
   EXPECT_NEAR(snap_at(3.23), c, 1e-6);
 }
 
+// The vehicle exactly on a fast turn (a horizontal circle, 4 rad/s: z_B turns at about 2 rad/s), its poses
+// 8 ms old on arrival and the commands acting 11 ms after they are sent: the body rates the command asks
+// for are the reference's at the acting instant, as nothing is off. Projected on the measured z_B (19 ms
+// old), the thrust looked like an acceleration error of 0.4 m/s^2, and the jerk and snap corrections it
+// fed asked for 0.2 rad/s more than the reference.
+TEST(BaseStation, OnTheReferenceInAFastTurnTheCommandedRatesAreTheReferencesAtTheActingInstant) {
+  namespace qgp = quad_grasp_planner;
+  const VehicleParams vehicle;
+  const double omega = 4.0, radius = 0.4, t0 = 2.0;
+  std::vector<ReferenceSample> samples;
+  for (int k = 0; k <= 400; ++k) {
+    ReferenceSample r;
+    r.time = 0.01 * k;
+    const double a = omega * r.time, w2 = omega * omega;
+    const Eigen::Vector3d u(std::cos(a), std::sin(a), 0.0), v(-std::sin(a), std::cos(a), 0.0);
+    r.flat.position = Eigen::Vector3d(0, 0, 1) + radius * u;
+    r.flat.velocity = radius * omega * v;
+    r.flat.acceleration = -radius * w2 * u;
+    r.flat.jerk = -radius * w2 * omega * v;
+    r.flat.snap = radius * w2 * w2 * u;
+    samples.push_back(r);
+  }
+  ReferenceTrajectory circle;
+  ASSERT_EQ(circle.set(samples), "");
+  BaseStationParams p = params();
+  p.reference_lead = 0.011;
+  p.mocap_timeout = 10.0;
+  p.snap_smoothing = 0.0;
+  BaseStation station(vehicle, ControllerGains(), p);
+  const auto truth = [&](double t) {
+    qgp::VehicleState s;
+    EXPECT_EQ(qgp::flatToState(vehicle, circle.at(std::max(0.0, t - t0)), &s), qgp::FlatMapStatus::kOk);
+    return s;
+  };
+  const auto pose = [&](double capture) {
+    const qgp::VehicleState s = truth(capture);
+    station.mocapReceived(capture + 0.008, capture, s.position, Eigen::Quaterniond(s.R_W_B));
+  };
+  pose(1.0);
+  ASSERT_EQ(station.trajectoryReceived(1.0, t0, circle, 3.5, 0.2), "");
+  std::optional<BaseStationOutput> out;
+  double measured = 0.0;
+  for (int k = 1; k <= 500; ++k) {  // 2.5 s: poses at 200 Hz, commands at 100 Hz
+    const double now = 1.0 + 0.005 * k;
+    measured = now - 0.008;
+    pose(measured);
+    if (k % 2 == 0) out = station.update(now);
+  }
+  ASSERT_TRUE(out && out->active);
+  const double acting = 1.0 + 0.005 * 500 + p.reference_lead;
+  const qgp::VehicleState ref = truth(acting);
+  EXPECT_LT(out->errors.position.norm(), 1e-3);
+  EXPECT_LT(out->errors.velocity.norm(), 0.02);
+  EXPECT_LT(Eigen::AngleAxisd(Eigen::Matrix3d(out->command.R_W_Bd.transpose() * ref.R_W_B)).angle(), 0.005);
+  // The command's rates are in the measured body frame: back in the desired one.
+  const Eigen::Matrix3d R_B_Bd = truth(measured).R_W_B.transpose() * out->command.R_W_Bd;
+  const Eigen::Vector3d desired_rates = R_B_Bd.transpose() * out->command.omega_ref_B;
+  EXPECT_GT(ref.omega_B.norm(), 1.5);
+  EXPECT_LT((desired_rates - ref.omega_B).norm(), 0.03) << desired_rates.transpose() << " against "
+                                                        << ref.omega_B.transpose();
+}
+
 TEST(BaseStation, RefusesASpliceThatJumpsOrComesTooLateAndKeepsItsPlan) {
   BaseStationParams p = params();
   BaseStation station = trackingALine(p);

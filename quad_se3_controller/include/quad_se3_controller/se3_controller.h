@@ -41,7 +41,12 @@ struct ControllerGains {
 struct MocapState {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();  // world [m]
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // world [m/s]
-  Eigen::Matrix3d R_W_B = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d R_W_B = Eigen::Matrix3d::Identity();  // as measured (its instant is the pose's)
+  // The attitude predicted for the instant the command acts, where the caller has one: what the thrust is
+  // projected on and the acceleration error is taken from (not e_R, whose age the onboard loop removes
+  // with its own gyro).
+  bool has_acting_attitude = false;
+  Eigen::Matrix3d R_W_B_acting = Eigen::Matrix3d::Identity();
 };
 
 // One base-station command (the content of quad_grasp_msgs/AttitudeCommand).
