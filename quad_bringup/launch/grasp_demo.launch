@@ -13,7 +13,7 @@
   <arg name="transfer_extra_points" default="4" doc="k extra position control points per transfer, placed by the planner (shorter plans; README, Optimality); 0: the thesis' transfers"/>
   <arg name="transfer_extra_yaw_points" default="4" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
   <arg name="transfer_continuity" default="3" doc="3: the thesis' C^3 transfers; 4: C^4 transfers (degree 5), whose planned rotor forces have no steps"/>
-  <arg name="shape_approach" default="false" doc="with transfer_extra_points > 0: reshape a fixed meeting's approach too (default: only the departure, which is what flies within the rostests' bounds)"/>
+  <arg name="shape_approach" default="true" doc="with transfer_extra_points > 0: reshape a fixed meeting's approach too (false: only the departure; both fly within the rostests' bounds since the base station projects the thrust on the attitude predicted for the acting instant)"/>
   <arg name="shape_margin" default="0.0" doc="with transfer_extra_points > 0: the shaped transfers keep this much more inside the planning margin [N]"/>
   <arg name="shape_rate_margin" default="0.15" doc="with transfer_extra_points > 0: the shaped transfers keep this much more room from the rotor limits per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
   <arg name="shape_refine_samples" default="true" doc="with transfer_extra_points > 0: where a shaped transfer breaks the limits between its constraint samples, those instants become samples (false: every constraint is backed off by twice the violation, the library's default)"/>
