@@ -308,15 +308,15 @@ TEST(BaseStation, OnTheReferenceInAFastTurnTheCommandedRatesAreTheReferencesAtTh
   pose(1.0);
   ASSERT_EQ(station.trajectoryReceived(1.0, t0, circle, 3.5, 0.2), "");
   std::optional<BaseStationOutput> out;
-  double measured = 0.0;
+  double now = 1.0, measured = 0.0;
   for (int k = 1; k <= 500; ++k) {  // 2.5 s: poses at 200 Hz, commands at 100 Hz
-    const double now = 1.0 + 0.005 * k;
+    now = 1.0 + 0.005 * k;
     measured = now - 0.008;
     pose(measured);
     if (k % 2 == 0) out = station.update(now);
   }
   ASSERT_TRUE(out && out->active);
-  const double acting = 1.0 + 0.005 * 500 + p.reference_lead;
+  const double acting = now + p.reference_lead;
   const qgp::VehicleState ref = truth(acting);
   EXPECT_LT(out->errors.position.norm(), 1e-3);
   EXPECT_LT(out->errors.velocity.norm(), 0.02);
