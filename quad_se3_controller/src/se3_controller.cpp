@@ -79,7 +79,8 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   }
   // z_B when the command acts: the measured one is a capture and a link delay old (~20 ms), and in a fast
   // rotation (3 rad/s) 60 mrad off, which e_a below would take for an acceleration error of 0.6 m/s^2.
-  const Eigen::Vector3d z_b = s.has_acting_attitude ? s.R_W_B_acting.col(2) : s.R_W_B.col(2);
+  const Eigen::Matrix3d& R_acting = s.has_acting_attitude ? s.R_W_B_acting : s.R_W_B;
+  const Eigen::Vector3d z_b = R_acting.col(2);
   AttitudeCommand cmd;
   // Eq. 8.4, floored so that the rotors keep attitude authority when z_B points away from f_d (a
   // thrust of zero leaves no torque once the forces saturate at F_min = 0).
@@ -118,7 +119,9 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   } else {
     cmd.attitude_torque_B = gains_.kr.cwiseProduct(clampYawError(e.attitude, gains_));
   }
-  const Eigen::Matrix3d R_B_Bd = s.R_W_B.transpose() * d.R_W_B;
+  // The reference rates in the body frame of the acting instant too, where the onboard loop compares them
+  // with its gyro.
+  const Eigen::Matrix3d R_B_Bd = R_acting.transpose() * d.R_W_B;
   cmd.omega_ref_B = R_B_Bd * d.omega_B;
   cmd.omega_dot_ref_B = R_B_Bd * d.omega_dot_B;
   if (errors != nullptr) *errors = e;

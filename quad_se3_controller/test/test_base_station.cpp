@@ -308,11 +308,10 @@ TEST(BaseStation, OnTheReferenceInAFastTurnTheCommandedRatesAreTheReferencesAtTh
   pose(1.0);
   ASSERT_EQ(station.trajectoryReceived(1.0, t0, circle, 3.5, 0.2), "");
   std::optional<BaseStationOutput> out;
-  double now = 1.0, measured = 0.0;
+  double now = 1.0;
   for (int k = 1; k <= 500; ++k) {  // 2.5 s: poses at 200 Hz, commands at 100 Hz
     now = 1.0 + 0.005 * k;
-    measured = now - 0.008;
-    pose(measured);
+    pose(now - 0.008);
     if (k % 2 == 0) out = station.update(now);
   }
   ASSERT_TRUE(out && out->active);
@@ -321,12 +320,10 @@ TEST(BaseStation, OnTheReferenceInAFastTurnTheCommandedRatesAreTheReferencesAtTh
   EXPECT_LT(out->errors.position.norm(), 1e-3);
   EXPECT_LT(out->errors.velocity.norm(), 0.02);
   EXPECT_LT(Eigen::AngleAxisd(Eigen::Matrix3d(out->command.R_W_Bd.transpose() * ref.R_W_B)).angle(), 0.005);
-  // The command's rates are in the measured body frame: back in the desired one.
-  const Eigen::Matrix3d R_B_Bd = truth(measured).R_W_B.transpose() * out->command.R_W_Bd;
-  const Eigen::Vector3d desired_rates = R_B_Bd.transpose() * out->command.omega_ref_B;
+  // The command's rates, in the body frame of the acting instant (the vehicle's, on the reference).
   EXPECT_GT(ref.omega_B.norm(), 1.5);
-  EXPECT_LT((desired_rates - ref.omega_B).norm(), 0.03) << desired_rates.transpose() << " against "
-                                                        << ref.omega_B.transpose();
+  EXPECT_LT((out->command.omega_ref_B - ref.omega_B).norm(), 0.03)
+      << out->command.omega_ref_B.transpose() << " against " << ref.omega_B.transpose();
 }
 
 TEST(BaseStation, RefusesASpliceThatJumpsOrComesTooLateAndKeepsItsPlan) {

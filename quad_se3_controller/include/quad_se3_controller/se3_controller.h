@@ -43,8 +43,8 @@ struct MocapState {
   Eigen::Vector3d velocity = Eigen::Vector3d::Zero();  // world [m/s]
   Eigen::Matrix3d R_W_B = Eigen::Matrix3d::Identity();  // as measured (its instant is the pose's)
   // The attitude predicted for the instant the command acts, where the caller has one: what the thrust is
-  // projected on and the acceleration error is taken from (not e_R, whose age the onboard loop removes
-  // with its own gyro).
+  // projected on, the acceleration error is taken from and the reference rates are expressed in (not e_R,
+  // whose age the onboard loop removes with its own gyro).
   bool has_acting_attitude = false;
   Eigen::Matrix3d R_W_B_acting = Eigen::Matrix3d::Identity();
 };
