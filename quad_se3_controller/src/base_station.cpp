@@ -19,6 +19,7 @@ std::string BaseStationParams::validate() const {
   if (!(mocap_timeout > 0.0)) return "mocap_timeout must be > 0 s";
   if (!std::isfinite(reference_lead) || reference_lead < 0.0) return "reference_lead must be >= 0 s";
   if (!(payload_mass >= 0.0)) return "payload_mass must be >= 0 kg";
+  if (!(motor_time_constant >= 0.0)) return "believed_motor_time_constant must be >= 0 s";
   if (!(closure_gain_scale >= 0.0 && closure_gain_scale <= 1.0)) return "closure_gain_scale must be in [0, 1]";
   if (!(closure_soft_lead >= 0.0)) return "closure_soft_lead must be >= 0 s";
   if (!(snap_smoothing >= 0.0)) return "snap_smoothing must be >= 0 s";
@@ -77,7 +78,10 @@ bool BaseStation::mocapReceived(double now, double stamp, const Eigen::Vector3d&
   return true;
 }
 
-bool BaseStation::gripperStateReceived(bool holding) {
+bool BaseStation::gripperStateReceived(bool holding, double stamp) {
+  // A state captured before the station's own last gripper action says nothing about its outcome (it
+  // was in flight when the gripper was commanded): a place is not re-loaded by one.
+  if (stamp <= last_action_) return false;
   if (holding == holding_) return false;
   holding_ = holding;
   controller_.setPayload(holding ? params_.payload_mass : 0.0);
@@ -264,7 +268,14 @@ std::optional<GripperAction> BaseStation::takeGripperAction(double now) {
   promoteSplice(now);
   if (!gripperActionDue(now)) return std::nullopt;
   grasp_pending_ = false;
-  return holding_ ? GripperAction::kOpen : GripperAction::kClose;
+  last_action_ = now;
+  if (!holding_) return GripperAction::kClose;  // a pick: loaded once the gripper reports holding
+  // A place: the target leaves as the gripper opens, now. Waiting for the gripper's report, and then
+  // for a command to cross the link, flew the onboard loop with the loaded model (the thrust's moment
+  // about a centre of mass 2.6 cm off O_B) for 20-40 ms after the release.
+  holding_ = false;
+  controller_.setPayload(0.0);
+  return GripperAction::kOpen;
 }
 
 std::optional<BaseStationOutput> BaseStation::update(double now) {
@@ -313,6 +324,18 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
       state.has_acting_attitude = true;
       state.R_W_B_acting = state.R_W_B * at_measured.R_W_B.transpose() * at_acting.R_W_B;
     }
+  }
+  // A place releases the payload at the gripper's instant, and the rotors take the payload's moment off
+  // with their lag (the onboard lead-lag restarts at a payload step rather than amplify it): rising
+  // first-order from the command that leaves it out, the moment then held too little before the release
+  // makes up for the moment still held after it when that command acts one motor time constant early.
+  // The command acts over [acting, acting + period]: the nearest one leaves it out. (Waiting for the
+  // gripper's report, and for a command to cross the link, swung the gripper by up to 40 mm in the
+  // place's closure: README, "Releasing a payload".)
+  if (holding_) {
+    const std::optional<double> release = gripperActionTime();
+    const bool released = release && acting + 0.5 / params_.rate >= *release - params_.motor_time_constant;
+    controller_.setPayload(released ? 0.0 : params_.payload_mass);
   }
   out.command = controller_.update(state, ref, last_update_ > 0.0 ? now - last_update_ : 0.0, &out.errors);
   last_update_ = now;

@@ -140,8 +140,44 @@ TEST(BaseStation, TracksFromTheStartInstantAndClosesTheGripperAtTheGraspInstant)
   ASSERT_EQ(station.trajectoryReceived(6.0, 0.0, line(Eigen::Vector3d(2, 0, 1), 1.0), 0.5, 0.1), "");
   EXPECT_DOUBLE_EQ(*station.gripperActionTime(), 6.5) << "a zero start means: on receipt";
   EXPECT_EQ(station.takeGripperAction(6.6), GripperAction::kOpen);
-  EXPECT_TRUE(station.gripperStateReceived(false));
+  EXPECT_DOUBLE_EQ(station.payloadModel(), 0.0) << "released with the opening, not the gripper's report";
+  EXPECT_FALSE(station.gripperStateReceived(false)) << "nothing left to change";
+}
+
+// A place: the payload leaves the commands that act from one motor time constant before the release on
+// (the rotors take its moment off with that lag), the gripper's opening releases the model at once,
+// and a report of "holding" captured before the opening (in flight meanwhile) does not load it again.
+TEST(BaseStation, APlaceLeavesThePayloadOutOfTheCommandsOneMotorLagBeforeTheRelease) {
+  BaseStationParams p = params();
+  p.mocap_timeout = 10.0;
+  p.reference_lead = 0.011;
+  p.motor_time_constant = 0.02;
+  BaseStation station(VehicleParams(), ControllerGains(), p);
+  ASSERT_TRUE(station.mocapReceived(1.0, 1.0, Eigen::Vector3d(0, 0, 1), kLevel));
+  ASSERT_TRUE(station.gripperStateReceived(true, 1.0));
+  ASSERT_EQ(station.trajectoryReceived(1.0, 0.0, line(Eigen::Vector3d(0, 0, 1), 1.0), 0.5, 0.1), "");
+  ASSERT_DOUBLE_EQ(*station.gripperActionTime(), 1.5);
+  // Commands act over [t + 0.011, t + 0.021]: the nearest to 1.5 - 0.02 s, the tick at 1.47, is the first
+  // to leave the payload out.
+  for (int k = 1; k <= 60; ++k) {
+    const double t = 1.0 + 0.01 * k;
+    station.mocapReceived(t, t, Eigen::Vector3d(0.01 * k, 0, 1), kLevel);
+    if (station.gripperActionDue(t)) {
+      EXPECT_NEAR(t, 1.5, 1e-9);
+      EXPECT_EQ(station.takeGripperAction(t), GripperAction::kOpen);
+      EXPECT_DOUBLE_EQ(station.payloadModel(), 0.0) << "the opening releases the model";
+      EXPECT_FALSE(station.gripperStateReceived(true, 1.495)) << "a report captured before the opening";
+      EXPECT_FALSE(station.gripperStateReceived(true, 1.5)) << "a report captured at the opening";
+      EXPECT_FALSE(station.gripperStateReceived(false, 1.505));
+    }
+    const auto out = station.update(t);
+    ASSERT_TRUE(out);
+    EXPECT_DOUBLE_EQ(out->command.payload_mass, t < 1.465 ? 0.02 : 0.0) << "t = " << t;
+  }
   EXPECT_DOUBLE_EQ(station.payloadModel(), 0.0);
+  // The next pick loads it once the gripper reports holding.
+  EXPECT_TRUE(station.gripperStateReceived(true, 1.7));
+  EXPECT_DOUBLE_EQ(station.payloadModel(), 0.02);
 }
 
 // In lockstep the station asks the simulator for its instants: the control ticks on the rate's grid of

@@ -10,6 +10,7 @@
 #include <Eigen/Geometry>
 #include <cstdint>
 #include <deque>
+#include <limits>
 #include <optional>
 #include <string>
 
@@ -27,6 +28,7 @@ struct BaseStationParams {
   double mocap_timeout = 0.1;          // no pose for this long: stop commanding [s]
   double reference_lead = 0.0;         // state and reference are predicted this far ahead (link delay) [s]
   double payload_mass = 0.0;           // modelled while the gripper reports holding [kg]
+  double motor_time_constant = 0.0;    // the rotors' lag: a place's payload leaves the commands this early [s]
   double closure_gain_scale = 1.0;     // position-loop scale during the closure, [0, 1]
   double closure_soft_lead = 0.0;      // ramp to that scale over this time before t_g [s]; 0 = a step
   double snap_smoothing = 0.0;         // reference snap as central differences of jerk over +-h [s]
@@ -85,8 +87,11 @@ class BaseStation {
   // The held hover point, set by the first pose.
   const std::optional<quad_grasp_planner::FlatOutput>& hold() const { return hold_; }
 
-  // The gripper reports holding or not; true when that changed (the payload model follows it).
-  bool gripperStateReceived(bool holding);
+  // The gripper reports holding or not, captured at `stamp` [s]; true when that changed (the payload model
+  // follows it). A report captured at or before the station's last gripper action is ignored. A place does not
+  // wait for it: opening the gripper releases the payload model at once (takeGripperAction), and the
+  // commands that act mostly after the release instant already leave it out.
+  bool gripperStateReceived(bool holding, double stamp = std::numeric_limits<double>::infinity());
   double payloadModel() const { return controller_.payloadMass(); }
 
   // A trajectory starting at `start` [s] (<= 0: now). "" when accepted; else why it was refused (the
@@ -173,6 +178,7 @@ class BaseStation {
   uint32_t sequence_ = 0;
   double last_thrust_ = 0.0;
   double last_update_ = -1.0;
+  double last_action_ = -std::numeric_limits<double>::infinity();  // instant of the last gripper action [s]
   double next_tick_ = 0.0;  // lockstep: the next control tick's instant [s]
 };
 

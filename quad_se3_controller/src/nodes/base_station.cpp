@@ -48,7 +48,7 @@ int runBaseStation(quad_grasp_planner::NodeContext& ctx) {
       }, ros::VoidConstPtr(), fast);
   ros::Subscriber gripper_sub = nh.subscribe<quad_grasp_msgs::GripperState>(
       "gripper/state", 10, [&](const quad_grasp_msgs::GripperState::ConstPtr& m) {
-        if (station.gripperStateReceived(m->holding)) {
+        if (station.gripperStateReceived(m->holding, m->header.stamp.toSec())) {
           ROS_INFO("base_station: gripper %s, payload model %.3f kg", m->holding ? "holding" : "released", station.payloadModel());
         }
         lockstep.handled("quad/gripper/state", m->header.stamp.toSec());

@@ -235,6 +235,7 @@ bool loadBaseStationParams(const quad_grasp_planner::ParamSource& pnh, BaseStati
                       {"mocap_timeout", &p.mocap_timeout},
                       {"reference_lead", &p.reference_lead},
                       {"believed_payload_mass", &p.payload_mass},
+                      {"believed_motor_time_constant", &p.motor_time_constant},
                       {"closure_gain_scale", &p.closure_gain_scale},
                       {"closure_soft_lead", &p.closure_soft_lead},
                       {"snap_smoothing", &p.snap_smoothing},
