@@ -37,7 +37,8 @@ command_timeout: 0.1       # failsafe after this without commands [s]
 failsafe_descent_rate: 0.3 # failsafe: level the vehicle and descend at this vertical speed [m/s] until it rests
 failsafe_velocity_gain: 2.0  # failsafe: vertical acceleration per unit speed error [1/s] (the speed is estimated
                            # from the last packet's velocity, then the accelerometer)
-believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, compensated by a lead-lag [s]
+believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, compensated by a lead-lag [s]; the base station
+                           # leaves a place's payload out of the commands that act from this long before its release
                            # (0 = off; the simulator's truth is sim.yaml's motor_time_constant)
 motor_lead_filter: 0.006   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.006
 accel_correction_gain: 0.0 # attitude estimate for the failsafe, toward the accelerometer [rad/s]. 0: the gyro alone
