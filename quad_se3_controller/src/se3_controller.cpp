@@ -103,6 +103,16 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
     d.omega_B.setZero();
     d.omega_dot_B.setZero();
   }
+  // The yaw axis' angular acceleration is the reference's, not the corrected flat outputs': the flat yaw
+  // (x_B . y_C = 0) turns pitch acceleration into body yaw acceleration by c1 / n (about the tangent of
+  // the tilt), so the feedback's snap correction became yaw torque on the weak axis (k_M/k_F = 3.5 mm:
+  // 71 N of rotor differential per N m) and, in fast maneuvers, drove single rotors to their limits (a
+  // command 0.025 N m off the plan's yaw torque, 7 N of differential: README, "Notes on the mathematics
+  // and the control"). Roll and pitch keep the correction; e_R's yaw part takes up the difference.
+  VehicleState planned;
+  if (!e.flat_map_singular && flatToState(vehicle_, ref, &planned) == FlatMapStatus::kOk) {
+    d.omega_dot_B.z() = planned.omega_dot_B.z();
+  }
   cmd.R_W_Bd = d.R_W_B;
   cmd.thrust_rate = cmd.thrust > gains_.min_thrust_ratio * m * g ? d.thrust_rate : 0.0;  // floored: held
   e.attitude = attitudeError(s.R_W_B, d.R_W_B);

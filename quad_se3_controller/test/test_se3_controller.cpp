@@ -242,6 +242,31 @@ TEST(BaseStationController, SendsTheReferencesThrustRate) {
   EXPECT_EQ(BaseStationController(v, gains).update(s, ref, 0.01).thrust_rate, 0.0);
 }
 
+// Tilted and yawed (the flat yaw couples pitch into yaw there), with the vehicle level and off its
+// reference: the feedback corrects the roll and pitch accelerations the command asks for, not the yaw
+// axis', which stays the reference's (the correction turned into yaw torque saturated rotors).
+TEST(BaseStationController, TheYawAccelerationIsTheReferencesWhereTheFeedbackCorrectsRollAndPitch) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  MocapState s;
+  s.position = Eigen::Vector3d(0.05, -0.03, 1.02);
+  s.velocity = Eigen::Vector3d(0.2, 0.1, 0.0);
+  FlatOutput ref;
+  ref.position = Eigen::Vector3d(0, 0, 1);
+  ref.acceleration = Eigen::Vector3d(8.0, 0.0, 1.0);
+  ref.jerk = Eigen::Vector3d(0.0, 5.0, 0.0);
+  ref.snap = Eigen::Vector3d(0.0, 0.0, 20.0);
+  ref.yaw = 0.6;
+  ref.yaw_rate = 0.5;
+  quad_grasp_planner::VehicleState planned;
+  ASSERT_EQ(quad_grasp_planner::flatToState(v, ref, &planned), quad_grasp_planner::FlatMapStatus::kOk);
+  const AttitudeCommand cmd = BaseStationController(v, gains).update(s, ref, 0.01);
+  // Back in the desired body frame (the command expresses the rates in the acting one, here the measured).
+  const Eigen::Vector3d w_dot = cmd.R_W_Bd.transpose() * s.R_W_B * cmd.omega_dot_ref_B;
+  EXPECT_NEAR(w_dot.z(), planned.omega_dot_B.z(), 1e-9);
+  EXPECT_GT((w_dot.head<2>() - planned.omega_dot_B.head<2>()).norm(), 1.0) << "roll and pitch are corrected";
+}
+
 TEST(OnboardController, AppliesItsOwnAttitudeGainNotTheBaseStations) {
   // Base station and vehicle are tuned independently: the command carries e_R, and the onboard loop
   // applies its own K_R. Two base stations that differ only in K_R give the same rotor forces onboard;
