@@ -25,6 +25,7 @@ std::string OnboardParams::validate() const {
   if (!(failsafe_velocity_gain > 0.0)) return "failsafe_velocity_gain must be > 0 1/s";
   if (!(motor_time_constant >= 0.0)) return "believed_motor_time_constant must be >= 0 s";
   if (!(motor_lead_filter > 0.0)) return "motor_lead_filter must be > 0 s";
+  if (!(thrust_preview >= 0.0)) return "thrust_preview must be >= 0 s";
   if (!(accel_correction_gain >= 0.0)) return "accel_correction_gain must be >= 0 rad/s";
   return "";
 }
@@ -121,7 +122,10 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
     if (out.command_age <= params_.command_timeout) {
       mode_ = OnboardMode::kTracking;
       // The thrust too: a fast maneuver's changes by tens of N/s, and held it would lag by half a packet.
-      thrust = command_.thrust + command_.thrust_rate * out.command_age;
+      // And thrust_preview further ahead: the vertical channel lags the reference (the rotors' residual
+      // lag and the rest of the chain), and in a pull-up before a closure (jerk ~50 m/s^3) the body fell
+      // 15-19 mm behind in z, which the closure inherited (README, "Notes on the mathematics and the control").
+      thrust = command_.thrust + command_.thrust_rate * (out.command_age + params_.thrust_preview);
       // Between packets the reference keeps turning: its rate is extrapolated with the command's angular
       // acceleration (held, it would drift e_R by omega_dot dt^2 / 2 until the next packet re-syncs it, a
       // step that a dropped packet doubles).

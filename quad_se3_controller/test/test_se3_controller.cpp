@@ -226,6 +226,42 @@ TEST(OnboardController, CarriesTheThrustForwardWithItsRateBetweenPackets) {
   }
 }
 
+// thrust_preview carries the thrust that much further ahead with the command's rate: on a thrust ramp,
+// once the lead-lag has settled, the rotors (a first-order lag of 20 ms on what the loop commands, as in
+// the simulator) run exactly rate x preview ahead of where they run without it.
+TEST(OnboardController, ThePreviewCarriesTheThrustAheadOnARamp) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  const double dt = 0.002, hover = v.mass * v.gravity, rate = 30.0;  // a thrust ramp of 30 N/s
+  const auto rotors = [&](double preview) {
+    OnboardParams params;  // motor_time_constant 0.02 s (the simulator's), motor_lead_filter 0.006 s
+    params.thrust_preview = preview;
+    OnboardController onboard(v, gains, params);
+    double t = 0.0;
+    for (; t < 0.1 - 1e-9; t += dt) onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    const double t0 = t;
+    double response = hover;
+    for (int k = 0; k < 150; ++k) {  // commands every 10 ms on the ramp, each for its own instant
+      if (k % 5 == 0) {
+        AttitudeCommand cmd;
+        cmd.thrust = hover + rate * (t - t0);
+        cmd.thrust_rate = rate;
+        onboard.commandReceived(t, cmd, Eigen::Quaterniond::Identity(), t);
+      }
+      t += dt;
+      const OnboardOutput out = onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+      response += (1.0 - std::exp(-dt / params.motor_time_constant)) * (out.forces.sum() - response);
+    }
+    return response - (hover + rate * (t - t0));  // ahead (+) of the ramp [N]
+  };
+  const double without = rotors(0.0), with = rotors(0.01);
+  EXPECT_LT(without, 0.0) << "the rotors trail the ramp";
+  EXPECT_NEAR(with - without, rate * 0.01, 1e-6);
+  OnboardParams bad;
+  bad.thrust_preview = -0.001;
+  EXPECT_NE(bad.validate().find("thrust_preview"), std::string::npos);
+}
+
 TEST(BaseStationController, SendsTheReferencesThrustRate) {
   // On a reference whose thrust rises (vertical jerk), the command carries du1/dt = m j_z for a vehicle
   // on its reference; floored at min_thrust_ratio it carries none (the floor is held).
