@@ -41,8 +41,8 @@ believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, 
                            # leaves a place's payload out of the commands that act from this long before its release
                            # (0 = off; the simulator's truth is sim.yaml's motor_time_constant)
 motor_lead_filter: 0.006   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.006
-thrust_preview: 0.01       # the thrust carried this far ahead of its command with its rate [s]: the vertical channel's
-                           # lag (in process, 5 seeds x 9: 3 / 6 / 10 / 15 / 20 ms, best closures at 10, RMS at 6-10)
+thrust_preview: 0.006      # the thrust carried this far ahead of its command with its rate [s]: the lag the compensated
+                           # rotors are left with (motor_lead_filter; in process, 5 seeds x 9, 3 and 6 ms: 6 the better)
 accel_correction_gain: 0.0 # attitude estimate for the failsafe, toward the accelerometer [rad/s]. 0: the gyro alone
                            # from the last packet's measured attitude. A multirotor's specific force points along its
                            # thrust whatever its tilt, so the correction pulled the estimate level while the vehicle

@@ -56,16 +56,15 @@ BaseStation::BaseStation(const VehicleParams& vehicle, const ControllerGains& ga
     : vehicle_(vehicle),
       params_(params),
       controller_(vehicle, gains),
-      estimator_(params.velocity_filter_alpha, params.velocity_filter_beta),
-      last_thrust_(vehicle.mass * vehicle.gravity) {}
+      estimator_(params.velocity_filter_alpha, params.velocity_filter_beta) {}
 
 bool BaseStation::mocapReceived(double now, double stamp, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   if (!p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5 || !std::isfinite(stamp)) return false;
-  // Known acceleration: the last commanded thrust along the measured z_B, minus gravity, for the mass
+  // Known acceleration: the thrust that acted at the capture instant along the measured z_B, minus gravity, for the mass
   // flown (with the payload while the gripper holds it: with the empty vehicle's mass the filter saw a
   // phantom m_p g / m upward and its velocity estimate a bias that held the vehicle 10 mm off).
   const double mass = vehicle_.mass + (holding_ ? params_.payload_mass : 0.0);
-  const Eigen::Vector3d a = (last_thrust_ / mass) * (q.normalized() * Eigen::Vector3d::UnitZ()) -
+  const Eigen::Vector3d a = (thrustActingAt(stamp) / mass) * (q.normalized() * Eigen::Vector3d::UnitZ()) -
                             vehicle_.gravity * Eigen::Vector3d::UnitZ();
   estimator_.update(stamp, p, estimator_.initialised() ? a : Eigen::Vector3d::Zero());
   attitude_ = q.normalized();
@@ -76,6 +75,17 @@ bool BaseStation::mocapReceived(double now, double stamp, const Eigen::Vector3d&
     hold_ = ReferenceTrajectory::hold(p, yaw);
   }
   return true;
+}
+
+double BaseStation::thrustActingAt(double t) const {
+  // The last command to act at or before t, carried forward with its rate as the onboard loop carries it
+  // (the poses are 8 ms old, the commands act 11 ms after they are sent: the last command sent acts 19 ms
+  // after the last pose was captured, and in a pull-up's thrust ramp that was 1 m/s^2 of phantom
+  // acceleration in the filter, a velocity bias the vertical channel lagged by).
+  for (auto c = sent_thrust_.rbegin(); c != sent_thrust_.rend(); ++c) {
+    if (c->acting <= t) return c->thrust + c->rate * std::min(t - c->acting, 1.0 / params_.rate);
+  }
+  return sent_thrust_.empty() ? vehicle_.mass * vehicle_.gravity : sent_thrust_.front().thrust;
 }
 
 bool BaseStation::gripperStateReceived(bool holding, double stamp) {
@@ -339,7 +349,9 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
   }
   out.command = controller_.update(state, ref, last_update_ > 0.0 ? now - last_update_ : 0.0, &out.errors);
   last_update_ = now;
-  last_thrust_ = out.command.thrust;
+  // The commands' acting instants, for the velocity filter's known acceleration at a pose's capture.
+  sent_thrust_.push_back({acting, out.command.thrust, out.command.thrust_rate});
+  while (sent_thrust_.size() > kSentThrusts) sent_thrust_.pop_front();
   out.measured_attitude = attitude_;
   out.measurement_stamp = estimator_.stamp();
   out.sequence = sequence_++;

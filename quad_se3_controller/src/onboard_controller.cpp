@@ -122,9 +122,9 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
     if (out.command_age <= params_.command_timeout) {
       mode_ = OnboardMode::kTracking;
       // The thrust too: a fast maneuver's changes by tens of N/s, and held it would lag by half a packet.
-      // And thrust_preview further ahead: the vertical channel lags the reference (the rotors' residual
-      // lag and the rest of the chain), and in a pull-up before a closure (jerk ~50 m/s^3) the body fell
-      // 15-19 mm behind in z, which the closure inherited (README, "Notes on the mathematics and the control").
+      // And thrust_preview further ahead, for the lag the compensated rotors are left with (tau_f): in a
+      // pull-up before a closure (jerk ~50 m/s^3) the body fell 15-19 mm behind in z, which the closure
+      // inherited (README, "Notes on the mathematics and the control").
       thrust = command_.thrust + command_.thrust_rate * (out.command_age + params_.thrust_preview);
       // Between packets the reference keeps turning: its rate is extrapolated with the command's angular
       // acceleration (held, it would drift e_R by omega_dot dt^2 / 2 until the next packet re-syncs it, a

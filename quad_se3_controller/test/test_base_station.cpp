@@ -213,6 +213,50 @@ BaseStation trackingALine(BaseStationParams p) {
   return station;
 }
 
+// A vertical pull-up (jerk 50 m/s^3) flown exactly, poses 8 ms old on arrival at 200 Hz, commands acting
+// 11 ms after they are sent: the velocity filter's known acceleration is the thrust that acted at each
+// pose's capture, so the velocity it estimates for the acting instant is the reference's. (With the last
+// thrust sent, 19 ms ahead of the capture on the ramp, the filter saw ~1 m/s^2 of phantom climb, and the
+// vertical channel lagged the reference.)
+TEST(BaseStation, InAPullUpTheVelocityFilterTakesTheThrustThatActedAtEachCapture) {
+  const VehicleParams vehicle;
+  const double jerk = 50.0, t0 = 2.0, lag = 0.008;
+  const auto truth = [&](double t) {  // z(t), its velocity and acceleration along the reference
+    const double u = std::max(0.0, t - t0);
+    return Eigen::Vector3d(1.0 + jerk * u * u * u / 6.0, jerk * u * u / 2.0, jerk * u);
+  };
+  std::vector<ReferenceSample> samples;
+  for (int k = 0; k <= 400; ++k) {
+    ReferenceSample r;
+    r.time = 0.001 * k;
+    const Eigen::Vector3d z = truth(t0 + r.time);
+    r.flat.position = Eigen::Vector3d(0, 0, z(0));
+    r.flat.velocity = Eigen::Vector3d(0, 0, z(1));
+    r.flat.acceleration = Eigen::Vector3d(0, 0, z(2));
+    r.flat.jerk = Eigen::Vector3d(0, 0, jerk);
+    samples.push_back(r);
+  }
+  ReferenceTrajectory pull_up;
+  ASSERT_EQ(pull_up.set(samples), "");
+  BaseStationParams p = params();
+  p.reference_lead = 0.011;
+  BaseStation station(vehicle, ControllerGains(), p);
+  double worst = 0.0;
+  for (int k = 0; k <= 470; ++k) {  // 5 ms steps from t = 0 to 2.35 s (the reference ends at 2.4)
+    const double now = 0.005 * k;
+    if (now - lag >= 0.0) {
+      station.mocapReceived(now, now - lag, Eigen::Vector3d(0, 0, truth(now - lag)(0)), kLevel);
+    }
+    if (k == 100) ASSERT_EQ(station.trajectoryReceived(now, t0, pull_up, 1.0, 0.1), "");
+    if (k % 2 == 0 && now > 0.1) {
+      const auto out = station.update(now);
+      ASSERT_TRUE(out);
+      if (now >= t0 + 0.15) worst = std::max(worst, std::abs(out->errors.velocity.z()));
+    }
+  }
+  EXPECT_LT(worst, 0.01) << "m/s, at the acting instant, over the ramp's last 0.2 s";
+}
+
 // A re-plan in flight: a trajectory starting within the tracked one, where the tracked reference is then.
 TEST(BaseStation, SwapsToASpliceAtItsInstantWithoutAStepAndReArmsTheGripper) {
   BaseStationParams p = params();

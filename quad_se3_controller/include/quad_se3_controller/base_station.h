@@ -176,7 +176,13 @@ class BaseStation {
   long splices_ = 0;
   bool grasp_pending_ = false, holding_ = false, stale_ = false, went_stale_ = false;
   uint32_t sequence_ = 0;
-  double last_thrust_ = 0.0;
+  // The thrust commanded for the instant it acts (now + reference_lead), with its rate: the last ones.
+  struct SentThrust {
+    double acting, thrust, rate;
+  };
+  static constexpr size_t kSentThrusts = 8;  // 80 ms of commands at 100 Hz: more than a pose's age
+  std::deque<SentThrust> sent_thrust_;
+  double thrustActingAt(double t) const;
   double last_update_ = -1.0;
   double last_action_ = -std::numeric_limits<double>::infinity();  // instant of the last gripper action [s]
   double next_tick_ = 0.0;  // lockstep: the next control tick's instant [s]

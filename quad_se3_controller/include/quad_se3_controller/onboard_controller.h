@@ -29,7 +29,8 @@ struct OnboardParams {
                                        // compensator amplifies command steps by tau / tau_f (a pure lead, tau_f -> 0,
                                        // turns every 100 Hz command step into a spike at a rotor limit)
   double thrust_preview = 0.0;         // the thrust is carried this far ahead of its command with the command's
-                                       // rate [s]: the vertical channel's lag (0: on the command's own instant)
+                                       // rate [s]: the lag the compensated rotors are left with, motor_lead_filter
+                                       // (0: on the command's own instant)
   double accel_correction_gain = 0.0;  // attitude estimator, toward the accelerometer [rad/s]; 0: gyro only
 
   // Empty when usable, else which parameter and what it must be.
