@@ -60,9 +60,10 @@ BaseStation::BaseStation(const VehicleParams& vehicle, const ControllerGains& ga
 
 bool BaseStation::mocapReceived(double now, double stamp, const Eigen::Vector3d& p, const Eigen::Quaterniond& q) {
   if (!p.allFinite() || !q.coeffs().allFinite() || q.norm() < 0.5 || !std::isfinite(stamp)) return false;
-  // Known acceleration: the thrust that acted at the capture instant along the measured z_B, minus gravity, for the mass
-  // flown (with the payload while the gripper holds it: with the empty vehicle's mass the filter saw a
-  // phantom m_p g / m upward and its velocity estimate a bias that held the vehicle 10 mm off).
+  // Known acceleration: the thrust that acted at the capture instant along the measured z_B, minus
+  // gravity, for the mass flown (with the payload while the gripper holds it: with the empty vehicle's
+  // mass the filter saw a phantom m_p g / m upward and its velocity estimate a bias that held the vehicle
+  // 10 mm off).
   const double mass = vehicle_.mass + (holding_ ? params_.payload_mass : 0.0);
   const Eigen::Vector3d a = (thrustActingAt(stamp) / mass) * (q.normalized() * Eigen::Vector3d::UnitZ()) -
                             vehicle_.gravity * Eigen::Vector3d::UnitZ();
