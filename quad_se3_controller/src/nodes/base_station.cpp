@@ -64,8 +64,8 @@ int runBaseStation(quad_grasp_planner::NodeContext& ctx) {
     if (const auto action = station.takeGripperAction(t)) {
       gripper_pub.publish(gripperCommandMsg(*action, t));
       lockstep.produced("quad/gripper/command", static_cast<double>(++gripper_commands));
-      ROS_INFO("base_station: %s the gripper at t = %.3f s, payload model %.3f kg", *action == GripperAction::kOpen ?
-               "opening" : "closing", t - station.trajectoryStart(), station.payloadModel());
+      ROS_INFO("base_station: %s the gripper at t = %.3f s, payload model %.3f kg",
+               *action == GripperAction::kOpen ? "opening" : "closing", t - station.trajectoryStart(), station.payloadModel());
     }
   };
   ros::Timer grasp_timer, timer;  // real time: the gripper's instant, the control ticks
