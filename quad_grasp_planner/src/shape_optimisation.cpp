@@ -103,7 +103,7 @@ void restoreFeasibility(ShapeConstraints* problem, const std::vector<double>& lo
 // The same minimax by our SQP (with the SQP solver): min s over (z, s) s.t. c_i(z) - s <= 0, s >= -0.25 N
 // (the room asked: the SQP stops there), in a quarter as many QPs as SLSQP is given evaluations (each QP
 // takes about four). SLSQP's ends 0.1-0.6 N outside in most of its calls on the section 6.6 transfers,
-// and which of them a later round still gets into depends on rounding (README, Optimality).
+// and which of them a later round still gets into depends on rounding (doc/optimality.md).
 void restoreFeasibilitySqp(ShapeConstraints* problem, const std::vector<double>& lower, const std::vector<double>& upper,
                            int max_evaluations, double max_time, std::vector<double>* z) {
   ShiftedConstraints shifted(problem, static_cast<int>(z->size()));
@@ -352,7 +352,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
         sqp.max_iterations = options.max_iterations;
         sqp.xtol_rel = options.tolerance;
         // Done when the QP sees less than 3e-5 of T to gain (sqp.h: the creep after that moves T by tenths
-        // of a per cent in as many iterations again; README, Optimality: "Fewer SQP iterations").
+        // of a per cent in as many iterations again; doc/optimality.md, "Fewer SQP iterations").
         sqp.predicted_rel = 3e-5;
         sqp.max_time = std::max(1e-3, options.time_budget - elapsed());
         std::vector<double> g(n, 0.0);

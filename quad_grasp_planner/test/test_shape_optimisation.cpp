@@ -692,7 +692,7 @@ TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithinTheLaunchFilesMargin) 
 // The same with the launch files' solver (our SQP, refined samples), which restores an infeasible start
 // with its own minimax: planned for every number of points from 8 to 16, every transfer within the
 // margin at the 1 ms check. (SLSQP's restoration ends outside in most of its calls there, and whether a
-// later round gets in turned on the rounding of the Jacobian: README, Optimality.)
+// later round gets in turned on the rounding of the Jacobian: doc/optimality.md.)
 TEST(ShapeOptimisation, TheSection66ExampleIsPlannedWithinTheMarginByTheSqpForEveryNumberOfPoints) {
   const VehicleParams v;
   const PlanRequest req = section66Request();

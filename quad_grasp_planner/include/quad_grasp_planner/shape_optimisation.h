@@ -20,7 +20,7 @@
 namespace quad_grasp_planner {
 
 // What places the points: NLopt's SLSQP (the default), or the planner's own SQP, whose QP works with the
-// constraint rows near their limit first (README, Optimality: "Our own SQP").
+// constraint rows near their limit first (doc/optimality.md, "Our own SQP").
 enum class ShapeSolver { kSlsqp, kSqp };
 
 struct ShapeOptions {
@@ -33,7 +33,7 @@ struct ShapeOptions {
   double tolerance = 1e-7;       // relative, on T and the control points
   // Continuation: the points are placed first with this fraction of them (rounded down), and so on down
   // to 2, each answer refitted as the next start. 0.5 halves them (the default); 2/3 takes smaller steps,
-  // which finds shorter transfers with 16 or more points (README, Optimality: "Many points").
+  // which finds shorter transfers with 16 or more points (doc/optimality.md, "Many points").
   double continuation = 0.5;
   // Where an answer breaks the limits between the samples, those instants become samples and it is solved
   // again; without (false), every constraint is backed off by twice what the 1 ms check found.
@@ -47,7 +47,7 @@ struct ShapeOptions {
   // Where the transfer's own ends leave less room than that, half of what they leave.
   double margin = 0.0;
   // And this much more per (rad/s)^2 of the body's roll and pitch rate [N s^2/rad^2]: a fast-turning body
-  // needs rotor headroom for the controller (README, Optimality: "Flying the faster plans").
+  // needs rotor headroom for the controller (doc/optimality.md, "Flying the faster plans").
   double rate_margin = 0.0;
   // kC4: C^4 transfers (transfer.h). GraspPlanner then searches C^4 transfers from the start (the
   // duration search's MinTimeTransferOptions::continuity), and shapes them with the extra points. Given

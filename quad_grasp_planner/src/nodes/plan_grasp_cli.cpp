@@ -7,8 +7,8 @@
 //          --margin 1 --departure-only --rate-margin 0.15 --refine-samples --sqp)
 //          [--continuation R] [--shape-budget S] [--refine-samples]  (ShapeOptions::continuation, the wall
 //          budget of each transfer's shaping [s], default 1, and ShapeOptions::refine_samples: e.g.
-//          --extra 24 --extra-yaw 12 --continuation 0.67 --shape-budget 10 --refine-samples, README "Many points")
-//          [--sqp]  (ShapeOptions::solver kSqp: the planner's own SQP places the points, README "Our own SQP")
+//          --extra 24 --extra-yaw 12 --continuation 0.67 --shape-budget 10 --refine-samples, doc/optimality.md, "Many points")
+//          [--sqp]  (ShapeOptions::solver kSqp: the planner's own SQP places the points, doc/optimality.md, "Our own SQP")
 // A bare name is looked up as <name>.yaml in the directories of $QUAD_GRASP_SCENARIO_PATH (colon-
 // separated), and the vehicle file defaults to $QUAD_GRASP_VEHICLE_FILE: quad_bringup exports both (its
 // scenarios/ and config/vehicle.yaml) through a catkin environment hook, so this package reads no file

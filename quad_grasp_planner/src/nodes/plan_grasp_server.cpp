@@ -15,7 +15,7 @@
 // ~shape_time_budget [s] (1: wall budget of each transfer's shaping), ~shape_refine_samples (false: a
 // shaped answer that breaks the limits between its samples has every constraint backed off; true: those
 // instants become samples), ~shape_solver ("slsqp": NLopt's SLSQP places the points; "sqp": the planner's
-// own SQP, several times faster with many points: README, Optimality, "Our own SQP"), ~search_threads
+// own SQP, several times faster with many points: doc/optimality.md, "Our own SQP"), ~search_threads
 // (0: the global search's tasks on as many threads as the machine has cores; 1: one after the other; the
 // plan is the same either way).
 #include <ros/ros.h>
