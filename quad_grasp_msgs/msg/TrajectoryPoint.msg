@@ -1,5 +1,9 @@
 # One sample of a planned trajectory: flat outputs, the state and inputs the flat map gives for them.
 # World frame W (z up) unless marked body (B = quad/base_link).
+# position and velocity are the body origin O_B's. acceleration, jerk and snap are those of the flat output
+# the phase is planned in, whose flat map the orientation, rates, thrust and torque are: O_B's, except on a
+# transfer flown holding a payload, planned for the loaded vehicle's centre of mass r_B + R_W_B c (c from
+# O_B to it, body frame), so that thrust and attitude are exactly what the loaded vehicle needs.
 uint8 PHASE_APPROACH=0   # transfer from the initial state to the closure
 uint8 PHASE_GRASP=1      # gripper-closure trajectory: gripper centre on the target
 uint8 PHASE_DEPART=2     # transfer from the closure to the final state

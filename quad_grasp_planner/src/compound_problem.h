@@ -28,6 +28,16 @@ inline double elapsed(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
+// Where a closure's transfers meet it, in the flat output each leg is planned in (legBoundary: the centre
+// of mass of a vehicle holding a payload): the approach ends at the closure's start, the departure starts
+// at its end. The closure itself is planned at O_B.
+inline FlatBoundary closureStart(const VehicleParams& approach_vehicle, const ClosureTrajectory& closure) {
+  return legBoundary(approach_vehicle, FlatBoundary::fromFlatOutput(closure.evaluate(0.0)));
+}
+inline FlatBoundary closureEnd(const VehicleParams& depart_vehicle, const ClosureTrajectory& closure, double duration) {
+  return legBoundary(depart_vehicle, FlatBoundary::fromFlatOutput(closure.evaluate(duration)));
+}
+
 // A minimum-time approach to a grasp-start state, warm-started at a duration (0: scan).
 using ApproachSearch = std::function<MinTimeTransferResult(const FlatBoundary& grasp_start, double warm)>;
 // The violation of a transfer at its duration [N] (<= 0: feasible), by the caller's check.
@@ -40,14 +50,15 @@ using TransferCheck = std::function<double(const TransferTrajectory&)>;
 // to the meeting point of the approach's own duration, the approach rebuilt to its moved start (a shift
 // of |v_T| times the search tolerance) and checked, stepping T up where the check fails. "" on success,
 // else why not (*approach then holds the last attempt).
-inline std::string meetMovingTarget(const PlanRequest& req, double warm, const ApproachSearch& search,
+inline std::string meetMovingTarget(const VehicleParams& approach_vehicle, const PlanRequest& req, double warm,
+                                    const ApproachSearch& search,
                                     const TransferCheck& check, ClosureTrajectory* closure,
                                     MinTimeTransferResult* approach) {
   constexpr int kMaxIterations = 30;
   const double tolerance = 5e-4;  // |g| [s]: the transfer search resolves T to 1e-4 s
   const auto moveTo = [&](double t) {
     closure->moveTarget(req.target_position + req.target_velocity * t);
-    return FlatBoundary::fromFlatOutput(closure->evaluate(0.0));
+    return closureStart(approach_vehicle, *closure);
   };
   const auto g = [&](double t, MinTimeTransferResult* r) {
     *r = search(moveTo(t), t);
@@ -181,7 +192,7 @@ class CompoundProblem {
         return transferViolation(vehicle_, t, options_.transfer).value;
       };
       const double from = warm && warm_approach_ > 0.0 ? warm_approach_ : hint_approach_;
-      meeting_failure = meetMovingTarget(request_, from, search, check, &e.closure, &e.approach);
+      meeting_failure = meetMovingTarget(vehicle_, request_, from, search, check, &e.closure, &e.approach);
       if (!meeting_failure.empty()) e.approach.feasible = false;
     }
     // In fixed mode (the closure given, nothing searched), an approach that no duration makes feasible
@@ -192,7 +203,7 @@ class CompoundProblem {
     const bool wind = !options_.thesis_reference && request_.mode == PlanMode::kFixed &&
                       request_.meeting == Meeting::kFixed && closure_violation <= 0.0;
     if (wind) {
-      e.approach = minTimeTransfer(vehicle_, request_.initial, FlatBoundary::fromFlatOutput(e.closure.evaluate(0.0)),
+      e.approach = minTimeTransfer(vehicle_, request_.initial, closureStart(vehicle_, e.closure),
                                    options_.transfer, warm ? warm_approach_ : hint_approach_);
       const ClosureTrajectory nearest = e.closure;
       for (const double turn : {2.0 * M_PI, -2.0 * M_PI}) {
@@ -200,15 +211,15 @@ class CompoundProblem {
         ClosureTrajectory wound = nearest;
         wound.setYawReference(nearest.evaluate(0.0).yaw + turn);
         const MinTimeTransferResult other = minTimeTransfer(vehicle_, request_.initial,
-                                                            FlatBoundary::fromFlatOutput(wound.evaluate(0.0)), options_.transfer);
+                                                            closureStart(vehicle_, wound), options_.transfer);
         if (other.feasible || other.violation < e.approach.violation) {
           e.closure = wound;
           e.approach = other;
         }
       }
     }
-    const FlatBoundary grasp_start = FlatBoundary::fromFlatOutput(e.closure.evaluate(0.0));
-    const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(e.closure.evaluate(p.duration));
+    const FlatBoundary grasp_start = closureStart(vehicle_, e.closure);
+    const FlatBoundary grasp_end = closureEnd(depart_vehicle_, e.closure, p.duration);
     FlatBoundary final_state = request_.final;
     final_state.yaw = unwrapNear(final_state.yaw, grasp_end.yaw);
     if (request_.meeting == Meeting::kFree) {

@@ -183,4 +183,22 @@ FlatMapStatus stateToFlat(const VehicleParams& vehicle, const InverseFlatInput& 
   return FlatMapStatus::kOk;
 }
 
+FlatOutput centreOfMassOutput(const VehicleParams& vehicle, const FlatOutput& flat) {
+  if (vehicle.com_offset.isZero(0.0)) return flat;
+  VehicleState state;
+  if (flatToState(vehicle, flat, &state) != FlatMapStatus::kOk) return flat;
+  FlatOutput out = flat;
+  out.position += state.R_W_B * vehicle.com_offset;
+  out.velocity += state.R_W_B * state.omega_B.cross(vehicle.com_offset);
+  return out;
+}
+
+FlatOutput bodyOriginOutput(const VehicleParams& vehicle, const FlatOutput& flat, const VehicleState& state) {
+  if (vehicle.com_offset.isZero(0.0)) return flat;
+  FlatOutput out = flat;
+  out.position -= state.R_W_B * vehicle.com_offset;
+  out.velocity -= state.R_W_B * state.omega_B.cross(vehicle.com_offset);
+  return out;
+}
+
 }  // namespace quad_grasp_planner

@@ -27,6 +27,8 @@
 namespace quad_grasp_planner {
 
 using detail::Clock;
+using detail::closureEnd;
+using detail::closureStart;
 using detail::ClosureSearch;
 using detail::CompoundProblem;
 using detail::elapsed;
@@ -96,9 +98,13 @@ double lowestPoint(const VehicleParams& v, const TransferTrajectory& t, double d
   const Eigen::Vector3d r_g_b = v.gripperOffsetBody();
   for (double s = 0.0; s <= t.duration() + 1e-12; s += dt) {
     const FlatOutput f = t.evaluate(std::min(s, t.duration()));
-    z = std::min(z, f.position.z());
     VehicleState state;
-    if (flatToState(v, f, &state) == FlatMapStatus::kOk) z = std::min(z, (f.position + state.R_W_B * r_g_b).z());
+    if (flatToState(v, f, &state) != FlatMapStatus::kOk) {
+      z = std::min(z, f.position.z());
+      continue;
+    }
+    const Eigen::Vector3d body = bodyOriginOutput(v, f, state).position;  // a loaded leg's flat output is its CoM
+    z = std::min({z, body.z(), (body + state.R_W_B * r_g_b).z()});
   }
   return z;
 }
@@ -216,6 +222,10 @@ TrajectorySample PlanResult::evaluate(const VehicleParams& vehicle, double t) co
     s.flat = depart.evaluate(t - t_f);
   }
   flatToState(flown, s.flat, &s.state);
+  // A transfer flown holding a payload is planned for the centre of mass (legBoundary): the sample gives
+  // O_B's position and velocity, with the centre of mass' acceleration, jerk and snap, whose flat map the
+  // state is. The closures are planned at O_B.
+  if (s.phase != Phase::kGrasp) s.flat = bodyOriginOutput(flown, s.flat, s.state);
   s.state.position = s.flat.position;
   s.state.velocity = s.flat.velocity;
   s.gripper_position = s.state.position + s.state.R_W_B * vehicle.gripperOffsetBody();
@@ -328,8 +338,8 @@ void restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
   double f_min = 0.0, f_max = 0.0;
   e->closure.rotorForceRange(&f_min, &f_max);
   if (f_max > approach_vehicle.max_rotor_force || f_min < approach_vehicle.min_rotor_force) return;
-  const FlatBoundary grasp_start = FlatBoundary::fromFlatOutput(e->closure.evaluate(0.0));
-  const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(e->closure.evaluate(e->params.duration));
+  const FlatBoundary grasp_start = closureStart(approach_vehicle, e->closure);
+  const FlatBoundary grasp_end = closureEnd(depart_vehicle, e->closure, e->params.duration);
   FlatBoundary final_state = req.final;
   final_state.yaw = e->final_yaw;  // the evaluation's winding
   bool restored = false;
@@ -437,9 +447,15 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
     result.planning_time = elapsed(start);
     return result;
   }
-  PlanResult planned = req.mode == PlanMode::kTransfer ? planTransfer(req, start)
-                       : req.meeting == Meeting::kFree && req.mode == PlanMode::kGlobal ? planFreeGlobal(req, start)
-                                                                                         : search(req, start);
+  // The request's states are O_B's; a leg flown holding a payload is planned for its centre of mass.
+  PlanRequest leg = req;
+  leg.initial = legBoundary(vehicle_.withPayload(req.mode == PlanMode::kTransfer ? req.depart_payload_mass
+                                                                                 : req.approach_payload_mass),
+                            req.initial);
+  leg.final = legBoundary(vehicle_.withPayload(req.depart_payload_mass), req.final);
+  PlanResult planned = req.mode == PlanMode::kTransfer ? planTransfer(leg, start)
+                       : req.meeting == Meeting::kFree && req.mode == PlanMode::kGlobal ? planFreeGlobal(leg, start)
+                                                                                         : search(leg, start);
   if (planned.below_floor && !options_.floor_in_search && !options_.thesis_reference) {
     // The best plan without the floor goes into it: search again with the floor in every check.
     PlannerOptions with_floor = options_;
@@ -520,7 +536,7 @@ PlanResult GraspPlanner::planTransfer(const PlanRequest& req, Clock::time_point 
   result.depart = best.trajectory;
   result.depart_duration = best.duration;
   result.max_violation = denseTransferViolation(v, best.trajectory, options_.verify_dt).value;
-  result.grasp_start = result.grasp_end = best.trajectory.evaluate(0.0);
+  result.grasp_start = result.grasp_end = result.evaluate(vehicle_, 0.0).flat;  // at O_B
   if (!sampleAboveTheFloor(vehicle_, options_.min_height, "no feasible transfer: ", start, &result)) return result;
   result.success = true;
   std::ostringstream s;
@@ -751,11 +767,11 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       ClosureTrajectory wound = chosen.closure;
       wound.setYawReference(approach_yaw + turn);
       const MinTimeTransferResult other = minTimeTransfer(approach_vehicle, req.initial,
-                                                          FlatBoundary::fromFlatOutput(wound.evaluate(0.0)),
+                                                          closureStart(approach_vehicle, wound),
                                                           options_.transfer, chosen.approach.duration);
       if (other.feasible && other.duration < chosen.approach.duration - options_.transfer.tolerance) {
         // The closure and everything after it turn by 2 pi: the same departure, its yaw shifted.
-        const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(wound.evaluate(chosen.params.duration));
+        const FlatBoundary grasp_end = closureEnd(depart_vehicle, wound, chosen.params.duration);
         FlatBoundary end = req.final;
         end.yaw = chosen.final_yaw + (wound.evaluate(0.0).yaw - chosen.closure.evaluate(0.0).yaw);
         chosen.final_yaw = end.yaw;
@@ -773,7 +789,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       FlatBoundary wound = final_state;
       wound.yaw = depart_yaw + turn;
       const MinTimeTransferResult other =
-          minTimeTransfer(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
+          minTimeTransfer(depart_vehicle, closureEnd(depart_vehicle, chosen.closure, chosen.params.duration),
                           wound, options_.transfer, chosen.depart.duration);
       if (other.feasible && other.duration < chosen.depart.duration - options_.transfer.tolerance) {
         final_state = wound;
@@ -796,7 +812,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
         return denseTransferViolation(approach_vehicle, t, options_.verify_dt, options_.transfer).value;
       };
       const std::string why =
-          detail::meetMovingTarget(req, chosen.approach.duration, search, check, &chosen.closure, &chosen.approach);
+          detail::meetMovingTarget(approach_vehicle, req, chosen.approach.duration, search, check, &chosen.closure, &chosen.approach);
       if (!why.empty()) {
         result.message = "no feasible plan: the best closure's meeting fails the dense rotor-limit check: " + why;
         result.planning_time = elapsed(start);
@@ -805,13 +821,13 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       // The closure may have moved (by |v_T| times the meeting's tolerance): the departure found, from
       // where it now ends (its duration may be a narrow island: a new search could miss it), is checked
       // and repaired below like any other.
-      chosen.depart.trajectory.create(FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
+      chosen.depart.trajectory.create(closureEnd(depart_vehicle, chosen.closure, chosen.params.duration),
                                       final_state, chosen.depart.duration, options_.transfer.continuity);
     } else {
-      chosen.approach = repairTransfer(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)),
+      chosen.approach = repairTransfer(approach_vehicle, req.initial, closureStart(approach_vehicle, chosen.closure),
                                        options_.transfer, chosen.approach, options_.verify_dt);
     }
-    chosen.depart = repairTransfer(depart_vehicle, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration)),
+    chosen.depart = repairTransfer(depart_vehicle, closureEnd(depart_vehicle, chosen.closure, chosen.params.duration),
                                    final_state, options_.transfer, chosen.depart, options_.verify_dt);
     if (!chosen.approach.feasible || !chosen.depart.feasible) {
       result.message = "no feasible plan: the best closure's transfers fail the dense rotor-limit check";
@@ -824,7 +840,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     // (20-28 s, tens of metres below the floor, were found where the flown one took 3 s). Extra control
     // points reshape that one (island_extra_points), even when the planner's transfers are the thesis'.
     if (!options_.thesis_reference && options_.island_extra_points > 0 && options_.shape.extra_control_points <= 0) {
-      const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration));
+      const FlatBoundary grasp_end = closureEnd(depart_vehicle, chosen.closure, chosen.params.duration);
       const bool longer = req.depart_duration_guess > 0.0 &&
                           chosen.depart.duration > req.depart_duration_guess + options_.island_slack;
       if (longer || lowestPoint(depart_vehicle, chosen.depart.trajectory, result.sample_period) < options_.min_height) {
@@ -857,13 +873,13 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       std::future<void> approach;
       if (req.meeting == Meeting::kFixed && options_.shape_approach) {
         approach = std::async(std::launch::async, [&] {
-          reshape(approach_vehicle, req.initial, FlatBoundary::fromFlatOutput(chosen.closure.evaluate(0.0)), &chosen.approach);
+          reshape(approach_vehicle, req.initial, closureStart(approach_vehicle, chosen.closure), &chosen.approach);
         });
       }
       // From the flown departure (a re-plan's guess): kept at once when it stays within island_slack of
       // the flown one; longer (the closure moved far, and the shaping from the guess went astray), the
       // departure is shaped from the thesis' one as well and the shorter kept.
-      const FlatBoundary grasp_end = FlatBoundary::fromFlatOutput(chosen.closure.evaluate(chosen.params.duration));
+      const FlatBoundary grasp_end = closureEnd(depart_vehicle, chosen.closure, chosen.params.duration);
       const TransferShape& guess = req.depart_guess;
       TransferTrajectory warm;
       MinTimeTransferResult cold = chosen.depart;

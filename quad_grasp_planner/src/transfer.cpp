@@ -162,6 +162,15 @@ FlatOutput FlatBoundary::toFlatOutput() const {
   return f;
 }
 
+FlatBoundary legBoundary(const VehicleParams& vehicle, const FlatBoundary& body) {
+  if (vehicle.com_offset.isZero(0.0)) return body;
+  const FlatOutput com = centreOfMassOutput(vehicle, body.toFlatOutput());  // R and w need no snap
+  FlatBoundary out = body;
+  out.position = com.position;
+  out.velocity = com.velocity;
+  return out;
+}
+
 bool TransferTrajectory::create(const FlatBoundary& start, const FlatBoundary& end,
                                 double duration, std::string* why) {
   if (!(duration > 0.0) || !std::isfinite(duration)) {

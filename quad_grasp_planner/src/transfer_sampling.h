@@ -43,7 +43,9 @@ inline PointViolation pointViolation(const VehicleParams& v, const FlatOutput& f
   const double tilt = std::acos(std::clamp(state.R_W_B(2, 2), -1.0, 1.0));
   if (limits.max_tilt < kNoTiltLimit) value = std::max(value, kTiltWeight * (tilt - limits.max_tilt));
   if (limits.min_height > -std::numeric_limits<double>::infinity()) {
-    const double z = std::min(flat.position.z(), flat.position.z() + state.R_W_B.row(2).dot(limits.gripper_offset));
+    // (a leg flown holding a payload is planned for its centre of mass: O_B is R c below it)
+    const double body = flat.position.z() - state.R_W_B.row(2).dot(v.com_offset);
+    const double z = std::min(body, body + state.R_W_B.row(2).dot(limits.gripper_offset));
     value = std::max(value, kFloorWeight * (limits.min_height - z));
   }
   return {value, lo, hi, tilt};

@@ -316,6 +316,56 @@ TEST(GraspPlanner, EachPhaseIsPlannedForTheVehicleThatFliesIt) {
   EXPECT_NE(heavy.message.find("cannot hover"), std::string::npos) << heavy.message;
 }
 
+// A leg flown holding a payload is planned for the loaded vehicle's centre of mass, r_C = r_B + R c (c 2.6 cm
+// off O_B for 20 g at the gripper): Newton's law, m_L r_C'' = u1 z_B - m_L g e3, holds for the plan's own
+// attitude and thrust. With O_B taken for the flat output it was off by d^2(R c)/dt^2 (the body's path and
+// attitude are then not both flyable). The samples still give O_B: from the request's states, continuous
+// across the closure, its velocity the derivative of its position.
+TEST(GraspPlanner, ALegFlownHoldingAPayloadIsPlannedForItsCentreOfMass) {
+  const VehicleParams v;
+  const double m_p = 0.02;
+  const VehicleParams loaded = v.withPayload(m_p);
+  ASSERT_GT(loaded.com_offset.norm(), 0.02);
+  for (const int extra : {0, 4}) {
+    PlannerOptions options;
+    options.time_budget = 1e9;
+    options.shape.extra_control_points = extra;
+    options.shape.extra_yaw_points = extra;
+    const GraspPlanner planner(v, options);
+    for (const bool pick : {true, false}) {
+      PlanRequest req = thesisRequest(0.5, "global");
+      (pick ? req.depart_payload_mass : req.approach_payload_mass) = m_p;
+      const PlanResult plan = planner.plan(req);
+      SCOPED_TRACE(std::string(pick ? "pick" : "place") + ", " + std::to_string(extra) + " extra points");
+      ASSERT_TRUE(plan.success) << plan.message;
+      const double t_g = plan.graspTime(), t_f = t_g + plan.grasp_duration, total = plan.totalDuration();
+      EXPECT_LT((plan.evaluate(v, 0.0).flat.position - req.initial.position).norm(), 1e-9);
+      EXPECT_LT((plan.evaluate(v, total).flat.position - req.final.position).norm(), 1e-9);
+      const double junction = pick ? t_f : t_g;
+      EXPECT_LT((plan.evaluate(v, junction - 1e-7).flat.position - plan.evaluate(v, junction + 1e-7).flat.position).norm(), 1e-5);
+      // Along the loaded transfer, by central differences of the samples (h = 1 ms).
+      const double h = 1e-3, from = pick ? t_f : 0.0, to = pick ? total : t_g;
+      const auto com = [&](double t) {
+        const TrajectorySample s = plan.evaluate(v, t);
+        return Eigen::Vector3d(s.flat.position + s.state.R_W_B * loaded.com_offset);
+      };
+      double newton = 0.0, offset_acceleration = 0.0, velocity = 0.0;
+      for (double t = from + 2.0 * h; t <= to - 2.0 * h; t += 0.01) {
+        const TrajectorySample s = plan.evaluate(v, t);
+        const Eigen::Vector3d a_c = (com(t + h) - 2.0 * com(t) + com(t - h)) / (h * h);
+        const Eigen::Vector3d a_model = s.state.thrust / loaded.mass * s.state.R_W_B.col(2) - v.gravity * Eigen::Vector3d::UnitZ();
+        newton = std::max(newton, (a_c - a_model).norm());
+        const auto body = [&](double x) { return plan.evaluate(v, x).flat.position; };
+        offset_acceleration = std::max(offset_acceleration, (a_c - (body(t + h) - 2.0 * body(t) + body(t - h)) / (h * h)).norm());
+        velocity = std::max(velocity, ((body(t + h) - body(t - h)) / (2.0 * h) - s.flat.velocity).norm());
+      }
+      EXPECT_LT(newton, 2e-3) << "m/s^2: the centre of mass against the plan's thrust";
+      EXPECT_GT(offset_acceleration, 0.05) << "m/s^2: d^2(R c)/dt^2, what O_B as the flat output left out";
+      EXPECT_LT(velocity, 1e-4) << "m/s: O_B's velocity against its position's derivative";
+    }
+  }
+}
+
 TEST(GraspPlanner, TheBudgetStopsEveryPhaseOfTheGlobalSearch) {
   // A budget that has run out before the search starts: the guess' first evaluation is all that
   // happens (seeds and runs check the budget), and the answer says the budget stopped it.

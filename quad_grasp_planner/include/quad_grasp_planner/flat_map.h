@@ -50,6 +50,19 @@ const char* toString(FlatMapStatus status);
 // Forward flat map. On any status other than kOk, *state is left untouched (never NaN).
 FlatMapStatus flatToState(const VehicleParams& vehicle, const FlatOutput& flat, VehicleState* state);
 
+// The flat output of a vehicle whose centre of mass is off O_B (VehicleParams::com_offset c: a held
+// payload). The flat map is exact for the centre of mass r_C = r_B + R c (Newton's law holds for r_C,
+// Euler's equation about it), not for O_B, which also moves by d^2(R c)/dt^2 = R (w_dot x c + w x (w x c)):
+// about 0.5 m/s^2 for a 20 g payload (|c| = 2.6 cm) at 15 rad/s^2. So a leg flown with a payload is
+// planned for r_C. Only the position and velocity differ between the two, v_C = v_B + R (w x c); the
+// acceleration, jerk, snap and yaw are the planned (centre-of-mass) flat output's, so the attitude, body
+// rates and thrust of a state are the same either way. Both return `flat` unchanged when c = 0, and where
+// the flat map is singular.
+// A state given at O_B (position and velocity of O_B, the rest the flat output's) -> at the centre of mass.
+FlatOutput centreOfMassOutput(const VehicleParams& vehicle, const FlatOutput& flat);
+// And back, with `state` the flat map of `flat` (for R and w).
+FlatOutput bodyOriginOutput(const VehicleParams& vehicle, const FlatOutput& flat, const VehicleState& state);
+
 // Input of the inverse flat map: a rigid-body state plus what is known of the inputs.
 struct InverseFlatInput {
   Eigen::Vector3d position = Eigen::Vector3d::Zero();   // world [m]

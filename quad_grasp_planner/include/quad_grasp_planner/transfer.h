@@ -43,6 +43,10 @@ struct FlatBoundary {
   FlatOutput toFlatOutput() const;
 };
 
+// A boundary state given at O_B, in the flat output a leg flown by `vehicle` is planned in: its centre of
+// mass when a payload moves that off O_B (centreOfMassOutput), else unchanged.
+FlatBoundary legBoundary(const VehicleParams& vehicle, const FlatBoundary& body);
+
 struct TransferShape;
 
 // The splines are built on normalised time s = t / T in [0, 1], where the interpolation matrices are
