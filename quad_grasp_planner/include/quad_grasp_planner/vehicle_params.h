@@ -38,10 +38,10 @@ struct VehicleParams {
   Eigen::Vector3d gripperOffsetBody() const;
 
   // The vehicle holding a point mass [kg] at the gripper centre: total mass, inertia about the shifted
-  // centre of mass (parallel-axis theorem for both bodies) and com_offset. <= 0 returns *this. The
-  // planner keeps O_B as the flat output of the loaded vehicle and uses this model for the rotor forces
-  // its trajectory needs: an approximation by the CoM's offset, |c| = m_p rho / (m + m_p) (2.6 cm for
-  // 20 g), which the controller's payload model tracks out.
+  // centre of mass (parallel-axis theorem for both bodies) and com_offset, |c| = m_p rho / (m + m_p)
+  // (2.6 cm for 20 g). <= 0 returns *this. The planner plans a loaded transfer for that centre of mass
+  // (legBoundary, centreOfMassOutput); a loaded closure keeps O_B as its flat output, an approximation
+  // by d^2(R c)/dt^2 that the controller's feedback takes up.
   VehicleParams withPayload(double payload_mass) const;
 
   // Allocation: (u1, u2, u3, u4) = A (F1, F2, F3, F4) with
