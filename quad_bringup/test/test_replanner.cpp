@@ -234,13 +234,14 @@ TEST_F(ReplannerTest, ReplansMeetTheTargetWhereItReallyIsAfterItSpeedsUp) {
 }
 
 // Closed loop with the real planner, the moving_target_turns scenario: the target turns by 20 degrees
-// (to +x) at t = 3.94 s. For this first plan (the target 2 cm ahead of the demo's), the thesis' transfer
+// (to +x) at t = 3.94 s. For this first plan (the target 4 cm ahead of the demo's), the thesis' transfer
 // space has no short departure from the moved closure: the re-plan keeps its grasp instant but departs for
-// 28 s, diving far below the floor, and is dropped; the old plan misses by half a metre. With the planner's
-// island reshaping (PlannerOptions::island_extra_points, the default) the same re-plan departs in about
-// 3 s and the target is met where it really is.
+// about 30 s, and is dropped; the old plan misses by half a metre. With the planner's island reshaping
+// (PlannerOptions::island_extra_points, the default) the same re-plan departs in about 3 s and the target
+// is met where it really is. (The target 2 cm ahead made the island while the loaded departure was
+// planned for O_B; for its centre of mass, that geometry has a short departure in the thesis' space.)
 TEST_F(ReplannerTest, AfterATurnADepartureIslandIsReshapedAndTheTargetMet) {
-  const Eigen::Vector3d at_start(0, -2.98, 0.478), turned(0.34202, 0.93969, 0);
+  const Eigen::Vector3d at_start(0, -2.96, 0.478), turned(0.34202, 0.93969, 0);
   const qgp::PlanRequest request = demoRequest(at_start);
   const qgp::PlanResult first = qgp::GraspPlanner(vehicle_, options_).plan(request);
   ASSERT_TRUE(first.success) << first.message;
