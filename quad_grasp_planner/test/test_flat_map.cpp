@@ -86,6 +86,35 @@ TEST_P(FlatMapTest, BodyRatesAndAccelerationsMatchFiniteDifferences) {
   }
 }
 
+// A loaded vehicle's flat output is its centre of mass (centreOfMassOutput): r_C = r_B + R c, its velocity
+// the derivative of that along a trajectory, and bodyOriginOutput undoes it. The empty vehicle: unchanged.
+TEST_P(FlatMapTest, TheCentreOfMassOutputIsTheBodyOriginMovedByRcAndRoundTrips) {
+  testing::Random rng(GetParam());
+  const VehicleParams empty;
+  const VehicleParams v = empty.withPayload(0.02);
+  ASSERT_GT(v.com_offset.norm(), 0.02);
+  const PolynomialFlatTrajectory traj(rng);
+  const double h = 1e-5;
+  for (double t = 0.1; t <= 0.9; t += 0.2) {
+    const FlatOutput body = traj.at(t);
+    const FlatOutput com = centreOfMassOutput(v, body);
+    const VehicleState s = stateAt(v, traj, t);
+    EXPECT_LT((com.position - (body.position + s.R_W_B * v.com_offset)).norm(), 1e-12);
+    EXPECT_EQ(com.acceleration, body.acceleration);
+    EXPECT_EQ(com.jerk, body.jerk);
+    EXPECT_EQ(com.yaw, body.yaw);
+    const Eigen::Vector3d ahead = traj.at(t + h).position + stateAt(v, traj, t + h).R_W_B * v.com_offset;
+    const Eigen::Vector3d behind = traj.at(t - h).position + stateAt(v, traj, t - h).R_W_B * v.com_offset;
+    EXPECT_LT(((ahead - behind) / (2 * h) - com.velocity).norm(), 1e-6 * (1.0 + com.velocity.norm()));
+    const FlatOutput back = bodyOriginOutput(v, com, s);
+    EXPECT_LT((back.position - body.position).norm(), 1e-12);
+    EXPECT_LT((back.velocity - body.velocity).norm(), 1e-12);
+    const FlatOutput same = centreOfMassOutput(empty, body);
+    EXPECT_EQ(same.position, body.position);
+    EXPECT_EQ(same.velocity, body.velocity);
+  }
+}
+
 TEST_P(FlatMapTest, TorquesCloseNewtonEulerWithTheFullInertia) {
   testing::Random rng(GetParam());
   const VehicleParams v;
