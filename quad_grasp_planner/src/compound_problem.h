@@ -138,11 +138,13 @@ struct Evaluation {
 
 class CompoundProblem {
  public:
-  // approach_vehicle flies the approach and the closure, depart_vehicle the departure (each with the
-  // payload it holds then).
-  CompoundProblem(const VehicleParams& approach_vehicle, const VehicleParams& depart_vehicle,
-                  const PlannerOptions& options, const PlanRequest& request, Clock::time_point start)
+  // approach_vehicle flies the approach, closure_vehicle the closure and depart_vehicle the departure
+  // (each with the payload it holds then).
+  CompoundProblem(const VehicleParams& approach_vehicle, const VehicleParams& closure_vehicle,
+                  const VehicleParams& depart_vehicle, const PlannerOptions& options, const PlanRequest& request,
+                  Clock::time_point start)
       : vehicle_(approach_vehicle),
+        closure_vehicle_(closure_vehicle),
         depart_vehicle_(depart_vehicle),
         options_(options),
         request_(request),
@@ -166,7 +168,7 @@ class CompoundProblem {
     ++evaluations_;
     Evaluation e;
     e.params = p;
-    const std::string why = e.closure.create(vehicle_, p, request_.target_position, request_.target_velocity);
+    const std::string why = e.closure.create(closure_vehicle_, p, request_.target_position, request_.target_velocity);
     if (!why.empty()) {
       e.why = why;
       e.penalised = 1e3 + penaltyForInadmissible(p);
@@ -324,8 +326,9 @@ class CompoundProblem {
     if (!e.feasible) last_failure_ = e.why;
   }
 
-  const VehicleParams vehicle_;         // approach and closure
-  const VehicleParams depart_vehicle_;  // departure
+  const VehicleParams vehicle_;          // approach
+  const VehicleParams closure_vehicle_;  // closure (closurePayloadMass)
+  const VehicleParams depart_vehicle_;   // departure
   const PlannerOptions& options_;
   const PlanRequest& request_;
   Clock::time_point start_;

@@ -207,10 +207,12 @@ bool parsePlanMode(const std::string& name, PlanMode* out) {
 TrajectorySample PlanResult::evaluate(const VehicleParams& vehicle, double t) const {
   TrajectorySample s;
   t = std::clamp(t, 0.0, totalDuration());
-  const VehicleParams flown =
-      vehicle.withPayload(t <= approach_duration + grasp_duration ? approach_payload_mass : depart_payload_mass);
   s.time = t;
   const double t_g = approach_duration, t_f = approach_duration + grasp_duration;
+  const VehicleParams flown = vehicle.withPayload(
+      t < t_g ? approach_payload_mass
+              : t <= t_f && grasp_duration > 0.0 ? closurePayloadMass(approach_payload_mass, depart_payload_mass)
+                                                 : depart_payload_mass);
   if (t < t_g) {
     s.phase = Phase::kApproach;
     s.flat = approach.evaluate(t);
@@ -280,7 +282,8 @@ double GraspPlanner::marginFor(const PlanRequest& req) const {
   leave(limits_.withPayload(req.depart_payload_mass), req.final.toFlatOutput());
   if (req.mode == PlanMode::kFixed) {
     ClosureTrajectory closure;
-    if (closure.create(approach, req.guess, req.target_position, req.target_velocity).empty()) {
+    const VehicleParams closing = limits_.withPayload(closurePayloadMass(req.approach_payload_mass, req.depart_payload_mass));
+    if (closure.create(closing, req.guess, req.target_position, req.target_velocity).empty()) {
       double lo = 0.0, hi = 0.0;
       closure.rotorForceRange(&lo, &hi);
       margin = std::min(margin, std::min(lo - limits_.min_rotor_force, limits_.max_rotor_force - hi));
@@ -602,13 +605,15 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   result.depart_payload_mass = req.depart_payload_mass;
   const VehicleParams approach_vehicle = vehicle_.withPayload(req.approach_payload_mass);
   const VehicleParams depart_vehicle = vehicle_.withPayload(req.depart_payload_mass);
+  const VehicleParams closure_vehicle =
+      vehicle_.withPayload(closurePayloadMass(req.approach_payload_mass, req.depart_payload_mass));
 
   // Fixed mode evaluates one closure: the least violation of its infeasible transfers (which picks their
   // winding, starts a restoration and goes into the message) is settled by full checks. The searches keep
   // ranking infeasible closures by the cheaper, coarse-led one (MinTimeTransferOptions).
   PlannerOptions fixed_options = options_;
   fixed_options.transfer.settle_least_violation = true;
-  CompoundProblem problem(approach_vehicle, depart_vehicle, mode == PlanMode::kFixed ? fixed_options : options_, req,
+  CompoundProblem problem(approach_vehicle, closure_vehicle, depart_vehicle, mode == PlanMode::kFixed ? fixed_options : options_, req,
                           start);
   StopReason stop = StopReason::kDone;
   Evaluation chosen;
@@ -648,7 +653,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     const int runs = std::max(0, options_.global_local_runs);
     std::vector<std::unique_ptr<CompoundProblem>> problems;  // seeding per class, then runs, then polish
     const auto fresh = [&] {
-      problems.push_back(std::make_unique<CompoundProblem>(approach_vehicle, depart_vehicle, options_, req, start));
+      problems.push_back(std::make_unique<CompoundProblem>(approach_vehicle, closure_vehicle, depart_vehicle, options_, req, start));
       return problems.back().get();
     };
     std::vector<ClosureSearch> searches;  // per class, on its seeding problem
@@ -926,7 +931,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   double closure_tilt = 0.0;
   for (double tau = 0.0; tau <= result.grasp_duration + 1e-12; tau += options_.verify_dt) {
     VehicleState state;
-    if (flatToState(approach_vehicle, result.closure_trajectory.evaluate(tau), &state) != FlatMapStatus::kOk) {
+    if (flatToState(closure_vehicle, result.closure_trajectory.evaluate(tau), &state) != FlatMapStatus::kOk) {
       result.max_violation = std::max(result.max_violation, kSingularViolation);
       continue;
     }

@@ -285,12 +285,15 @@ TEST(GraspPlanner, EachPhaseIsPlannedForTheVehicleThatFliesIt) {
     SCOPED_TRACE(pick ? "pick" : "place");
     expectPlanIsPhysical(v, plan);
     // Independently: every phase at 1 ms with the vehicle that flies it (the payload is held from the
-    // end of a pick's closure, and until the end of a place's).
-    const double t_f = plan.graspTime() + plan.grasp_duration;
+    // end of a pick's closure, and until the start of a place's: it leaves as the gripper opens at t_g).
+    const double t_g = plan.graspTime(), t_f = t_g + plan.grasp_duration;
     for (double t = 0.0; t <= plan.totalDuration(); t += 1e-3) {
-      const bool loaded = pick ? t > t_f : t <= t_f;
+      const bool loaded = pick ? t > t_f : t < t_g;
       VehicleState s;
-      ASSERT_EQ(flatToState(v.withPayload(loaded ? m_p : 0.0), plan.evaluate(v, t).flat, &s), FlatMapStatus::kOk);
+      const TrajectorySample sample = plan.evaluate(v, t);
+      ASSERT_EQ(flatToState(v.withPayload(loaded ? m_p : 0.0), sample.flat, &s), FlatMapStatus::kOk);
+      // and the plan's own samples give that vehicle's forces (a place's closure: the empty vehicle's)
+      EXPECT_LT((sample.state.rotor_forces - s.rotor_forces).norm(), 1e-9) << "t = " << t;
       EXPECT_GE(s.rotor_forces.minCoeff(), v.min_rotor_force - 1e-6) << "t = " << t;
       EXPECT_LE(s.rotor_forces.maxCoeff(), v.max_rotor_force + 1e-6) << "t = " << t;
     }

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <chrono>
 #include <limits>
 #include <nlopt.hpp>
@@ -146,12 +147,20 @@ struct PlanRequest {
   double min_grasp_duration = 0.0;     // <= 0: vehicle default [s]
   double sample_period = 0.0;          // <= 0: 0.01 s
   // Mass held at the gripper [kg] before and after the closure: a pick has 0 / m_p, a place m_p / 0.
-  // Each phase is planned for the vehicle that flies it (VehicleParams::withPayload); the closure
-  // with the approach's load (a pick's target is held only once the gripper has closed).
+  // Each phase is planned for the vehicle that flies it (VehicleParams::withPayload); the closure for
+  // what both transfers hold (closurePayloadMass: a pick's target is held only once the gripper has
+  // closed, a place's leaves as the gripper opens at t_g).
   double approach_payload_mass = 0.0;
   double depart_payload_mass = 0.0;
 };
 
+
+// What the gripper holds during the closure [kg]: what both transfers hold. A pick closes the gripper over
+// the closure and holds its target from the end of it; a place opens it at t_g, and the target leaves
+// as it opens (the simulator's gripper, the base station's payload model).
+inline double closurePayloadMass(double approach_payload_mass, double depart_payload_mass) {
+  return std::min(approach_payload_mass, depart_payload_mass);
+}
 
 struct PlanResult {
   bool success = false;
@@ -186,8 +195,8 @@ struct PlanResult {
                                      // 1 ms, the transfers' at the samples (a tilt limit is kept at 1 ms)
   bool below_floor = false;          // refused because the best plan went below min_height
   double sample_period = 0.01;
-  double approach_payload_mass = 0.0;  // as requested [kg]: approach and closure
-  double depart_payload_mass = 0.0;    // [kg]: departure
+  double approach_payload_mass = 0.0;  // as requested [kg]: approach
+  double depart_payload_mass = 0.0;    // [kg]: departure (the closure: closurePayloadMass)
   std::vector<TrajectorySample> samples;  // the trajectory at sample_period, last point at the end
 
   // The compound trajectory at any t in [0, totalDuration()]; `vehicle` is the empty vehicle, each
