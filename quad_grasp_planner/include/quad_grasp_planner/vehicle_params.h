@@ -40,8 +40,9 @@ struct VehicleParams {
   // The vehicle holding a point mass [kg] at the gripper centre: total mass, inertia about the shifted
   // centre of mass (parallel-axis theorem for both bodies) and com_offset, |c| = m_p rho / (m + m_p)
   // (2.6 cm for 20 g). <= 0 returns *this. The planner plans a loaded transfer for that centre of mass
-  // (legBoundary, centreOfMassOutput); a loaded closure keeps O_B as its flat output, an approximation
-  // by d^2(R c)/dt^2 that the controller's feedback takes up.
+  // (legBoundary, centreOfMassOutput). Closures keep O_B as their flat output: exact for the empty
+  // vehicle that flies a pick's or a place's (closurePayloadMass), an approximation by d^2(R c)/dt^2
+  // for a closure flown holding a payload (a request whose both transfers hold one).
   VehicleParams withPayload(double payload_mass) const;
 
   // Allocation: (u1, u2, u3, u4) = A (F1, F2, F3, F4) with
