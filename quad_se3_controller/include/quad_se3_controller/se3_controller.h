@@ -62,6 +62,8 @@ struct AttitudeCommand {
   bool has_position = false;                                     // position_W is set
   Eigen::Vector3d omega_ref_B = Eigen::Vector3d::Zero();         // R^T R_d w_d [rad/s]
   Eigen::Vector3d omega_dot_ref_B = Eigen::Vector3d::Zero();     // R^T R_d w_dot_d [rad/s^2]
+  double sent = -1.0;                                            // the base station's control tick that computed it
+                                                                 // (the message's `sent`) [s]; < 0: unknown
 };
 
 // Diagnostics of one base-station update.

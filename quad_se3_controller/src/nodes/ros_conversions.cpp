@@ -130,6 +130,7 @@ AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& m, Eigen::Quater
   c.has_position = m.position_valid && c.position_W.allFinite();
   c.omega_ref_B = quad_grasp_planner::toEigen(m.angular_velocity);
   c.omega_dot_ref_B = quad_grasp_planner::toEigen(m.angular_acceleration);
+  c.sent = m.sent.isZero() ? -1.0 : m.sent.toSec();
   if (measured != nullptr) *measured = toEigen(m.measured_orientation);
   return c;
 }
