@@ -109,9 +109,15 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   // 71 N of rotor differential per N m) and, in fast maneuvers, drove single rotors to their limits (a
   // command 0.025 N m off the plan's yaw torque, 7 N of differential: README, "Notes on the mathematics
   // and the control"). Roll and pitch keep the correction; e_R's yaw part takes up the difference.
+  // Precisely, the yaw torque is the plan's: with a payload the products of inertia (J_xz, J_yz of some
+  // 0.007 kg m^2 for 20 g at the gripper) turn the corrected roll and pitch accelerations into yaw torque
+  // too, and in a loaded departure's fast rolls that drove a rotor to 0 N (10 + 5 points: 12-22 ms at a
+  // limit in 3 of 20 `thesis_7_4_fixed_target` runs). The yaw acceleration takes the difference.
   VehicleState planned;
   if (!e.flat_map_singular && flatToState(vehicle_, ref, &planned) == FlatMapStatus::kOk) {
-    d.omega_dot_B.z() = planned.omega_dot_B.z();
+    const Eigen::Matrix3d J = payload_mass_ > 0.0 ? vehicle_.withPayload(payload_mass_).inertia : vehicle_.inertia;
+    const Eigen::Vector2d correction = planned.omega_dot_B.head<2>() - d.omega_dot_B.head<2>();
+    d.omega_dot_B.z() = planned.omega_dot_B.z() + J.row(2).head<2>().dot(correction) / J(2, 2);
   }
   cmd.R_W_Bd = d.R_W_B;
   cmd.thrust_rate = cmd.thrust > gains_.min_thrust_ratio * m * g ? d.thrust_rate : 0.0;  // floored: held

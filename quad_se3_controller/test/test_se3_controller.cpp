@@ -356,8 +356,22 @@ TEST(BaseStationController, TheYawAccelerationIsTheReferencesWhereTheFeedbackCor
   const AttitudeCommand cmd = BaseStationController(v, gains).update(s, ref, 0.01);
   // Back in the desired body frame (the command expresses the rates in the acting one, here the measured).
   const Eigen::Vector3d w_dot = cmd.R_W_Bd.transpose() * s.R_W_B * cmd.omega_dot_ref_B;
-  EXPECT_NEAR(w_dot.z(), planned.omega_dot_B.z(), 1e-9);
+  EXPECT_NEAR(w_dot.z(), planned.omega_dot_B.z(), 2e-3);  // (J_yz is 2.4e-4 of J_zz)
+  EXPECT_NEAR(v.inertia.row(2).dot(w_dot), v.inertia.row(2).dot(planned.omega_dot_B), 1e-12) << "the plan's yaw torque";
   EXPECT_GT((w_dot.head<2>() - planned.omega_dot_B.head<2>()).norm(), 1.0) << "roll and pitch are corrected";
+  // Holding a payload, the products of inertia are some 0.007 kg m^2: the yaw torque stays the plan's
+  // (its yaw acceleration does not: 1.5 rad/s^2 apart here), so the corrections in roll and pitch make
+  // none (with the plan's yaw acceleration they made 0.045 N m, 3.2 N of rotor differential).
+  const double payload = 0.02;
+  BaseStationController loaded(v, gains);
+  loaded.setPayload(payload);
+  const Eigen::Matrix3d J = v.withPayload(payload).inertia;
+  quad_grasp_planner::VehicleState planned_loaded;
+  ASSERT_EQ(quad_grasp_planner::flatToState(v.withPayload(payload), ref, &planned_loaded), quad_grasp_planner::FlatMapStatus::kOk);
+  const AttitudeCommand held = loaded.update(s, ref, 0.01);
+  const Eigen::Vector3d held_w_dot = held.R_W_Bd.transpose() * s.R_W_B * held.omega_dot_ref_B;
+  EXPECT_NEAR(J.row(2).dot(held_w_dot), J.row(2).dot(planned_loaded.omega_dot_B), 1e-12) << "the plan's yaw torque";
+  EXPECT_GT((held_w_dot.head<2>() - planned_loaded.omega_dot_B.head<2>()).norm(), 1.0) << "roll and pitch are corrected";
 }
 
 TEST(OnboardController, AppliesItsOwnAttitudeGainNotTheBaseStations) {
