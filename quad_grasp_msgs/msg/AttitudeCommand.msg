@@ -8,6 +8,9 @@ geometry_msgs/Quaternion orientation   # desired attitude q_W_Bd
 geometry_msgs/Vector3 attitude_torque  # K_R e_R, body frame [N m] (sign: the torque to apply), with the base station's K_R
 geometry_msgs/Vector3 angular_velocity      # omega_ref rotated into the current body frame [rad/s]
 geometry_msgs/Vector3 angular_acceleration  # omega_dot_ref rotated into the current body frame [rad/s^2]
+geometry_msgs/Vector3 angular_jerk          # the reference's rate of change of angular_acceleration over the control period
+                                            # that follows [rad/s^3]: the onboard loop carries the angular acceleration (the
+                                            # torque's feed-forward) forward with it between packets; zero: held
 geometry_msgs/Quaternion measured_orientation  # q_W_B from motion capture: resets the onboard attitude estimate (failsafe)
 float64 payload_mass                           # held payload the command assumes [kg] (composite inertia onboard)
 geometry_msgs/Vector3 attitude_error   # e_R itself (yaw part clamped), body frame [rad]: the onboard loop applies its own K_R,

@@ -350,6 +350,20 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
   }
   out.command = controller_.update(state, ref, last_update_ > 0.0 ? now - last_update_ : 0.0, &out.errors);
   last_update_ = now;
+  // The reference's angular acceleration over the period to the next command, as a rate the onboard loop
+  // carries it forward with (a fast transfer's reverses by 30-90 rad/s^2 within 40 ms: held for a packet,
+  // the torque's feed-forward lagged the plan's by half of it, README "Notes on the mathematics and the
+  // control"). The plan's own, in the body frame the command's rates are in.
+  if (out.active) {
+    const double period = 1.0 / params_.rate;
+    qgp::VehicleState now_state, next_state;
+    if (qgp::flatToState(vehicle_, referenceAt(acting, nullptr, nullptr), &now_state) == qgp::FlatMapStatus::kOk &&
+        qgp::flatToState(vehicle_, referenceAt(acting + period, nullptr, nullptr), &next_state) == qgp::FlatMapStatus::kOk) {
+      const Eigen::Matrix3d& R_acting = state.has_acting_attitude ? state.R_W_B_acting : state.R_W_B;
+      out.command.omega_ddot_ref_B =
+          R_acting.transpose() * out.command.R_W_Bd * (next_state.omega_dot_B - now_state.omega_dot_B) / period;
+    }
+  }
   // The commands' acting instants, for the velocity filter's known acceleration at a pose's capture.
   sent_thrust_.push_back({acting, out.command.thrust, out.command.thrust_rate});
   while (sent_thrust_.size() > kSentThrusts) sent_thrust_.pop_front();

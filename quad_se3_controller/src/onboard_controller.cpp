@@ -35,16 +35,6 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   // A payload picked up or released steps the wrench (its moment about the shifted centre of mass):
   // the physics needs that step as it is, so the lead-lag restarts instead of amplifying it.
   if (command.payload_mass != command_.payload_mass) have_filtered_ = false;
-  // The rate of the reference's angular acceleration over the last packet interval (a drop doubles it;
-  // after a longer gap, or a packet older than the last, none: held as before).
-  const double tick = command.sent >= 0.0 ? command.sent : measurement_time;
-  const double interval = tick - command_tick_;
-  angular_jerk_.setZero();
-  if (command_time_ >= 0.0 && interval > 1e-3 && interval <= kMaxJerkInterval &&
-      (command.omega_dot_ref_B - command_.omega_dot_ref_B).allFinite()) {
-    angular_jerk_ = (command.omega_dot_ref_B - command_.omega_dot_ref_B) / interval;
-  }
-  command_tick_ = tick;
   command_ = command;
   // A command cannot arrive before the motion-capture instant it was computed from. Before the first
   // IMU sample the loop's own clock is unknown (the node passes 0), and on a host that sees the IMU
@@ -138,15 +128,16 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       thrust = command_.thrust + command_.thrust_rate * (out.command_age + params_.thrust_preview);
       // Between packets the reference keeps turning: its rate is extrapolated with the command's angular
       // acceleration (held, it would drift e_R by omega_dot dt^2 / 2 until the next packet re-syncs it, a
-      // step that a dropped packet doubles), and that acceleration, the torque's feed-forward, with its
-      // rate over the last packet interval: held, it lags the plan's by half a packet, and where a fast
-      // transfer's reverses (30-90 rad/s^2 in 40 ms) the body fell 0.4 rad/s behind the reference rate and
-      // the feedback that caught up drove rotors to their limits (README, "Notes on the mathematics and
-      // the control").
+      // step that a dropped packet doubles), and that acceleration, the torque's feed-forward, with the
+      // rate the command gives for the period that follows: held, it lags the plan's by half a packet,
+      // and where a fast transfer's reverses (30-90 rad/s^2 in 40 ms) the body fell 0.4 rad/s behind the
+      // reference rate and the feedback that caught up drove rotors to their limits (README, "Notes on the
+      // mathematics and the control").
       AttitudeCommand present = command_;
       const double age = out.command_age;
-      present.omega_ref_B = command_.omega_ref_B + command_.omega_dot_ref_B * age + 0.5 * angular_jerk_ * age * age;
-      present.omega_dot_ref_B = command_.omega_dot_ref_B + angular_jerk_ * age;
+      const Eigen::Vector3d& jerk = command_.omega_ddot_ref_B;
+      present.omega_ref_B = command_.omega_ref_B + command_.omega_dot_ref_B * age + 0.5 * jerk * age * age;
+      present.omega_dot_ref_B = command_.omega_dot_ref_B + jerk * age;
       attitude_error_ += (present.omega_ref_B - w) * dt;
       attitude_error_ = clampYawError(attitude_error_, gains_);
       present.attitude_torque_B = kr_.cwiseProduct(attitude_error_) + torque_offset_;

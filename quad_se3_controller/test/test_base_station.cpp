@@ -404,6 +404,13 @@ TEST(BaseStation, OnTheReferenceInAFastTurnTheCommandedRatesAreTheReferencesAtTh
   EXPECT_GT(ref.omega_B.norm(), 1.5);
   EXPECT_LT((out->command.omega_ref_B - ref.omega_B).norm(), 0.03)
       << out->command.omega_ref_B.transpose() << " against " << ref.omega_B.transpose();
+  // And the rate of the angular acceleration over the period to the next command, the plan's: the onboard
+  // loop's extrapolation of this command's angular acceleration ends on the next one's.
+  const double period = 1.0 / p.rate;
+  const Eigen::Vector3d rate = (truth(acting + period).omega_dot_B - ref.omega_dot_B) / period;
+  EXPECT_GT(rate.norm(), 10.0);
+  EXPECT_LT((out->command.omega_ddot_ref_B - rate).norm(), 0.02 * rate.norm())
+      << out->command.omega_ddot_ref_B.transpose() << " against " << rate.transpose();
 }
 
 TEST(BaseStation, RefusesASpliceThatJumpsOrComesTooLateAndKeepsItsPlan) {

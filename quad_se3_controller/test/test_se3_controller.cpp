@@ -228,10 +228,9 @@ TEST(OnboardController, CarriesTheThrustForwardWithItsRateBetweenPackets) {
 
 // The torque's feed-forward between packets: a fast transfer's angular acceleration reverses by 30-90
 // rad/s^2 in 40 ms, and held for a packet period it lags the plan's by half of it. The loop carries it
-// forward with its rate over the last packet interval (and the reference rate with it, to second order):
-// on a ramp of the angular acceleration, with the body on the reference, the torque at every IMU sample
-// between packets is the reference's of that instant, also across a dropped packet; after a gap longer
-// than kMaxJerkInterval the next packet's is held.
+// forward with the rate the command gives (and the reference rate with it, to second order): on a ramp of
+// the angular acceleration, with the body on the reference, the torque at every IMU sample between
+// packets is the reference's of that instant, across a dropped packet too; a command without a rate holds it.
 TEST(OnboardController, CarriesTheAngularAccelerationForwardWithItsRateBetweenPackets) {
   const VehicleParams v;
   const ControllerGains gains;
@@ -246,36 +245,29 @@ TEST(OnboardController, CarriesTheAngularAccelerationForwardWithItsRateBetweenPa
   double t = 0.0;
   for (; t < 0.1 - 1e-9; t += dt) onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
   const double t0 = t;
-  const auto send = [&](double at) {
+  const auto send = [&](double at, double s, double rate) {
     AttitudeCommand cmd;
     cmd.thrust = v.mass * v.gravity;
-    cmd.omega_ref_B = omega(at - t0);
-    cmd.omega_dot_ref_B = omega_dot(at - t0);
-    cmd.sent = at;
+    cmd.omega_ref_B = omega(s);
+    cmd.omega_dot_ref_B = omega_dot(s);
+    cmd.omega_ddot_ref_B = rate * axis;
     onboard.commandReceived(at, cmd, Eigen::Quaterniond::Identity(), at);  // e_R of its own instant: zero
   };
   double worst = 0.0, held = 0.0;
   for (int k = 0; k < 25; ++k) {  // 2 ms IMU samples, packets every 10 ms, the fourth one dropped
-    if (k % 5 == 0 && k != 15) send(t);
+    if (k % 5 == 0 && k != 15) send(t, t - t0, c);
     const double s = t + dt - t0;
     const OnboardOutput out = onboard.update(t + dt, omega(s), Eigen::Vector3d(0, 0, v.gravity));
     t += dt;
     const Eigen::Vector3d w = omega(s), expected = w.cross(v.inertia * w) + v.inertia * omega_dot(s);
-    if (k >= 5) worst = std::max(worst, (torque(out) - expected).norm());  // from the second packet on
+    worst = std::max(worst, (torque(out) - expected).norm());
     held = std::max(held, (v.inertia * (omega_dot(s) - omega_dot(5.0 * dt * (k / 5)))).norm());
   }
   EXPECT_LT(worst, 1e-9 * v.inertia.norm() * c) << "the torque trails the reference's";
   EXPECT_GT(held, 0.1) << "held, the feed-forward would have trailed by this much [N m]";
-  // A gap longer than kMaxJerkInterval (60 ms): the next packet's angular acceleration is held until
-  // another comes.
-  t += 0.06;
-  const double s = 0.02;  // a packet with the ramp's values at s: their rate over the gap is not the ramp's
-  AttitudeCommand late;
-  late.thrust = v.mass * v.gravity;
-  late.omega_ref_B = omega(s);
-  late.omega_dot_ref_B = omega_dot(s);
-  late.sent = t;
-  onboard.commandReceived(t, late, Eigen::Quaterniond::Identity(), t);
+  // A command without a rate: its angular acceleration is held until the next.
+  const double s = 0.02;
+  send(t, s, 0.0);
   for (int k = 1; k <= 4; ++k) {  // the body on the reference extrapolated with the held acceleration
     const Eigen::Vector3d w = omega(s) + omega_dot(s) * k * dt;
     const OnboardOutput out = onboard.update(t + k * dt, w, Eigen::Vector3d(0, 0, v.gravity));

@@ -75,11 +75,6 @@ class OnboardController {
   OnboardMode mode_ = OnboardMode::kWaiting;
   AttitudeCommand command_;
   double command_time_ = -1.0;
-  // The reference's angular acceleration changes between packets (by 30-90 rad/s^2 over 40 ms in a 10 + 5
-  // point transfer): its rate, from the last two packets' values and control ticks (zero after a gap).
-  static constexpr double kMaxJerkInterval = 0.05;  // [s]: five 100 Hz packets; a longer gap holds it
-  Eigen::Vector3d angular_jerk_ = Eigen::Vector3d::Zero();
-  double command_tick_ = -1.0;  // the last packet's control tick (its `sent`, else its capture stamp) [s]
   double last_update_ = -1.0;
   AttitudeEstimator estimator_;
   Eigen::Vector4d filtered_forces_ = Eigen::Vector4d::Zero();  // lead-lag state: allocation low-passed by tau_f

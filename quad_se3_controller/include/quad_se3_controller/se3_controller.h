@@ -62,8 +62,10 @@ struct AttitudeCommand {
   bool has_position = false;                                     // position_W is set
   Eigen::Vector3d omega_ref_B = Eigen::Vector3d::Zero();         // R^T R_d w_d [rad/s]
   Eigen::Vector3d omega_dot_ref_B = Eigen::Vector3d::Zero();     // R^T R_d w_dot_d [rad/s^2]
-  double sent = -1.0;                                            // the base station's control tick that computed it
-                                                                 // (the message's `sent`) [s]; < 0: unknown
+  // The reference's rate of change of omega_dot_ref_B over the control period that follows [rad/s^3]: a
+  // fast transfer's angular acceleration reverses by 30-90 rad/s^2 within 40 ms, and held between packets
+  // it lags by half a packet (BaseStation sets it; the controller alone leaves it zero).
+  Eigen::Vector3d omega_ddot_ref_B = Eigen::Vector3d::Zero();
 };
 
 // Diagnostics of one base-station update.

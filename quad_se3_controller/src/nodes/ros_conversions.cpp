@@ -63,6 +63,7 @@ quad_grasp_msgs::AttitudeCommand toMsg(const AttitudeCommand& c, const Eigen::Qu
   m.position_valid = c.has_position;
   m.angular_velocity = toVector3Msg(c.omega_ref_B);
   m.angular_acceleration = toVector3Msg(c.omega_dot_ref_B);
+  m.angular_jerk = toVector3Msg(c.omega_ddot_ref_B);
   m.measured_orientation = toQuaternionMsg(measured);
   return m;
 }
@@ -130,7 +131,7 @@ AttitudeCommand fromMsg(const quad_grasp_msgs::AttitudeCommand& m, Eigen::Quater
   c.has_position = m.position_valid && c.position_W.allFinite();
   c.omega_ref_B = quad_grasp_planner::toEigen(m.angular_velocity);
   c.omega_dot_ref_B = quad_grasp_planner::toEigen(m.angular_acceleration);
-  c.sent = m.sent.isZero() ? -1.0 : m.sent.toSec();
+  c.omega_ddot_ref_B = quad_grasp_planner::toEigen(m.angular_jerk);
   if (measured != nullptr) *measured = toEigen(m.measured_orientation);
   return c;
 }
@@ -175,7 +176,7 @@ std::string OnboardInbox::apply(const quad_grasp_msgs::AttitudeCommand& m, doubl
   Eigen::Quaterniond measured;
   const AttitudeCommand cmd = fromMsg(m, &measured);
   if (!std::isfinite(cmd.thrust) || !std::isfinite(cmd.thrust_rate) || !cmd.attitude_error_B.allFinite() || !cmd.omega_ref_B.allFinite() ||
-      !cmd.omega_dot_ref_B.allFinite()) {
+      !cmd.omega_dot_ref_B.allFinite() || !cmd.omega_ddot_ref_B.allFinite()) {
     return "ignoring a command with non-finite values";
   }
   if (last_sequence_ >= 0 && m.sequence > last_sequence_ + 1) lost_ += m.sequence - last_sequence_ - 1;
