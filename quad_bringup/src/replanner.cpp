@@ -19,7 +19,6 @@ std::string ReplanParams::validate() const {
   if (!(max_velocity_std > 0.0)) return "max_velocity_std must be > 0 m/s";
   if (!(replan_tolerance >= 0.0) || !(replan_sigmas >= 0.0)) return "replan_tolerance and replan_sigmas must be >= 0";
   if (!(max_grasp_shift > 0.0)) return "max_grasp_shift must be > 0 s";
-  if (!(long_departure_miss > 0.0)) return "long_departure_miss must be > 0 m";
   if (!(max_splice_position_jump >= 0.0) || !(max_splice_velocity_jump >= 0.0)) return "splice jump limits must be >= 0";
   if (mode == qgp::PlanMode::kGlobal) return "replan_mode must be fixed or local (a re-plan is warm-started)";
   return "";
@@ -69,7 +68,6 @@ void Replanner::track(const qgp::PlanRequest& request, const FlownPlan& plan, do
   plan_ = plan;
   start_ = start;
   next_due_ = start;
-  predicted_miss_ = 0.0;
   tracking_ = params_.enabled;
   stats_ = ReplanStats();
   first_meeting_ = meeting_ = meetingPoint(plan);
@@ -95,7 +93,6 @@ std::optional<qgp::PlanRequest> Replanner::due(double now, double* splice) {
     ++stats_.checks;  // the flown plan still meets the target as predicted
     return std::nullopt;
   }
-  predicted_miss_ = miss;
   qgp::PlanRequest r = request_;
   r.initial = qgp::FlatBoundary::fromFlatOutput(plan_.body.at(t));
   r.meeting = qgp::Meeting::kFree;
@@ -145,13 +142,10 @@ std::string Replanner::answered(double now, double splice, const FlownPlan& plan
   }
   const double shift = splice + plan.grasp_time - (start_ + plan_.grasp_time);
   const double longer = splice + plan.duration - (start_ + plan_.duration);
-  const bool missing = predicted_miss_ > params_.long_departure_miss;
-  if (std::abs(shift) > params_.max_grasp_shift || (longer > params_.max_grasp_shift && !missing)) {
+  if (std::abs(shift) > params_.max_grasp_shift || longer > params_.max_grasp_shift) {
     ++stats_.dropped;
     why << "it moves the grasp instant by " << shift << " s and the maneuver's end by " << longer << " s (limit "
-        << params_.max_grasp_shift << " s";
-    if (longer > params_.max_grasp_shift) why << "; the flown plan misses by " << 1e3 * predicted_miss_ << " mm only";
-    why << ")";
+        << params_.max_grasp_shift << " s)";
     return why.str();
   }
   const Eigen::Vector3d meeting = meetingPoint(plan);

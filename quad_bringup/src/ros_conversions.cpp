@@ -99,7 +99,7 @@ bool loadMissionNodeParams(const quad_grasp_planner::ParamSource& nh, const quad
   MissionNodeParams p = *params;
   qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "plan_ahead", "first_plan_at", "settle_time", "wait_timeout", "controller_ns",
                              "payload_mass", "replan", "replan_rate", "commit_time", "splice_lead", "replan_mode",
-                             "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift", "long_departure_miss", "max_velocity_std",
+                             "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift", "max_velocity_std",
                              "replan_evaluations", "plan_evaluations"},
                        "mission");
   std::string replan_mode = qgp::toString(p.replan.mode);
@@ -115,7 +115,6 @@ bool loadMissionNodeParams(const quad_grasp_planner::ParamSource& nh, const quad
                          {"replan_tolerance", &p.replan.replan_tolerance},
                          {"replan_budget", &p.replan.replan_budget},
                          {"max_grasp_shift", &p.replan.max_grasp_shift},
-                         {"long_departure_miss", &p.replan.long_departure_miss},
                          {"max_velocity_std", &p.replan.max_velocity_std},
                          {"replan_sigmas", &p.replan.replan_sigmas}},
                         why) ||

@@ -209,44 +209,6 @@ TEST_F(ReplannerTest, DropsLateJumpingFarAndHastyAnswersAndARefusalKeepsTheLastG
   EXPECT_EQ(r.flown().duration, plan_.duration);
 }
 
-// The flown plan from `offset` into it on, as a re-plan that starts on it at that instant would be, its
-// maneuver ending `later` s later (a departure island).
-FlownPlan fromSplice(const FlownPlan& plan, double offset, double later) {
-  FlownPlan p = plan;
-  std::vector<quad_se3_controller::ReferenceSample> samples;
-  for (double t = offset; t <= plan.duration + 1e-9; t += plan.sample_period) {
-    quad_se3_controller::ReferenceSample x;
-    x.time = t - offset;
-    x.flat = plan.body.at(t);
-    samples.push_back(x);
-  }
-  EXPECT_EQ(p.body.set(samples), "");
-  p.grasp_time = plan.grasp_time - offset;
-  p.duration = plan.duration - offset + later;
-  return p;
-}
-
-// An answer that ends the maneuver much later (its departure an island) is dropped while the flown plan
-// still meets the target, and taken when the flown plan would miss it: a long departure beats a miss.
-TEST_F(ReplannerTest, TakesALongDepartureOnlyWhenTheFlownPlanWouldMiss) {
-  const Eigen::Vector3d v(0, 1, 0);
-  const auto answer = [&](double miss) {
-    Replanner r{ReplanParams()};
-    r.track(request_, plan_, start_);
-    const double now = start_ + 0.5, t_g = start_ + plan_.grasp_time;
-    const Eigen::Vector3d predicted = meetingPoint(plan_) + Eigen::Vector3d(miss, 0, 0);
-    EXPECT_EQ(r.estimateReceived(observe(now, predicted - v * (t_g - now), v, 1e-4)), "");
-    double splice = 0.0;
-    EXPECT_TRUE(r.due(now, &splice)) << "a re-plan is asked for";
-    return r.answered(now + 0.01, splice, fromSplice(plan_, splice - start_, 6.0));
-  };
-  EXPECT_NE(answer(0.01).find("the maneuver's end by 6"), std::string::npos) << "a 10 mm miss: dropped";
-  EXPECT_EQ(answer(0.1), "") << "a 100 mm miss: taken";
-  ReplanParams bad;
-  bad.long_departure_miss = 0.0;
-  EXPECT_NE(bad.validate().find("long_departure_miss"), std::string::npos);
-}
-
 // Closed loop with the real planner: the first plan, then the target speeds up to 1.3 m/s 1.5 s before
 // its grasp, measured exactly; re-plan as the mission does until the commit time.
 TEST_F(ReplannerTest, ReplansMeetTheTargetWhereItReallyIsAfterItSpeedsUp) {

@@ -45,11 +45,6 @@ struct ReplanParams {
   double max_grasp_shift = 3.0;    // a re-plan moving the grasp instant by more than this, or the maneuver's
                                    // end later by more, is dropped [s]: the free meeting has other solutions
                                    // (a grasp seconds later, metres away), a departure other islands (25 s)
-  double long_departure_miss = 0.015;  // ... but one that ends the maneuver later by more, its grasp instant
-                                   // within max_grasp_shift, is taken when the flown plan was predicted to miss
-                                   // the target by more than this [m]: a long departure beats a missed grasp
-                                   // (after a turn every re-plan of a seed departed 6 s longer and the grasp was
-                                   // missed by 18 cm); a later re-plan with a shorter one replaces it
   double max_splice_position_jump = 0.001;  // the base station's limits, checked before a plan is sent [m]
   double max_splice_velocity_jump = 0.01;   // [m/s]
   // fixed: the flown closure kept (a few ms), local when the planner refuses that (its departure may be
@@ -118,7 +113,6 @@ class Replanner {
   quad_grasp_planner::PlanRequest request_;
   FlownPlan plan_;
   double start_ = 0.0, next_due_ = 0.0;
-  double predicted_miss_ = 0.0;  // of the flown plan, when the last request was made [m]
   Eigen::Vector3d first_meeting_ = Eigen::Vector3d::Zero(), meeting_ = Eigen::Vector3d::Zero();
   ReplanStats stats_;
 };
