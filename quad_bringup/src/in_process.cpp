@@ -163,11 +163,13 @@ bool InProcessPipeline::waitFor(const std::function<bool()>& condition, const ch
 
 std::string InProcessPipeline::plan(const qgp::PlanRequest& request, FlownPlan* flown) {
   // Through the service's messages, as the mission and the planner node convert them.
-  qgp::answerPlanGrasp(planner_, toMsg(request), &last_);
-  flown->planning_time = last_.planning_time;
-  counts_.planning_wall += last_.planning_time;
-  if (!last_.success) return last_.message;
-  return fromMsg(last_, flown);
+  quad_grasp_msgs::PlanGrasp::Response response;
+  qgp::answerPlanGrasp(planner_, toMsg(request), &response);
+  flown->answer = answers_.add(response);
+  flown->planning_time = response.planning_time;
+  counts_.planning_wall += response.planning_time;
+  if (!response.success) return response.message;
+  return fromMsg(response, flown);
 }
 
 void InProcessPipeline::placeTarget(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
@@ -176,8 +178,13 @@ void InProcessPipeline::placeTarget(double stamp, const Eigen::Vector3d& positio
   if (!ok) warn("mission: could not place the target");
 }
 
-void InProcessPipeline::send(double start, bool, size_t) {
-  quad_grasp_msgs::GraspTrajectory traj = last_.trajectory;
+void InProcessPipeline::send(const FlownPlan& plan, double start, bool, size_t) {
+  const quad_grasp_msgs::PlanGrasp::Response* answer = answers_.find(plan.answer);
+  if (!answer) {
+    warn("mission: no answer numbered " + std::to_string(plan.answer) + " to send (the last two are kept)");
+    return;
+  }
+  quad_grasp_msgs::GraspTrajectory traj = answer->trajectory;
   traj.header.stamp = ros::Time(start);
   const std::string problem = qsc::trajectoryReceived(&station_, instant_, traj);
   if (!problem.empty()) warn("base_station: refusing trajectory: " + problem);

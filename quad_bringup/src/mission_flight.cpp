@@ -69,7 +69,7 @@ bool MissionFlight::fly(GraspOutcome* outcome) {
     // The thesis' meeting: the carrier places the target to meet the plan.
     world_.placeTarget(mission_.startTime() + flown.grasp_time, request.target_position, request.target_velocity);
   }
-  world_.send(mission_.startTime(), false, mission_.index());
+  world_.send(flown, mission_.startTime(), false, mission_.index());
   const bool replanning = free && params_.replan;
   if (replanning) replanner_.track(request, flown, mission_.startTime());
   // Sim instants compare with 1 ns of round-off, as the simulator's (a next instant 1e-16 s ahead of now
@@ -92,13 +92,8 @@ void MissionFlight::replan() {
   std::optional<qgp::PlanRequest> request = replanner_.due(world_.now(), &splice);
   if (!request) return;
   FlownPlan flown;
-  std::string problem = world_.plan(*request, &flown);
-  if (!problem.empty() && request->mode == qgp::PlanMode::kFixed) {
-    const double planning = flown.planning_time;
-    request->mode = qgp::PlanMode::kLocal;  // the flown closure no longer works here: re-optimise it
-    problem = world_.plan(*request, &flown);
-    flown.planning_time += planning;  // the latency is both calls'
-  }
+  const std::string problem = replanner_.ask(
+      *request, splice, [&](const qgp::PlanRequest& r, FlownPlan* plan) { return world_.plan(r, plan); }, &flown);
   if (!problem.empty()) {
     replanner_.refused();
     world_.warn("mission: re-plan for a splice at t = " + format("%.3f", splice, 0, 0) + " s refused (" + problem +
@@ -110,7 +105,7 @@ void MissionFlight::replan() {
     world_.warn("mission: re-plan dropped: " + dropped);
     return;
   }
-  world_.send(splice, true, mission_.index());
+  world_.send(flown, splice, true, mission_.index());
   mission_.spliced(splice, flown);
 }
 

@@ -158,7 +158,7 @@ std::string RosMissionWorld::plan(const qgp::PlanRequest& request, FlownPlan* fl
   qgm::PlanGrasp srv;
   srv.request = toMsg(request);
   if (!planner_.call(srv)) return "service call failed";
-  last_ = srv.response;
+  flown->answer = answers_.add(srv.response);
   flown->planning_time = srv.response.planning_time;
   if (!srv.response.success) return srv.response.message;
   return fromMsg(srv.response, flown);
@@ -172,18 +172,23 @@ void RosMissionWorld::placeTarget(double stamp, const Eigen::Vector3d& position,
   if (!set_target_.call(st) || !st.response.success) ROS_WARN("mission: could not place the target");
 }
 
-void RosMissionWorld::send(double start, bool splice, size_t grasp) {
-  if (!splice) {
-    bag_.writeLatched("/mission/plan", ros::Time(now()), last_);
-    views_.addPlan(last_, grasp);
+void RosMissionWorld::send(const FlownPlan& plan, double start, bool splice, size_t grasp) {
+  const qgm::PlanGrasp::Response* answer = answers_.find(plan.answer);
+  if (!answer) {
+    ROS_ERROR("mission: no answer numbered %d to send (the last two are kept)", plan.answer);
+    return;
   }
-  qgm::GraspTrajectory traj = last_.trajectory;
+  if (!splice) {
+    bag_.writeLatched("/mission/plan", ros::Time(now()), *answer);
+    views_.addPlan(*answer, grasp);
+  }
+  qgm::GraspTrajectory traj = answer->trajectory;
   traj.header.stamp = ros::Time(start);
   trajectory_.publish(traj);
   lockstep_.produced("quad/trajectory", static_cast<double>(++trajectories_));
   if (splice) {
-    bag_.writeLatched("/mission/replan", ros::Time(now()), last_);
-    ROS_DEBUG("mission: re-plan spliced at t = %.3f s, grasp at t = %.3f s", start, start + last_.trajectory.grasp_time);
+    bag_.writeLatched("/mission/replan", ros::Time(now()), *answer);
+    ROS_DEBUG("mission: re-plan spliced at t = %.3f s, grasp at t = %.3f s", start, start + answer->trajectory.grasp_time);
   }
 }
 

@@ -19,6 +19,7 @@ std::string ReplanParams::validate() const {
   if (!(max_velocity_std > 0.0)) return "max_velocity_std must be > 0 m/s";
   if (!(replan_tolerance >= 0.0) || !(replan_sigmas >= 0.0)) return "replan_tolerance and replan_sigmas must be >= 0";
   if (!(max_grasp_shift > 0.0)) return "max_grasp_shift must be > 0 s";
+  if (!(reoptimise_shift > 0.0)) return "reoptimise_shift must be > 0 s";
   if (!(max_splice_position_jump >= 0.0) || !(max_splice_velocity_jump >= 0.0)) return "splice jump limits must be >= 0";
   if (mode == qgp::PlanMode::kGlobal) return "replan_mode must be fixed or local (a re-plan is warm-started)";
   return "";
@@ -117,6 +118,30 @@ std::optional<qgp::PlanRequest> Replanner::due(double now, double* splice) {
   return r;
 }
 
+double Replanner::shift(double splice, const FlownPlan& plan) const {
+  const double grasp = splice + plan.grasp_time - (start_ + plan_.grasp_time);
+  const double end = splice + plan.duration - (start_ + plan_.duration);
+  return std::max(std::abs(grasp), end);
+}
+
+std::string Replanner::ask(qgp::PlanRequest request, double splice, const PlanCall& call, FlownPlan* plan) const {
+  std::string problem = call(request, plan);
+  if (request.mode != qgp::PlanMode::kFixed) return problem;
+  if (problem.empty() && shift(splice, *plan) <= params_.reoptimise_shift) return "";
+  const FlownPlan fixed = *plan;
+  const std::string refused = problem;
+  request.mode = qgp::PlanMode::kLocal;
+  problem = call(request, plan);
+  if (refused.empty() && (!problem.empty() || shift(splice, fixed) <= shift(splice, *plan))) {
+    const double local = plan->planning_time;
+    *plan = fixed;
+    plan->planning_time += local;
+    return "";
+  }
+  plan->planning_time += fixed.planning_time;
+  return problem;
+}
+
 std::string Replanner::answered(double now, double splice, const FlownPlan& plan) {
   stats_.planning_times.push_back(plan.planning_time);
   std::ostringstream why;
@@ -140,11 +165,11 @@ std::string Replanner::answered(double now, double splice, const FlownPlan& plan
         << " s)";
     return why.str();
   }
-  const double shift = splice + plan.grasp_time - (start_ + plan_.grasp_time);
-  const double longer = splice + plan.duration - (start_ + plan_.duration);
-  if (std::abs(shift) > params_.max_grasp_shift || longer > params_.max_grasp_shift) {
+  if (shift(splice, plan) > params_.max_grasp_shift) {
+    const double grasp = splice + plan.grasp_time - (start_ + plan_.grasp_time);
+    const double longer = splice + plan.duration - (start_ + plan_.duration);
     ++stats_.dropped;
-    why << "it moves the grasp instant by " << shift << " s and the maneuver's end by " << longer << " s (limit "
+    why << "it moves the grasp instant by " << grasp << " s and the maneuver's end by " << longer << " s (limit "
         << params_.max_grasp_shift << " s)";
     return why.str();
   }

@@ -64,6 +64,7 @@ std::string fromMsg(const quad_grasp_msgs::PlanGrasp::Response& response, FlownP
   plan->grasp_duration = traj.grasp_duration;
   plan->duration = traj.duration;
   plan->planning_time = response.planning_time;
+  plan->message = response.message;
   plan->sample_period = traj.sample_period > 0.0 ? traj.sample_period : 0.01;
   plan->closure_class = response.closure.closure_class;
   std::string why;
@@ -99,7 +100,7 @@ bool loadMissionNodeParams(const quad_grasp_planner::ParamSource& nh, const quad
   MissionNodeParams p = *params;
   qgp::warnUnknownKeys(pnh, {"scenario_file", "bag", "start_delay", "plan_ahead", "first_plan_at", "settle_time", "wait_timeout", "controller_ns",
                              "payload_mass", "replan", "replan_rate", "commit_time", "splice_lead", "replan_mode",
-                             "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift", "max_velocity_std",
+                             "max_estimate_age", "max_estimate_jump", "replan_tolerance", "replan_sigmas", "replan_budget", "max_grasp_shift", "reoptimise_shift", "max_velocity_std",
                              "replan_evaluations", "plan_evaluations"},
                        "mission");
   std::string replan_mode = qgp::toString(p.replan.mode);
@@ -115,6 +116,7 @@ bool loadMissionNodeParams(const quad_grasp_planner::ParamSource& nh, const quad
                          {"replan_tolerance", &p.replan.replan_tolerance},
                          {"replan_budget", &p.replan.replan_budget},
                          {"max_grasp_shift", &p.replan.max_grasp_shift},
+                         {"reoptimise_shift", &p.replan.reoptimise_shift},
                          {"max_velocity_std", &p.replan.max_velocity_std},
                          {"replan_sigmas", &p.replan.replan_sigmas}},
                         why) ||

@@ -5,7 +5,10 @@
 
 #include <cmath>
 #include <functional>
+#include <string>
+#include <utility>
 
+#include "quad_bringup/mission_flight.h"
 #include "quad_bringup/replanner.h"
 
 namespace quad_bringup {
@@ -30,6 +33,7 @@ FlownPlan flown(const qgp::PlanResult& r) {
   p.grasp_duration = r.grasp_duration;
   p.duration = r.totalDuration();
   p.planning_time = r.planning_time;
+  p.message = r.message;
   p.sample_period = r.sample_period;
   p.closure = r.closure;
   p.depart_shape = r.depart.freeShape();
@@ -59,7 +63,7 @@ TargetObservation observe(double t, const Eigen::Vector3d& p, const Eigen::Vecto
   return o;
 }
 
-// Re-plans as the mission does (fixed, then local when refused; an answer comes 10 ms after its request,
+// Re-plans as the mission does (Replanner::ask: fixed, then local; an answer comes 10 ms after its request,
 // and a late or far one is dropped) from `start` at 100 Hz of sim time until re-planning ends, the target
 // estimate exact. Returns how many answers had `marker` in their message.
 int replanUntilCommitted(Replanner& r, const qgp::GraspPlanner& planner, double start,
@@ -71,17 +75,21 @@ int replanUntilCommitted(Replanner& r, const qgp::GraspPlanner& planner, double 
     double splice = 0.0;
     std::optional<qgp::PlanRequest> req = r.due(t, &splice);
     if (!req) continue;
-    qgp::PlanResult answer = planner.plan(*req);
-    if (!answer.success) {
-      req->mode = qgp::PlanMode::kLocal;
-      answer = planner.plan(*req);
-    }
-    if (!answer.success) {
+    FlownPlan answer;
+    const std::string refused = r.ask(
+        *req, splice,
+        [&](const qgp::PlanRequest& q, FlownPlan* p) {
+          const qgp::PlanResult a = planner.plan(q);
+          if (a.success) *p = flown(a);
+          return a.success ? std::string() : a.message;
+        },
+        &answer);
+    if (!refused.empty()) {
       r.refused();
       continue;
     }
     if (!marker.empty() && answer.message.find(marker) != std::string::npos) ++marked;
-    r.answered(t + 0.01, splice, flown(answer));
+    r.answered(t + 0.01, splice, answer);
     if (t > 60.0) {
       ADD_FAILURE() << "re-planning did not end";
       break;
@@ -209,6 +217,90 @@ TEST_F(ReplannerTest, DropsLateJumpingFarAndHastyAnswersAndARefusalKeepsTheLastG
   EXPECT_EQ(r.flown().duration, plan_.duration);
 }
 
+// Which answer ask() keeps, the planner's answers scripted (the flown plan's, with the maneuver's end moved):
+// a fixed answer within reoptimise_shift is kept as it is; one refused, or moving the flown plan by more,
+// is asked again in local mode and the one that moves it less kept, with both calls' planning time; a
+// local request is asked once.
+TEST_F(ReplannerTest, AsksInLocalModeWhenTheFixedAnswerIsRefusedOrMovesTheManeuversEnd) {
+  Replanner r{ReplanParams()};
+  r.track(request_, plan_, start_);
+  const double splice = start_;  // the answers below start where the flown plan does
+  const auto answer = [&](double later, double planning) {
+    FlownPlan p = plan_;
+    p.duration += later;
+    p.planning_time = planning;
+    return p;
+  };
+  struct Case {
+    const char* what;
+    std::string fixed_refusal;
+    double fixed_later;  // the fixed answer's end moved by this [s]
+    std::string local_refusal;
+    double local_later;
+    qgp::PlanMode kept;  // whose plan ask() returns (kFixed for the fixed answer)
+    int calls;
+  };
+  const Case cases[] = {
+      {"fixed within reoptimise_shift", "", 0.5, "", 0.0, qgp::PlanMode::kFixed, 1},
+      {"fixed refused", "no feasible plan", 0.0, "", 0.2, qgp::PlanMode::kLocal, 2},
+      {"fixed 6 s longer", "", 6.0, "", 0.3, qgp::PlanMode::kLocal, 2},
+      {"fixed 6 s longer, local refused", "", 6.0, "no feasible plan", 0.0, qgp::PlanMode::kFixed, 2},
+      {"fixed 2 s longer, local 4 s", "", 2.0, "", 4.0, qgp::PlanMode::kFixed, 2},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.what);
+    int calls = 0;
+    const Replanner::PlanCall call = [&](const qgp::PlanRequest& q, FlownPlan* p) {
+      ++calls;
+      const bool fixed = q.mode == qgp::PlanMode::kFixed;
+      *p = answer(fixed ? c.fixed_later : c.local_later, fixed ? 0.01 : 0.03);
+      p->message = fixed ? "fixed" : "local";
+      return fixed ? c.fixed_refusal : c.local_refusal;
+    };
+    qgp::PlanRequest req = request_;
+    req.mode = qgp::PlanMode::kFixed;
+    FlownPlan kept;
+    EXPECT_EQ(r.ask(req, splice, call, &kept), "");
+    EXPECT_EQ(calls, c.calls);
+    EXPECT_EQ(kept.message, c.kept == qgp::PlanMode::kFixed ? "fixed" : "local");
+    EXPECT_DOUBLE_EQ(kept.planning_time, c.calls == 1 ? 0.01 : 0.04) << "the latency is both calls'";
+    EXPECT_NEAR(kept.duration - plan_.duration, c.kept == qgp::PlanMode::kFixed ? c.fixed_later : c.local_later, 1e-9);
+  }
+  int calls = 0;
+  const Replanner::PlanCall refuse = [&](const qgp::PlanRequest&, FlownPlan* p) {
+    ++calls;
+    p->planning_time = 0.02;
+    return std::string("no feasible plan");
+  };
+  FlownPlan kept;
+  qgp::PlanRequest req = request_;
+  req.mode = qgp::PlanMode::kFixed;
+  EXPECT_EQ(r.ask(req, splice, refuse, &kept), "no feasible plan");
+  EXPECT_EQ(calls, 2);
+  EXPECT_DOUBLE_EQ(kept.planning_time, 0.04);
+  req.mode = qgp::PlanMode::kLocal;
+  EXPECT_EQ(r.ask(req, splice, refuse, &kept), "no feasible plan");
+  EXPECT_EQ(calls, 3) << "a local request is asked once";
+  // The 6 s longer fixed answer is what answered() would drop; shift() says by how much it moves.
+  EXPECT_DOUBLE_EQ(r.shift(splice, answer(6.0, 0.0)), 6.0);
+  EXPECT_NE(r.answered(splice - 0.1, splice, answer(6.0, 0.0)).find("maneuver's end"), std::string::npos);
+}
+
+// A world keeps its last two answers (ask() may fly the first of two), by the numbers it gave them.
+TEST(RecentAnswersTest, KeepsTheLastTwoByNumber) {
+  RecentAnswers<std::string> answers;
+  EXPECT_EQ(answers.find(0), nullptr);
+  EXPECT_EQ(answers.find(-1), nullptr) << "a plan no world numbered";
+  const int a = answers.add("fixed"), b = answers.add("local");
+  ASSERT_NE(answers.find(a), nullptr);
+  EXPECT_EQ(*answers.find(a), "fixed");
+  EXPECT_EQ(*answers.find(b), "local");
+  const int c = answers.add("next");
+  EXPECT_EQ(answers.find(a), nullptr) << "older than the last two";
+  EXPECT_EQ(*answers.find(b), "local");
+  EXPECT_EQ(*answers.find(c), "next");
+}
+
 // Closed loop with the real planner: the first plan, then the target speeds up to 1.3 m/s 1.5 s before
 // its grasp, measured exactly; re-plan as the mission does until the commit time.
 TEST_F(ReplannerTest, ReplansMeetTheTargetWhereItReallyIsAfterItSpeedsUp) {
@@ -235,12 +327,15 @@ TEST_F(ReplannerTest, ReplansMeetTheTargetWhereItReallyIsAfterItSpeedsUp) {
 
 // Closed loop with the real planner, the moving_target_turns scenario: the target turns by 20 degrees
 // (to +x) at t = 3.94 s. For this first plan (the target 4 cm ahead of the demo's), the thesis' transfer
-// space has no short departure from the moved closure: the re-plan keeps its grasp instant but departs for
-// about 30 s, and is dropped; the old plan misses by half a metre. With the planner's island reshaping
-// (PlannerOptions::island_extra_points, the default) the same re-plan departs in about 3 s and the target
-// is met where it really is. (The target 2 cm ahead made the island while the loaded departure was
-// planned for O_B; for its centre of mass, that geometry has a short departure in the thesis' space.)
-TEST_F(ReplannerTest, AfterATurnADepartureIslandIsReshapedAndTheTargetMet) {
+// space has no short departure from the moved closure: the fixed-mode re-plan keeps its grasp instant but
+// departs for about 30 s, and would be dropped, the old plan missing by half a metre. Two things each
+// meet the target where it really is, the maneuver ending about when the first plan's did: the
+// planner's island reshaping (PlannerOptions::island_extra_points) departs from the same closure in about
+// 3 s, and the mission's re-optimisation (Replanner::ask: a fixed answer that moves the maneuver's end by
+// more than reoptimise_shift is asked again in local mode) finds a closure with a short departure. (The
+// target 2 cm ahead made the island while the loaded departure was planned for O_B; for its centre of
+// mass, that geometry has a short departure in the thesis' space.)
+TEST_F(ReplannerTest, AfterATurnADepartureIslandIsReshapedOrTheClosureReoptimisedAndTheTargetMet) {
   const Eigen::Vector3d at_start(0, -2.96, 0.478), turned(0.34202, 0.93969, 0);
   const qgp::PlanRequest request = demoRequest(at_start);
   const qgp::PlanResult first = qgp::GraspPlanner(vehicle_, options_).plan(request);
@@ -250,30 +345,38 @@ TEST_F(ReplannerTest, AfterATurnADepartureIslandIsReshapedAndTheTargetMet) {
     if (t < turn) return at_start + Eigen::Vector3d(0, t - start_, 0);
     return at_start + Eigen::Vector3d(0, turn - start_, 0) + turned * (t - turn);
   };
-  for (const int island_points : {0, 4}) {
-    SCOPED_TRACE(island_points);
+  const double never = 1e9;  // reoptimise_shift: a fixed answer is never asked again
+  for (const auto& [island_points, reoptimise_shift] : {std::pair{0, never}, {4, never}, {0, 1.0}, {4, 1.0}}) {
+    SCOPED_TRACE("island_extra_points " + std::to_string(island_points) + ", reoptimise_shift " +
+                 std::to_string(reoptimise_shift));
     qgp::PlannerOptions options = options_;
     options.island_extra_points = island_points;
     const qgp::GraspPlanner planner(vehicle_, options);
-    Replanner r{ReplanParams()};
+    ReplanParams params;
+    params.reoptimise_shift = reoptimise_shift;
+    Replanner r(params);
     r.track(request, flown(first), start_);
-    const int reshaped = replanUntilCommitted(r, planner, start_, truth,
-                                              [&](double t) { return t < turn ? Eigen::Vector3d(0, 1, 0) : turned; },
-                                              "the departure was an island");
+    const bool reshaping = island_points > 0, reoptimising = reoptimise_shift < never;
+    const int marked = replanUntilCommitted(r, planner, start_, truth,
+                                            [&](double t) { return t < turn ? Eigen::Vector3d(0, 1, 0) : turned; },
+                                            reshaping ? "the departure was an island" : "local plan");
     const FlownPlan& last = r.flown();
     const double t_g = r.flownStart() + last.grasp_time;
     const double miss = (meetingPoint(last) - truth(t_g)).norm();
-    if (island_points == 0) {
+    if (!reshaping && !reoptimising) {
       EXPECT_EQ(r.stats().spliced, 0) << "every answer departs for over 20 s: dropped";
       EXPECT_GT(r.stats().dropped + r.stats().failed, 0);
       EXPECT_GT(miss, 0.3) << "the old plan misses";
       continue;
     }
-    EXPECT_GE(reshaped, 1);
+    EXPECT_GE(marked, 1) << (reshaping ? "a reshaped departure island flown" : "a local re-plan flown");
     EXPECT_GE(r.stats().spliced, 1);
     EXPECT_LT(miss, 0.003) << "the target is met where it really is";
-    EXPECT_LT(r.flownStart() + last.duration, start_ + first.totalDuration() + 1.0)
+    // (The re-optimised closure departs for a second longer than the first plan's.)
+    EXPECT_LT(r.flownStart() + last.duration, start_ + first.totalDuration() + (reshaping ? 1.0 : 1.5))
         << "the maneuver ends about when the first plan did";
+    RecordProperty("end_after_first_" + std::to_string(island_points) + (reoptimising ? "_reoptimised" : ""),
+                   std::to_string(r.flownStart() + last.duration - start_ - first.totalDuration()));
     double lowest = 1e9;
     for (double t = 0.0; t <= last.duration; t += 0.01) lowest = std::min(lowest, last.body.at(t).position.z());
     EXPECT_GT(lowest, 0.5) << "the body stays well above the floor";

@@ -76,7 +76,7 @@ class InProcessPipeline : public MissionWorld {
   bool waitFor(const std::function<bool()>& condition, const char* what) override;
   std::string plan(const quad_grasp_planner::PlanRequest& request, FlownPlan* plan) override;
   void placeTarget(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) override;
-  void send(double start, bool splice, size_t grasp) override;
+  void send(const FlownPlan& plan, double start, bool splice, size_t grasp) override;
   void warn(const std::string& message) override;
 
  private:
@@ -95,7 +95,7 @@ class InProcessPipeline : public MissionWorld {
   quad_grasp_planner::GraspPlanner planner_;
   Mission mission_;
   Replanner replanner_;
-  quad_grasp_msgs::PlanGrasp::Response last_;
+  RecentAnswers<quad_grasp_msgs::PlanGrasp::Response> answers_;
   double instant_ = 0.0;           // the latest instant a node ran at (a node's view of "now" in lockstep) [s]
   quad_se3_controller::OnboardMode onboard_mode_ = quad_se3_controller::OnboardMode::kWaiting;
   bool reference_ = false;         // the base station has produced a reference

@@ -54,6 +54,8 @@ struct FlownPlan {
   std::vector<TimedPoint> target;                 // planned target position, t from the plan's start [s]
   double grasp_time = 0.0, grasp_duration = 0.0, duration = 0.0;  // [s]
   double planning_time = 0.0;                                     // [s]
+  std::string message;                                            // the planner's: what it did
+  int answer = -1;                                                // the world's number for it (MissionWorld::plan)
   double sample_period = 0.01;                                    // of body's samples [s]
   std::string closure_class;
   quad_grasp_planner::ClosureParams closure;                      // the closure chosen

@@ -2,7 +2,7 @@
 // first_plan_at), from what (the target estimate for a free meeting, never the scenario's numbers;
 // the carrier places the target for a fixed one), when to plan again (a free-meeting plan that arrived
 // after its start), what to send, and the re-planning loop in flight (Replanner: its checks, the fixed
-// then local fallback, splices) until the grasp is measured. What it needs of the world (sim time,
+// then local re-optimisation (Replanner::ask), splices) until the grasp is measured. What it needs of the world (sim time,
 // waiting for it, the planner, the carrier, the base station) is a MissionWorld: the mission node's is
 // ROS (services, topics, lockstep: mission_ros.h), the in-process pipeline's is the cores themselves
 // (in_process.h). Both therefore fly a scenario by the same decisions.
@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <functional>
 #include <string>
+#include <utility>
 
 #include "quad_bringup/mission.h"
 #include "quad_bringup/replanner.h"
@@ -29,16 +30,37 @@ class MissionWorld {
   virtual bool advance(double t) = 0;
   // Waits until `condition` holds, sim time running on in small steps. False on a timeout or shutdown.
   virtual bool waitFor(const std::function<bool()>& condition, const char* what) = 0;
-  // The planner's answer to `request`: "" and *plan, or why there is none. The world keeps the last
-  // answer; send() sends it.
+  // The planner's answer to `request`: "" and *plan, or why there is none. The world keeps the last two
+  // answers (RecentAnswers: a re-plan asked in both modes may fly the first), numbered in plan->answer.
   virtual std::string plan(const quad_grasp_planner::PlanRequest& request, FlownPlan* plan) = 0;
   // The thesis' fixed meeting: the carrier places the target at `position` at time `stamp`, moving at
   // `velocity` from then on.
   virtual void placeTarget(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) = 0;
-  // Sends the last answer's trajectory to the base station, to start at `start` [s]: the first plan of
-  // grasp `grasp` (0-based), or a splice of the flown one.
-  virtual void send(double start, bool splice, size_t grasp) = 0;
+  // Sends the trajectory of `plan` (one of the last two answers) to the base station, to start at `start`
+  // [s]: the first plan of grasp `grasp` (0-based), or a splice of the flown one.
+  virtual void send(const FlownPlan& plan, double start, bool splice, size_t grasp) = 0;
   virtual void warn(const std::string& message) = 0;
+};
+
+// A world's last two planner answers (its service responses), by the number plan() gives each.
+template <typename Answer>
+class RecentAnswers {
+ public:
+  int add(const Answer& answer) {
+    slots_[next_ % 2] = {next_, answer};
+    return next_++;
+  }
+  // The answer numbered `number`, or null when it is older than the last two.
+  const Answer* find(int number) const {
+    for (const auto& slot : slots_) {
+      if (number >= 0 && slot.first == number) return &slot.second;
+    }
+    return nullptr;
+  }
+
+ private:
+  std::pair<int, Answer> slots_[2] = {{-1, Answer()}, {-1, Answer()}};
+  int next_ = 0;
 };
 
 struct MissionFlightParams {

@@ -65,7 +65,7 @@ class RosMissionWorld : public MissionWorld {
   bool waitFor(const std::function<bool()>& condition, const char* what) override;
   std::string plan(const quad_grasp_planner::PlanRequest& request, FlownPlan* plan) override;
   void placeTarget(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) override;
-  void send(double start, bool splice, size_t grasp) override;
+  void send(const FlownPlan& plan, double start, bool splice, size_t grasp) override;
   void warn(const std::string& message) override;
 
  private:
@@ -75,7 +75,7 @@ class RosMissionWorld : public MissionWorld {
   ros::ServiceClient planner_, set_target_;
   ros::Publisher trajectory_;
   quad_grasp_planner::LockstepClient& lockstep_;
-  quad_grasp_msgs::PlanGrasp::Response last_;
+  RecentAnswers<quad_grasp_msgs::PlanGrasp::Response> answers_;
   long trajectories_ = 0;
 };
 

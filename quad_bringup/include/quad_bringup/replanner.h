@@ -15,6 +15,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <functional>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -45,6 +46,8 @@ struct ReplanParams {
   double max_grasp_shift = 3.0;    // a re-plan moving the grasp instant by more than this, or the maneuver's
                                    // end later by more, is dropped [s]: the free meeting has other solutions
                                    // (a grasp seconds later, metres away), a departure other islands (25 s)
+  double reoptimise_shift = 1.0;   // a fixed-mode answer that moves them by more is asked again in local mode,
+                                   // and the one that moves them less flown [s] (see Replanner::ask)
   double max_splice_position_jump = 0.001;  // the base station's limits, checked before a plan is sent [m]
   double max_splice_velocity_jump = 0.01;   // [m/s]
   // fixed: the flown closure kept (a few ms), local when the planner refuses that (its departure may be
@@ -98,6 +101,18 @@ class Replanner {
   // The planner answered the request for `splice` at `now` with `plan` (its planning time in it). "" when
   // it is to be sent (the flown plan is then `plan` from `splice`); else why it is dropped.
   std::string answered(double now, double splice, const FlownPlan& plan);
+  // How far `plan`, spliced at `splice`, moves the flown plan: the larger of its grasp instant's shift
+  // (either way) and its maneuver's end's (later) [s]. answered() drops a plan beyond max_grasp_shift.
+  double shift(double splice, const FlownPlan& plan) const;
+  // The planner's answer to a request: "" with the plan, or why it refused.
+  using PlanCall = std::function<std::string(const quad_grasp_planner::PlanRequest&, FlownPlan*)>;
+  // Plans a due request as the mission does, through `call`. In fixed mode the flown closure is kept; when
+  // that is refused, or its answer moves the flown plan by more than reoptimise_shift (after the target
+  // turned the flown closure's departure can be an island seconds longer, or the free meeting jumps to
+  // another solution a second later and metres away), the request is asked again in local mode (the
+  // closure re-optimised from the flown one) and the answer that moves the flown plan less is kept. Its
+  // planning time is both calls'. "" with *plan, or why the planner refused.
+  std::string ask(quad_grasp_planner::PlanRequest request, double splice, const PlanCall& call, FlownPlan* plan) const;
   // The planner refused the request: the last good plan stays.
   void refused() { ++stats_.failed; }
 
