@@ -49,12 +49,14 @@ TEST(GraspPipeline, EveryGraspHoldsWithinTheErrorBounds) {
   ros::NodeHandle nh, pnh("~");
   int grasps = 1;
   double max_closure = 0.025, max_place = 0.15, max_rms = 0.06, max_final = 0.05, max_saturated = 0.02;
+  double max_total = 0.0;  // the maneuver's planned and flown duration (sim time) [s]; 0: not checked
   pnh.param("max_place_error", max_place, max_place);
   pnh.param("grasps", grasps, grasps);
   pnh.param("max_closure_error", max_closure, max_closure);
   pnh.param("max_rms_tracking_error", max_rms, max_rms);
   pnh.param("max_final_hover_error", max_final, max_final);
   pnh.param("max_saturated_time", max_saturated, max_saturated);
+  pnh.param("max_total_time", max_total, max_total);
   std::mutex mutex;
   std::map<uint32_t, quad_grasp_msgs::MissionResult> results;
   ros::Subscriber sub = nh.subscribe<quad_grasp_msgs::MissionResult>(
@@ -87,6 +89,8 @@ TEST(GraspPipeline, EveryGraspHoldsWithinTheErrorBounds) {
     // The plans respect the rotor limits (with the controller's margin) for the vehicle that flies
     // each phase, payload included: the commands should not sit at a limit.
     EXPECT_LE(r.saturated_time, max_saturated) << "grasp " << k << ": time at a rotor limit [s]";
+    if (max_total > 0.0) EXPECT_LT(r.total_time, max_total) << "grasp " << k << ": the maneuver's duration [s]";
+    RecordProperty("grasp" + std::to_string(k) + "_total_s", std::to_string(r.total_time));
     RecordProperty("grasp" + std::to_string(k) + "_closure_error_mm", std::to_string(1e3 * r.max_closure_error));
     RecordProperty("grasp" + std::to_string(k) + "_rms_tracking_mm", std::to_string(1e3 * r.rms_tracking_error));
     RecordProperty("grasp" + std::to_string(k) + "_saturated_ms", std::to_string(1e3 * r.saturated_time));
