@@ -43,6 +43,8 @@ believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, 
 motor_lead_filter: 0.006   # the lag the rotors are left with [s]; command steps are amplified by 0.02/0.006
 thrust_preview: 0.006      # the thrust carried this far ahead of its command with its rate [s]: the lag the compensated
                            # rotors are left with (motor_lead_filter; in process, 5 seeds x 9, 3 and 6 ms: 6 the better)
+torque_preview: 0.006      # and the roll and pitch torque's feed-forward, with the command's angular_jerk [s], for the
+                           # same lag (not the yaw torque; README, "Notes": the picks' attitude error at 10 + 5 points)
 accel_correction_gain: 0.0 # attitude estimate for the failsafe, toward the accelerometer [rad/s]. 0: the gyro alone
                            # from the last packet's measured attitude. A multirotor's specific force points along its
                            # thrust whatever its tilt, so the correction pulled the estimate level while the vehicle

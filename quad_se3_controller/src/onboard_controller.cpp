@@ -26,6 +26,7 @@ std::string OnboardParams::validate() const {
   if (!(motor_time_constant >= 0.0)) return "believed_motor_time_constant must be >= 0 s";
   if (!(motor_lead_filter > 0.0)) return "motor_lead_filter must be > 0 s";
   if (!(thrust_preview >= 0.0)) return "thrust_preview must be >= 0 s";
+  if (!(torque_preview >= 0.0)) return "torque_preview must be >= 0 s";
   if (!(accel_correction_gain >= 0.0)) return "accel_correction_gain must be >= 0 rad/s";
   return "";
 }
@@ -142,6 +143,15 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       attitude_error_ = clampYawError(attitude_error_, gains_);
       present.attitude_torque_B = kr_.cwiseProduct(attitude_error_) + torque_offset_;
       tau = onboardTorque(vehicle_, gains_, present, w);
+      // torque_preview: the feed-forward's roll and pitch torque carried further ahead, as the thrust, for the
+      // lag the compensated rotors are left with; not the yaw torque (as the motor lead below: its allocation
+      // gain would turn a previewed step, a closure -> departure junction's, into a rotor limit), and as a
+      // torque: a loaded vehicle's products of inertia would turn roll and pitch acceleration into yaw torque.
+      if (params_.torque_preview > 0.0) {
+        const Eigen::Vector3d lead =
+            vehicle_.withPayload(command_.payload_mass).inertia * (params_.torque_preview * jerk);
+        tau.head<2>() += lead.head<2>();
+      }
     } else {
       // Failsafe: level at the estimated yaw, descend at failsafe_descent_rate (vertical speed control on
       // the estimate, for the vehicle with the payload the last command carried).

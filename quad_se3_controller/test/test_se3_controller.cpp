@@ -275,6 +275,45 @@ TEST(OnboardController, CarriesTheAngularAccelerationForwardWithItsRateBetweenPa
   }
 }
 
+// torque_preview carries the feed-forward's roll and pitch torque that much further ahead with the command's
+// angular_jerk (the lag the compensated rotors are left with, as thrust_preview for the thrust), as a torque
+// J j preview of the vehicle with the command's payload, whose yaw component is left out: the yaw torque is
+// the same with and without it, also for a loaded vehicle whose products of inertia couple the axes.
+TEST(OnboardController, ThePreviewCarriesTheRollAndPitchTorqueAheadButNotTheYawTorque) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  const Eigen::Vector3d jerk(100.0, -40.0, 20.0);  // [rad/s^3]
+  const auto torque = [&](double preview, double payload) {
+    OnboardParams params;
+    params.motor_time_constant = 0.0;  // the loop's torque itself, not the lead-lag's
+    params.torque_preview = preview;
+    OnboardController onboard(v, gains, params);
+    double t = 0.0;
+    for (; t < 0.1 - 1e-9; t += 0.002) onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    AttitudeCommand cmd;
+    cmd.thrust = (v.mass + payload) * v.gravity;
+    cmd.payload_mass = payload;
+    cmd.omega_dot_ref_B = Eigen::Vector3d(1.0, -0.5, 0.1);
+    cmd.omega_ddot_ref_B = jerk;
+    onboard.commandReceived(t, cmd, Eigen::Quaterniond::Identity(), t);
+    const OnboardOutput out = onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    EXPECT_FALSE(out.saturated) << "within the rotor limits: the allocation scales nothing " << out.forces.transpose();
+    return Eigen::Vector3d(v.wrenchFromRotorForces(out.forces).tail<3>());
+  };
+  for (const double payload : {0.0, 0.02}) {
+    SCOPED_TRACE(payload);
+    const Eigen::Vector3d lead = torque(0.006, payload) - torque(0.0, payload);
+    const Eigen::Vector3d expected = v.withPayload(payload).inertia * (0.006 * jerk);
+    EXPECT_NEAR(lead.x(), expected.x(), 1e-9);
+    EXPECT_NEAR(lead.y(), expected.y(), 1e-9);
+    EXPECT_NEAR(lead.z(), 0.0, 1e-12) << "the yaw torque is not previewed";
+    EXPECT_GT(lead.head<2>().norm(), 1e-3) << "a lead the rotors see [N m]";
+  }
+  OnboardParams bad;
+  bad.torque_preview = -0.001;
+  EXPECT_NE(bad.validate().find("torque_preview"), std::string::npos);
+}
+
 // thrust_preview carries the thrust that much further ahead with the command's rate: on a thrust ramp,
 // once the lead-lag has settled, the rotors (a first-order lag of 20 ms on what the loop commands, as in
 // the simulator) run exactly rate x preview ahead of where they run without it.

@@ -31,6 +31,9 @@ struct OnboardParams {
   double thrust_preview = 0.0;         // the thrust is carried this far ahead of its command with the command's
                                        // rate [s]: the lag the compensated rotors are left with, motor_lead_filter
                                        // (0: on the command's own instant)
+  double torque_preview = 0.0;         // and the torque's feed-forward (the reference's angular acceleration) this far
+                                       // ahead with the command's angular_jerk [s], for the same lag (0: on the
+                                       // command's instant, carried with its age only)
   double accel_correction_gain = 0.0;  // attitude estimator, toward the accelerometer [rad/s]; 0: gyro only
 
   // Empty when usable, else which parameter and what it must be.

@@ -291,6 +291,7 @@ bool loadOnboardParams(const quad_grasp_planner::ParamSource& pnh, OnboardParams
                       {"believed_motor_time_constant", &p.motor_time_constant},
                       {"motor_lead_filter", &p.motor_lead_filter},
                       {"thrust_preview", &p.thrust_preview},
+                      {"torque_preview", &p.torque_preview},
                       {"accel_correction_gain", &p.accel_correction_gain},
                       {"failsafe_ground_height", &p.failsafe_ground_height}},
                      why) &&
@@ -307,7 +308,7 @@ std::vector<std::string> warnUnknownControllerKeys(const quad_grasp_planner::Par
       "max_splice_velocity_jump", "target_feedback_lead", "max_target_correction", "target_estimate_timeout",
       // onboard
       "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "believed_motor_time_constant", "motor_lead_filter",
-      "thrust_preview",
+      "thrust_preview", "torque_preview",
       "accel_correction_gain", "failsafe_ground_height",
       // target tracker
       "target_estimator/position_noise", "target_estimator/acceleration_noise", "target_estimator/initial_velocity_std",
