@@ -51,7 +51,8 @@ struct ReplanParams {
   double max_splice_position_jump = 0.001;  // the base station's limits, checked before a plan is sent [m]
   double max_splice_velocity_jump = 0.01;   // [m/s]
   // fixed: the flown closure kept (a few ms), local when the planner refuses that (its departure may be
-  // an island that moved with the meeting); local: the closure always re-optimised from the flown one.
+  // an island that moved with the meeting) or its answer moves the flown plan by more than
+  // reoptimise_shift (Replanner::ask); local: the closure always re-optimised from the flown one.
   quad_grasp_planner::PlanMode mode = quad_grasp_planner::PlanMode::kFixed;
   std::string validate() const;
 };
