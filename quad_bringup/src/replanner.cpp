@@ -118,9 +118,12 @@ std::optional<qgp::PlanRequest> Replanner::due(double now, double* splice) {
   return r;
 }
 
+std::pair<double, double> Replanner::moves(double splice, const FlownPlan& plan) const {
+  return {splice + plan.grasp_time - (start_ + plan_.grasp_time), splice + plan.duration - (start_ + plan_.duration)};
+}
+
 double Replanner::shift(double splice, const FlownPlan& plan) const {
-  const double grasp = splice + plan.grasp_time - (start_ + plan_.grasp_time);
-  const double end = splice + plan.duration - (start_ + plan_.duration);
+  const auto [grasp, end] = moves(splice, plan);
   return std::max(std::abs(grasp), end);
 }
 
@@ -166,8 +169,7 @@ std::string Replanner::answered(double now, double splice, const FlownPlan& plan
     return why.str();
   }
   if (shift(splice, plan) > params_.max_grasp_shift) {
-    const double grasp = splice + plan.grasp_time - (start_ + plan_.grasp_time);
-    const double longer = splice + plan.duration - (start_ + plan_.duration);
+    const auto [grasp, longer] = moves(splice, plan);
     ++stats_.dropped;
     why << "it moves the grasp instant by " << grasp << " s and the maneuver's end by " << longer << " s (limit "
         << params_.max_grasp_shift << " s)";

@@ -19,6 +19,7 @@
 #include <mutex>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "quad_bringup/mission.h"
@@ -122,6 +123,9 @@ class Replanner {
   double flownStart() const { return start_; }
 
  private:
+  // How much `plan`, spliced at `splice`, moves the flown plan's grasp instant and its maneuver's end [s].
+  std::pair<double, double> moves(double splice, const FlownPlan& plan) const;
+
   ReplanParams params_;
   mutable std::mutex mutex_;
   std::optional<TargetObservation> estimate_;
