@@ -151,6 +151,7 @@ void BaseStation::track(const Plan& plan) {
   planned_target_ = plan.target;
   // Picks only: a place releases the target it holds (once open, the estimate sees it where it was let go).
   feedback_on_ = plan.target && plan.grasp_duration > 0.0 && !holding_;
+  releases_ = holding_ && plan.grasp_duration > 0.0;
 }
 
 bool BaseStation::targetEstimateReceived(double stamp, const Eigen::Vector3d& position, const Eigen::Vector3d& velocity) {
@@ -348,6 +349,17 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
     const bool released = release && acting + 0.5 / params_.rate >= *release - params_.motor_time_constant;
     controller_.setPayload(released ? 0.0 : params_.payload_mass);
   }
+  // The plan's yaw torque across a payload change: a pick's departure is planned loaded from the closure's
+  // end, a place's approach up to its release (t_g); the snap smoothing's window mixes the two phases, and
+  // the payload their yaw torques are taken with is blended by the share of the window each covers.
+  double plan_payload = -1.0;
+  if (!trajectory_.empty() && params_.snap_smoothing > 0.0 && grasp_duration_ > 0.0) {
+    const double h = params_.snap_smoothing;
+    const double change = trajectory_start_ + grasp_time_ + (releases_ ? 0.0 : grasp_duration_);
+    const double after = std::clamp((acting + h - change) / (2.0 * h), 0.0, 1.0);  // the window's share past it
+    if (after > 0.0 && after < 1.0) plan_payload = params_.payload_mass * (releases_ ? 1.0 - after : after);
+  }
+  controller_.setPlanPayload(plan_payload);
   out.command = controller_.update(state, ref, last_update_ > 0.0 ? now - last_update_ : 0.0, &out.errors);
   last_update_ = now;
   // The reference's angular acceleration over the period to the next command, as a rate the onboard loop

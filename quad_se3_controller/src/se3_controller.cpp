@@ -116,8 +116,9 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   VehicleState planned;
   if (!e.flat_map_singular && flatToState(vehicle_, ref, &planned) == FlatMapStatus::kOk) {
     const Eigen::Matrix3d J = payload_mass_ > 0.0 ? vehicle_.withPayload(payload_mass_).inertia : vehicle_.inertia;
-    const Eigen::Vector2d correction = planned.omega_dot_B.head<2>() - d.omega_dot_B.head<2>();
-    d.omega_dot_B.z() = planned.omega_dot_B.z() + J.row(2).head<2>().dot(correction) / J(2, 2);
+    const Eigen::Matrix3d J_plan = plan_payload_mass_ < 0.0 ? J : vehicle_.withPayload(plan_payload_mass_).inertia;
+    // (J w_dot)_z = (J_plan w_dot_planned)_z
+    d.omega_dot_B.z() = (J_plan.row(2).dot(planned.omega_dot_B) - J.row(2).head<2>().dot(d.omega_dot_B.head<2>())) / J(2, 2);
   }
   cmd.R_W_Bd = d.R_W_B;
   cmd.thrust_rate = cmd.thrust > gains_.min_thrust_ratio * m * g ? d.thrust_rate : 0.0;  // floored: held

@@ -403,6 +403,24 @@ TEST(BaseStationController, TheYawAccelerationIsTheReferencesWhereTheFeedbackCor
   const Eigen::Vector3d held_w_dot = held.R_W_Bd.transpose() * s.R_W_B * held.omega_dot_ref_B;
   EXPECT_NEAR(J.row(2).dot(held_w_dot), J.row(2).dot(planned_loaded.omega_dot_B), 1e-12) << "the plan's yaw torque";
   EXPECT_GT((held_w_dot.head<2>() - planned_loaded.omega_dot_B.head<2>()).norm(), 1.0) << "roll and pitch are corrected";
+  // Across a payload change (the snap smoothing's window straddling a pick's closure -> departure
+  // junction) the plan's yaw torque is taken with the plan's payload (setPlanPayload), blended there, while
+  // the command keeps the held vehicle's inertia: empty, its yaw torque is the plan-payload vehicle's.
+  for (const double plan_payload : {0.0, 0.005, 0.02}) {
+    SCOPED_TRACE(plan_payload);
+    BaseStationController empty(v, gains);
+    empty.setPlanPayload(plan_payload);
+    const AttitudeCommand c = empty.update(s, ref, 0.01);
+    const Eigen::Vector3d c_w_dot = c.R_W_Bd.transpose() * s.R_W_B * c.omega_dot_ref_B;
+    EXPECT_NEAR(v.inertia.row(2).dot(c_w_dot), v.withPayload(plan_payload).inertia.row(2).dot(planned.omega_dot_B), 1e-12);
+  }
+  BaseStationController blended(v, gains);
+  blended.setPlanPayload(0.02);
+  const AttitudeCommand c = blended.update(s, ref, 0.01);
+  EXPECT_GT(std::abs(v.inertia.row(2).dot(c.R_W_Bd.transpose() * s.R_W_B * c.omega_dot_ref_B) -
+                     v.inertia.row(2).dot(planned.omega_dot_B)),
+            0.003)
+      << "the loaded plan's yaw torque differs from the empty one's here (0.0047 N m, 0.33 N of rotor differential) [N m]";
 }
 
 TEST(OnboardController, AppliesItsOwnAttitudeGainNotTheBaseStations) {

@@ -159,6 +159,7 @@ class BaseStation {
   quad_grasp_planner::FlatOutput flatAt(double t) const;
 
   ReferenceTrajectory trajectory_;
+  bool releases_ = false;  // the tracked plan is a place: its approach holds the payload up to t_g
   double trajectory_start_ = 0.0, grasp_time_ = 0.0, grasp_duration_ = 0.0;
   std::optional<PlannedTarget> planned_target_;
   bool feedback_on_ = false;  // the plan tracked is a pick with a target path

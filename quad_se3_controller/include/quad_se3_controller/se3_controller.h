@@ -107,11 +107,17 @@ class BaseStationController {
   // swings the gripper the wrong way first, so the closure is flown softer (1 = nominal).
   void setPositionGainScale(double scale) { position_gain_scale_ = std::clamp(scale, 0.0, 1.0); }
   double payloadMass() const { return payload_mass_; }
+  // The payload the plan's yaw torque is taken with [kg], where it differs from the held one: across a
+  // payload change the reference's smoothed snap mixes the two phases' kinematics, and their yaw torques
+  // are each phase's own vehicle's (a pick's loaded departure yaws at -4 rad/s^2 with its yaw torque
+  // cancelled by the payload's products of inertia). < 0: the held payload's (setPayload).
+  void setPlanPayload(double mass) { plan_payload_mass_ = mass; }
 
  private:
   VehicleParams vehicle_;
   ControllerGains gains_;
   double payload_mass_ = 0.0;
+  double plan_payload_mass_ = -1.0;
   double position_gain_scale_ = 1.0;
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
 };
