@@ -37,6 +37,8 @@ command_timeout: 0.1       # failsafe after this without commands [s]
 failsafe_descent_rate: 0.3 # failsafe: level the vehicle and descend at this vertical speed [m/s] until it rests
 failsafe_velocity_gain: 2.0  # failsafe: vertical acceleration per unit speed error [1/s] (the speed is estimated
                            # from the last packet's velocity, then the accelerometer)
+failsafe_attitude_gain_scale: 0.5  # failsafe: K_R times this while levelling (K_omega as tracking): from a 10 + 5
+                           # closure's 0.79 rad tilt the full K_R oscillated with saturated rotors (0.304 rad 0.5 s in)
 believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, compensated by a lead-lag [s]; the base station
                            # leaves a place's payload out of the commands that act from this long before its release
                            # (0 = off; the simulator's truth is sim.yaml's motor_time_constant)

@@ -27,6 +27,9 @@ std::string OnboardParams::validate() const {
   if (!(motor_lead_filter > 0.0)) return "motor_lead_filter must be > 0 s";
   if (!(thrust_preview >= 0.0)) return "thrust_preview must be >= 0 s";
   if (!(torque_preview >= 0.0)) return "torque_preview must be >= 0 s";
+  if (!(failsafe_attitude_gain_scale > 0.0 && failsafe_attitude_gain_scale <= 1.0)) {
+    return "failsafe_attitude_gain_scale must lie in (0, 1]";
+  }
   if (!(accel_correction_gain >= 0.0)) return "accel_correction_gain must be >= 0 rad/s";
   return "";
 }
@@ -163,7 +166,8 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       const double mass = vehicle_.mass + std::max(0.0, command_.payload_mass);
       const double a_z = failsafeVerticalAcceleration(R, now - failsafe_since_);
       thrust = std::clamp(mass * (vehicle_.gravity + a_z) / std::max(R(2, 2), 0.5), 0.3 * hover, 2.5 * hover);
-      tau = kr_.cwiseProduct(clampYawError(attitudeError(R, R_d), gains_)) - gains_.kw.cwiseProduct(w) +
+      tau = params_.failsafe_attitude_gain_scale * kr_.cwiseProduct(clampYawError(attitudeError(R, R_d), gains_)) -
+            gains_.kw.cwiseProduct(w) +
             w.cross(J * w) + com_offset_.cross(thrust * Eigen::Vector3d::UnitZ());
     }
   }

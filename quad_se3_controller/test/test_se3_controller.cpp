@@ -314,6 +314,35 @@ TEST(OnboardController, ThePreviewCarriesTheRollAndPitchTorqueAheadButNotTheYawT
   EXPECT_NE(bad.validate().find("torque_preview"), std::string::npos);
 }
 
+// failsafe_attitude_gain_scale: the failsafe levels with K_R times it (K_omega as tracking): from the same
+// tilted attitude estimate, at rest, its roll and pitch torque is that fraction of the full gain's.
+TEST(OnboardController, TheFailsafeLevelsWithItsScaledAttitudeGain) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  const auto torque = [&](double scale) {
+    OnboardParams params;
+    params.motor_time_constant = 0.0;
+    params.failsafe_attitude_gain_scale = scale;
+    OnboardController onboard(v, gains, params);
+    AttitudeCommand cmd;
+    cmd.thrust = v.mass * v.gravity;
+    const Eigen::Quaterniond tilted(quad_grasp_planner::rotationFromRpy(0.05, -0.03, 0.2));
+    onboard.commandReceived(0.0, cmd, tilted, 0.0);
+    onboard.update(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    const OnboardOutput out = onboard.update(0.5, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    EXPECT_EQ(out.mode, OnboardMode::kFailsafe);
+    EXPECT_FALSE(out.saturated);
+    return Eigen::Vector3d(v.wrenchFromRotorForces(out.forces).tail<3>());
+  };
+  const Eigen::Vector3d full = torque(1.0), half = torque(0.5);
+  EXPECT_GT(full.head<2>().norm(), 0.05) << "a levelling torque [N m]";
+  EXPECT_NEAR(half.x(), 0.5 * full.x(), 1e-9);
+  EXPECT_NEAR(half.y(), 0.5 * full.y(), 1e-9);
+  OnboardParams bad;
+  bad.failsafe_attitude_gain_scale = 0.0;
+  EXPECT_NE(bad.validate().find("failsafe_attitude_gain_scale"), std::string::npos);
+}
+
 // thrust_preview carries the thrust that much further ahead with the command's rate: on a thrust ramp,
 // once the lead-lag has settled, the rotors (a first-order lag of 20 ms on what the loop commands, as in
 // the simulator) run exactly rate x preview ahead of where they run without it.

@@ -21,6 +21,9 @@ struct OnboardParams {
   double command_timeout = 0.1;        // command age that triggers the failsafe [s]
   double failsafe_descent_rate = 0.3;   // failsafe: vertical speed setpoint, downward [m/s]
   double failsafe_velocity_gain = 2.0;  // failsafe: vertical acceleration per unit speed error [1/s]
+  double failsafe_attitude_gain_scale = 1.0;  // failsafe: K_R times this while levelling, K_omega as tracking: from a
+                                              // fast closure's 0.79 rad tilt the full K_R levelled with saturated
+                                              // rotors and oscillated (0.4 rad the other way; README, "Campaigns")
   double failsafe_ground_height = 0.0;  // failsafe: z of the floor in the motion-capture frame [m]: with the
                                         // height the last packet carried, it brakes (and, where levelling
                                         // would swing the gripper into the floor, climbs) before touchdown
