@@ -6,8 +6,8 @@
   <arg name="planning_time_budget" default="1.0" doc="planner wall-clock budget per request [s]"/>
   <arg name="controller" default="true" doc="also start the base-station controller"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the limits [N]"/>
-  <arg name="transfer_extra_points" default="4" doc="k extra position control points per transfer, placed by the planner (shorter plans; README, Optimality); 0: the thesis' transfers"/>
-  <arg name="transfer_extra_yaw_points" default="4" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
+  <arg name="transfer_extra_points" default="10" doc="k extra position control points per transfer, placed by the planner (shorter plans; README, Optimality); 0: the thesis' transfers"/>
+  <arg name="transfer_extra_yaw_points" default="5" doc="with transfer_extra_points > 0: that many extra yaw control points too"/>
   <arg name="transfer_continuity" default="3" doc="3: the thesis' C^3 transfers; 4: C^4 transfers (degree 5), whose planned rotor forces have no steps"/>
   <arg name="shape_approach" default="true" doc="with transfer_extra_points > 0: reshape a fixed meeting's approach too (false: only the departure; both fly within the rostests' bounds since the base station projects the thrust on the attitude predicted for the acting instant)"/>
   <arg name="shape_margin" default="0.0" doc="with transfer_extra_points > 0: the shaped transfers keep this much more inside the planning margin [N]"/>
