@@ -299,13 +299,14 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
   promoteSplice(now);
   BaseStationOutput out;
   int phase = 0;
-  qgp::FlatOutput ref = *hold_;
+  qgp::FlatOutput ref = *hold_, uncorrected = *hold_;  // the plan's reference, before the target's correction
   double t_rel = 0.0;
   if (!trajectory_.empty()) {
     t_rel = now - trajectory_start_ + params_.reference_lead;
     // Before its start: its first point, held.
     ref = referenceAt(now + params_.reference_lead, &out.active, &phase);
     applied_correction_.setZero();
+    uncorrected = ref;
     if (out.active) correctForTarget(now + params_.reference_lead, &ref);
   }
   controller_.setPositionGainScale(
@@ -369,7 +370,7 @@ std::optional<BaseStationOutput> BaseStation::update(double now) {
   if (out.active) {
     const double period = 1.0 / params_.rate;
     qgp::VehicleState now_state, next_state;
-    if (qgp::flatToState(vehicle_, referenceAt(acting, nullptr, nullptr), &now_state) == qgp::FlatMapStatus::kOk &&
+    if (qgp::flatToState(vehicle_, uncorrected, &now_state) == qgp::FlatMapStatus::kOk &&
         qgp::flatToState(vehicle_, referenceAt(acting + period, nullptr, nullptr), &next_state) == qgp::FlatMapStatus::kOk) {
       const Eigen::Matrix3d& R_acting = state.has_acting_attitude ? state.R_W_B_acting : state.R_W_B;
       out.command.omega_ddot_ref_B =

@@ -49,6 +49,7 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   // The command carries e_R itself: the gains applied to it are this loop's own (K_R, scaled to the
   // loaded inertia with a payload), plus the thrust's moment about the shifted centre of mass.
   kr_ = gains_.kr;
+  inertia_ = vehicle_.withPayload(command.payload_mass).inertia;
   torque_offset_.setZero();
   com_offset_.setZero();
   if (command.payload_mass > 0.0) {
@@ -151,8 +152,7 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       // gain would turn a previewed step, a closure -> departure junction's, into a rotor limit), and as a
       // torque: a loaded vehicle's products of inertia would turn roll and pitch acceleration into yaw torque.
       if (params_.torque_preview > 0.0) {
-        const Eigen::Vector3d lead =
-            vehicle_.withPayload(command_.payload_mass).inertia * (params_.torque_preview * jerk);
+        const Eigen::Vector3d lead = inertia_ * (params_.torque_preview * jerk);
         tau.head<2>() += lead.head<2>();
       }
     } else {

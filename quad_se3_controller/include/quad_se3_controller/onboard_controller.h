@@ -88,6 +88,7 @@ class OnboardController {
   Eigen::Vector3d attitude_error_ = Eigen::Vector3d::Zero();  // e_R propagated to the present
   Eigen::Vector3d kr_ = Eigen::Vector3d::Zero();             // K_R of the current command
   Eigen::Vector3d torque_offset_ = Eigen::Vector3d::Zero();  // payload moment term of the command
+  Eigen::Matrix3d inertia_ = Eigen::Matrix3d::Zero();        // of the vehicle with the command's payload
   Eigen::Vector3d com_offset_ = Eigen::Vector3d::Zero();     // of the vehicle with the command's payload [m]
   // The failsafe's vertical acceleration for the estimated attitude, `since` seconds into the failsafe.
   double failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since) const;
