@@ -37,8 +37,10 @@ command_timeout: 0.1       # failsafe after this without commands [s]
 failsafe_descent_rate: 0.3 # failsafe: level the vehicle and descend at this vertical speed [m/s] until it rests
 failsafe_velocity_gain: 2.0  # failsafe: vertical acceleration per unit speed error [1/s] (the speed is estimated
                            # from the last packet's velocity, then the accelerometer)
-failsafe_attitude_gain_scale: 0.5  # failsafe: K_R times this while levelling (K_omega as tracking): from a 10 + 5
-                           # closure's 0.79 rad tilt the full K_R oscillated with saturated rotors (0.304 rad 0.5 s in)
+failsafe_attitude_gain_scale: 1.0  # failsafe: K_R times this while levelling (K_R and K_omega scaled to the payload, as
+                           # in tracking; 0.5 until K_omega was scaled too: the loaded loop had a damping ratio of 0.2)
+failsafe_landed_speed: 0.1 # failsafe: landed when a descent is asked and the vertical speed estimate stays within this
+failsafe_landed_time: 0.5  #   of 0 for this long [m/s, s]: rotors at their minimum until commands resume (0 s: never)
 believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, compensated by a lead-lag [s]; the base station
                            # leaves a place's payload out of the commands that act from this long before its release
                            # (0 = off; the simulator's truth is sim.yaml's motor_time_constant)

@@ -154,6 +154,8 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   EXPECT_GT(w.last_odom, w.touchdown_at) << "the simulator kept running after the base station died";
   RecordProperty("touchdown_speed", std::to_string(w.touchdown_speed));
   RecordProperty("touchdown_after_kill", std::to_string(w.touchdown_at - killed_at));
+  RecordProperty("worst_tilt_after_half_a_second", std::to_string(w.worst_tilt));
+  RecordProperty("worst_vertical_speed_error_after_a_second", std::to_string(w.worst_speed_error));
 }
 
 }  // namespace

@@ -31,6 +31,8 @@ std::string OnboardParams::validate() const {
     return "failsafe_attitude_gain_scale must lie in (0, 1]";
   }
   if (!(accel_correction_gain >= 0.0)) return "accel_correction_gain must be >= 0 rad/s";
+  if (!(failsafe_landed_speed > 0.0)) return "failsafe_landed_speed must be > 0 m/s";
+  if (!(failsafe_landed_time >= 0.0)) return "failsafe_landed_time must be >= 0 s (0: never)";
   return "";
 }
 
@@ -49,12 +51,15 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   // The command carries e_R itself: the gains applied to it are this loop's own (K_R, scaled to the
   // loaded inertia with a payload), plus the thrust's moment about the shifted centre of mass.
   kr_ = gains_.kr;
+  kw_ = gains_.kw;
   inertia_ = vehicle_.withPayload(command.payload_mass).inertia;
   torque_offset_.setZero();
   com_offset_.setZero();
   if (command.payload_mass > 0.0) {
     const VehicleParams loaded = vehicle_.withPayload(command.payload_mass);
-    kr_ = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia).kr;
+    const ControllerGains scaled = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia);
+    kr_ = scaled.kr;
+    kw_ = scaled.kw;  // as onboardTorque's: both gains follow the inertia, or the loaded loop loses its damping
     com_offset_ = loaded.com_offset;
     torque_offset_ = com_offset_.cross(command.thrust * Eigen::Vector3d::UnitZ());
   }
@@ -68,15 +73,19 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   // command takes effect (the base station evaluates it one mean link delay ahead), i.e. for now. Only
   // the attitude is old: bring it to now with the gyro samples in between (rectangle rule). Adding the
   // reference's own motion here as well would put the reference ahead by the whole latency.
+  // The failsafe's estimate restarts from the measured attitude, brought to now the same way: reset to
+  // the measurement alone it lagged the vehicle by its rate times the latency (0.033 rad after a kill in
+  // a closure turning at 1.7 rad/s), and the failsafe then held that tilt all the way down.
+  const bool measured = measured_attitude.coeffs().allFinite() && measured_attitude.norm() > 0.5;
+  if (measured) estimator_.reset(measured_attitude);
   for (size_t i = 0; i < gyro_history_.size(); ++i) {
     const double t = gyro_history_[i].first;
     const double next = i + 1 < gyro_history_.size() ? gyro_history_[i + 1].first : now;
     if (next <= measurement_time || t >= now) continue;
     const double span = std::min(next, now) - std::max(t, measurement_time);
-    if (span > 0.0) attitude_error_ -= gyro_history_[i].second * span;
-  }
-  if (measured_attitude.coeffs().allFinite() && measured_attitude.norm() > 0.5) {
-    estimator_.reset(measured_attitude);
+    if (span <= 0.0) continue;
+    attitude_error_ -= gyro_history_[i].second * span;
+    if (measured) estimator_.propagate(span, gyro_history_[i].second);
   }
 }
 
@@ -126,6 +135,8 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
     out.command_age = now - command_time_;
     if (out.command_age <= params_.command_timeout) {
       mode_ = OnboardMode::kTracking;
+      landed_ = false;
+      landed_for_ = 0.0;
       // The thrust too: a fast maneuver's changes by tens of N/s, and held it would lag by half a packet.
       // And thrust_preview further ahead, for the lag the compensated rotors are left with (tau_f): in a
       // pull-up before a closure (jerk ~50 m/s^3) the body fell 15-19 mm behind in z, which the closure
@@ -165,10 +176,23 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       const Eigen::Matrix3d R_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       const double mass = vehicle_.mass + std::max(0.0, command_.payload_mass);
       const double a_z = failsafeVerticalAcceleration(R, now - failsafe_since_);
+      // Landed: a descent asked and not made. In the air an asked -0.6 m/s^2 (the speed gain at rest) moves
+      // the estimate past the threshold within 0.2 s; resting on the floor, the estimate drifts only by
+      // what its attitude is off (g (1 - cos) per second: 0.07 rad lifted the vehicle off again after 12 s).
+      landed_for_ = a_z < 0.0 && std::abs(vertical_speed_) < params_.failsafe_landed_speed ? landed_for_ + dt : 0.0;
+      if (params_.failsafe_landed_time > 0.0 && landed_for_ >= params_.failsafe_landed_time) landed_ = true;
+      if (landed_) {
+        have_filtered_ = false;  // the lead-lag restarts from rest when packets resume
+        out.forces.setConstant(vehicle_.min_rotor_force);
+        out.mode = mode_;
+        out.landed = true;
+        return out;
+      }
       thrust = std::clamp(mass * (vehicle_.gravity + a_z) / std::max(R(2, 2), 0.5), 0.3 * hover, 2.5 * hover);
+      // K_R and K_omega both scaled to the loaded inertia, as in tracking: with K_R scaled and K_omega not, a held
+      // target (three times the roll and pitch inertia at 1 m) left the levelling a damping ratio of 0.2.
       tau = params_.failsafe_attitude_gain_scale * kr_.cwiseProduct(clampYawError(attitudeError(R, R_d), gains_)) -
-            gains_.kw.cwiseProduct(w) +
-            w.cross(J * w) + com_offset_.cross(thrust * Eigen::Vector3d::UnitZ());
+            kw_.cwiseProduct(w) + w.cross(inertia_ * w) + com_offset_.cross(thrust * Eigen::Vector3d::UnitZ());
     }
   }
   const Allocation a = allocate(vehicle_, thrust, tau);

@@ -230,6 +230,10 @@ void AttitudeEstimator::update(double dt, const Eigen::Vector3d& gyro, const Eig
     const Eigen::Vector3d up_estimated = q_.inverse() * Eigen::Vector3d::UnitZ();
     w += gain_ * up_measured.cross(up_estimated);
   }
+  propagate(dt, w);
+}
+
+void AttitudeEstimator::propagate(double dt, const Eigen::Vector3d& w) {
   const double angle = w.norm() * dt;
   if (angle > 0.0) q_ = (q_ * Eigen::Quaterniond(Eigen::AngleAxisd(angle, w.normalized()))).normalized();
 }

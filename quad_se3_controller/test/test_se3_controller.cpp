@@ -343,6 +343,137 @@ TEST(OnboardController, TheFailsafeLevelsWithItsScaledAttitudeGain) {
   EXPECT_NE(bad.validate().find("failsafe_attitude_gain_scale"), std::string::npos);
 }
 
+// The failsafe levels a vehicle holding a target (0.02 kg at the 1 m gripper: three times the roll and pitch
+// inertia) as it levels the empty one: K_R and K_omega both follow the inertia. In closed loop with a rigid
+// body of that inertia and the simulator's 20 ms rotor lag, from the 0.78 rad tilt a kill in a fast closure
+// leaves, turning away from level at 1 rad/s: it comes level within 0.6 s and swings back past it by at most
+// 0.2 rad with the tracking gains (0.15; 0.40 with K_omega unscaled) and 0.08 rad with half K_R (0.05; 0.32).
+TEST(OnboardController, TheFailsafeLevelsALoadedVehicleWithoutSwingingBack) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  const double payload = 0.02;
+  const VehicleParams loaded = v.withPayload(payload);
+  // the default (K_R as tracking) and controller.yaml's earlier half K_R, with how far each may swing back
+  for (const auto& [scale, swing] : {std::pair{1.0, 0.2}, std::pair{0.5, 0.08}}) {
+    OnboardParams params;  // motor_time_constant 0.02 s, as the simulator's rotors
+    params.failsafe_attitude_gain_scale = scale;
+    OnboardController onboard(v, gains, params);
+    const Eigen::Vector3d axis = Eigen::Vector3d(1.0, -1.0, 0.0).normalized();
+    Eigen::Quaterniond q(Eigen::AngleAxisd(0.78, axis) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
+    Eigen::Vector3d w = q.inverse() * (1.0 * axis);  // body frame, tilting further
+    Eigen::Vector4d rotors = Eigen::Vector4d::Constant((v.mass + payload) * v.gravity / 4.0);
+    AttitudeCommand cmd;
+    cmd.thrust = (v.mass + payload) * v.gravity;
+    cmd.payload_mass = payload;
+    const double h = 0.0005;  // physics step [s]; the IMU and the loop at 500 Hz
+    onboard.update(0.0, w, Eigen::Vector3d(0, 0, v.gravity));
+    onboard.commandReceived(0.0, cmd, q, 0.0);
+    double first_level = -1.0, worst_after = 0.0, largest = 0.0;
+    Eigen::Vector4d command = rotors;
+    for (int k = 1; k <= 2400; ++k) {  // 1.2 s
+      const double t = k * h;
+      if (k % 4 == 0) {
+        const OnboardOutput out = onboard.update(t, w, Eigen::Vector3d(0, 0, rotors.sum() / loaded.mass));
+        ASSERT_TRUE(out.forces.allFinite());
+        if (t > params.command_timeout + 0.01) {
+          EXPECT_EQ(out.mode, OnboardMode::kFailsafe);
+        }
+        command = out.forces;
+      }
+      rotors += (h / params.motor_time_constant) * (command - rotors);
+      const Eigen::Vector4d wrench = v.wrenchFromRotorForces(rotors);
+      // about the loaded centre of mass: the thrust acts at the body origin
+      const Eigen::Vector3d torque = wrench.tail<3>() - loaded.com_offset.cross(wrench(0) * Eigen::Vector3d::UnitZ());
+      w += h * loaded.inertia.inverse() * (torque - w.cross(loaded.inertia * w));
+      q = (q * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * h, w.normalized()))).normalized();
+      const double tilt = std::acos(std::clamp((q * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
+      largest = std::max(largest, tilt);
+      if (first_level < 0.0 && tilt < 0.05) first_level = t;
+      if (first_level >= 0.0) worst_after = std::max(worst_after, tilt);
+    }
+    EXPECT_GT(first_level, 0.0) << "scale " << scale << ": never within 0.05 rad of level";
+    EXPECT_LT(first_level, 0.6) << "scale " << scale << " [s]";
+    EXPECT_LT(worst_after, swing) << "scale " << scale << ": swung back past level [rad]";
+    EXPECT_LT(largest, 1.2) << "scale " << scale << " [rad]";
+  }
+}
+
+// The failsafe knows it has landed when the descent it asks is not made: on a vertical line, the loop descends
+// at its 0.3 m/s without ever calling itself landed; on the floor (the specific force the floor's, the
+// estimate 0.07 rad off the vehicle's true level: a target grasped after the link died) it goes to the
+// rotors' minimum within failsafe_landed_time and stays there, where flying its drifting estimate lifted
+// the vehicle off again; packets resuming bring it back to tracking.
+TEST(OnboardController, TheFailsafeLandsAndStaysLanded) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  OnboardParams params;
+  params.motor_time_constant = 0.0;
+  OnboardController onboard(v, gains, params);
+  AttitudeCommand cmd;
+  cmd.thrust = v.mass * v.gravity;
+  cmd.velocity_W = Eigen::Vector3d::Zero();
+  onboard.update(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+  onboard.commandReceived(0.0, cmd, Eigen::Quaterniond::Identity(), 0.0);
+  const double dt = 0.002;
+  double t = 0.0, vz = 0.0, z = 3.0;
+  Eigen::Vector3d f(0, 0, v.gravity);
+  OnboardOutput out;
+  for (; t < 4.0; t += dt) {  // in the air, level: a vertical line
+    out = onboard.update(t + dt, Eigen::Vector3d::Zero(), f);
+    ASSERT_FALSE(out.landed) << "at " << t << " s, " << vz << " m/s";
+    const double thrust = v.wrenchFromRotorForces(out.forces)(0);
+    vz += dt * (thrust / v.mass - v.gravity);
+    z += dt * vz;
+    f = Eigen::Vector3d(0, 0, thrust / v.mass);
+  }
+  EXPECT_EQ(out.mode, OnboardMode::kFailsafe);
+  EXPECT_NEAR(vz, -params.failsafe_descent_rate, 0.02) << "[m/s]";
+  // Touchdown: the floor stops it, and the vehicle rests level while the estimate had it 0.07 rad tilted.
+  OnboardController resting(v, gains, params);
+  resting.update(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+  resting.commandReceived(0.0, cmd, Eigen::Quaterniond(Eigen::AngleAxisd(0.07, Eigen::Vector3d::UnitX())), 0.0);
+  double landed_at = -1.0;
+  for (t = 0.0; t < 20.0; t += dt) {
+    out = resting.update(t + dt, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    if (out.landed && landed_at < 0.0) landed_at = t + dt;
+    if (landed_at >= 0.0) {
+      ASSERT_TRUE(out.landed) << "at " << t << " s";
+      ASSERT_EQ(out.forces, Eigen::Vector4d::Constant(v.min_rotor_force));
+    }
+  }
+  EXPECT_GT(landed_at, params.command_timeout + params.failsafe_landed_time - dt - 1e-9) << "[s]";
+  EXPECT_LT(landed_at, params.command_timeout + params.failsafe_landed_time + 0.05) << "[s]";
+  resting.commandReceived(t, cmd, Eigen::Quaterniond::Identity(), t);
+  out = resting.update(t + dt, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+  EXPECT_EQ(out.mode, OnboardMode::kTracking);
+  EXPECT_FALSE(out.landed);
+  EXPECT_NEAR(v.wrenchFromRotorForces(out.forces)(0), cmd.thrust, 1e-6) << "[N]";
+  OnboardParams bad;
+  bad.failsafe_landed_time = -1.0;
+  EXPECT_NE(bad.validate().find("failsafe_landed_time"), std::string::npos);
+}
+
+// A packet resets the failsafe's attitude estimate to the measured attitude it carries, brought to the
+// present with the gyro samples since it was measured, as the attitude error is: reset to the measurement
+// alone the estimate lagged a turning vehicle by its rate times the latency.
+TEST(OnboardController, ThePacketsMeasuredAttitudeIsBroughtToThePresentForTheFailsafe) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  OnboardParams params;
+  params.motor_time_constant = 0.0;
+  OnboardController onboard(v, gains, params);
+  const Eigen::Vector3d w(1.2, -0.8, 0.3);  // [rad/s], constant
+  for (int k = 0; k <= 25; ++k) onboard.update(0.002 * k, w, Eigen::Vector3d(0, 0, v.gravity));
+  const Eigen::Quaterniond measured(quad_grasp_planner::rotationFromRpy(0.3, -0.2, 1.0));
+  const double measured_at = 0.030, now = 0.050;
+  AttitudeCommand cmd;
+  cmd.thrust = v.mass * v.gravity;
+  onboard.commandReceived(now, cmd, measured, measured_at);
+  const Eigen::Quaterniond expected = measured * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * (now - measured_at), w.normalized()));
+  EXPECT_LT(onboard.attitudeEstimate().angularDistance(expected), 1e-9) << "[rad]";
+  EXPECT_GT(measured.angularDistance(expected), 0.02) << "the latency matters [rad]";
+}
+
 // thrust_preview carries the thrust that much further ahead with the command's rate: on a thrust ramp,
 // once the lead-lag has settled, the rotors (a first-order lag of 20 ms on what the loop commands, as in
 // the simulator) run exactly rate x preview ahead of where they run without it.

@@ -21,12 +21,17 @@ struct OnboardParams {
   double command_timeout = 0.1;        // command age that triggers the failsafe [s]
   double failsafe_descent_rate = 0.3;   // failsafe: vertical speed setpoint, downward [m/s]
   double failsafe_velocity_gain = 2.0;  // failsafe: vertical acceleration per unit speed error [1/s]
-  double failsafe_attitude_gain_scale = 1.0;  // failsafe: K_R times this while levelling, K_omega as tracking: from a
-                                              // fast closure's 0.79 rad tilt the full K_R levelled with saturated
-                                              // rotors and oscillated (0.4 rad the other way; README, "Campaigns")
+  double failsafe_attitude_gain_scale = 1.0;  // failsafe: K_R times this while levelling (K_R and K_omega scaled to
+                                              // the command's payload, as in tracking; README, "Campaigns")
   double failsafe_ground_height = 0.0;  // failsafe: z of the floor in the motion-capture frame [m]: with the
                                         // height the last packet carried, it brakes (and, where levelling
                                         // would swing the gripper into the floor, climbs) before touchdown
+  // failsafe: landed once a descent is asked (thrust below the weight) and the vertical speed estimate stays
+  // within failsafe_landed_speed of 0 for failsafe_landed_time: only the floor can hold a vehicle that way.
+  // The rotors then go to their minimum until packets resume (0 s: never; the loop keeps flying its
+  // estimate, and a tilted estimate of a vehicle resting level takes off again within seconds)
+  double failsafe_landed_speed = 0.1;  // [m/s]
+  double failsafe_landed_time = 0.5;   // [s]
   double motor_time_constant = 0.02;   // rotor lag tau compensated by a lead-lag (tau s + 1)/(tau_f s + 1) [s]; 0 = off
   double motor_lead_filter = 0.006;    // tau_f [s]: the rotors then respond with this lag instead of tau. The
                                        // compensator amplifies command steps by tau / tau_f (a pure lead, tau_f -> 0,
@@ -50,6 +55,7 @@ struct OnboardOutput {
   Eigen::Vector4d forces = Eigen::Vector4d::Zero();  // [N]
   OnboardMode mode = OnboardMode::kWaiting;
   bool saturated = false;
+  bool landed = false;  // failsafe: on the ground, rotors at their minimum
   double command_age = 0.0;  // [s]
 };
 
@@ -87,6 +93,7 @@ class OnboardController {
   bool have_filtered_ = false;
   Eigen::Vector3d attitude_error_ = Eigen::Vector3d::Zero();  // e_R propagated to the present
   Eigen::Vector3d kr_ = Eigen::Vector3d::Zero();             // K_R of the current command
+  Eigen::Vector3d kw_ = Eigen::Vector3d::Zero();             // K_omega for its payload (the failsafe's)
   Eigen::Vector3d torque_offset_ = Eigen::Vector3d::Zero();  // payload moment term of the command
   Eigen::Matrix3d inertia_ = Eigen::Matrix3d::Zero();        // of the vehicle with the command's payload
   Eigen::Vector3d com_offset_ = Eigen::Vector3d::Zero();     // of the vehicle with the command's payload [m]
@@ -94,6 +101,8 @@ class OnboardController {
   double failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since) const;
 
   double failsafe_since_ = 0.0;
+  double landed_for_ = 0.0;  // [s] the failsafe's descent asked and not made
+  bool landed_ = false;
   double height_ = 0.0;  // [m], world z of the body origin
   bool have_height_ = false;
   double vertical_speed_ = 0.0;  // estimate [m/s], world z: last packet's, then integrated accelerometer

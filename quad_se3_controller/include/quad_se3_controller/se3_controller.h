@@ -186,6 +186,8 @@ class AttitudeEstimator {
   explicit AttitudeEstimator(double accel_gain = 1.0) : gain_(accel_gain) {}
   void reset(const Eigen::Quaterniond& q) { q_ = q.normalized(); }
   void update(double dt, const Eigen::Vector3d& gyro_B, const Eigen::Vector3d& specific_force_B);
+  // The gyro alone over dt (no accelerometer correction): brings a reset to an older measurement to now.
+  void propagate(double dt, const Eigen::Vector3d& gyro_B);
   const Eigen::Quaterniond& attitude() const { return q_; }
 
  private:

@@ -49,6 +49,7 @@ int runOnboardAttitude(quad_grasp_planner::NodeContext& ctx) {
   lockstep.consumes("quad/onboard/attitude_cmd", [&] { return cmd_sub.getNumPublishers() > 0; });
 
   qsc::OnboardMode last_mode = qsc::OnboardMode::kWaiting;
+  bool last_landed = false;
   double last_status = -1.0;
   ros::Subscriber imu_sub = nh.subscribe<sensor_msgs::Imu>(
       "imu", 10,
@@ -63,6 +64,8 @@ int runOnboardAttitude(quad_grasp_planner::NodeContext& ctx) {
         cmd.header.frame_id = "quad/base_link";
         for (int i = 0; i < 4; ++i) cmd.forces[i] = out.forces(i);
         qgp::publishShared(rotor_pub, std::move(cmd));
+        if (out.landed && !last_landed) ROS_WARN("onboard_attitude: FAILSAFE landed: rotors at their minimum until commands resume");
+        last_landed = out.landed;
         if (out.mode != last_mode) {
           if (out.mode == qsc::OnboardMode::kFailsafe) {
             ROS_WARN("onboard_attitude: no command for %.3f s: FAILSAFE, levelling and descending", out.command_age);

@@ -289,6 +289,8 @@ bool loadOnboardParams(const quad_grasp_planner::ParamSource& pnh, OnboardParams
                       {"failsafe_descent_rate", &p.failsafe_descent_rate},
                       {"failsafe_velocity_gain", &p.failsafe_velocity_gain},
                       {"failsafe_attitude_gain_scale", &p.failsafe_attitude_gain_scale},
+                      {"failsafe_landed_speed", &p.failsafe_landed_speed},
+                      {"failsafe_landed_time", &p.failsafe_landed_time},
                       {"believed_motor_time_constant", &p.motor_time_constant},
                       {"motor_lead_filter", &p.motor_lead_filter},
                       {"thrust_preview", &p.thrust_preview},
@@ -308,7 +310,8 @@ std::vector<std::string> warnUnknownControllerKeys(const quad_grasp_planner::Par
       "believed_payload_mass", "closure_gain_scale", "closure_soft_lead", "snap_smoothing", "max_splice_position_jump",
       "max_splice_velocity_jump", "target_feedback_lead", "max_target_correction", "target_estimate_timeout",
       // onboard
-      "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "failsafe_attitude_gain_scale", "believed_motor_time_constant", "motor_lead_filter",
+      "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "failsafe_attitude_gain_scale", "failsafe_landed_speed", "failsafe_landed_time",
+      "believed_motor_time_constant", "motor_lead_filter",
       "thrust_preview", "torque_preview",
       "accel_correction_gain", "failsafe_ground_height",
       // target tracker
