@@ -1,7 +1,7 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
 //          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
-//          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S],...] [--verbose]
+//          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=R][:departure],...] [--verbose]
 // --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
 // max_iterations (how far SLSQP gets when given more), --continuation R their ShapeOptions::continuation.
 // --reference-margin N solves the reference with the rotor limits shrunk by N at both ends (the planner's
@@ -14,7 +14,8 @@
 // with C^4 transfers (TransferTrajectory::Continuity::kC4; there K may be 0), :refine with
 // ShapeOptions::refine_samples, :sqp with the planner's own SQP (ShapeOptions::solver kSqp; --sqp for
 // --extra), :cont=R with ShapeOptions::continuation R, :budget=S with a shaping
-// budget of S seconds per transfer. --departure-only and
+// budget of S seconds per transfer, :rate=R with ShapeOptions::rate_margin R, :departure with only the
+// departure shaped (:rate=0.15 is what the launch files fly, with 10:5:refine:sqp). --departure-only and
 // --rate-margin K plan the extended spaces as the launch files fly them (only the departure shaped,
 // ShapeOptions::rate_margin).
 // Plans the benchmark's scenarios (global mode, the planner's default options and the launch files'
@@ -94,11 +95,13 @@ namespace {
 
 // One configuration of --compare: "K:J" and optional suffixes ":c4" (C^4 transfers), ":refine"
 // (ShapeOptions::refine_samples), ":cont=R" (ShapeOptions::continuation), ":budget=S" (its time_budget [s]),
-// ":sqp" (ShapeOptions::solver kSqp).
+// ":sqp" (ShapeOptions::solver kSqp), ":rate=R" (ShapeOptions::rate_margin), ":departure" (only the
+// departure shaped: PlannerOptions::shape_approach false).
 struct Compared {
   int k = 0, j = 0;
-  bool c4 = false, refine = false, sqp = false;
+  bool c4 = false, refine = false, sqp = false, departure = false;
   double continuation = 0.0, budget = 0.0;  // 0: the run's
+  double rate_margin = -1.0;                  // < 0: the run's
   std::string label;                          // the suffixes, for the summary line
 };
 
@@ -116,6 +119,11 @@ bool parseCompared(const std::string& text, Compared* c) {
       c->refine = true;
     } else if (suffix == "sqp") {
       c->sqp = true;
+    } else if (suffix == "departure") {
+      c->departure = true;
+    } else if (!suffix.compare(0, 5, "rate=")) {
+      c->rate_margin = std::strtod(suffix.c_str() + 5, &rest);
+      if (*rest != '\0' || !(c->rate_margin >= 0.0)) return false;
     } else if (!suffix.compare(0, 5, "cont=")) {
       c->continuation = std::strtod(suffix.c_str() + 5, &rest);
       if (*rest != '\0' || !(c->continuation > 0.0 && c->continuation < 1.0)) return false;
@@ -164,8 +172,8 @@ int main(int argc, char** argv) {
         const size_t comma = std::min(list.find(',', from), list.size());
         Compared c;
         if (!parseCompared(list.substr(from, comma - from), &c)) {
-          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][:refine][:cont=R][:budget=S][,...] with "
-                               "K > 0 (K >= 0 with :c4), 0 < R < 1, S > 0\n");
+          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=M][:departure][,...] "
+                               "with K > 0 (K >= 0 with :c4), 0 < R < 1, S > 0, M >= 0\n");
           return 2;
         }
         compare.push_back(c);
@@ -235,6 +243,8 @@ int main(int argc, char** argv) {
     if (c.sqp) o.shape.solver = ShapeSolver::kSqp;
     if (c.continuation > 0.0) o.shape.continuation = c.continuation;
     if (c.budget > 0.0) o.shape.time_budget = c.budget;
+    if (c.rate_margin >= 0.0) o.shape.rate_margin = c.rate_margin;
+    if (c.departure) o.shape_approach = false;
     compared_planners.emplace_back(vehicle, o);
   }
   std::vector<std::vector<double>> compared_totals(compare.size()), compared_planning(compare.size());
