@@ -12,6 +12,22 @@
 namespace quad_se3_controller {
 namespace {
 
+// The onboard loop's defaults with the motor-lag compensation off: the rotor forces it commands are the
+// allocation's, without the lead-lag's history.
+OnboardParams withoutMotorLag() {
+  OnboardParams p;
+  p.motor_time_constant = 0.0;
+  return p;
+}
+
+// OnboardParams with `set` applied are refused by validate(), with a message that names `name`.
+template <class Set>
+void expectRefused(Set set, const char* name) {
+  OnboardParams bad;
+  set(&bad);
+  EXPECT_NE(bad.validate().find(name), std::string::npos) << name;
+}
+
 class Rng {
  public:
   explicit Rng(unsigned seed) : e_(seed) {}
@@ -309,9 +325,7 @@ TEST(OnboardController, ThePreviewCarriesTheRollAndPitchTorqueAheadButNotTheYawT
     EXPECT_NEAR(lead.z(), 0.0, 1e-12) << "the yaw torque is not previewed";
     EXPECT_GT(lead.head<2>().norm(), 1e-3) << "a lead the rotors see [N m]";
   }
-  OnboardParams bad;
-  bad.torque_preview = -0.001;
-  EXPECT_NE(bad.validate().find("torque_preview"), std::string::npos);
+  expectRefused([](OnboardParams* p) { p->torque_preview = -0.001; }, "torque_preview");
 }
 
 // failsafe_attitude_gain_scale: the failsafe levels with K_R times it (K_omega as tracking): from the same
@@ -338,9 +352,7 @@ TEST(OnboardController, TheFailsafeLevelsWithItsScaledAttitudeGain) {
   EXPECT_GT(full.head<2>().norm(), 0.05) << "a levelling torque [N m]";
   EXPECT_NEAR(half.x(), 0.5 * full.x(), 1e-9);
   EXPECT_NEAR(half.y(), 0.5 * full.y(), 1e-9);
-  OnboardParams bad;
-  bad.failsafe_attitude_gain_scale = 0.0;
-  EXPECT_NE(bad.validate().find("failsafe_attitude_gain_scale"), std::string::npos);
+  expectRefused([](OnboardParams* p) { p->failsafe_attitude_gain_scale = 0.0; }, "failsafe_attitude_gain_scale");
 }
 
 // The failsafe levels a vehicle holding a target (0.02 kg at the 1 m gripper: three times the roll and pitch
@@ -448,9 +460,7 @@ TEST(OnboardController, TheFailsafeLandsAndStaysLanded) {
   EXPECT_EQ(out.mode, OnboardMode::kTracking);
   EXPECT_FALSE(out.landed);
   EXPECT_NEAR(v.wrenchFromRotorForces(out.forces)(0), cmd.thrust, 1e-6) << "[N]";
-  OnboardParams bad;
-  bad.failsafe_landed_time = -1.0;
-  EXPECT_NE(bad.validate().find("failsafe_landed_time"), std::string::npos);
+  expectRefused([](OnboardParams* p) { p->failsafe_landed_time = -1.0; }, "failsafe_landed_time");
 }
 
 // A packet resets the failsafe's attitude estimate to the measured attitude it carries, brought to the
@@ -458,10 +468,7 @@ TEST(OnboardController, TheFailsafeLandsAndStaysLanded) {
 // alone the estimate lagged a turning vehicle by its rate times the latency.
 TEST(OnboardController, ThePacketsMeasuredAttitudeIsBroughtToThePresentForTheFailsafe) {
   const VehicleParams v;
-  const ControllerGains gains;
-  OnboardParams params;
-  params.motor_time_constant = 0.0;
-  OnboardController onboard(v, gains, params);
+  OnboardController onboard(v, ControllerGains(), withoutMotorLag());
   const Eigen::Vector3d w(1.2, -0.8, 0.3);  // [rad/s], constant
   for (int k = 0; k <= 25; ++k) onboard.update(0.002 * k, w, Eigen::Vector3d(0, 0, v.gravity));
   const Eigen::Quaterniond measured(quad_grasp_planner::rotationFromRpy(0.3, -0.2, 1.0));
@@ -505,9 +512,7 @@ TEST(OnboardController, ThePreviewCarriesTheThrustAheadOnARamp) {
   const double without = rotors(0.0), with = rotors(0.01);
   EXPECT_LT(without, 0.0) << "the rotors trail the ramp";
   EXPECT_NEAR(with - without, rate * 0.01, 1e-6);
-  OnboardParams bad;
-  bad.thrust_preview = -0.001;
-  EXPECT_NE(bad.validate().find("thrust_preview"), std::string::npos);
+  expectRefused([](OnboardParams* p) { p->thrust_preview = -0.001; }, "thrust_preview");
 }
 
 TEST(BaseStationController, SendsTheReferencesThrustRate) {
