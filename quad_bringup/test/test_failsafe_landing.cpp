@@ -64,6 +64,9 @@ struct Landing {
   double touchdown_at = -1.0;     // [s]
   double last_odom = 0.0;         // last ground-truth sample [s]
   size_t odom_samples = 0;        // between the failsafe and the touchdown
+  // From 0.5 s after the touchdown to the end of the bag: how far the body's height moved (it rests, or it
+  // lifts off again), and for how long it was watched [m], [s]
+  double rest_height_min = 1e9, rest_height_max = -1e9, rest_watched = 0.0;
 };
 
 Landing landingFromBag(const std::string& path, double killed_at) {
@@ -87,6 +90,11 @@ Landing landingFromBag(const std::string& path, double killed_at) {
     if (!o) continue;
     const double t = o->header.stamp.toSec();
     l.last_odom = std::max(l.last_odom, t);
+    if (l.touchdown_at >= 0.0 && t >= l.touchdown_at + 0.5) {
+      l.rest_height_min = std::min(l.rest_height_min, o->pose.pose.position.z);
+      l.rest_height_max = std::max(l.rest_height_max, o->pose.pose.position.z);
+      l.rest_watched = t - (l.touchdown_at + 0.5);
+    }
     if (l.failsafe_since < 0.0 || t < l.failsafe_since || (l.touchdown_at >= 0.0 && t >= l.touchdown_at)) continue;
     ++l.odom_samples;
     const Eigen::Quaterniond q(o->pose.pose.orientation.w, o->pose.pose.orientation.x, o->pose.pose.orientation.y,
@@ -152,10 +160,16 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   EXPECT_LT(w.worst_speed_error, 0.5) << "|v_z - (-0.3)| from 1 s after entering the failsafe [m/s]";
   EXPECT_LT(w.worst_tilt, 0.3) << "tilt from 0.5 s after entering the failsafe [rad]";
   EXPECT_GT(w.last_odom, w.touchdown_at) << "the simulator kept running after the base station died";
+  // Landed, it stays landed: the onboard loop puts its rotors at their minimum (a loop that kept flying a
+  // drifting estimate lifted the vehicle off again seconds later).
+  EXPECT_GT(w.rest_watched, 5.0) << "the bag watches the vehicle after the touchdown [s]";
+  EXPECT_LT(w.rest_height_max - w.rest_height_min, 0.01) << "the body's height after the touchdown moved [m]";
   RecordProperty("touchdown_speed", std::to_string(w.touchdown_speed));
   RecordProperty("touchdown_after_kill", std::to_string(w.touchdown_at - killed_at));
   RecordProperty("worst_tilt_after_half_a_second", std::to_string(w.worst_tilt));
   RecordProperty("worst_vertical_speed_error_after_a_second", std::to_string(w.worst_speed_error));
+  RecordProperty("resting_height_span", std::to_string(w.rest_height_max - w.rest_height_min));
+  RecordProperty("resting_watched", std::to_string(w.rest_watched));
 }
 
 }  // namespace
