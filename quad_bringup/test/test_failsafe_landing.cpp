@@ -67,6 +67,8 @@ struct Landing {
   // From 0.5 s after the touchdown to the end of the bag: how far the body's height moved (it rests, or it
   // lifts off again), and for how long it was watched [m], [s]
   double rest_height_min = 1e9, rest_height_max = -1e9, rest_watched = 0.0;
+  double landed_at = -1.0;        // the onboard status first reports landed [s]
+  bool took_off_again = false;    // a status after that no longer does
 };
 
 Landing landingFromBag(const std::string& path, double killed_at) {
@@ -77,6 +79,8 @@ Landing landingFromBag(const std::string& path, double killed_at) {
     if (const auto s = m.instantiate<quad_grasp_msgs::OnboardStatus>()) {
       const double t = s->header.stamp.toSec();
       if (s->mode == quad_grasp_msgs::OnboardStatus::MODE_FAILSAFE && t > killed_at && l.failsafe_since < 0.0) l.failsafe_since = t;
+      if (s->landed && l.landed_at < 0.0) l.landed_at = t;
+      if (!s->landed && l.landed_at >= 0.0) l.took_off_again = true;
     } else if (const auto d = m.instantiate<geometry_msgs::Vector3Stamped>()) {
       const double t = d->header.stamp.toSec();
       if (t > killed_at && l.touchdown_speed < 0.0) {
@@ -163,6 +167,9 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   // Landed, it stays landed: the onboard loop puts its rotors at their minimum (a loop that kept flying a
   // drifting estimate lifted the vehicle off again seconds later).
   EXPECT_GT(w.rest_watched, 5.0) << "the bag watches the vehicle after the touchdown [s]";
+  EXPECT_GT(w.landed_at, w.touchdown_at) << "the onboard status reports landed after the touchdown";
+  EXPECT_LT(w.landed_at, w.touchdown_at + 1.0) << "within failsafe_landed_time (0.5 s) and a status period [s]";
+  EXPECT_FALSE(w.took_off_again) << "a status after the first landed one no longer reports it";
   EXPECT_LT(w.rest_height_max - w.rest_height_min, 0.01) << "the body's height after the touchdown moved [m]";
   RecordProperty("touchdown_speed", std::to_string(w.touchdown_speed));
   RecordProperty("touchdown_after_kill", std::to_string(w.touchdown_at - killed_at));
@@ -170,6 +177,7 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   RecordProperty("worst_vertical_speed_error_after_a_second", std::to_string(w.worst_speed_error));
   RecordProperty("resting_height_span", std::to_string(w.rest_height_max - w.rest_height_min));
   RecordProperty("resting_watched", std::to_string(w.rest_watched));
+  RecordProperty("landed_after_touchdown", std::to_string(w.landed_at - w.touchdown_at));
 }
 
 }  // namespace

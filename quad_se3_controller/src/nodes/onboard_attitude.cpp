@@ -65,7 +65,6 @@ int runOnboardAttitude(quad_grasp_planner::NodeContext& ctx) {
         for (int i = 0; i < 4; ++i) cmd.forces[i] = out.forces(i);
         qgp::publishShared(rotor_pub, std::move(cmd));
         if (out.landed && !last_landed) ROS_WARN("onboard_attitude: FAILSAFE landed: rotors at their minimum until commands resume");
-        last_landed = out.landed;
         if (out.mode != last_mode) {
           if (out.mode == qsc::OnboardMode::kFailsafe) {
             ROS_WARN("onboard_attitude: no command for %.3f s: FAILSAFE, levelling and descending", out.command_age);
@@ -73,17 +72,19 @@ int runOnboardAttitude(quad_grasp_planner::NodeContext& ctx) {
             ROS_INFO("onboard_attitude: mode %s", qsc::toString(out.mode));
           }
         }
-        if (out.mode != last_mode || now - last_status >= 0.1) {
+        if (out.mode != last_mode || out.landed != last_landed || now - last_status >= 0.1) {
           status.header.stamp = imu->header.stamp;
           status.mode = static_cast<uint8_t>(out.mode);
           status.command_age = out.command_age;
           status.saturated = out.saturated;
+          status.landed = out.landed;
           status.commands = inbox.commands();
           status.commands_lost = inbox.lost();
           qgp::publishShared(status_pub, status);
           last_status = now;
         }
         last_mode = out.mode;
+        last_landed = out.landed;
       },
       ros::VoidConstPtr(), ros::TransportHints().tcpNoDelay());
   ROS_INFO("onboard_attitude: command timeout %.0f ms, motor lag compensation %.0f ms -> %.0f ms",
