@@ -39,6 +39,10 @@ failsafe_velocity_gain: 2.0  # failsafe: vertical acceleration per unit speed er
                            # from the last packet's velocity, then the accelerometer)
 failsafe_attitude_gain_scale: 1.0  # failsafe: K_R times this while levelling (K_R and K_omega scaled to the payload, as
                            # in tracking; 0.5 until K_omega was scaled too: the loaded loop had a damping ratio of 0.2)
+failsafe_horizontal_gain: 1.5  # failsafe: brake the horizontal velocity (the last packet's, then the accelerometer's) at
+failsafe_max_tilt: 0.2     #   this gain [1/s], tilting at most this [rad] (gain 0: level only, coasting on)
+failsafe_integral_time: 0.5  # failsafe: K_R / this times the integral of the roll and pitch levelling error [s] (0: none),
+failsafe_integral_limit: 0.3 #   at most this torque [N m]: for a moment the last command did not know of
 failsafe_landed_speed: 0.1 # failsafe: landed when a descent is asked and the vertical speed estimate stays within this
 failsafe_landed_time: 0.5  #   of 0 for this long [m/s, s]: rotors at their minimum until commands resume (0 s: never)
 believed_motor_time_constant: 0.02  # the rotor lag the controller believes in, compensated by a lead-lag [s]; the base station

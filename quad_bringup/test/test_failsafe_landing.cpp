@@ -3,7 +3,8 @@
 // fastest downward speed) or `closure` (the middle of the closure, the gripper at the target's height);
 // or ~kill_after seconds into the maneuver. The vehicle side keeps running, the onboard failsafe lands it:
 // within 1 s of entering the failsafe the vertical speed is within 0.5 m/s of the 0.3 m/s descent, the
-// tilt stays below 0.3 rad, and it touches down (body or gripper) at <= 0.5 m/s. Judged from the bag the
+// tilt stays below 0.3 rad, it touches down (body or gripper) at <= 0.5 m/s, having braked its horizontal
+// speed below 0.5 m/s, and stays landed (OnboardStatus.landed, the body's height unchanged). Judged from the bag the
 // mission records (~bag: the onboard status, ground truth and the simulator's touchdown report), read once
 // the mission has ended and closed it.
 #include <XmlRpcClient.h>
@@ -68,6 +69,9 @@ struct Landing {
   // lifts off again), and for how long it was watched [m], [s]
   double rest_height_min = 1e9, rest_height_max = -1e9, rest_watched = 0.0;
   double landed_at = -1.0;        // the onboard status first reports landed [s]
+  double horizontal_speed = -1.0; // at the last sample before the touchdown [m/s]
+  double drift = 0.0;             // horizontal distance from the failsafe's entry to the touchdown [m]
+  Eigen::Vector2d entered_at = Eigen::Vector2d::Constant(NAN);
   bool took_off_again = false;    // a status after that no longer does
 };
 
@@ -106,6 +110,10 @@ Landing landingFromBag(const std::string& path, double killed_at) {
     const Eigen::Vector3d v_W = q * Eigen::Vector3d(o->twist.twist.linear.x, o->twist.twist.linear.y, o->twist.twist.linear.z);
     const double tilt = std::acos(std::clamp((q * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
     if (t > l.failsafe_since + 0.5) l.worst_tilt = std::max(l.worst_tilt, tilt);
+    const Eigen::Vector2d p(o->pose.pose.position.x, o->pose.pose.position.y);
+    if (!l.entered_at.allFinite()) l.entered_at = p;
+    l.drift = (p - l.entered_at).norm();
+    l.horizontal_speed = v_W.head<2>().norm();
     if (t > l.failsafe_since + 1.0) l.worst_speed_error = std::max(l.worst_speed_error, std::abs(v_W.z() + 0.3));
   }
   return l;
@@ -163,6 +171,10 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   EXPECT_GT(w.odom_samples, 100u) << "ground truth between the failsafe and the touchdown (200 Hz)";
   EXPECT_LT(w.worst_speed_error, 0.5) << "|v_z - (-0.3)| from 1 s after entering the failsafe [m/s]";
   EXPECT_LT(w.worst_tilt, 0.3) << "tilt from 0.5 s after entering the failsafe [rad]";
+  // It brakes the horizontal velocity the link died at rather than coasting on at it: 2.6 m/s at the fastest
+  // descent, down to 0.32 m/s at the touchdown 1.9 s later; mid-closure 1.7 m/s (3 m/s while levelling),
+  // 0.10 m/s 4.8 s later.
+  EXPECT_LT(w.horizontal_speed, 0.5) << "horizontal speed at the touchdown [m/s]";
   EXPECT_GT(w.last_odom, w.touchdown_at) << "the simulator kept running after the base station died";
   // Landed, it stays landed: the onboard loop puts its rotors at their minimum (a loop that kept flying a
   // drifting estimate lifted the vehicle off again seconds later).
@@ -178,6 +190,8 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   RecordProperty("resting_height_span", std::to_string(w.rest_height_max - w.rest_height_min));
   RecordProperty("resting_watched", std::to_string(w.rest_watched));
   RecordProperty("landed_after_touchdown", std::to_string(w.landed_at - w.touchdown_at));
+  RecordProperty("horizontal_speed_at_touchdown", std::to_string(w.horizontal_speed));
+  RecordProperty("drift_to_touchdown", std::to_string(w.drift));
 }
 
 }  // namespace

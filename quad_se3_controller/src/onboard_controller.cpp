@@ -32,6 +32,10 @@ std::string OnboardParams::validate() const {
   }
   if (!(accel_correction_gain >= 0.0)) return "accel_correction_gain must be >= 0 rad/s";
   if (!(failsafe_landed_speed > 0.0)) return "failsafe_landed_speed must be > 0 m/s";
+  if (!(failsafe_horizontal_gain >= 0.0)) return "failsafe_horizontal_gain must be >= 0 1/s (0: level only)";
+  if (!(failsafe_max_tilt >= 0.0 && failsafe_max_tilt < 1.2)) return "failsafe_max_tilt must lie in [0, 1.2) rad";
+  if (!(failsafe_integral_time >= 0.0)) return "failsafe_integral_time must be >= 0 s (0: no integral)";
+  if (!(failsafe_integral_limit >= 0.0)) return "failsafe_integral_limit must be >= 0 N m";
   if (!(failsafe_landed_time >= 0.0)) return "failsafe_landed_time must be >= 0 s (0: never)";
   return "";
 }
@@ -63,7 +67,10 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
     com_offset_ = loaded.com_offset;
     torque_offset_ = com_offset_.cross(command.thrust * Eigen::Vector3d::UnitZ());
   }
-  if (command.velocity_W.allFinite()) vertical_speed_ = command.velocity_W.z();
+  if (command.velocity_W.allFinite()) {
+    vertical_speed_ = command.velocity_W.z();
+    horizontal_velocity_ = command.velocity_W.head<2>();
+  }
   if (command.has_position && command.position_W.allFinite()) {
     height_ = command.position_W.z();
     have_height_ = true;
@@ -89,14 +96,17 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   }
 }
 
+double OnboardController::clearance(const Eigen::Matrix3d& R) const {
+  if (!have_height_) return std::nan("");
+  // The gripper hangs below the body: levelling a tilted vehicle can swing it down.
+  const Eigen::Vector3d r_G = vehicle_.gripperOffsetBody();
+  return height_ + std::min({0.0, (R * r_G).z(), r_G.z()}) - params_.failsafe_ground_height;
+}
+
 double OnboardController::failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since) const {
   double setpoint = -params_.failsafe_descent_rate;
   if (!have_height_) return params_.failsafe_velocity_gain * (setpoint - vertical_speed_);
-  // The lowest point of the vehicle, now and once level (the gripper hangs below the body: levelling a
-  // tilted vehicle can swing it down), above the floor.
-  const Eigen::Vector3d r_G = vehicle_.gripperOffsetBody();
-  const double lowest = height_ + std::min({0.0, (R * r_G).z(), r_G.z()});
-  const double clearance = lowest - params_.failsafe_ground_height;
+  const double clearance = this->clearance(R);
   // Where levelling would put the gripper into the floor, climb while the vehicle levels (the first
   // second); then descend.
   constexpr double kClimbBelow = 0.15, kClimbRate = 0.15, kClimbTime = 1.0;  // [m], [m/s], [s]
@@ -122,7 +132,9 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
   const Eigen::Vector3d f = specific_force.allFinite() ? specific_force : Eigen::Vector3d::Zero();
   estimator_.update(dt, w, f);
   // Vertical speed between packets (and after them): the specific force along the estimated attitude.
-  vertical_speed_ += dt * ((estimator_.attitude() * f).z() - vehicle_.gravity);
+  const Eigen::Vector3d f_W = estimator_.attitude() * f;
+  vertical_speed_ += dt * (f_W.z() - vehicle_.gravity);
+  horizontal_velocity_ += dt * f_W.head<2>();
   if (have_height_) height_ += dt * vertical_speed_;
   const Eigen::Matrix3d& J = vehicle_.inertia;
   const double hover = vehicle_.mass * vehicle_.gravity;
@@ -169,11 +181,14 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
     } else {
       // Failsafe: level at the estimated yaw, descend at failsafe_descent_rate (vertical speed control on
       // the estimate, for the vehicle with the payload the last command carried).
-      if (mode_ != OnboardMode::kFailsafe) failsafe_since_ = now;
+      if (mode_ != OnboardMode::kFailsafe) {
+        failsafe_since_ = now;
+        levelling_integral_.setZero();
+        braking_.setZero();
+      }
       mode_ = OnboardMode::kFailsafe;
       const Eigen::Matrix3d R = estimator_.attitude().toRotationMatrix();
       const double yaw = std::atan2(R(1, 0), R(0, 0));
-      const Eigen::Matrix3d R_d = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       const double mass = vehicle_.mass + std::max(0.0, command_.payload_mass);
       const double a_z = failsafeVerticalAcceleration(R, now - failsafe_since_);
       // Landed: a descent asked and not made. In the air an asked -0.6 m/s^2 (the speed gain at rest) moves
@@ -189,10 +204,38 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
         return out;
       }
       thrust = std::clamp(mass * (vehicle_.gravity + a_z) / std::max(R(2, 2), 0.5), 0.3 * hover, 2.5 * hover);
+      // The attitude: level at the estimated yaw, tilted to brake the horizontal velocity (at most
+      // failsafe_max_tilt; the thrust above keeps the vertical acceleration whatever the tilt).
+      const double lift = std::max(vehicle_.gravity + a_z, 0.1 * vehicle_.gravity);
+      Eigen::Vector2d a_h = -params_.failsafe_horizontal_gain * horizontal_velocity_;
+      // Level over the last 50 cm above the floor: a vehicle still turning at the touchdown swings its 1 m
+      // gripper into the floor faster than it descends.
+      const double room = clearance(R);
+      double most = lift * std::tan(params_.failsafe_max_tilt);
+      if (std::isfinite(room)) most *= std::clamp((room - 0.15) / 0.35, 0.0, 1.0);
+      if (a_h.norm() > most) a_h *= most / a_h.norm();
+      // ramped in (and following) over 0.2 s: a step of the desired tilt would overshoot it
+      braking_ += (1.0 - std::exp(-dt / 0.2)) * (a_h - braking_);
+      const Eigen::Vector3d z_d = Eigen::Vector3d(braking_.x(), braking_.y(), lift).normalized();
+      const Eigen::Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
+      Eigen::Matrix3d R_d;
+      R_d.col(0) = y_c.cross(z_d).normalized();  // as the flat map's yaw: x_B . y_C = 0
+      R_d.col(1) = z_d.cross(R_d.col(0));
+      R_d.col(2) = z_d;
       // K_R and K_omega both scaled to the loaded inertia, as in tracking: with K_R scaled and K_omega not, a held
       // target (three times the roll and pitch inertia at 1 m) left the levelling a damping ratio of 0.2.
-      tau = params_.failsafe_attitude_gain_scale * kr_.cwiseProduct(clampYawError(attitudeError(R, R_d), gains_)) -
-            kw_.cwiseProduct(w) + w.cross(inertia_ * w) + com_offset_.cross(thrust * Eigen::Vector3d::UnitZ());
+      const Eigen::Vector3d e_R = clampYawError(attitudeError(R, R_d), gains_);
+      tau = params_.failsafe_attitude_gain_scale * kr_.cwiseProduct(e_R) - kw_.cwiseProduct(w) + w.cross(inertia_ * w) +
+            com_offset_.cross(thrust * Eigen::Vector3d::UnitZ());
+      if (params_.failsafe_integral_time > 0.0) {
+        // Integrated only near level: through a levelling from a large tilt it would wind up and overshoot.
+        constexpr double kIntegrateBelow = 0.1;  // [rad]
+        const Eigen::Vector2d gain = kr_.head<2>() / params_.failsafe_integral_time;
+        if (e_R.head<2>().norm() < kIntegrateBelow) levelling_integral_ += dt * e_R.head<2>();
+        const Eigen::Vector2d limit = params_.failsafe_integral_limit * gain.cwiseInverse();
+        levelling_integral_ = levelling_integral_.cwiseMax(-limit).cwiseMin(limit);
+        tau.head<2>() += gain.cwiseProduct(levelling_integral_);
+      }
     }
   }
   const Allocation a = allocate(vehicle_, thrust, tau);

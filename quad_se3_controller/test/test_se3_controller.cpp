@@ -337,6 +337,8 @@ TEST(OnboardController, TheFailsafeLevelsWithItsScaledAttitudeGain) {
     OnboardParams params;
     params.motor_time_constant = 0.0;
     params.failsafe_attitude_gain_scale = scale;
+    params.failsafe_horizontal_gain = 0.0;  // level only: the levelling alone
+    params.failsafe_integral_time = 0.0;    // and no integral: K_R alone
     OnboardController onboard(v, gains, params);
     AttitudeCommand cmd;
     cmd.thrust = v.mass * v.gravity;
@@ -355,59 +357,123 @@ TEST(OnboardController, TheFailsafeLevelsWithItsScaledAttitudeGain) {
   expectRefused([](OnboardParams* p) { p->failsafe_attitude_gain_scale = 0.0; }, "failsafe_attitude_gain_scale");
 }
 
+// The onboard loop in closed loop with a rigid body: the vehicle `truth` (its payload, inertia and centre of
+// mass; the loop knows what the last command said), the simulator's 20 ms first-order rotors, physics at
+// 2 kHz, the IMU and the loop at 500 Hz, no noise. The packet at t = 0 carries `cmd`, the attitude q and
+// the velocity v; then the link is silent.
+struct LinkLost {
+  LinkLost(const VehicleParams& vehicle, const OnboardParams& params, const AttitudeCommand& cmd, double payload,
+           const Eigen::Quaterniond& attitude, const Eigen::Vector3d& rates_B, const Eigen::Vector3d& velocity)
+      : v(vehicle), truth(vehicle.withPayload(payload)), params(params), onboard(vehicle, ControllerGains(), params),
+        q(attitude), w(rates_B), vel(velocity) {
+    rotors = command = Eigen::Vector4d::Constant(truth.mass * v.gravity / 4.0);
+    AttitudeCommand c = cmd;
+    c.velocity_W = velocity;
+    onboard.update(0.0, w, Eigen::Vector3d(0, 0, v.gravity));
+    onboard.commandReceived(0.0, c, q, 0.0);
+  }
+  double tilt() const { return std::acos(std::clamp((q * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0)); }
+  // One physics step; every fourth the loop's.
+  void step() {
+    const double h = 0.0005;
+    ++k;
+    const Eigen::Vector4d wrench = v.wrenchFromRotorForces(rotors);
+    const Eigen::Vector3d thrust_W = q * Eigen::Vector3d(0, 0, wrench(0));
+    if (k % 4 == 0) {
+      out = onboard.update(k * h, w, q.inverse() * thrust_W / truth.mass);
+      command = out.forces;
+    }
+    rotors += (h / params.motor_time_constant) * (command - rotors);
+    // about the loaded centre of mass: the thrust acts at the body origin
+    const Eigen::Vector3d torque = wrench.tail<3>() - truth.com_offset.cross(wrench(0) * Eigen::Vector3d::UnitZ());
+    w += h * truth.inertia.inverse() * (torque - w.cross(truth.inertia * w));
+    q = (q * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * h, w.normalized()))).normalized();
+    vel += h * (thrust_W / truth.mass - v.gravity * Eigen::Vector3d::UnitZ());
+  }
+  double time() const { return 0.0005 * k; }
+  const VehicleParams v, truth;
+  const OnboardParams params;
+  OnboardController onboard;
+  Eigen::Quaterniond q;
+  Eigen::Vector3d w, vel;
+  Eigen::Vector4d rotors, command;
+  OnboardOutput out;
+  int k = 0;
+};
+
 // The failsafe levels a vehicle holding a target (0.02 kg at the 1 m gripper: three times the roll and pitch
-// inertia) as it levels the empty one: K_R and K_omega both follow the inertia. In closed loop with a rigid
-// body of that inertia and the simulator's 20 ms rotor lag, from the 0.78 rad tilt a kill in a fast closure
-// leaves, turning away from level at 1 rad/s: it comes level within 0.6 s and swings back past it by at most
-// 0.2 rad with the tracking gains (0.15; 0.40 with K_omega unscaled) and 0.08 rad with half K_R (0.05; 0.32).
+// inertia) as it levels the empty one: K_R and K_omega both follow the inertia. From the 0.78 rad tilt a kill
+// in a fast closure leaves, turning away from level at 1 rad/s (the levelling alone: no horizontal braking):
+// it comes level within 0.6 s and swings back past it by at most 0.2 rad with the tracking gains (0.15; 0.40
+// with K_omega unscaled) and 0.08 rad with half K_R (0.05; 0.32).
 TEST(OnboardController, TheFailsafeLevelsALoadedVehicleWithoutSwingingBack) {
   const VehicleParams v;
-  const ControllerGains gains;
   const double payload = 0.02;
-  const VehicleParams loaded = v.withPayload(payload);
   // the default (K_R as tracking) and controller.yaml's earlier half K_R, with how far each may swing back
   for (const auto& [scale, swing] : {std::pair{1.0, 0.2}, std::pair{0.5, 0.08}}) {
     OnboardParams params;  // motor_time_constant 0.02 s, as the simulator's rotors
     params.failsafe_attitude_gain_scale = scale;
-    OnboardController onboard(v, gains, params);
-    const Eigen::Vector3d axis = Eigen::Vector3d(1.0, -1.0, 0.0).normalized();
-    Eigen::Quaterniond q(Eigen::AngleAxisd(0.78, axis) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
-    Eigen::Vector3d w = q.inverse() * (1.0 * axis);  // body frame, tilting further
-    Eigen::Vector4d rotors = Eigen::Vector4d::Constant((v.mass + payload) * v.gravity / 4.0);
+    params.failsafe_horizontal_gain = 0.0;  // level only: the levelling alone
     AttitudeCommand cmd;
     cmd.thrust = (v.mass + payload) * v.gravity;
     cmd.payload_mass = payload;
-    const double h = 0.0005;  // physics step [s]; the IMU and the loop at 500 Hz
-    onboard.update(0.0, w, Eigen::Vector3d(0, 0, v.gravity));
-    onboard.commandReceived(0.0, cmd, q, 0.0);
+    const Eigen::Vector3d axis = Eigen::Vector3d(1.0, -1.0, 0.0).normalized();
+    const Eigen::Quaterniond q(Eigen::AngleAxisd(0.78, axis) * Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
+    LinkLost flight(v, params, cmd, payload, q, q.inverse() * (1.0 * axis), Eigen::Vector3d::Zero());
     double first_level = -1.0, worst_after = 0.0, largest = 0.0;
-    Eigen::Vector4d command = rotors;
-    for (int k = 1; k <= 2400; ++k) {  // 1.2 s
-      const double t = k * h;
-      if (k % 4 == 0) {
-        const OnboardOutput out = onboard.update(t, w, Eigen::Vector3d(0, 0, rotors.sum() / loaded.mass));
-        ASSERT_TRUE(out.forces.allFinite());
-        if (t > params.command_timeout + 0.01) {
-          EXPECT_EQ(out.mode, OnboardMode::kFailsafe);
-        }
-        command = out.forces;
+    while (flight.time() < 1.2) {
+      flight.step();
+      ASSERT_TRUE(flight.out.forces.allFinite());
+      if (flight.time() > params.command_timeout + 0.01) {
+        ASSERT_EQ(flight.out.mode, OnboardMode::kFailsafe);
       }
-      rotors += (h / params.motor_time_constant) * (command - rotors);
-      const Eigen::Vector4d wrench = v.wrenchFromRotorForces(rotors);
-      // about the loaded centre of mass: the thrust acts at the body origin
-      const Eigen::Vector3d torque = wrench.tail<3>() - loaded.com_offset.cross(wrench(0) * Eigen::Vector3d::UnitZ());
-      w += h * loaded.inertia.inverse() * (torque - w.cross(loaded.inertia * w));
-      q = (q * Eigen::Quaterniond(Eigen::AngleAxisd(w.norm() * h, w.normalized()))).normalized();
-      const double tilt = std::acos(std::clamp((q * Eigen::Vector3d::UnitZ()).z(), -1.0, 1.0));
-      largest = std::max(largest, tilt);
-      if (first_level < 0.0 && tilt < 0.05) first_level = t;
-      if (first_level >= 0.0) worst_after = std::max(worst_after, tilt);
+      largest = std::max(largest, flight.tilt());
+      if (first_level < 0.0 && flight.tilt() < 0.05) first_level = flight.time();
+      if (first_level >= 0.0) worst_after = std::max(worst_after, flight.tilt());
     }
     EXPECT_GT(first_level, 0.0) << "scale " << scale << ": never within 0.05 rad of level";
     EXPECT_LT(first_level, 0.6) << "scale " << scale << " [s]";
     EXPECT_LT(worst_after, swing) << "scale " << scale << ": swung back past level [rad]";
     EXPECT_LT(largest, 1.2) << "scale " << scale << " [rad]";
   }
+}
+
+// The failsafe brakes the horizontal velocity the link died at and levels out a moment it was not told of:
+// 2.4 m/s sideways (a departure's), holding a target the last command did not carry (its 18 mm shift of the
+// centre of mass, 0.14 N m at hover thrust). Within 3 s it is below 0.15 m/s, never tilted past
+// failsafe_max_tilt by more than the moment's own 0.07 rad, and within 0.02 rad of level by the integral. Level only (gain 0)
+// it coasts on at 2.4 m/s; without the integral the braking holds the moment's tilt off with one of its own,
+// which takes a horizontal speed to ask for: it drifts on at some 0.4 m/s.
+TEST(OnboardController, TheFailsafeBrakesTheHorizontalVelocityAndLevelsOutAnUnknownMoment) {
+  const VehicleParams v;
+  AttitudeCommand cmd;  // the empty vehicle's: the target was grasped after the last packet
+  cmd.thrust = v.mass * v.gravity;
+  const Eigen::Quaterniond level(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()));
+  const Eigen::Vector3d sideways(0.5, -2.35, 0.0);  // [m/s]
+  const auto fly = [&](const OnboardParams& params, double* most_tilted) {
+    LinkLost flight(v, params, cmd, 0.02, level, Eigen::Vector3d::Zero(), sideways);
+    *most_tilted = 0.0;
+    while (flight.time() < 3.0) {
+      flight.step();
+      if (flight.time() > 0.5) *most_tilted = std::max(*most_tilted, flight.tilt());
+    }
+    return flight;
+  };
+  const OnboardParams params;
+  double most = 0.0;
+  const LinkLost braked = fly(params, &most);
+  EXPECT_LT(braked.vel.head<2>().norm(), 0.15) << "[m/s] after 3 s";
+  EXPECT_LT(most, params.failsafe_max_tilt + 0.08) << "[rad] (the unknown moment's 0.07 until the integral takes it)";
+  EXPECT_LT(braked.tilt(), 0.02) << "[rad] after 3 s";
+  OnboardParams level_only = params;
+  level_only.failsafe_horizontal_gain = 0.0;
+  EXPECT_GT(fly(level_only, &most).vel.head<2>().norm(), 2.0) << "level only, it coasts on [m/s]";
+  OnboardParams no_integral = params;
+  no_integral.failsafe_integral_time = 0.0;
+  EXPECT_GT(fly(no_integral, &most).vel.head<2>().norm(), 0.3)
+      << "without the integral the unknown moment's tilt is held off by a drift [m/s]";
+  expectRefused([](OnboardParams* p) { p->failsafe_max_tilt = 1.3; }, "failsafe_max_tilt");
+  expectRefused([](OnboardParams* p) { p->failsafe_integral_time = -1.0; }, "failsafe_integral_time");
 }
 
 // The failsafe knows it has landed when the descent it asks is not made: on a vertical line, the loop descends

@@ -23,6 +23,17 @@ struct OnboardParams {
   double failsafe_velocity_gain = 2.0;  // failsafe: vertical acceleration per unit speed error [1/s]
   double failsafe_attitude_gain_scale = 1.0;  // failsafe: K_R times this while levelling (K_R and K_omega scaled to
                                               // the command's payload, as in tracking; README, "Campaigns")
+  // failsafe: an integral of the roll and pitch levelling error, K_R / failsafe_integral_time times it (0 s:
+  // none), at most failsafe_integral_limit of torque: a moment the last command did not know of (a target
+  // grasped after the link died: 0.14 N m) otherwise holds the vehicle tilted, and its tilted thrust drifts
+  // it sideways all the way down
+  // failsafe: the horizontal velocity (the last packet's, then the accelerometer along the estimated attitude)
+  // braked at failsafe_horizontal_gain [1/s] with the thrust tilted at most failsafe_max_tilt [rad] (gain 0:
+  // level only, and the vehicle coasts on at the speed the link died at: 2.4 m/s in a departure, 9 m)
+  double failsafe_horizontal_gain = 1.5;
+  double failsafe_max_tilt = 0.2;
+  double failsafe_integral_time = 0.5;   // [s]
+  double failsafe_integral_limit = 0.3;  // [N m]
   double failsafe_ground_height = 0.0;  // failsafe: z of the floor in the motion-capture frame [m]: with the
                                         // height the last packet carried, it brakes (and, where levelling
                                         // would swing the gripper into the floor, climbs) before touchdown
@@ -99,13 +110,19 @@ class OnboardController {
   Eigen::Vector3d com_offset_ = Eigen::Vector3d::Zero();     // of the vehicle with the command's payload [m]
   // The failsafe's vertical acceleration for the estimated attitude, `since` seconds into the failsafe.
   double failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since) const;
+  // The lowest point of the vehicle (body or gripper, now and once level) above the floor [m]; NaN without
+  // a height from the packets.
+  double clearance(const Eigen::Matrix3d& R) const;
 
   double failsafe_since_ = 0.0;
   double landed_for_ = 0.0;  // [s] the failsafe's descent asked and not made
+  Eigen::Vector2d levelling_integral_ = Eigen::Vector2d::Zero();  // [rad s], roll and pitch
+  Eigen::Vector2d braking_ = Eigen::Vector2d::Zero();             // [m/s^2], world x y, ramped in
   bool landed_ = false;
   double height_ = 0.0;  // [m], world z of the body origin
   bool have_height_ = false;
   double vertical_speed_ = 0.0;  // estimate [m/s], world z: last packet's, then integrated accelerometer
+  Eigen::Vector2d horizontal_velocity_ = Eigen::Vector2d::Zero();  // estimate [m/s], world x y: the same way
   std::deque<std::pair<double, Eigen::Vector3d>> gyro_history_;  // (stamp, w), the last 0.25 s
 };
 

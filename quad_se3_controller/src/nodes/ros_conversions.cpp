@@ -291,6 +291,10 @@ bool loadOnboardParams(const quad_grasp_planner::ParamSource& pnh, OnboardParams
                       {"failsafe_attitude_gain_scale", &p.failsafe_attitude_gain_scale},
                       {"failsafe_landed_speed", &p.failsafe_landed_speed},
                       {"failsafe_landed_time", &p.failsafe_landed_time},
+                      {"failsafe_horizontal_gain", &p.failsafe_horizontal_gain},
+                      {"failsafe_max_tilt", &p.failsafe_max_tilt},
+                      {"failsafe_integral_time", &p.failsafe_integral_time},
+                      {"failsafe_integral_limit", &p.failsafe_integral_limit},
                       {"believed_motor_time_constant", &p.motor_time_constant},
                       {"motor_lead_filter", &p.motor_lead_filter},
                       {"thrust_preview", &p.thrust_preview},
@@ -311,6 +315,7 @@ std::vector<std::string> warnUnknownControllerKeys(const quad_grasp_planner::Par
       "max_splice_velocity_jump", "target_feedback_lead", "max_target_correction", "target_estimate_timeout",
       // onboard
       "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "failsafe_attitude_gain_scale", "failsafe_landed_speed", "failsafe_landed_time",
+      "failsafe_horizontal_gain", "failsafe_max_tilt", "failsafe_integral_time", "failsafe_integral_limit",
       "believed_motor_time_constant", "motor_lead_filter",
       "thrust_preview", "torque_preview",
       "accel_correction_gain", "failsafe_ground_height",
