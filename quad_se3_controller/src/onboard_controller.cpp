@@ -121,6 +121,64 @@ double OnboardController::failsafeVerticalAcceleration(const Eigen::Matrix3d& R,
   return a_z;
 }
 
+bool OnboardController::failsafeWrench(double now, double dt, const Eigen::Vector3d& w, double* thrust,
+                                       Eigen::Vector3d* tau) {
+  // Level at the estimated yaw (or tilted to brake), descend at failsafe_descent_rate (vertical speed
+  // control on the estimate, for the vehicle with the payload the last command carried).
+  const double hover = vehicle_.mass * vehicle_.gravity;
+  if (mode_ != OnboardMode::kFailsafe) {
+    failsafe_since_ = now;
+    levelling_integral_.setZero();
+    braking_.setZero();
+  }
+  mode_ = OnboardMode::kFailsafe;
+  const Eigen::Matrix3d R = estimator_.attitude().toRotationMatrix();
+  const double yaw = std::atan2(R(1, 0), R(0, 0));
+  const double mass = vehicle_.mass + std::max(0.0, command_.payload_mass);
+  const double a_z = failsafeVerticalAcceleration(R, now - failsafe_since_);
+  // Landed: a descent asked and not made. In the air an asked -0.6 m/s^2 (the speed gain at rest) moves
+  // the estimate past the threshold within 0.2 s; resting on the floor, the estimate drifts only by
+  // what its attitude is off (g (1 - cos) per second: 0.07 rad lifted the vehicle off again after 12 s).
+  landed_for_ = a_z < 0.0 && std::abs(vertical_speed_) < params_.failsafe_landed_speed ? landed_for_ + dt : 0.0;
+  if (params_.failsafe_landed_time > 0.0 && landed_for_ >= params_.failsafe_landed_time) landed_ = true;
+  if (landed_) return false;
+  *thrust = std::clamp(mass * (vehicle_.gravity + a_z) / std::max(R(2, 2), 0.5), 0.3 * hover, 2.5 * hover);
+  // The attitude: level at the estimated yaw, tilted to brake the horizontal velocity (at most
+  // failsafe_max_tilt; the thrust above keeps the vertical acceleration whatever the tilt).
+  const double lift = std::max(vehicle_.gravity + a_z, 0.1 * vehicle_.gravity);
+  Eigen::Vector2d a_h = -params_.failsafe_horizontal_gain * horizontal_velocity_;
+  // Level over the last 50 cm above the floor: a vehicle still turning at the touchdown swings its 1 m
+  // gripper into the floor faster than it descends.
+  const double room = clearance(R);
+  double most = lift * std::tan(params_.failsafe_max_tilt);
+  if (std::isfinite(room)) most *= std::clamp((room - 0.15) / 0.35, 0.0, 1.0);
+  if (a_h.norm() > most) a_h *= most / a_h.norm();
+  // ramped in (and following) over 0.2 s: a step of the desired tilt would overshoot it
+  braking_ += (1.0 - std::exp(-dt / 0.2)) * (a_h - braking_);
+  const Eigen::Vector3d z_d = Eigen::Vector3d(braking_.x(), braking_.y(), lift).normalized();
+  const Eigen::Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
+  Eigen::Matrix3d R_d;
+  R_d.col(0) = y_c.cross(z_d).normalized();  // as the flat map's yaw: x_B . y_C = 0
+  R_d.col(1) = z_d.cross(R_d.col(0));
+  R_d.col(2) = z_d;
+  // K_R and K_omega both scaled to the loaded inertia, as in tracking: with K_R scaled and K_omega not, a held
+  // target (three times the roll and pitch inertia at 1 m) left the levelling a damping ratio of 0.2.
+  const Eigen::Vector3d e_R = clampYawError(attitudeError(R, R_d), gains_);
+  Eigen::Vector3d& torque = *tau;
+  torque = params_.failsafe_attitude_gain_scale * kr_.cwiseProduct(e_R) - kw_.cwiseProduct(w) + w.cross(inertia_ * w) +
+           com_offset_.cross(*thrust * Eigen::Vector3d::UnitZ());
+  if (params_.failsafe_integral_time > 0.0) {
+    // Integrated only near level: through a levelling from a large tilt it would wind up and overshoot.
+    constexpr double kIntegrateBelow = 0.1;  // [rad]
+    const Eigen::Vector2d gain = kr_.head<2>() / params_.failsafe_integral_time;
+    if (e_R.head<2>().norm() < kIntegrateBelow) levelling_integral_ += dt * e_R.head<2>();
+    const Eigen::Vector2d limit = params_.failsafe_integral_limit * gain.cwiseInverse();
+    levelling_integral_ = levelling_integral_.cwiseMax(-limit).cwiseMin(limit);
+    torque.head<2>() += gain.cwiseProduct(levelling_integral_);
+  }
+  return true;
+}
+
 OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
                                         const Eigen::Vector3d& specific_force) {
   OnboardOutput out;
@@ -179,62 +237,12 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
         tau.head<2>() += lead.head<2>();
       }
     } else {
-      // Failsafe: level at the estimated yaw, descend at failsafe_descent_rate (vertical speed control on
-      // the estimate, for the vehicle with the payload the last command carried).
-      if (mode_ != OnboardMode::kFailsafe) {
-        failsafe_since_ = now;
-        levelling_integral_.setZero();
-        braking_.setZero();
-      }
-      mode_ = OnboardMode::kFailsafe;
-      const Eigen::Matrix3d R = estimator_.attitude().toRotationMatrix();
-      const double yaw = std::atan2(R(1, 0), R(0, 0));
-      const double mass = vehicle_.mass + std::max(0.0, command_.payload_mass);
-      const double a_z = failsafeVerticalAcceleration(R, now - failsafe_since_);
-      // Landed: a descent asked and not made. In the air an asked -0.6 m/s^2 (the speed gain at rest) moves
-      // the estimate past the threshold within 0.2 s; resting on the floor, the estimate drifts only by
-      // what its attitude is off (g (1 - cos) per second: 0.07 rad lifted the vehicle off again after 12 s).
-      landed_for_ = a_z < 0.0 && std::abs(vertical_speed_) < params_.failsafe_landed_speed ? landed_for_ + dt : 0.0;
-      if (params_.failsafe_landed_time > 0.0 && landed_for_ >= params_.failsafe_landed_time) landed_ = true;
-      if (landed_) {
+      if (!failsafeWrench(now, dt, w, &thrust, &tau)) {
         have_filtered_ = false;  // the lead-lag restarts from rest when packets resume
         out.forces.setConstant(vehicle_.min_rotor_force);
         out.mode = mode_;
         out.landed = true;
         return out;
-      }
-      thrust = std::clamp(mass * (vehicle_.gravity + a_z) / std::max(R(2, 2), 0.5), 0.3 * hover, 2.5 * hover);
-      // The attitude: level at the estimated yaw, tilted to brake the horizontal velocity (at most
-      // failsafe_max_tilt; the thrust above keeps the vertical acceleration whatever the tilt).
-      const double lift = std::max(vehicle_.gravity + a_z, 0.1 * vehicle_.gravity);
-      Eigen::Vector2d a_h = -params_.failsafe_horizontal_gain * horizontal_velocity_;
-      // Level over the last 50 cm above the floor: a vehicle still turning at the touchdown swings its 1 m
-      // gripper into the floor faster than it descends.
-      const double room = clearance(R);
-      double most = lift * std::tan(params_.failsafe_max_tilt);
-      if (std::isfinite(room)) most *= std::clamp((room - 0.15) / 0.35, 0.0, 1.0);
-      if (a_h.norm() > most) a_h *= most / a_h.norm();
-      // ramped in (and following) over 0.2 s: a step of the desired tilt would overshoot it
-      braking_ += (1.0 - std::exp(-dt / 0.2)) * (a_h - braking_);
-      const Eigen::Vector3d z_d = Eigen::Vector3d(braking_.x(), braking_.y(), lift).normalized();
-      const Eigen::Vector3d y_c(-std::sin(yaw), std::cos(yaw), 0.0);
-      Eigen::Matrix3d R_d;
-      R_d.col(0) = y_c.cross(z_d).normalized();  // as the flat map's yaw: x_B . y_C = 0
-      R_d.col(1) = z_d.cross(R_d.col(0));
-      R_d.col(2) = z_d;
-      // K_R and K_omega both scaled to the loaded inertia, as in tracking: with K_R scaled and K_omega not, a held
-      // target (three times the roll and pitch inertia at 1 m) left the levelling a damping ratio of 0.2.
-      const Eigen::Vector3d e_R = clampYawError(attitudeError(R, R_d), gains_);
-      tau = params_.failsafe_attitude_gain_scale * kr_.cwiseProduct(e_R) - kw_.cwiseProduct(w) + w.cross(inertia_ * w) +
-            com_offset_.cross(thrust * Eigen::Vector3d::UnitZ());
-      if (params_.failsafe_integral_time > 0.0) {
-        // Integrated only near level: through a levelling from a large tilt it would wind up and overshoot.
-        constexpr double kIntegrateBelow = 0.1;  // [rad]
-        const Eigen::Vector2d gain = kr_.head<2>() / params_.failsafe_integral_time;
-        if (e_R.head<2>().norm() < kIntegrateBelow) levelling_integral_ += dt * e_R.head<2>();
-        const Eigen::Vector2d limit = params_.failsafe_integral_limit * gain.cwiseInverse();
-        levelling_integral_ = levelling_integral_.cwiseMax(-limit).cwiseMin(limit);
-        tau.head<2>() += gain.cwiseProduct(levelling_integral_);
       }
     }
   }

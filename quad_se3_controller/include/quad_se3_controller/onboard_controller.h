@@ -1,9 +1,9 @@
 // The onboard attitude loop (thesis ch. 9): runs on every IMU sample, holds the last base-station
 // command between packets, compensates the first-order motor lag, and falls back to a safe behaviour
 // when packets stop: level the vehicle (gyro-propagated attitude from the last packet's measured
-// orientation, slowly corrected by the accelerometer) and descend at a controlled vertical speed, estimated
-// from the last packet's velocity and then the accelerometer along the estimated body axes, until it
-// rests on the ground.
+// orientation, optionally corrected by the accelerometer), braking its horizontal velocity, and descend at
+// a controlled vertical speed (velocities from the last packet, then the accelerometer along the estimated
+// body axes) until it rests on the ground, where the rotors go to their minimum.
 #pragma once
 
 #include <Eigen/Core>
@@ -108,6 +108,9 @@ class OnboardController {
   Eigen::Vector3d torque_offset_ = Eigen::Vector3d::Zero();  // payload moment term of the command
   Eigen::Matrix3d inertia_ = Eigen::Matrix3d::Zero();        // of the vehicle with the command's payload
   Eigen::Vector3d com_offset_ = Eigen::Vector3d::Zero();     // of the vehicle with the command's payload [m]
+  // The failsafe's thrust and torque for the sample at `now` (dt after the last one, gyro w): level, or
+  // tilted to brake the horizontal velocity, descending; false once landed (the rotors at their minimum).
+  bool failsafeWrench(double now, double dt, const Eigen::Vector3d& w, double* thrust, Eigen::Vector3d* tau);
   // The failsafe's vertical acceleration for the estimated attitude, `since` seconds into the failsafe.
   double failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since) const;
   // The lowest point of the vehicle (body or gripper, now and once level) above the floor [m]; NaN without
