@@ -261,4 +261,62 @@ INSTANTIATE_TEST_SUITE_P(
                       LinkLoss{"departure_holding", 0.02, 2}),
     [](const ::testing::TestParamInfo<LinkLoss>& info) { return std::string(info.param.name); });
 
+// The link dies at any instant of the default grasp (every 0.25 s from the start to the end of the
+// departure, the target held from the closure's end): the failsafe always lands it softly, having braked
+// its horizontal speed, and it stays landed. Levelling only, without braking, it touched down at up to
+// the maneuver's speed (more than 2 m/s sideways).
+TEST(FailsafeLandingAnywhere, EveryInstantOfTheGraspLandsSoftlyBrakedAndStaysDown) {
+  const qgp::VehicleParams v;
+  qgp::PlanRequest req;
+  req.initial.position = Eigen::Vector3d(0, 4, 3);
+  req.initial.yaw = req.final.yaw = -0.75 * M_PI;
+  req.final.position = Eigen::Vector3d(0, -4, 3);
+  req.target_position = Eigen::Vector3d(0, 0, 0.478);
+  req.target_velocity = Eigen::Vector3d(0, 1, 0);
+  req.depart_payload_mass = 0.02;
+  const qgp::PlanResult plan = qgp::GraspPlanner(v).plan(req);
+  ASSERT_TRUE(plan.success) << plan.message;
+  const double t_end = plan.graspTime() + plan.grasp_duration;
+  int cases = 0;
+  double fastest_touchdown = 0.0, fastest_sideways = 0.0, farthest = 0.0;
+  for (double lost = 0.25; lost < plan.totalDuration() - 0.1; lost += 0.25, ++cases) {
+    qs::QuadrotorSim sim(simFrom(v, 0.02));
+    sim.resetHover(req.initial.position, req.initial.yaw);
+    double sideways = -1.0, at_touchdown = -1.0;
+    Eigen::Vector3d lost_at = Eigen::Vector3d::Constant(NAN);
+    bool down = false;
+    double rest_height = NAN, rise = 0.0;  // the body's height after the touchdown, above its lowest
+    fly(v, &sim, [&](double t) { return plan.evaluate(v, t).flat; }, lost + 15.0,
+        [&](double t, const qs::QuadrotorSim& q) {
+          if (!lost_at.allFinite() && t >= lost) lost_at = q.state().position;
+          if (q.state().on_ground && !down) {
+            at_touchdown = (q.state().position - lost_at).head<2>().norm();
+            down = true;
+          }
+          if (!down) sideways = q.state().velocity.head<2>().norm();  // the last one before the touchdown
+          if (down) {
+            const double z = q.state().position.z();
+            if (!(z >= rest_height)) rest_height = z;
+            rise = std::max(rise, z - rest_height);
+          }
+        },
+        0.02, t_end, lost);
+    SCOPED_TRACE("link lost at t = " + std::to_string(lost) + " s");
+    ASSERT_TRUE(down) << "it landed within 15 s";
+    EXPECT_LT(rise, 0.01) << "and stayed down: the body's height above its lowest after the touchdown [m]";
+    EXPECT_LE(sim.lastTouchdownSpeed(), 0.5) << "touchdown speed [m/s]";
+    EXPECT_LT(sideways, 0.5) << "horizontal speed at the touchdown [m/s]";
+    fastest_touchdown = std::max(fastest_touchdown, sim.lastTouchdownSpeed());
+    fastest_sideways = std::max(fastest_sideways, sideways);
+    farthest = std::max(farthest, at_touchdown);
+  }
+  EXPECT_GT(cases, 20);
+  RecordProperty("cases", cases);
+  RecordProperty("fastest_touchdown", std::to_string(fastest_touchdown));
+  RecordProperty("fastest_sideways_at_touchdown", std::to_string(fastest_sideways));
+  RecordProperty("farthest_from_the_loss", std::to_string(farthest));
+  std::printf("%d link losses: touchdowns at most %.2f m/s, sideways %.2f m/s, %.1f m from where the link died\n", cases,
+              fastest_touchdown, fastest_sideways, farthest);
+}
+
 }  // namespace

@@ -103,14 +103,25 @@ double OnboardController::clearance(const Eigen::Matrix3d& R) const {
   return height_ + std::min({0.0, (R * r_G).z(), r_G.z()}) - params_.failsafe_ground_height;
 }
 
-double OnboardController::failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since) const {
-  double setpoint = -params_.failsafe_descent_rate;
-  if (!have_height_) return params_.failsafe_velocity_gain * (setpoint - vertical_speed_);
+double OnboardController::failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since,
+                                                       double* setpoint_out) const {
+  // Braked first, then down, where the floor is near (within 1 m, or unknown): the descent slows to a hold
+  // while the horizontal speed is above 0.3-0.8 m/s (with the braking on). Descending at once, a link lost
+  // low in a fast approach touched down at 1.5 m/s sideways; higher up there is time to brake on the way.
+  const double moving = params_.failsafe_horizontal_gain > 0.0 ? horizontal_velocity_.norm() : 0.0;
   const double clearance = this->clearance(R);
+  const bool near = !(clearance >= 1.0);  // (NaN without a height: near)
+  double& setpoint = *setpoint_out;
+  setpoint = -params_.failsafe_descent_rate * (near ? std::clamp((0.8 - moving) / 0.5, 0.0, 1.0) : 1.0);
+  if (!have_height_) return params_.failsafe_velocity_gain * (setpoint - vertical_speed_);
   // Where levelling would put the gripper into the floor, climb while the vehicle levels (the first
   // second); then descend.
   constexpr double kClimbBelow = 0.15, kClimbRate = 0.15, kClimbTime = 1.0;  // [m], [m/s], [s]
   if (clearance < kClimbBelow && since < kClimbTime) setpoint = kClimbRate;
+  // Still moving sideways this close to the floor: up to where the braking tilts enough (it is faded out
+  // over the last half metre, to land level), rather than holding where it cannot brake.
+  constexpr double kBrakingRoom = 0.35, kRegainRate = 0.15;  // [m], [m/s]
+  if (moving > 0.3 && clearance < kBrakingRoom) setpoint = std::max(setpoint, kRegainRate);
   double a_z = params_.failsafe_velocity_gain * (setpoint - vertical_speed_);
   // Falling faster than the setpoint with little room left: brake to it within the clearance (less a
   // 5 cm reserve), whatever the speed gain alone would do.
@@ -135,11 +146,14 @@ bool OnboardController::failsafeWrench(double now, double dt, const Eigen::Vecto
   const Eigen::Matrix3d R = estimator_.attitude().toRotationMatrix();
   const double yaw = std::atan2(R(1, 0), R(0, 0));
   const double mass = vehicle_.mass + std::max(0.0, command_.payload_mass);
-  const double a_z = failsafeVerticalAcceleration(R, now - failsafe_since_);
-  // Landed: a descent asked and not made. In the air an asked -0.6 m/s^2 (the speed gain at rest) moves
-  // the estimate past the threshold within 0.2 s; resting on the floor, the estimate drifts only by
-  // what its attitude is off (g (1 - cos) per second: 0.07 rad lifted the vehicle off again after 12 s).
-  landed_for_ = a_z < 0.0 && std::abs(vertical_speed_) < params_.failsafe_landed_speed ? landed_for_ + dt : 0.0;
+  double setpoint = 0.0;
+  const double a_z = failsafeVerticalAcceleration(R, now - failsafe_since_, &setpoint);
+  // Landed: the descent asked (nearly the whole descent rate: not a hold while braking) and not made. In
+  // the air an asked -0.6 m/s^2 (the speed gain at rest) moves the estimate past the threshold within
+  // 0.2 s; resting on the floor, the estimate drifts only by what its attitude is off (g (1 - cos) per
+  // second: 0.07 rad lifted the vehicle off again after 12 s).
+  const bool descending = params_.failsafe_descent_rate > 0.0 && setpoint <= -0.8 * params_.failsafe_descent_rate;
+  landed_for_ = descending && a_z < 0.0 && std::abs(vertical_speed_) < params_.failsafe_landed_speed ? landed_for_ + dt : 0.0;
   if (params_.failsafe_landed_time > 0.0 && landed_for_ >= params_.failsafe_landed_time) landed_ = true;
   if (landed_) return false;
   *thrust = std::clamp(mass * (vehicle_.gravity + a_z) / std::max(R(2, 2), 0.5), 0.3 * hover, 2.5 * hover);

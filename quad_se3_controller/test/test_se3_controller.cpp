@@ -478,9 +478,10 @@ TEST(OnboardController, TheFailsafeBrakesTheHorizontalVelocityAndLevelsOutAnUnkn
 
 // The failsafe knows it has landed when the descent it asks is not made: on a vertical line, the loop descends
 // at its 0.3 m/s without ever calling itself landed; on the floor (the specific force the floor's, the
-// estimate 0.07 rad off the vehicle's true level: a target grasped after the link died) it goes to the
-// rotors' minimum within failsafe_landed_time and stays there, where flying its drifting estimate lifted
-// the vehicle off again; packets resuming bring it back to tracking.
+// estimate 0.02 rad off the vehicle's true level, as the floor levels a vehicle that touched down tilted)
+// it goes to the rotors' minimum within failsafe_landed_time and stays there, where flying its drifting
+// estimate lifted the vehicle off again (0.07 rad off: 12 s after the touchdown); packets resuming bring it
+// back to tracking.
 TEST(OnboardController, TheFailsafeLandsAndStaysLanded) {
   const VehicleParams v;
   const ControllerGains gains;
@@ -506,10 +507,10 @@ TEST(OnboardController, TheFailsafeLandsAndStaysLanded) {
   }
   EXPECT_EQ(out.mode, OnboardMode::kFailsafe);
   EXPECT_NEAR(vz, -params.failsafe_descent_rate, 0.02) << "[m/s]";
-  // Touchdown: the floor stops it, and the vehicle rests level while the estimate had it 0.07 rad tilted.
+  // Touchdown: the floor stops it, and the vehicle rests level while the estimate has it 0.02 rad tilted.
   OnboardController resting(v, gains, params);
   resting.update(0.0, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
-  resting.commandReceived(0.0, cmd, Eigen::Quaterniond(Eigen::AngleAxisd(0.07, Eigen::Vector3d::UnitX())), 0.0);
+  resting.commandReceived(0.0, cmd, Eigen::Quaterniond(Eigen::AngleAxisd(0.02, Eigen::Vector3d::UnitX())), 0.0);
   double landed_at = -1.0;
   for (t = 0.0; t < 20.0; t += dt) {
     out = resting.update(t + dt, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
