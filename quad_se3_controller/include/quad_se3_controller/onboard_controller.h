@@ -23,22 +23,24 @@ struct OnboardParams {
   double failsafe_velocity_gain = 2.0;  // failsafe: vertical acceleration per unit speed error [1/s]
   double failsafe_attitude_gain_scale = 1.0;  // failsafe: K_R times this while levelling (K_R and K_omega scaled to
                                               // the command's payload, as in tracking; README, "Campaigns")
-  // failsafe: an integral of the roll and pitch levelling error, K_R / failsafe_integral_time times it (0 s:
-  // none), at most failsafe_integral_limit of torque: a moment the last command did not know of (a target
-  // grasped after the link died: 0.14 N m) otherwise holds the vehicle tilted, and its tilted thrust drifts
-  // it sideways all the way down
   // failsafe: the horizontal velocity (the last packet's, then the accelerometer along the estimated attitude)
-  // braked at failsafe_horizontal_gain [1/s] with the thrust tilted at most failsafe_max_tilt [rad] (gain 0:
-  // level only, and the vehicle coasts on at the speed the link died at: 2.4 m/s in a departure, 9 m)
+  // braked at failsafe_horizontal_gain [1/s] with the thrust tilted at most failsafe_max_tilt [rad]; within 1 m
+  // of the floor, braked before the descent (gain 0: level only, and the vehicle coasts on at the speed the
+  // link died at: 2.6-3.1 m/s in the rostests' kills, touching down 4.8-15.3 m away)
   double failsafe_horizontal_gain = 1.5;
   double failsafe_max_tilt = 0.2;
+  // failsafe: an integral of the roll and pitch levelling error near level, K_R / failsafe_integral_time times
+  // it (0 s: none), at most failsafe_integral_limit of torque: a moment the last command did not know of (a
+  // target grasped after the link died: 0.14 N m) otherwise holds the vehicle tilted, and with the braking
+  // it drifts on to hold that tilt off
   double failsafe_integral_time = 0.5;   // [s]
   double failsafe_integral_limit = 0.3;  // [N m]
   double failsafe_ground_height = 0.0;  // failsafe: z of the floor in the motion-capture frame [m]: with the
                                         // height the last packet carried, it brakes (and, where levelling
                                         // would swing the gripper into the floor, climbs) before touchdown
-  // failsafe: landed once a descent is asked (thrust below the weight) and the vertical speed estimate stays
-  // within failsafe_landed_speed of 0 for failsafe_landed_time: only the floor can hold a vehicle that way.
+  // failsafe: landed once the whole descent is asked (not a hold while braking; thrust below the weight) and
+  // the vertical speed estimate stays within failsafe_landed_speed of 0 for failsafe_landed_time: only the
+  // floor can hold a vehicle that way.
   // The rotors then go to their minimum until packets resume (0 s: never; the loop keeps flying its
   // estimate, and a tilted estimate of a vehicle resting level takes off again within seconds)
   double failsafe_landed_speed = 0.1;  // [m/s]
