@@ -262,11 +262,24 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<LinkLoss>& info) { return std::string(info.param.name); });
 
 // The link dies at any instant of the default grasp (every 0.25 s from the start to the end of the
-// departure, the target held from the closure's end): the failsafe always lands it softly, having braked
-// its horizontal speed, and it stays landed. Levelling only, without braking, it touched down at up to
-// the maneuver's speed (more than 2 m/s sideways).
-TEST(FailsafeLandingAnywhere, EveryInstantOfTheGraspLandsSoftlyBrakedAndStaysDown) {
+// departure, the target held from the closure's end), planned in the thesis' space and as the launch files
+// plan it (10 + 5 extra points, rate margin 0.15, 1 N margin: a faster maneuver, 0.8 rad in the closure):
+// the failsafe always lands it softly (<= 0.5 m/s), having braked its horizontal speed (below 1 m/s; 0.3 m/s
+// but for losses low in the launch files' faster approach), and it stays landed. Levelling only, without
+// braking, it touched down at up to the maneuver's speed (more than 2 m/s sideways).
+class FailsafeLandingAnywhere : public ::testing::TestWithParam<bool> {};
+
+TEST_P(FailsafeLandingAnywhere, EveryInstantOfTheGraspLandsSoftlyBrakedAndStaysDown) {
   const qgp::VehicleParams v;
+  qgp::PlannerOptions options;
+  if (GetParam()) {  // the launch files' planner
+    options.rotor_force_margin = 1.0;
+    options.shape.extra_control_points = 10;
+    options.shape.extra_yaw_points = 5;
+    options.shape.refine_samples = true;
+    options.shape.solver = qgp::ShapeSolver::kSqp;
+    options.shape.rate_margin = 0.15;
+  }
   qgp::PlanRequest req;
   req.initial.position = Eigen::Vector3d(0, 4, 3);
   req.initial.yaw = req.final.yaw = -0.75 * M_PI;
@@ -274,7 +287,7 @@ TEST(FailsafeLandingAnywhere, EveryInstantOfTheGraspLandsSoftlyBrakedAndStaysDow
   req.target_position = Eigen::Vector3d(0, 0, 0.478);
   req.target_velocity = Eigen::Vector3d(0, 1, 0);
   req.depart_payload_mass = 0.02;
-  const qgp::PlanResult plan = qgp::GraspPlanner(v).plan(req);
+  const qgp::PlanResult plan = qgp::GraspPlanner(v, options).plan(req);
   ASSERT_TRUE(plan.success) << plan.message;
   const double t_end = plan.graspTime() + plan.grasp_duration;
   int cases = 0;
@@ -305,18 +318,26 @@ TEST(FailsafeLandingAnywhere, EveryInstantOfTheGraspLandsSoftlyBrakedAndStaysDow
     ASSERT_TRUE(down) << "it landed within 15 s";
     EXPECT_LT(rise, 0.01) << "and stayed down: the body's height above its lowest after the touchdown [m]";
     EXPECT_LE(sim.lastTouchdownSpeed(), 0.5) << "touchdown speed [m/s]";
-    EXPECT_LT(sideways, 0.5) << "horizontal speed at the touchdown [m/s]";
+    // (the hardest: the launch files' approach lost 1.3 m above the floor, descending at 2.5 m/s and moving at
+    // 3 m/s: a second to the floor at 2 m/s^2 of braking, 0.8 m/s left)
+    EXPECT_LT(sideways, 1.0) << "horizontal speed at the touchdown [m/s]";
     fastest_touchdown = std::max(fastest_touchdown, sim.lastTouchdownSpeed());
     fastest_sideways = std::max(fastest_sideways, sideways);
     farthest = std::max(farthest, at_touchdown);
   }
-  EXPECT_GT(cases, 20);
+  EXPECT_GE(cases, static_cast<int>((plan.totalDuration() - 0.35) / 0.25));
   RecordProperty("cases", cases);
   RecordProperty("fastest_touchdown", std::to_string(fastest_touchdown));
   RecordProperty("fastest_sideways_at_touchdown", std::to_string(fastest_sideways));
   RecordProperty("farthest_from_the_loss", std::to_string(farthest));
-  std::printf("%d link losses: touchdowns at most %.2f m/s, sideways %.2f m/s, %.1f m from where the link died\n", cases,
-              fastest_touchdown, fastest_sideways, farthest);
+  std::printf("%s: %d link losses over %.2f s: touchdowns at most %.2f m/s, sideways %.2f m/s, %.1f m from where the link died\n",
+              GetParam() ? "the launch files' plan" : "the thesis' space", cases, plan.totalDuration(), fastest_touchdown,
+              fastest_sideways, farthest);
 }
+
+INSTANTIATE_TEST_SUITE_P(Planners, FailsafeLandingAnywhere, ::testing::Bool(),
+                         [](const ::testing::TestParamInfo<bool>& info) {
+                           return std::string(info.param ? "launch_files" : "thesis_space");
+                         });
 
 }  // namespace
