@@ -206,17 +206,24 @@ struct LinkLoss {
   int when;
 };
 
-class FailsafeLanding : public ::testing::TestWithParam<LinkLoss> {};
-
-TEST_P(FailsafeLanding, SettlesOnTheDescentRateLevelAndTouchesDownSoftly) {
-  const qgp::VehicleParams v;
+// The default scenario's grasp (thesis 7.2: hover at (0, 4, 3) to (0, -4, 3) past a target at 0.478 m
+// moving at 1 m/s), its departure planned for `payload` [kg] held.
+qgp::PlanRequest defaultGrasp(double payload) {
   qgp::PlanRequest req;
   req.initial.position = Eigen::Vector3d(0, 4, 3);
   req.initial.yaw = req.final.yaw = -0.75 * M_PI;
   req.final.position = Eigen::Vector3d(0, -4, 3);
   req.target_position = Eigen::Vector3d(0, 0, 0.478);
   req.target_velocity = Eigen::Vector3d(0, 1, 0);
-  req.depart_payload_mass = GetParam().payload_mass;
+  req.depart_payload_mass = payload;
+  return req;
+}
+
+class FailsafeLanding : public ::testing::TestWithParam<LinkLoss> {};
+
+TEST_P(FailsafeLanding, SettlesOnTheDescentRateLevelAndTouchesDownSoftly) {
+  const qgp::VehicleParams v;
+  const qgp::PlanRequest req = defaultGrasp(GetParam().payload_mass);
   const qgp::PlanResult plan = qgp::GraspPlanner(v).plan(req);
   ASSERT_TRUE(plan.success) << plan.message;
   const double t_g = plan.graspTime(), t_end = t_g + plan.grasp_duration;
@@ -280,13 +287,7 @@ TEST_P(FailsafeLandingAnywhere, EveryInstantOfTheGraspLandsSoftlyBrakedAndStaysD
     options.shape.solver = qgp::ShapeSolver::kSqp;
     options.shape.rate_margin = 0.15;
   }
-  qgp::PlanRequest req;
-  req.initial.position = Eigen::Vector3d(0, 4, 3);
-  req.initial.yaw = req.final.yaw = -0.75 * M_PI;
-  req.final.position = Eigen::Vector3d(0, -4, 3);
-  req.target_position = Eigen::Vector3d(0, 0, 0.478);
-  req.target_velocity = Eigen::Vector3d(0, 1, 0);
-  req.depart_payload_mass = 0.02;
+  const qgp::PlanRequest req = defaultGrasp(0.02);
   const qgp::PlanResult plan = qgp::GraspPlanner(v, options).plan(req);
   ASSERT_TRUE(plan.success) << plan.message;
   const double t_end = plan.graspTime() + plan.grasp_duration;
