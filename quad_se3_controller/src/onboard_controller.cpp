@@ -103,13 +103,11 @@ double OnboardController::clearance(const Eigen::Matrix3d& R) const {
   return height_ + std::min({0.0, (R * r_G).z(), r_G.z()}) - params_.failsafe_ground_height;
 }
 
-double OnboardController::failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since,
-                                                       double* setpoint_out) const {
+double OnboardController::failsafeVerticalAcceleration(double clearance, double since, double* setpoint_out) const {
   // Braked first, then down, where the floor is near (within 1 m, or unknown): the descent slows to a hold
   // while the horizontal speed is above 0.3-0.8 m/s (with the braking on). Descending at once, a link lost
   // low in a fast approach touched down at 1.5 m/s sideways; higher up there is time to brake on the way.
   const double moving = params_.failsafe_horizontal_gain > 0.0 ? horizontal_velocity_.norm() : 0.0;
-  const double clearance = this->clearance(R);
   const bool near = !(clearance >= 1.0);  // (NaN without a height: near)
   double& setpoint = *setpoint_out;
   setpoint = -params_.failsafe_descent_rate * (near ? std::clamp((0.8 - moving) / 0.5, 0.0, 1.0) : 1.0);
@@ -146,12 +144,13 @@ bool OnboardController::failsafeWrench(double now, double dt, const Eigen::Vecto
   const Eigen::Matrix3d R = estimator_.attitude().toRotationMatrix();
   const double yaw = std::atan2(R(1, 0), R(0, 0));
   const double mass = vehicle_.mass + std::max(0.0, command_.payload_mass);
+  const double room = clearance(R);  // NaN without a height
   double setpoint = 0.0;
-  const double a_z = failsafeVerticalAcceleration(R, now - failsafe_since_, &setpoint);
+  const double a_z = failsafeVerticalAcceleration(room, now - failsafe_since_, &setpoint);
   // Landed: the descent asked (nearly the whole descent rate: not a hold while braking) and not made. In
   // the air an asked -0.6 m/s^2 (the speed gain at rest) moves the estimate past the threshold within
   // 0.2 s; resting on the floor, the estimate drifts only by what its attitude is off (g (1 - cos) per
-  // second: 0.07 rad lifted the vehicle off again after 12 s).
+  // second: 0.07-0.14 rad lifted the vehicle off again 9 s after its touchdown).
   const bool descending = params_.failsafe_descent_rate > 0.0 && setpoint <= -0.8 * params_.failsafe_descent_rate;
   landed_for_ = descending && a_z < 0.0 && std::abs(vertical_speed_) < params_.failsafe_landed_speed ? landed_for_ + dt : 0.0;
   if (params_.failsafe_landed_time > 0.0 && landed_for_ >= params_.failsafe_landed_time) landed_ = true;
@@ -163,7 +162,6 @@ bool OnboardController::failsafeWrench(double now, double dt, const Eigen::Vecto
   Eigen::Vector2d a_h = -params_.failsafe_horizontal_gain * horizontal_velocity_;
   // Level over the last 50 cm above the floor: a vehicle still turning at the touchdown swings its 1 m
   // gripper into the floor faster than it descends.
-  const double room = clearance(R);
   double most = lift * std::tan(params_.failsafe_max_tilt);
   if (std::isfinite(room)) most *= std::clamp((room - 0.15) / 0.35, 0.0, 1.0);
   if (a_h.norm() > most) a_h *= most / a_h.norm();

@@ -113,9 +113,9 @@ class OnboardController {
   // The failsafe's thrust and torque for the sample at `now` (dt after the last one, gyro w): level, or
   // tilted to brake the horizontal velocity, descending; false once landed (the rotors at their minimum).
   bool failsafeWrench(double now, double dt, const Eigen::Vector3d& w, double* thrust, Eigen::Vector3d* tau);
-  // The failsafe's vertical acceleration for the estimated attitude, `since` seconds into the failsafe, and
-  // the vertical speed it is after [m/s].
-  double failsafeVerticalAcceleration(const Eigen::Matrix3d& R, double since, double* setpoint_out) const;
+  // The failsafe's vertical acceleration `since` seconds into the failsafe, `clearance` above the floor
+  // (NaN: unknown), and the vertical speed it is after [m/s].
+  double failsafeVerticalAcceleration(double clearance, double since, double* setpoint_out) const;
   // The lowest point of the vehicle (body or gripper, now and once level) above the floor [m]; NaN without
   // a height from the packets.
   double clearance(const Eigen::Matrix3d& R) const;
