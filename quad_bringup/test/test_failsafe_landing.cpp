@@ -14,15 +14,20 @@
 #include <quad_grasp_msgs/GraspTrajectory.h>
 #include <quad_grasp_msgs/OnboardStatus.h>
 #include <ros/master.h>
+#include <ros/package.h>
 #include <ros/network.h>
 #include <ros/ros.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
 #include <signal.h>
+#include <sys/wait.h>
 
 #include <Eigen/Geometry>
 #include <atomic>
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <string>
 
 namespace {
@@ -153,7 +158,9 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   ASSERT_TRUE(waitUntil([&] { return ros::Time::now().toSec() >= kill_time; }, 60.0));
   RecordProperty("kill_time", std::to_string(kill_time));
   RecordProperty("planned_vertical_speed_at_kill", std::to_string(descent));
-  if (kill_at == "fastest_descent") EXPECT_LT(descent, -1.0) << "the kill falls where the plan descends fast [m/s]";
+  if (kill_at == "fastest_descent") {
+    EXPECT_LT(descent, -1.0) << "the kill falls where the plan descends fast [m/s]";
+  }
   const int pid = nodePid("/quad/base_station");
   ASSERT_GT(pid, 0) << "no pid for /quad/base_station";
   const double killed_at = ros::Time::now().toSec();
@@ -191,6 +198,24 @@ TEST(FailsafeLanding, KillingTheBaseStationMidManeuverLandsTheVehicleSoftly) {
   RecordProperty("resting_watched", std::to_string(w.rest_watched));
   RecordProperty("landed_after_touchdown", std::to_string(w.landed_at - w.touchdown_at));
   RecordProperty("horizontal_speed_at_touchdown", std::to_string(w.horizontal_speed));
+  // inspect_grasp tells the same landing from the same bag (one implementation of the figures in effect).
+  const std::string report = bag + ".inspect.txt";
+  const std::string command = "/usr/bin/python3 " + ros::package::getPath("quad_bringup") + "/scripts/inspect_grasp " +
+                              bag + " > " + report + " 2>&1";
+  const int status = std::system(command.c_str());
+  std::ifstream in(report);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_TRUE(WIFEXITED(status) && (WEXITSTATUS(status) == 0 || WEXITSTATUS(status) == 3)) << text;
+  const size_t line = text.find("failsafe: entered at t = ");
+  ASSERT_NE(line, std::string::npos) << "inspect_grasp reports the failsafe:\n" << text;
+  double entered = 0.0, moving = 0.0, after = 0.0, down = -1.0, sideways = -1.0;
+  ASSERT_EQ(std::sscanf(text.c_str() + line, "failsafe: entered at t = %lf s moving at %lf m/s; touchdown %lf s later at %lf m/s, %lf m/s sideways",
+                        &entered, &moving, &after, &down, &sideways), 5)
+      << text.substr(line);
+  EXPECT_NEAR(entered, w.failsafe_since, 1e-3) << text.substr(line);
+  EXPECT_NEAR(down, w.touchdown_speed, 0.006) << text.substr(line);
+  EXPECT_NEAR(sideways, w.horizontal_speed, 0.006) << text.substr(line);
+  EXPECT_NE(text.find("reported landed at t = ", line), std::string::npos) << text.substr(line);
   RecordProperty("drift_to_touchdown", std::to_string(w.drift));
 }
 
