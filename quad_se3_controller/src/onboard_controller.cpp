@@ -56,11 +56,11 @@ void OnboardController::commandReceived(double now, const AttitudeCommand& comma
   // loaded inertia with a payload), plus the thrust's moment about the shifted centre of mass.
   kr_ = gains_.kr;
   kw_ = gains_.kw;
-  inertia_ = vehicle_.withPayload(command.payload_mass).inertia;
+  const VehicleParams loaded = vehicle_.withPayload(command.payload_mass);
+  inertia_ = loaded.inertia;
   torque_offset_.setZero();
   com_offset_.setZero();
   if (command.payload_mass > 0.0) {
-    const VehicleParams loaded = vehicle_.withPayload(command.payload_mass);
     const ControllerGains scaled = scaledForInertia(gains_, vehicle_.inertia, loaded.inertia);
     kr_ = scaled.kr;
     kw_ = scaled.kw;  // as onboardTorque's: both gains follow the inertia, or the loaded loop loses its damping
