@@ -124,5 +124,6 @@ if(CATKIN_ENABLE_TESTING)
   if(IPOPT_FOUND)
     catkin_add_gtest(test_optimality test/test_optimality.cpp)
     target_link_libraries(test_optimality quad_grasp_planner_optimality quad_grasp_planner_core gtest_main)
+    target_include_directories(test_optimality PRIVATE src)  # the shape optimisation's constraints
   endif()
 endif()

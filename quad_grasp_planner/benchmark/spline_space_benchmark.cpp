@@ -5,7 +5,7 @@
 // uniform-knot spline space itself stops (issue #12).
 //   rosrun quad_grasp_planner spline_space_benchmark [--scenario I] [--leg approach|depart] [--margin N]
 //          [--points K:J,...] [--samples S] [--from-reference [--stretch F] [--lag] [--dump-reference CSV]]
-//          [--free-knots]
+//          [--free-knots] [--exact-hessian]
 // --from-reference starts each shape instead from the vehicle's own minimum-time trajectory between the
 // same boundary states (min_time_ocp.h, within the same margin), least-squares fitted to the spline
 // space at F times its duration (1.1): whether the space stops short because SLSQP and IPOPT start far
@@ -14,12 +14,16 @@
 // writes its nodes and forces as CSV. --free-knots solves each shape once more from its optimum with the
 // position spline's knots free too (the span widths as variables): whether non-uniform knots hold what
 // uniform ones cannot. With --from-reference the knots then start where the reference's forces change.
+// --exact-hessian gives IPOPT the Lagrangian's Hessian (shape_hessian.h) instead of its limited-memory
+// quasi-Newton one (not with --free-knots): whether second-order information shortens the search.
 // Scenario I is the optimality benchmark's (0-3 the thesis state sets, 4-9 its random ones).
 #include <IpIpoptApplication.hpp>
+#include <IpSolveStatistics.hpp>
 #include <IpTNLP.hpp>
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <numeric>
 #include <optional>
@@ -33,6 +37,7 @@
 #include "quad_grasp_planner/min_time_transfer.h"
 #include "quad_grasp_planner/shape_optimisation.h"
 #include "shape_constraints.h"
+#include "shape_hessian.h"
 
 using namespace quad_grasp_planner;
 
@@ -47,8 +52,9 @@ class SplineSpace : public Ipopt::TNLP {
   struct FreeKnots {
     int spans = 0, yaw_spans = 0, samples = 0;
   };
-  SplineSpace(detail::ShapeConstraints* c, std::vector<double> start, std::optional<FreeKnots> knots = std::nullopt)
-      : c_(c), x_(std::move(start)), shape_(x_.size()), knots_(knots) {
+  SplineSpace(detail::ShapeConstraints* c, std::vector<double> start, std::optional<FreeKnots> knots = std::nullopt,
+              bool exact_hessian = false)
+      : c_(c), x_(std::move(start)), shape_(x_.size()), knots_(knots), exact_hessian_(exact_hessian && !knots) {
     if (!knots_) return;
     x_.resize(shape_ + knots_->spans - 1, 1.0);
     if (static_cast<int>(c_->span_widths.size()) == knots_->spans) {
@@ -63,7 +69,7 @@ class SplineSpace : public Ipopt::TNLP {
     n = static_cast<Ipopt::Index>(x_.size());
     m = static_cast<Ipopt::Index>(detail::kPerSample * c_->grid.size());
     nnz_j = n * m;
-    nnz_h = 0;
+    nnz_h = exact_hessian_ ? n * (n + 1) / 2 : 0;
     style = C_STYLE;
     return true;
   }
@@ -125,6 +131,27 @@ class SplineSpace : public Ipopt::TNLP {
     setKnots(x);
     return true;
   }
+  // The Lagrangian's Hessian (lower triangle, dense): the objective T is linear, so lambda' d2c/dz2 alone.
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number, Ipopt::Index m, const Ipopt::Number* lambda,
+              bool, Ipopt::Index, Ipopt::Index* row, Ipopt::Index* col, Ipopt::Number* values) override {
+    if (!exact_hessian_) return false;
+    if (values == nullptr) {
+      for (Ipopt::Index r = 0, e = 0; r < n; ++r) {
+        for (Ipopt::Index k = 0; k <= r; ++k, ++e) row[e] = r, col[e] = k;
+      }
+      return true;
+    }
+    std::vector<double> lam(lambda, lambda + m);
+    Eigen::MatrixXd H;
+    benchmark::lagrangianHessian(c_, x, lam.data(), &H);
+    ++hessians_;
+    for (Ipopt::Index r = 0, e = 0; r < n; ++r) {
+      for (Ipopt::Index k = 0; k <= r; ++k, ++e) values[e] = H(r, k);
+    }
+    return true;
+  }
+  int hessians() const { return hessians_; }
+
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
                          const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
@@ -147,6 +174,8 @@ class SplineSpace : public Ipopt::TNLP {
   std::vector<double> x_;
   size_t shape_;  // the shape's variables (T, points, yaw) at the front of x
   std::optional<FreeKnots> knots_;
+  bool exact_hessian_ = false;
+  int hessians_ = 0;
 };
 
 // The optimisation's z = (T, interior points, interior yaw) of a transfer's shape, at duration T.
@@ -165,7 +194,7 @@ std::vector<double> shapeVector(const TransferTrajectory& t, double T) {
 
 int main(int argc, char** argv) {
   int scenario = 0, samples = 6;
-  bool depart = false, from_reference = false, free_knots = false, lag = false;
+  bool depart = false, from_reference = false, free_knots = false, lag = false, exact_hessian = false;
   double stretch = 1.1;
   std::string dump;  // --dump-reference FILE: the reference's nodes and inputs as CSV
   double margin = 1.0;
@@ -180,6 +209,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--dump-reference") && i + 1 < argc) dump = argv[++i];
     else if (!std::strcmp(argv[i], "--free-knots")) free_knots = true;
     else if (!std::strcmp(argv[i], "--lag")) lag = true;
+    else if (!std::strcmp(argv[i], "--exact-hessian")) exact_hessian = true;
     else if (!std::strcmp(argv[i], "--points") && i + 1 < argc) {
       points.clear();
       for (const char* c = argv[++i]; *c != '\0';) {
@@ -197,7 +227,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr, "usage: spline_space_benchmark [--scenario I] [--leg approach|depart] [--margin N] "
                            "[--points K:J,...] [--samples S] [--from-reference [--stretch F] [--lag] "
-                           "[--dump-reference CSV]] [--free-knots]\n");
+                           "[--dump-reference CSV]] [--free-knots] [--exact-hessian]\n");
       return 2;
     }
   }
@@ -347,18 +377,20 @@ int main(int argc, char** argv) {
       std::printf("  start: the reference fitted at %.3f s, dense violation %.3f N, fit error %.4f m %.4f rad, "
                   "max snap %.1f\n", z[0], denseTransferViolation(planning, c.trial, 1e-3).value, e, ey, snap);
     }
-    Ipopt::SmartPtr<SplineSpace> nlp = new SplineSpace(&c, z);
+    Ipopt::SmartPtr<SplineSpace> nlp = new SplineSpace(&c, z, std::nullopt, exact_hessian);
     Ipopt::SmartPtr<Ipopt::IpoptApplication> app = IpoptApplicationFactory();
     app->Options()->SetIntegerValue("print_level", 0);
     app->Options()->SetStringValue("sb", "yes");
-    app->Options()->SetStringValue("hessian_approximation", "limited-memory");
+    app->Options()->SetStringValue("hessian_approximation", exact_hessian ? "exact" : "limited-memory");
     app->Options()->SetIntegerValue("max_iter", 1000);
     app->Options()->SetNumericValue("tol", 1e-6);
     app->Initialize();
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(nlp);
     c.build(nlp->solution().data());
-    std::printf("%7d %7d %9.3f %7.2f %16.3f %d\n", k, j, c.trial.duration(), c.trial.duration() / thesis.duration(),
-                denseTransferViolation(planning, c.trial, 1e-3).value, static_cast<int>(status));
+    const Ipopt::SmartPtr<Ipopt::SolveStatistics> stats = app->Statistics();
+    std::printf("%7d %7d %9.3f %7.2f %16.3f %d (%d iterations)\n", k, j, c.trial.duration(),
+                c.trial.duration() / thesis.duration(), denseTransferViolation(planning, c.trial, 1e-3).value,
+                static_cast<int>(status), IsValid(stats) ? stats->IterationCount() : -1);
     std::fflush(stdout);
     if (free_knots) {
       // From that optimum, the knots free as well.

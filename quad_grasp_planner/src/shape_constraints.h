@@ -68,7 +68,14 @@ struct ShapeConstraints {
   // position's (orders 2..4, the ones the forces see) and of the yaw's. A B-spline's are a few.
   std::vector<std::pair<int, int>> position_support, yaw_support;
 
+  // The rotor forces per unit of angular acceleration (the allocation is linear), times the inertia.
+  Eigen::Matrix<double, 4, 3> forces_per_w_dot = Eigen::Matrix<double, 4, 3>::Zero();
+
   void prepareBasis() {
+    for (int k = 0; k < 3; ++k) {
+      forces_per_w_dot.col(k) = vehicle->rotorForcesFromWrench(0.0, Eigen::Vector3d::Unit(k));
+    }
+    forces_per_w_dot = forces_per_w_dot * vehicle->inertia;
     const FlatBoundary zero;
     TransferTrajectory probe;
     position_basis.assign(grid.size(), Eigen::Matrix<double, 5, Eigen::Dynamic>::Zero(5, extra));
@@ -134,6 +141,52 @@ struct ShapeConstraints {
     return true;
   }
 
+  using FlatJacobian = Eigen::Matrix<double, kPerSample, kFlatInputs>;
+  // The flat input q of f (0-2 acceleration, 3-5 jerk, 6-8 snap, 9 yaw, 10 its rate, 11 its acceleration).
+  static double* flatInput(FlatOutput* f, int q) {
+    return q < 3 ? &f->acceleration[q] : q < 6 ? &f->jerk[q - 3] : q < 9 ? &f->snap[q - 6]
+         : q == 9 ? &f->yaw : q == 10 ? &f->yaw_rate : &f->yaw_acceleration;
+  }
+  static bool affineInput(int q) { return (q >= 6 && q < 9) || q == 11; }  // the snap and the yaw acceleration
+
+  // D = dc/du at f, the nine rows against the twelve flat inputs; `out` and `state` are pointConstraints'
+  // at f. The snap and the yaw acceleration enter the forces only through w_dot, linearly, and neither the
+  // tilt nor the body rates (flat_map.cpp): with k = m / u1, dw_dot/ds = k (-y_B; x_B; (c1 / n) x_B) and
+  // dw_dot_z / dpsi_ddot = c2 / n. Their columns in closed form; the other eight by forward differences of
+  // the flat map.
+  void flatJacobian(const FlatOutput& f, const double* out, const VehicleState& state, FlatJacobian* D_out) const {
+    FlatJacobian& D = *D_out;
+    const Eigen::Matrix3d& R = state.R_W_B;
+    const Eigen::Vector3d x_c(std::cos(f.yaw), std::sin(f.yaw), 0.0), y_c(-x_c.y(), x_c.x(), 0.0);
+    const double n_yaw = R.col(1).dot(y_c), c1 = y_c.dot(R.col(2)), c2 = R.col(0).dot(x_c);
+    const double k = vehicle->mass / state.thrust;
+    Eigen::Matrix3d w_dot_per_snap;
+    w_dot_per_snap.row(0) = -k * R.col(1).transpose();
+    w_dot_per_snap.row(1) = k * R.col(0).transpose();
+    w_dot_per_snap.row(2) = (c1 / n_yaw) * w_dot_per_snap.row(1);
+    const Eigen::Matrix<double, 4, 3> per_snap = forces_per_w_dot * w_dot_per_snap;
+    const Eigen::Vector4d per_yaw_acceleration = forces_per_w_dot.col(2) * (c2 / n_yaw);
+    D.block<4, 3>(0, 6) = per_snap;
+    D.block<4, 3>(4, 6) = -per_snap;
+    D.block<1, 3>(8, 6).setZero();
+    D.block<4, 1>(0, 11) = per_yaw_acceleration;
+    D.block<4, 1>(4, 11) = -per_yaw_acceleration;
+    D(8, 11) = 0.0;
+    for (int q = 0; q < kFlatInputs; ++q) {
+      if (affineInput(q)) continue;  // in closed form above
+      FlatOutput g = f;
+      double* x = flatInput(&g, q);
+      const double h = 1e-7 * std::max(1.0, std::abs(*x));
+      *x += h;
+      double ch[kPerSample];
+      if (!pointConstraints(g, ch)) {
+        D.col(q).setZero();
+        continue;
+      }
+      for (int r = 0; r < kPerSample; ++r) D(r, q) = (ch[r] - out[r]) / h;
+    }
+  }
+
   // The constraint values at every sample; with grad (row-major, m x n) their Jacobian.
   void constraints(const double* z, double* c, double* grad = nullptr) {
     build(z);
@@ -142,12 +195,6 @@ struct ShapeConstraints {
     const double h_T = 1e-7 * std::max(1.0, T);
     if (grad != nullptr) build(z, T + h_T, &perturbed);
     const double inv[5] = {1.0, 1.0 / T, 1.0 / (T * T), 1.0 / (T * T * T), 1.0 / (T * T * T * T)};
-    // The rotor forces per unit of body torque (the allocation is linear), times the inertia.
-    Eigen::Matrix<double, 4, 3> forces_per_w_dot;
-    for (int k = 0; k < 3; ++k) {
-      forces_per_w_dot.col(k) = vehicle->rotorForcesFromWrench(0.0, Eigen::Vector3d::Unit(k));
-    }
-    forces_per_w_dot = forces_per_w_dot * vehicle->inertia;
     VehicleState state;
     for (size_t j = 0; j < grid.size(); ++j) {
       double* out = c + kPerSample * j;
@@ -162,43 +209,8 @@ struct ShapeConstraints {
         std::fill(grad + kPerSample * j * n, grad + kPerSample * (j + 1) * n, 0.0);
         continue;
       }
-      Eigen::Matrix<double, kPerSample, kFlatInputs> D;
-      // The snap and the yaw acceleration enter the forces only through w_dot, linearly, and neither the
-      // tilt nor the body rates (flat_map.cpp): with k = m / u1, dw_dot/ds = k (-y_B; x_B; (c1 / n) x_B)
-      // and dw_dot_z / dpsi_ddot = c2 / n. Their columns in closed form; the other eight by forward
-      // differences of the flat map.
-      {
-        const Eigen::Matrix3d& R = state.R_W_B;
-        const Eigen::Vector3d x_c(std::cos(f.yaw), std::sin(f.yaw), 0.0), y_c(-x_c.y(), x_c.x(), 0.0);
-        const double n_yaw = R.col(1).dot(y_c), c1 = y_c.dot(R.col(2)), c2 = R.col(0).dot(x_c);
-        const double k = vehicle->mass / state.thrust;
-        Eigen::Matrix3d w_dot_per_snap;
-        w_dot_per_snap.row(0) = -k * R.col(1).transpose();
-        w_dot_per_snap.row(1) = k * R.col(0).transpose();
-        w_dot_per_snap.row(2) = (c1 / n_yaw) * w_dot_per_snap.row(1);
-        const Eigen::Matrix<double, 4, 3> per_snap = forces_per_w_dot * w_dot_per_snap;
-        const Eigen::Vector4d per_yaw_acceleration = forces_per_w_dot.col(2) * (c2 / n_yaw);
-        D.block<4, 3>(0, 6) = per_snap;
-        D.block<4, 3>(4, 6) = -per_snap;
-        D.block<1, 3>(8, 6).setZero();
-        D.block<4, 1>(0, 11) = per_yaw_acceleration;
-        D.block<4, 1>(4, 11) = -per_yaw_acceleration;
-        D(8, 11) = 0.0;
-      }
-      for (int q = 0; q < kFlatInputs; ++q) {
-        if ((q >= 6 && q < 9) || q == 11) continue;  // in closed form above
-        FlatOutput g = f;
-        double* x = q < 3 ? &g.acceleration[q] : q < 6 ? &g.jerk[q - 3] : q < 9 ? &g.snap[q - 6]
-                  : q == 9 ? &g.yaw : q == 10 ? &g.yaw_rate : &g.yaw_acceleration;
-        const double h = 1e-7 * std::max(1.0, std::abs(*x));
-        *x += h;
-        double ch[kPerSample];
-        if (!pointConstraints(g, ch)) {
-          D.col(q).setZero();
-          continue;
-        }
-        for (int r = 0; r < kPerSample; ++r) D(r, q) = (ch[r] - out[r]) / h;
-      }
+      FlatJacobian D;
+      flatJacobian(f, out, state, &D);
       // dc/dT through the same D: the flat inputs' change with T at this sample (the boundary states
       // are fixed in time, so the shape changes with T too: differences of the spline, not a scaling).
       const FlatOutput ft = perturbed.evaluateNormalised(grid[j]);
