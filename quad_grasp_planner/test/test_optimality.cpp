@@ -5,9 +5,8 @@
 #include <cmath>
 
 #include "min_time_ocp.h"
-#include "quad_grasp_planner/transfer.h"
-#include "shape_constraints.h"
 #include "shape_hessian.h"
+#include "shape_test_problem.h"
 #include "quad_grasp_planner/flat_map.h"
 #include "quad_grasp_planner/grasp_planner.h"
 #include "test_utils.h"
@@ -128,43 +127,24 @@ TEST(MinTimeReference, APlannedTransferIsNeverFasterThanTheReference) {
 // The shaping's Lagrangian Hessian (benchmark/shape_hessian.h, spline_space_benchmark --exact-hessian)
 // against central differences of the constraint Jacobian's J' lambda, multipliers on every seventh row.
 TEST(ShapeHessian, MatchesCentralDifferencesOfTheConstraintJacobian) {
-  const VehicleParams v;
-  testing::Random rng(7);
-  FlatBoundary a, b;
-  a.position = Eigen::Vector3d(0, 3, 2);
-  b.position = Eigen::Vector3d(1, -3, 2.5);
-  b.velocity = Eigen::Vector3d(0, -1, 0);
-  b.yaw = 0.8;
-  TransferTrajectory thesis;
-  ASSERT_TRUE(thesis.create(a, b, 2.5));
-  const int extra = 5, extra_yaw = 3;
-  const TransferTrajectory fitted = thesis.withExtraPoints(extra, extra_yaw);
-  detail::ShapeConstraints c(&v, &a, &b, extra, extra_yaw, std::cos(1.2));
-  c.grid = detail::sampleGrid(4 + extra, 2 + extra_yaw, 4);
-  c.prepareBasis();
-  const int n = 1 + 3 * extra + extra_yaw, m = detail::kPerSample * static_cast<int>(c.grid.size());
-  std::vector<double> z(n), lambda(m, 0.0);
-  z[0] = 2.5;
-  for (int i = 0; i < extra; ++i) {
-    for (int k = 0; k < 3; ++k) z[1 + 3 * i + k] = fitted.interiorPoints()(i, k) + rng.uniform(-0.1, 0.1);
-  }
-  for (int i = 0; i < extra_yaw; ++i) z[1 + 3 * extra + i] = fitted.interiorYaw()(i) + rng.uniform(-0.2, 0.2);
-  for (int r = 0; r < m; r += 7) lambda[r] = rng.uniform(0.0, 0.1);
+  testing::ShapeTestProblem p(7);
+  ASSERT_TRUE(p.valid);
+  const int n = p.n, m = p.rows();
+  std::vector<double> lambda(m, 0.0);
+  for (int r = 0; r < m; r += 7) lambda[r] = p.rng.uniform(0.0, 0.1);
   Eigen::MatrixXd H;
-  benchmark::lagrangianHessian(&c, z.data(), lambda.data(), &H);
+  benchmark::lagrangianHessian(&p.constraints, p.z.data(), lambda.data(), &H);
   ASSERT_EQ(H.rows(), n);
   const Eigen::Map<const Eigen::VectorXd> lam(lambda.data(), m);
   std::vector<double> values(m), jp(static_cast<size_t>(m) * n), jm(jp.size());
   using Jacobian = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>;
   double worst = 0.0, scale = 0.0;
   for (int j = 0; j < n; ++j) {
-    const double h = 1e-4 * std::max(1.0, std::abs(z[j]));
-    std::vector<double> zp = z, zm = z;
-    zp[j] += h;
-    zm[j] -= h;
-    c.constraints(zp.data(), values.data(), jp.data());
-    c.constraints(zm.data(), values.data(), jm.data());
-    const Eigen::VectorXd fd = (Jacobian(jp.data(), m, n).transpose() * lam - Jacobian(jm.data(), m, n).transpose() * lam) / (2 * h);
+    const auto [zp, zm] = p.around(j, 1e-4);
+    p.constraints.constraints(zp.data(), values.data(), jp.data());
+    p.constraints.constraints(zm.data(), values.data(), jm.data());
+    const Eigen::VectorXd fd =
+        (Jacobian(jp.data(), m, n).transpose() * lam - Jacobian(jm.data(), m, n).transpose() * lam) / (2 * p.step(j, 1e-4));
     worst = std::max(worst, (fd - H.col(j)).cwiseAbs().maxCoeff());
     scale = std::max(scale, fd.cwiseAbs().maxCoeff());
   }

@@ -12,6 +12,7 @@
 #include "quad_grasp_planner/min_time_transfer.h"
 #include "quad_grasp_planner/shape_optimisation.h"
 #include "shape_constraints.h"
+#include "shape_test_problem.h"
 #include "test_utils.h"
 
 namespace quad_grasp_planner {
@@ -190,40 +191,19 @@ TEST(ExtraControlPoints, OfTheYawKeepItsBoundaryDataAndAreC1) {
 // The shape optimisation's constraint Jacobian (chain rule through the spline basis and the flat map)
 // against central differences of the constraint values in every variable.
 TEST(ShapeOptimisation, TheConstraintJacobianMatchesFiniteDifferences) {
-  const VehicleParams v;
-  testing::Random rng(5);
-  FlatBoundary a, b;
-  a.position = Eigen::Vector3d(0, 3, 2);
-  b.position = Eigen::Vector3d(1, -3, 2.5);
-  b.velocity = Eigen::Vector3d(0, -1, 0);
-  b.yaw = 0.8;
-  TransferTrajectory thesis;
-  ASSERT_TRUE(thesis.create(a, b, 2.5));
-  const int extra = 5, extra_yaw = 3;
-  const TransferTrajectory fitted = thesis.withExtraPoints(extra, extra_yaw);
-  detail::ShapeConstraints c(&v, &a, &b, extra, extra_yaw, std::cos(1.2));
-  c.grid = detail::sampleGrid(4 + extra, 2 + extra_yaw, 4);
-  c.prepareBasis();
-  const int n = 1 + 3 * extra + extra_yaw, m = detail::kPerSample * static_cast<int>(c.grid.size());
-  std::vector<double> z(n);
-  z[0] = 2.5;
-  for (int i = 0; i < extra; ++i) {
-    for (int k = 0; k < 3; ++k) z[1 + 3 * i + k] = fitted.interiorPoints()(i, k) + rng.uniform(-0.1, 0.1);
-  }
-  for (int i = 0; i < extra_yaw; ++i) z[1 + 3 * extra + i] = fitted.interiorYaw()(i) + rng.uniform(-0.2, 0.2);
-  std::vector<double> values(m), jacobian(static_cast<size_t>(m) * n), plus(m), minus(m);
-  c.constraints(z.data(), values.data(), jacobian.data());
+  testing::ShapeTestProblem p(5);
+  ASSERT_TRUE(p.valid);
+  const int m = p.rows();
+  std::vector<double> values(m), jacobian(static_cast<size_t>(m) * p.n), plus(m), minus(m);
+  p.constraints.constraints(p.z.data(), values.data(), jacobian.data());
   double worst = 0.0, scale = 0.0;
-  for (int j = 0; j < n; ++j) {
-    const double h = 1e-5 * std::max(1.0, std::abs(z[j]));
-    std::vector<double> zp = z, zm = z;
-    zp[j] += h;
-    zm[j] -= h;
-    c.constraints(zp.data(), plus.data());
-    c.constraints(zm.data(), minus.data());
+  for (int j = 0; j < p.n; ++j) {
+    const auto [zp, zm] = p.around(j, 1e-5);
+    p.constraints.constraints(zp.data(), plus.data());
+    p.constraints.constraints(zm.data(), minus.data());
     for (int r = 0; r < m; ++r) {
-      const double fd = (plus[r] - minus[r]) / (2 * h);
-      worst = std::max(worst, std::abs(fd - jacobian[static_cast<size_t>(r) * n + j]));
+      const double fd = (plus[r] - minus[r]) / (2 * p.step(j, 1e-5));
+      worst = std::max(worst, std::abs(fd - jacobian[static_cast<size_t>(r) * p.n + j]));
       scale = std::max(scale, std::abs(fd));
     }
   }
