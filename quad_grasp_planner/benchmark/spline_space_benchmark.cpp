@@ -23,7 +23,6 @@
 
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <numeric>
 #include <optional>
@@ -132,7 +131,7 @@ class SplineSpace : public Ipopt::TNLP {
     return true;
   }
   // The Lagrangian's Hessian (lower triangle, dense): the objective T is linear, so lambda' d2c/dz2 alone.
-  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number, Ipopt::Index m, const Ipopt::Number* lambda,
+  bool eval_h(Ipopt::Index n, const Ipopt::Number* x, bool, Ipopt::Number, Ipopt::Index, const Ipopt::Number* lambda,
               bool, Ipopt::Index, Ipopt::Index* row, Ipopt::Index* col, Ipopt::Number* values) override {
     if (!exact_hessian_) return false;
     if (values == nullptr) {
@@ -141,17 +140,13 @@ class SplineSpace : public Ipopt::TNLP {
       }
       return true;
     }
-    std::vector<double> lam(lambda, lambda + m);
     Eigen::MatrixXd H;
-    benchmark::lagrangianHessian(c_, x, lam.data(), &H);
-    ++hessians_;
+    benchmark::lagrangianHessian(c_, x, lambda, &H);
     for (Ipopt::Index r = 0, e = 0; r < n; ++r) {
       for (Ipopt::Index k = 0; k <= r; ++k, ++e) values[e] = H(r, k);
     }
     return true;
   }
-  int hessians() const { return hessians_; }
-
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x, const Ipopt::Number*,
                          const Ipopt::Number*, Ipopt::Index, const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
                          const Ipopt::IpoptData*, Ipopt::IpoptCalculatedQuantities*) override {
@@ -175,7 +170,6 @@ class SplineSpace : public Ipopt::TNLP {
   size_t shape_;  // the shape's variables (T, points, yaw) at the front of x
   std::optional<FreeKnots> knots_;
   bool exact_hessian_ = false;
-  int hessians_ = 0;
 };
 
 // The optimisation's z = (T, interior points, interior yaw) of a transfer's shape, at duration T.

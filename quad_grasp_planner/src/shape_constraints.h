@@ -68,7 +68,8 @@ struct ShapeConstraints {
   // position's (orders 2..4, the ones the forces see) and of the yaw's. A B-spline's are a few.
   std::vector<std::pair<int, int>> position_support, yaw_support;
 
-  // The rotor forces per unit of angular acceleration (the allocation is linear), times the inertia.
+  // The rotor forces per unit of angular acceleration (the allocation is linear, times the inertia): set by
+  // prepareBasis, with the bases.
   Eigen::Matrix<double, 4, 3> forces_per_w_dot = Eigen::Matrix<double, 4, 3>::Zero();
 
   void prepareBasis() {
