@@ -332,15 +332,50 @@ void restoreInfeasible(const VehicleParams& v, const FlatBoundary& a, const Flat
   found->message.clear();
 }
 
-void restoreTransfers(const PlannerOptions& options_, const VehicleParams& approach_vehicle,
+// A re-plan's departure shaped from the flown one (PlanRequest::depart_guess: its interior points, moved
+// with the closure's end, and its T_f) when the guess fits the shaping's space; `improved` false otherwise.
+ShapeResult departureFromGuess(const VehicleParams& v, const FlatBoundary& grasp_end, const FlatBoundary& final_state,
+                               const PlanRequest& req, const PlannerOptions& options) {
+  const TransferShape& guess = req.depart_guess;
+  // Turning as far as the flown one did (the thesis' space may have taken another winding here, and the
+  // closure's yaw may be a turn off the flown one's): a turn more or less would make the shape from the
+  // guess wind a full turn on its way.
+  FlatBoundary end = final_state;
+  const double turned = grasp_end.yaw + (guess.end_yaw - guess.start_yaw);
+  end.yaw += 2.0 * M_PI * std::round((turned - final_state.yaw) / (2.0 * M_PI));
+  TransferTrajectory warm;
+  if (options.shape.extra_control_points <= 0 || guess.empty() ||
+      guess.interior.rows() != options.shape.extra_control_points ||
+      guess.interior_yaw.rows() != options.shape.extra_yaw_points || guess.continuity != options.shape.continuity ||
+      !warm.create(grasp_end, end, guess)) {
+    return ShapeResult();
+  }
+  return optimiseTransferShape(v, grasp_end, end, warm, options.shape, options.verify_dt);
+}
+
+// `t` := a departure shaped from the guess when that passes the dense check; whether it did.
+bool departFromGuess(const VehicleParams& v, const FlatBoundary& grasp_end, const FlatBoundary& final_state,
+                     const PlanRequest& req, const PlannerOptions& options, MinTimeTransferResult* t) {
+  const ShapeResult shaped = departureFromGuess(v, grasp_end, final_state, req, options);
+  if (!(shaped.violation <= 0.0) || !(shaped.trajectory.duration() > 0.0) || req.depart_guess.empty()) return false;
+  t->feasible = true;
+  t->trajectory = shaped.trajectory;
+  t->duration = shaped.trajectory.duration();
+  t->violation = shaped.violation;
+  t->message.clear();
+  return true;
+}
+
+// Returns whether the departure now is the one shaped from the request's guess.
+bool restoreTransfers(const PlannerOptions& options_, const VehicleParams& approach_vehicle,
                       const VehicleParams& depart_vehicle, const PlanRequest& req, Evaluation* e) {
   // A closure whose own forces are within the limits, with a transfer the thesis' space cannot fly at
   // any duration (section 6.6): the extra control points may make one feasible; without them, the message
   // gives the least violation.
-  if (e->feasible || e->closure.duration() <= 0.0) return;
+  if (e->feasible || e->closure.duration() <= 0.0) return false;
   double f_min = 0.0, f_max = 0.0;
   e->closure.rotorForceRange(&f_min, &f_max);
-  if (f_max > approach_vehicle.max_rotor_force || f_min < approach_vehicle.min_rotor_force) return;
+  if (f_max > approach_vehicle.max_rotor_force || f_min < approach_vehicle.min_rotor_force) return false;
   const FlatBoundary grasp_start = closureStart(approach_vehicle, e->closure);
   const FlatBoundary grasp_end = closureEnd(depart_vehicle, e->closure, e->params.duration);
   FlatBoundary final_state = req.final;
@@ -353,18 +388,23 @@ void restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
     restored = true;
   };
   if (req.meeting == Meeting::kFixed) restore(approach_vehicle, req.initial, grasp_start, &e->approach);  // free: it moves the meeting
+  // A re-plan's departure from the flown one first: from a closure that moved, the thesis' space may have
+  // none (or an island seconds longer), and a restoration from there costs hundreds of milliseconds.
+  const bool from_guess = !e->depart.feasible && e->depart.trajectory.duration() > 0.0 &&
+                          departFromGuess(depart_vehicle, grasp_end, final_state, req, options_, &e->depart);
   restore(depart_vehicle, grasp_end, final_state, &e->depart);
   if (!e->approach.feasible || !e->depart.feasible) {
-    if (!restored) return;
+    if (!restored) return from_guess;
     // As CompoundProblem says it, with the least violation the restoration found.
     e->why = !e->approach.feasible ? (req.meeting == Meeting::kFixed ? "approach: " : "") + e->approach.message
                                    : "departure: " + e->depart.message;
-    return;
+    return from_guess;
   }
   e->feasible = true;
   e->why.clear();
   e->violation = 0.0;
   e->cost = e->approach.duration + e->params.duration + e->depart.duration;
+  return from_guess;
 }
 
 }  // namespace
@@ -628,7 +668,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     }
     chosen = problem.evaluate(req.guess, false);
     if (!chosen.feasible && chosen.closure.duration() <= 0.0) chosen.why = "guess: " + chosen.why;
-    restoreTransfers(options_, approach_vehicle, depart_vehicle, req, &chosen);
+    warm_depart = restoreTransfers(options_, approach_vehicle, depart_vehicle, req, &chosen);
   } else if (mode == PlanMode::kLocal) {
     ClosureSearch search(&problem, vehicle_, options_, req.guess.closure_class,
                          req.guess.direction >= 0 ? 1 : -1, t_g_min);
@@ -753,18 +793,17 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
   // Guarantee the limits at the dense check's resolution (see repairTransfer), the tilt limit with them,
   // then publish.
   const double tilt_limit = options_.transfer.max_tilt;
-  std::string winding;  // which transfers took another yaw winding, for the message
+  bool approach_wound = false, depart_wound = false;  // which transfers took another yaw winding
+  double nearest_depart_yaw = 0.0;                     // the departure's end yaw the nearest turn gives
   {
     // The yaw's winding (psi + 2 pi k): the search took each transfer's nearest turn (in fixed mode, the
     // less violating of three where it could fly none). For the chosen closure, a turn more and a turn
     // less are tried too, and kept when shorter (the approach's only with a fixed meeting: a free one's
     // duration moves the meeting point).
-    const auto shortened = [&](const char* which) {  // the anytime profile ends on the shorter plan
+    const auto shortened = [&](bool* wound) {  // the anytime profile ends on the shorter plan
       result.search_time = elapsed(start);  // the winding's search is part of the search
       result.progress.push_back({result.search_time, chosen.approach.duration + chosen.params.duration + chosen.depart.duration});
-      if (winding.find(which) != std::string::npos) return;
-      winding += winding.empty() ? "; " : " and ";
-      winding += which;
+      *wound = true;
     };
     const double approach_yaw = chosen.closure.evaluate(0.0).yaw;
     for (const double turn : {2.0 * M_PI, -2.0 * M_PI}) {
@@ -783,12 +822,13 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
         chosen.closure = wound;
         chosen.approach = other;
         chosen.depart.trajectory.create(grasp_end, end, chosen.depart.duration, options_.transfer.continuity);
-        shortened("the approach");
+        shortened(&approach_wound);
       }
     }
     FlatBoundary final_state = req.final;
     final_state.yaw = chosen.final_yaw;  // the search's winding
     const double depart_yaw = final_state.yaw;
+    nearest_depart_yaw = depart_yaw;
     for (const double turn : {2.0 * M_PI, -2.0 * M_PI}) {
       if (options_.thesis_reference) break;
       FlatBoundary wound = final_state;
@@ -799,10 +839,9 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       if (other.feasible && other.duration < chosen.depart.duration - options_.transfer.tolerance) {
         final_state = wound;
         chosen.depart = other;
-        shortened("the departure");
+        shortened(&depart_wound);
       }
     }
-    if (!winding.empty()) winding += std::string(" ") + kOtherWinding;
     if (req.meeting == Meeting::kFree) {
       // The dense check may lengthen the approach, which moves the meeting point: solve the meeting
       // again with the check inside, from the search's answer.
@@ -826,14 +865,32 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       // The closure may have moved (by |v_T| times the meeting's tolerance): the departure found, from
       // where it now ends (its duration may be a narrow island: a new search could miss it), is checked
       // and repaired below like any other.
-      chosen.depart.trajectory.create(closureEnd(depart_vehicle, chosen.closure, chosen.params.duration),
-                                      final_state, chosen.depart.duration, options_.transfer.continuity);
+      const FlatBoundary moved_end = closureEnd(depart_vehicle, chosen.closure, chosen.params.duration);
+      const TransferTrajectory found = chosen.depart.trajectory;
+      if (found.interiorPoints().rows() > 0 || found.interiorYaw().rows() > 0) {  // one shaped from the guess
+        chosen.depart.trajectory.create(moved_end, final_state, chosen.depart.duration, found.interiorPoints(),
+                                        found.interiorYaw(), found.spanWidths(), found.continuity());
+      } else {
+        chosen.depart.trajectory.create(moved_end, final_state, chosen.depart.duration, options_.transfer.continuity);
+      }
     } else {
       chosen.approach = repairTransfer(approach_vehicle, req.initial, closureStart(approach_vehicle, chosen.closure),
                                        options_.transfer, chosen.approach, options_.verify_dt);
     }
-    chosen.depart = repairTransfer(depart_vehicle, closureEnd(depart_vehicle, chosen.closure, chosen.params.duration),
-                                   final_state, options_.transfer, chosen.depart, options_.verify_dt);
+    const FlatBoundary depart_start = closureEnd(depart_vehicle, chosen.closure, chosen.params.duration);
+    // A re-plan whose moved closure breaks the departure found for it (an island of the thesis' space that
+    // moved with it: 18 s where the flown one takes 2.3 s, and no duration up to 30 s passes) is shaped from
+    // the flown departure at once, rather than after the repair has stepped through every longer duration.
+    bool reshaped = false;
+    if (req.meeting == Meeting::kFree && !req.depart_guess.empty() &&
+        denseTransferViolation(depart_vehicle, chosen.depart.trajectory, options_.verify_dt, options_.transfer).value > 0.0) {
+      reshaped = departFromGuess(depart_vehicle, depart_start, final_state, req, options_, &chosen.depart);
+      warm_depart = warm_depart || reshaped;
+    }
+    if (!reshaped) {
+      chosen.depart = repairTransfer(depart_vehicle, depart_start, final_state, options_.transfer, chosen.depart,
+                                     options_.verify_dt);
+    }
     if (!chosen.approach.feasible || !chosen.depart.feasible) {
       result.message = "no feasible plan: the best closure's transfers fail the dense rotor-limit check";
       if (tilt_limit < kNoTiltLimit) result.message += " (tilt at most " + std::to_string(tilt_limit) + " rad)";
@@ -886,15 +943,14 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       // departure is shaped from the thesis' one as well and the shorter kept.
       const FlatBoundary grasp_end = closureEnd(depart_vehicle, chosen.closure, chosen.params.duration);
       const TransferShape& guess = req.depart_guess;
-      TransferTrajectory warm;
       MinTimeTransferResult cold = chosen.depart;
       bool shape_cold = true;
-      if (!guess.empty() && guess.interior.rows() == options_.shape.extra_control_points &&
-          guess.interior_yaw.rows() == options_.shape.extra_yaw_points && guess.continuity == options_.shape.continuity &&
-          warm.create(grasp_end, final_state, guess)) {
-        const ShapeResult shaped = optimiseTransferShape(depart_vehicle, grasp_end, final_state, warm, options_.shape,
-                                                         options_.verify_dt);
-        if (shaped.violation <= 0.0 && shaped.trajectory.duration() < chosen.depart.duration) {
+      if (warm_depart) {  // already shaped from the guess, where the thesis' space had no departure
+        shape_cold = chosen.depart.duration > guess.duration + options_.island_slack;
+      } else {
+        const ShapeResult shaped = departureFromGuess(depart_vehicle, grasp_end, final_state, req, options_);
+        if (shaped.trajectory.duration() > 0.0 && !guess.empty() && shaped.violation <= 0.0 &&
+            shaped.trajectory.duration() < chosen.depart.duration) {
           chosen.depart.trajectory = shaped.trajectory;
           chosen.depart.duration = shaped.trajectory.duration();
           chosen.depart.violation = shaped.violation;
@@ -968,7 +1024,12 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     << result.evaluations << " evaluations (" << (stop == StopReason::kTimeBudget && options_.max_evaluations > 0 && result.evaluations >= options_.max_evaluations
             ? "evaluation budget"
             : toString(stop)) << "), largest tilt " << result.max_tilt << " rad";
-  s << winding;
+  // A departure shaped from the flown one keeps the flown one's winding, whichever the thesis' space took.
+  if (warm_depart) depart_wound = std::abs(result.depart.evaluate(result.depart_duration).yaw - nearest_depart_yaw) > M_PI;
+  if (approach_wound || depart_wound) {
+    s << "; " << (approach_wound ? "the approach" : "") << (approach_wound && depart_wound ? " and " : "")
+      << (depart_wound ? "the departure" : "") << " " << kOtherWinding;
+  }
   if (warm_depart) s << "; the departure shaped from the guess";
   if (island) s << "; the departure was an island of the thesis' space, reshaped with " << options_.island_extra_points << " extra control points";
   result.message = s.str();

@@ -195,6 +195,54 @@ TEST(GraspPlanner, AReplanFromTheFlownPlansStateMeetsTheSameTarget) {
   }
 }
 
+// A fixed re-plan whose closure moved with the meeting breaks the departure found for it: §7.1's states as a
+// free meeting, the launch files' shaping, re-planned from the flown plan's state. From the moved closure the
+// thesis' space has only an 18 s island, and no duration up to 30 s passes the dense check, so without the
+// flown departure the re-plan is refused (the mission then asks local mode, which moves the closure); with
+// it, the departure is shaped from the flown one and the closure kept.
+TEST(GraspPlanner, AFixedReplanWhoseClosureMovedShapesItsDepartureFromTheFlownOne) {
+  const VehicleParams v;
+  PlannerOptions options;  // as the launch files plan
+  options.rotor_force_margin = 1.0;
+  options.shape.extra_control_points = 10;
+  options.shape.extra_yaw_points = 5;
+  options.shape.rate_margin = 0.15;
+  options.shape.refine_samples = true;
+  options.shape.solver = ShapeSolver::kSqp;
+  options.time_budget = 10.0;  // a backstop: the searches end on their own here
+  const GraspPlanner planner(v, options);
+  PlanRequest req = thesisRequest(0.0, "global");
+  req.guess.zeta = M_PI_2;
+  req.guess.xi = M_PI - v.gripper_zenith;  // the benchmark's "7.1 fixed hover-h"
+  req.guess.duration = v.min_grasp_duration;
+  req.meeting = Meeting::kFree;
+  const PlanResult flown = planner.plan(req);
+  ASSERT_TRUE(flown.success) << flown.message;
+  for (double t : {0.1, 0.5, 1.0}) {
+    PlanRequest replan = req;
+    replan.mode = PlanMode::kFixed;
+    replan.initial = FlatBoundary::fromFlatOutput(flown.evaluate(v, t).flat);
+    replan.guess = flown.closure;
+    replan.grasp_time_guess = flown.graspTime() - t;
+    replan.depart_duration_guess = flown.depart_duration;
+    const PlanResult cold = planner.plan(replan);
+    EXPECT_FALSE(cold.success) << "from t = " << t << ": the thesis' departure is an island here";
+    replan.depart_guess = flown.depart.freeShape();
+    const PlanResult again = planner.plan(replan);
+    ASSERT_TRUE(again.success) << "from t = " << t << ": " << again.message;
+    EXPECT_NE(again.message.find("the departure shaped from the guess"), std::string::npos) << again.message;
+    EXPECT_LE(again.max_violation, 0.0);
+    EXPECT_LT(std::abs(again.depart_duration - flown.depart_duration), options.island_slack) << "from t = " << t;
+    // The closure kept (its meeting moves by what the re-planned approach gains: the thesis' transfers are
+    // not time-consistent), the target met where it is then.
+    EXPECT_EQ(again.closure.closure_class, flown.closure.closure_class);
+    EXPECT_NEAR(again.closure.xi, flown.closure.xi, 1e-9);
+    EXPECT_NEAR(again.closure.duration, flown.closure.duration, 1e-9);
+    EXPECT_LT(std::abs(t + again.graspTime() - flown.graspTime()), 0.8) << "from t = " << t;
+    EXPECT_LT((again.meeting_point - replan.target_position).norm(), 1e-9) << "a target at rest";
+  }
+}
+
 TEST(GraspPlanner, AFreeMeetingWithATargetTheVehicleCannotCatchFailsWithAReason) {
   const VehicleParams v;
   PlannerOptions options;
