@@ -333,9 +333,10 @@ void restoreInfeasible(const VehicleParams& v, const FlatBoundary& a, const Flat
 }
 
 // A re-plan's departure shaped from the flown one (PlanRequest::depart_guess: its interior points, moved
-// with the closure's end, and its T_f) when the guess fits the shaping's space; `improved` false otherwise.
-ShapeResult departureFromGuess(const VehicleParams& v, const FlatBoundary& grasp_end, const FlatBoundary& final_state,
-                               const PlanRequest& req, const PlannerOptions& options) {
+// with the closure's end, and its T_f): `t` := that departure when the guess fits the shaping's space and
+// the answer passes the dense check; whether it did.
+bool departFromGuess(const VehicleParams& v, const FlatBoundary& grasp_end, const FlatBoundary& final_state,
+                     const PlanRequest& req, const PlannerOptions& options, MinTimeTransferResult* t) {
   const TransferShape& guess = req.depart_guess;
   // Turning as far as the flown one did (the thesis' space may have taken another winding here, and the
   // closure's yaw may be a turn off the flown one's): a turn more or less would make the shape from the
@@ -348,16 +349,10 @@ ShapeResult departureFromGuess(const VehicleParams& v, const FlatBoundary& grasp
       guess.interior.rows() != options.shape.extra_control_points ||
       guess.interior_yaw.rows() != options.shape.extra_yaw_points || guess.continuity != options.shape.continuity ||
       !warm.create(grasp_end, end, guess)) {
-    return ShapeResult();
+    return false;
   }
-  return optimiseTransferShape(v, grasp_end, end, warm, options.shape, options.verify_dt);
-}
-
-// `t` := a departure shaped from the guess when that passes the dense check; whether it did.
-bool departFromGuess(const VehicleParams& v, const FlatBoundary& grasp_end, const FlatBoundary& final_state,
-                     const PlanRequest& req, const PlannerOptions& options, MinTimeTransferResult* t) {
-  const ShapeResult shaped = departureFromGuess(v, grasp_end, final_state, req, options);
-  if (!(shaped.violation <= 0.0) || !(shaped.trajectory.duration() > 0.0) || req.depart_guess.empty()) return false;
+  const ShapeResult shaped = optimiseTransferShape(v, grasp_end, end, warm, options.shape, options.verify_dt);
+  if (!(shaped.violation <= 0.0) || !(shaped.trajectory.duration() > 0.0)) return false;
   t->feasible = true;
   t->trajectory = shaped.trajectory;
   t->duration = shaped.trajectory.duration();
@@ -948,14 +943,14 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       if (warm_depart) {  // already shaped from the guess, where the thesis' space had no departure
         shape_cold = chosen.depart.duration > guess.duration + options_.island_slack;
       } else {
-        const ShapeResult shaped = departureFromGuess(depart_vehicle, grasp_end, final_state, req, options_);
-        if (shaped.trajectory.duration() > 0.0 && !guess.empty() && shaped.violation <= 0.0 &&
-            shaped.trajectory.duration() < chosen.depart.duration) {
+        MinTimeTransferResult shaped;
+        if (departFromGuess(depart_vehicle, grasp_end, final_state, req, options_, &shaped) &&
+            shaped.duration < chosen.depart.duration) {
           chosen.depart.trajectory = shaped.trajectory;
-          chosen.depart.duration = shaped.trajectory.duration();
+          chosen.depart.duration = shaped.duration;
           chosen.depart.violation = shaped.violation;
           warm_depart = true;
-          shape_cold = shaped.trajectory.duration() > guess.duration + options_.island_slack;
+          shape_cold = shaped.duration > guess.duration + options_.island_slack;
         }
       }
       if (shape_cold) {
