@@ -5,14 +5,18 @@
 // the free plan's own states (what the mission's Replanner asks in flight: fixed mode with the flown
 // closure and the remaining t_g and T_f, local mode when that is refused, 40 ms budget), 1 N margin.
 //   rosrun quad_grasp_planner meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only]
-//          [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD]
+//          [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD] [--fallbacks]
 // --extra, --extra-yaw and --c4 plan in the larger transfer space (PlannerOptions::shape), re-plans too:
 // there each re-plan is made twice, cold and with the flown plan's departure as the guess (depart_guess).
+// --fallbacks lists why the fixed re-plans fell back to local mode: each refusal's message with its numbers
+// left out, and how often (the guess's re-plans where there is a guess).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cctype>
 #include <cstring>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -25,6 +29,7 @@ using benchmark::quantile;
 
 int main(int argc, char** argv) {
   int random_count = 24;
+  bool list_fallbacks = false;
   PlannerOptions options;
   options.rotor_force_margin = 1.0;  // as plan_grasp_server in the pipeline
   for (int i = 1; i < argc; ++i) {
@@ -46,8 +51,10 @@ int main(int argc, char** argv) {
       options.shape.solver = ShapeSolver::kSqp;
     } else if (!std::strcmp(argv[i], "--max-tilt") && i + 1 < argc) {
       options.max_tilt = std::atof(argv[++i]);  // as plan_grasp_server's plan_max_tilt
+    } else if (!std::strcmp(argv[i], "--fallbacks")) {
+      list_fallbacks = true;
     } else {
-      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only] [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD]\n");
+      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only] [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD] [--fallbacks]\n");
       return 2;
     }
   }
@@ -60,7 +67,18 @@ int main(int argc, char** argv) {
   struct Replans {
     int count = 0, fallback = 0, refused = 0;
     std::vector<double> ms, fixed_ms, depart;  // latency, the fixed-mode plans' own, T_f of the answers
+    std::map<std::string, int> why;            // the fixed refusals' messages, numbers left out
   } cold, warm;
+  const auto withoutNumbers = [](const std::string& m) {
+    std::string out;
+    for (size_t i = 0; i < m.size(); ++i) {
+      const bool digit = std::isdigit(static_cast<unsigned char>(m[i])) ||
+                         ((m[i] == '.' || m[i] == '-') && i + 1 < m.size() && std::isdigit(static_cast<unsigned char>(m[i + 1])));
+      if (!digit) out += m[i];
+      else if (out.empty() || out.back() != '#') out += '#';
+    }
+    return out;
+  };
   const bool shaped = options.shape.extra_control_points > 0;
   std::printf("%-28s %10s %10s %8s %10s %10s\n", "scenario (global)", "fixed [s]", "free [s]", "free-fix", "fixed ms",
               "free ms");
@@ -104,6 +122,7 @@ int main(int argc, char** argv) {
         const auto start = std::chrono::steady_clock::now();
         PlanResult c = planner.plan(q);
         if (!c.success) {
+          ++into->why[withoutNumbers(c.message)];
           ++into->fallback;
           q.mode = PlanMode::kLocal;
           c = planner.plan(q);
@@ -136,5 +155,13 @@ int main(int argc, char** argv) {
   };
   report(shaped ? " (departure shaped from the thesis' one)" : "", cold);
   if (shaped) report(" (departure shaped from the flown one: PlanRequest::depart_guess)", warm);
+  if (list_fallbacks) {
+    const Replans& r = shaped ? warm : cold;
+    std::vector<std::pair<int, std::string>> why;
+    for (const auto& [message, n] : r.why) why.emplace_back(n, message);
+    std::sort(why.rbegin(), why.rend());
+    std::printf("\nwhy the fixed re-plans fell back to local mode (%d; numbers as #):\n", r.fallback);
+    for (const auto& [n, message] : why) std::printf("%5d  %s\n", n, message.c_str());
+  }
   return 0;
 }
