@@ -860,14 +860,11 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       // The closure may have moved (by |v_T| times the meeting's tolerance): the departure found, from
       // where it now ends (its duration may be a narrow island: a new search could miss it), is checked
       // and repaired below like any other.
-      const FlatBoundary moved_end = closureEnd(depart_vehicle, chosen.closure, chosen.params.duration);
+      // (with its shape: one shaped from the guess keeps its points)
       const TransferTrajectory found = chosen.depart.trajectory;
-      if (found.interiorPoints().rows() > 0 || found.interiorYaw().rows() > 0) {  // one shaped from the guess
-        chosen.depart.trajectory.create(moved_end, final_state, chosen.depart.duration, found.interiorPoints(),
-                                        found.interiorYaw(), found.spanWidths(), found.continuity());
-      } else {
-        chosen.depart.trajectory.create(moved_end, final_state, chosen.depart.duration, options_.transfer.continuity);
-      }
+      chosen.depart.trajectory.create(closureEnd(depart_vehicle, chosen.closure, chosen.params.duration), final_state,
+                                      chosen.depart.duration, found.interiorPoints(), found.interiorYaw(),
+                                      found.spanWidths(), found.continuity());
     } else {
       chosen.approach = repairTransfer(approach_vehicle, req.initial, closureStart(approach_vehicle, chosen.closure),
                                        options_.transfer, chosen.approach, options_.verify_dt);
