@@ -341,4 +341,73 @@ INSTANTIATE_TEST_SUITE_P(Planners, FailsafeLandingAnywhere, ::testing::Bool(),
                            return std::string(info.param ? "launch_files" : "thesis_space");
                          });
 
+// The planner's model is the simulator's: the plan's own rotor forces, fed open loop from the plan's
+// state at an instant, fly the plan (no controller, no motor lag, the payload taken on when the plan's
+// loaded departure begins). Over 0.1 s from every 0.1 s of the default grasp, in the thesis' space and
+// with 10 + 5 extra points (C^3, whose forces step at the knots, and C^4): what the ideal loop would fly if
+// it reproduced the plan's forces exactly. The flight errors of the fast plans are the loop's, not a
+// model mismatch (quad_grasp_planner/doc/optimality.md, "An ideal loop without noise").
+struct OpenLoopCase {
+  const char* name;
+  int extra_points;
+  qgp::TransferTrajectory::Continuity continuity;
+};
+
+class PlannedForcesOpenLoop : public ::testing::TestWithParam<OpenLoopCase> {};
+
+TEST_P(PlannedForcesOpenLoop, TheSimulatorFliesThePlansRotorForcesAsPlanned) {
+  const qgp::VehicleParams v;
+  qgp::PlannerOptions options;
+  options.shape.extra_control_points = GetParam().extra_points;
+  options.shape.extra_yaw_points = GetParam().extra_points / 2;
+  options.shape.refine_samples = GetParam().extra_points > 0;
+  options.shape.solver = qgp::ShapeSolver::kSqp;
+  options.shape.continuity = GetParam().continuity;
+  const qgp::PlanRequest req = defaultGrasp(0.02);
+  const qgp::PlanResult plan = qgp::GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(plan.success) << plan.message;
+  const double loaded_from = plan.graspTime() + plan.grasp_duration, h = 1e-4;
+  double worst_position = 0.0, worst_attitude = 0.0, worst_rate = 0.0, largest_rate = 0.0;
+  int windows = 0;
+  for (double start = 0.0; start + 0.1 <= plan.totalDuration(); start += 0.1, ++windows) {
+    const qgp::VehicleState s0 = plan.evaluate(v, start).state;
+    qs::SimState initial;
+    initial.position = s0.position;
+    initial.velocity = s0.velocity;
+    initial.attitude = Eigen::Quaterniond(s0.R_W_B);
+    initial.omega_B = s0.omega_B;
+    initial.rotor_forces = s0.rotor_forces;
+    qs::QuadrotorSim sim(simFrom(v, 0.0));
+    sim.reset(initial);
+    if (start >= loaded_from) sim.attachPayload(0.02);
+    for (int k = 0; k < 1000; ++k) {
+      const double t = start + k * h;
+      if (t < loaded_from && t + h >= loaded_from) sim.attachPayload(0.02);
+      sim.setRotorCommand(plan.evaluate(v, t + 0.5 * h).state.rotor_forces);  // the step's midpoint
+      sim.step(h);
+      const qgp::VehicleState r = plan.evaluate(v, t + h).state;
+      const qs::SimState& q = sim.state();
+      worst_position = std::max(worst_position, (q.position - r.position).norm());
+      worst_attitude = std::max(worst_attitude, Eigen::AngleAxisd(r.R_W_B.transpose() * q.attitude.toRotationMatrix()).angle());
+      worst_rate = std::max(worst_rate, (q.omega_B - r.omega_B).norm());
+      largest_rate = std::max(largest_rate, r.omega_B.norm());
+    }
+  }
+  EXPECT_GE(windows, 25);
+  EXPECT_GT(largest_rate, 1.0) << "a plan that turns: the comparison means something [rad/s]";
+  EXPECT_LT(worst_position, 2e-5) << "position drift over 0.1 s open loop [m]";
+  EXPECT_LT(worst_attitude, 1e-3) << "attitude drift over 0.1 s open loop [rad]";
+  EXPECT_LT(worst_rate, 0.02) << "body-rate drift over 0.1 s open loop [rad/s]";
+  RecordProperty("worst_attitude_mrad", std::to_string(1e3 * worst_attitude));
+  std::printf("%s: %d windows of 0.1 s, body rates up to %.1f rad/s: drift at most %.4f mm, %.3f mrad, %.4f rad/s\n",
+              GetParam().name, windows, largest_rate, 1e3 * worst_position, 1e3 * worst_attitude, worst_rate);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Plans, PlannedForcesOpenLoop,
+    ::testing::Values(OpenLoopCase{"thesis_space", 0, qgp::TransferTrajectory::Continuity::kC3},
+                      OpenLoopCase{"extra_10_c3", 10, qgp::TransferTrajectory::Continuity::kC3},
+                      OpenLoopCase{"extra_10_c4", 10, qgp::TransferTrajectory::Continuity::kC4}),
+    [](const ::testing::TestParamInfo<OpenLoopCase>& info) { return std::string(info.param.name); });
+
 }  // namespace
