@@ -1,7 +1,8 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
 //          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
-//          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=R][:departure],...] [--verbose]
+//          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=R][:departure][:sps=N][:coarsest=N][:c3search],...]
+//          [--verbose]
 // --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
 // max_iterations (how far SLSQP gets when given more), --continuation R their ShapeOptions::continuation.
 // --reference-margin N solves the reference with the rotor limits shrunk by N at both ends (the planner's
@@ -96,12 +97,15 @@ namespace {
 // One configuration of --compare: "K:J" and optional suffixes ":c4" (C^4 transfers), ":refine"
 // (ShapeOptions::refine_samples), ":cont=R" (ShapeOptions::continuation), ":budget=S" (its time_budget [s]),
 // ":sqp" (ShapeOptions::solver kSqp), ":rate=R" (ShapeOptions::rate_margin), ":departure" (only the
-// departure shaped: PlannerOptions::shape_approach false).
+// departure shaped: PlannerOptions::shape_approach false), ":sps=N" (ShapeOptions::samples_per_span),
+// ":coarsest=N" (ShapeOptions::coarsest_points), ":c3search" (PlannerOptions::search_c3_transfers).
 struct Compared {
   int k = 0, j = 0;
-  bool c4 = false, refine = false, sqp = false, departure = false;
+  bool c4 = false, refine = false, sqp = false, departure = false, c3search = false;
   double continuation = 0.0, budget = 0.0;  // 0: the run's
   double rate_margin = -1.0;                  // < 0: the run's
+  int samples_per_span = 0;                   // 0: the run's
+  int coarsest = 0;                           // 0: the run's
   std::string label;                          // the suffixes, for the summary line
 };
 
@@ -121,12 +125,20 @@ bool parseCompared(const std::string& text, Compared* c) {
       c->sqp = true;
     } else if (suffix == "departure") {
       c->departure = true;
+    } else if (suffix == "c3search") {
+      c->c3search = true;
+    } else if (!suffix.compare(0, 9, "coarsest=")) {
+      c->coarsest = static_cast<int>(std::strtol(suffix.c_str() + 9, &rest, 10));
+      if (*rest != '\0' || c->coarsest < 1) return false;
     } else if (!suffix.compare(0, 5, "rate=")) {
       c->rate_margin = std::strtod(suffix.c_str() + 5, &rest);
       if (*rest != '\0' || !(c->rate_margin >= 0.0)) return false;
     } else if (!suffix.compare(0, 5, "cont=")) {
       c->continuation = std::strtod(suffix.c_str() + 5, &rest);
       if (*rest != '\0' || !(c->continuation > 0.0 && c->continuation < 1.0)) return false;
+    } else if (!suffix.compare(0, 4, "sps=")) {
+      c->samples_per_span = static_cast<int>(std::strtol(suffix.c_str() + 4, &rest, 10));
+      if (*rest != '\0' || c->samples_per_span < 2) return false;
     } else if (!suffix.compare(0, 7, "budget=")) {
       c->budget = std::strtod(suffix.c_str() + 7, &rest);
       if (*rest != '\0' || !(c->budget > 0.0)) return false;
@@ -172,7 +184,7 @@ int main(int argc, char** argv) {
         const size_t comma = std::min(list.find(',', from), list.size());
         Compared c;
         if (!parseCompared(list.substr(from, comma - from), &c)) {
-          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=M][:departure][,...] "
+          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=M][:departure][:sps=N][:coarsest=N][:c3search][,...] "
                                "with K > 0 (K >= 0 with :c4), 0 < R < 1, S > 0, M >= 0\n");
           return 2;
         }
@@ -245,6 +257,9 @@ int main(int argc, char** argv) {
     if (c.budget > 0.0) o.shape.time_budget = c.budget;
     if (c.rate_margin >= 0.0) o.shape.rate_margin = c.rate_margin;
     if (c.departure) o.shape_approach = false;
+    if (c.samples_per_span > 0) o.shape.samples_per_span = c.samples_per_span;
+    if (c.coarsest > 0) o.shape.coarsest_points = c.coarsest;
+    o.search_c3_transfers = c.c3search;
     compared_planners.emplace_back(vehicle, o);
   }
   std::vector<std::vector<double>> compared_totals(compare.size()), compared_planning(compare.size());

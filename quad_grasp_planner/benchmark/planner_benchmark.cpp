@@ -4,12 +4,14 @@
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
 //          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N]
 //          [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S]
+//          [--coarsest N] [--search-c3]
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
 // sets its SLSQP evaluations per round (ShapeOptions::max_iterations); --departure-only shapes only the
 // departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin,
 // --continuation ShapeOptions::continuation, --refine-samples ShapeOptions::refine_samples, --sqp
 // ShapeOptions::solver kSqp (the planner's own SQP instead of NLopt's SLSQP),
-// --samples-per-span ShapeOptions::samples_per_span and --shape-budget ShapeOptions::time_budget [s].
+// --samples-per-span ShapeOptions::samples_per_span, --shape-budget ShapeOptions::time_budget [s], --coarsest
+// ShapeOptions::coarsest_points and --search-c3 PlannerOptions::search_c3_transfers (with --c4).
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -52,6 +54,8 @@ int main(int argc, char** argv) {
   bool sqp = false;  // ShapeOptions::solver = kSqp
   int samples_per_span = 0;     // > 0: ShapeOptions::samples_per_span
   double shape_budget = 0.0;    // > 0: ShapeOptions::time_budget [s]
+  int coarsest = 0;             // > 0: ShapeOptions::coarsest_points
+  bool search_c3 = false;       // PlannerOptions::search_c3_transfers
   bool reference = true, verbose = false;
   std::string only_mode;
   for (int i = 1; i < argc; ++i) {
@@ -73,10 +77,12 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--sqp")) sqp = true;
     else if (!std::strcmp(argv[i], "--samples-per-span") && i + 1 < argc) samples_per_span = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--coarsest") && i + 1 < argc) coarsest = std::atoi(argv[++i]);
+    else if (!std::strcmp(argv[i], "--search-c3")) search_c3 = true;
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S] [--coarsest N] [--search-c3] [--verbose]\n");
       return 2;
     }
   }
@@ -104,6 +110,8 @@ int main(int argc, char** argv) {
   if (sqp) fast.shape.solver = ShapeSolver::kSqp;
   if (samples_per_span > 0) fast.shape.samples_per_span = samples_per_span;
   if (shape_budget > 0.0) fast.shape.time_budget = shape_budget;
+  if (coarsest > 0) fast.shape.coarsest_points = coarsest;
+  fast.search_c3_transfers = search_c3;
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
   thesis.search_threads = 1;  // the reference as it always ran: its global search's tasks in turn

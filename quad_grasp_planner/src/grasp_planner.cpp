@@ -247,8 +247,11 @@ GraspPlanner::GraspPlanner(const VehicleParams& vehicle, const PlannerOptions& o
   // The searches and the dense check keep the plan's tilt limit, and the floor clearance when asked to
   // (floor_in_search); the thesis reference neither.
   options_.transfer.max_tilt = tiltLimit();
-  // The searches plan transfers of the asked continuity (C^4: shape.continuity); the reference the thesis'.
-  options_.transfer.continuity = options.thesis_reference ? TransferTrajectory::Continuity::kC3 : options.shape.continuity;
+  // The searches plan transfers of the asked continuity (C^4: shape.continuity, unless search_c3_transfers);
+  // the reference the thesis'.
+  options_.transfer.continuity = options.thesis_reference || options.search_c3_transfers
+                                     ? TransferTrajectory::Continuity::kC3
+                                     : options.shape.continuity;
   options_.transfer.min_height =
       options.thesis_reference || !options.floor_in_search ? -std::numeric_limits<double>::infinity() : options.min_height;
 }
@@ -503,7 +506,7 @@ PlanResult GraspPlanner::plan(const PlanRequest& req) const {
                      planned.message + ")";
     planned = again;
   }
-  if (!planned.success && options_.transfer.continuity == TransferTrajectory::Continuity::kC4) {
+  if (!planned.success && !options_.thesis_reference && options_.shape.continuity == TransferTrajectory::Continuity::kC4) {
     // C^4 transfers must meet a closure's forces where it starts and ends: a closure that starts on a
     // limit leaves them no room. Rather than fail where the thesis' transfers plan, plan those.
     PlannerOptions c3 = options_;

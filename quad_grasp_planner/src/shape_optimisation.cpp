@@ -159,9 +159,10 @@ ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBounda
   const bool warm = initial.interiorPoints().rows() == extra && initial.interiorYaw().rows() == options.extra_yaw_points &&
                     initial.continuity() == options.continuity;
   const double ratio = std::clamp(options.continuation, 0.1, 0.9);
-  if (extra > 2 && !warm) {
+  const int coarse_points = extra > 1 ? std::clamp(static_cast<int>(extra * ratio), 1, extra - 1) : 0;
+  if (extra > 2 && !warm && coarse_points >= options.coarsest_points) {
     ShapeOptions coarse = options;
-    coarse.extra_control_points = std::clamp(static_cast<int>(extra * ratio), 1, extra - 1);
+    coarse.extra_control_points = coarse_points;
     coarse.extra_yaw_points = static_cast<int>(options.extra_yaw_points * ratio);
     coarse.time_budget = 0.5 * options.time_budget;
     const ShapeResult first = optimiseTransferShape(vehicle, start, end, initial, coarse, dt);

@@ -152,6 +152,37 @@ TEST(C4Transfers, ThePlannedRotorForcesHaveNoSteps) {
   }
 }
 
+// The frontier configuration's two knobs (README, "Optimality"): the closure searched with the thesis'
+// C^3 transfers and the shaping making them C^4 (search_c3_transfers), and a continuation that stops at
+// five points (coarsest_points). Its plan is C^4 end to end, steps no force, keeps the limits, and is
+// about as short as the C^4 search's.
+TEST(C4Transfers, SearchedInTheThesisSpaceAndShapedC4AsShortAsTheC4Search) {
+  const VehicleParams v;
+  const PlanRequest req = testing::thesisRequest(1.0, "fixed");
+  PlannerOptions options;
+  options.shape.continuity = Continuity::kC4;
+  options.shape.extra_control_points = 10;
+  options.shape.extra_yaw_points = 5;
+  options.shape.refine_samples = true;
+  options.shape.solver = ShapeSolver::kSqp;
+  const PlanResult c4_search = GraspPlanner(v, options).plan(req);
+  options.search_c3_transfers = true;
+  options.shape.coarsest_points = 5;
+  options.shape.samples_per_span = 3;
+  const PlanResult c3_search = GraspPlanner(v, options).plan(req);
+  ASSERT_TRUE(c4_search.success) << c4_search.message;
+  ASSERT_TRUE(c3_search.success) << c3_search.message;
+  EXPECT_EQ(c3_search.approach.continuity(), Continuity::kC4);
+  EXPECT_EQ(c3_search.depart.continuity(), Continuity::kC4);
+  EXPECT_LE(c3_search.max_violation, 1e-6);
+  // (over 10 us: the fast shaped transfer's forces change by up to some 800 N/s; a C^3 knot steps by
+  // tenths of a newton)
+  EXPECT_LT(largestForceStep(v, c3_search, 1e-5), 0.02) << "no step of the planned forces";
+  EXPECT_LT(c3_search.totalDuration(), 1.03 * c4_search.totalDuration());
+  std::printf("10 + 5 points, C^4: %.3f s searched with C^4 transfers, %.3f s with the thesis' and shaped C^4\n",
+              c4_search.totalDuration(), c3_search.totalDuration());
+}
+
 }  // namespace
 }  // namespace quad_grasp_planner
 

@@ -102,6 +102,11 @@ struct PlannerOptions {
   // closure is chosen, and C^4 transfers (shape.continuity). extra_control_points = 0 with kC3 (the
   // defaults) is the thesis' transfer.
   ShapeOptions shape;
+  // With C^4 transfers (shape.continuity kC4): the closure searches plan the thesis' C^3 transfers, which
+  // the shaping then makes C^4 (true), instead of C^4 ones from the start (false). With extra points the
+  // shaped transfers come out as short, and the search is a third faster (doc/optimality.md, "C^4
+  // transfers, measured again"). No effect with C^3 transfers.
+  bool search_c3_transfers = false;
   // With extra points: whether the approach is reshaped too (a fixed meeting's; a free meeting's never is,
   // its duration places the meeting). false: only the departure, after the grasp; the approach stays the
   // thesis' transfer, which arrives at the closure as gently as the thesis' plans.

@@ -35,6 +35,12 @@ struct ShapeOptions {
   // to 2, each answer refitted as the next start. 0.5 halves them (the default); 2/3 takes smaller steps,
   // which finds shorter transfers with 16 or more points (doc/optimality.md, "Many points").
   double continuation = 0.5;
+  // The continuation's coarsest level: no level with fewer extra points than this (1: down to the fewest,
+  // 2 or 1). The levels below five points are a few milliseconds each of hundreds of evaluations on tiny
+  // problems, and the level above them starts as well from the thesis' shape refitted: with C^4 transfers
+  // 5 takes 10-20 % off the planning at 14-16 points, the transfers as short (doc/optimality.md, "C^4
+  // transfers, measured again").
+  int coarsest_points = 1;
   // Where an answer breaks the limits between the samples, those instants become samples and it is solved
   // again; without (false), every constraint is backed off by twice what the 1 ms check found.
   bool refine_samples = false;

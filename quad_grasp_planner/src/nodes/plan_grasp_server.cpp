@@ -17,7 +17,10 @@
 // instants become samples), ~shape_solver ("slsqp": NLopt's SLSQP places the points; "sqp": the planner's
 // own SQP, several times faster with many points: doc/optimality.md, "Our own SQP"), ~search_threads
 // (0: the global search's tasks on as many threads as the machine has cores; 1: one after the other; the
-// plan is the same either way).
+// plan is the same either way), ~shape_samples_per_span (6: constraint samples per knot span),
+// ~shape_coarsest_points (1: the continuation goes down to the fewest points; n: no level below n),
+// ~search_c3_transfers (false; true with ~transfer_continuity 4: the closure searches plan the thesis' C^3
+// transfers and the shaping makes them C^4; README, "Optimality").
 #include <ros/ros.h>
 
 #include "quad_grasp_planner/grasp_planner.h"

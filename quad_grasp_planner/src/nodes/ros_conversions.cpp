@@ -194,12 +194,13 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   double margin = 0.0;
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
                         "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "shape_continuation", "shape_time_budget", "shape_refine_samples", "shape_solver", "max_tilt",
-                        "plan_max_tilt",
+                        "plan_max_tilt", "shape_samples_per_span", "shape_coarsest_points", "search_c3_transfers",
                         "min_height", "island_extra_points", "search_threads"},
                   "plan_grasp_server");
   constexpr long kMaxPoints = TransferTrajectory::kMaxExtraControlPoints;
   long extra_points = 0, extra_yaw_points = 0, island_points = options.island_extra_points, continuity = 3,
-       search_threads = options.search_threads;
+       search_threads = options.search_threads, samples_per_span = options.shape.samples_per_span,
+       coarsest_points = options.shape.coarsest_points;
   options.min_height = 0.05;  // the lab has a floor
   double plan_max_tilt = 1.2;  // [rad] along the whole plan, the controller's max_tilt; 0: none (README, Optimality)
   if (!readNumbers(pnh,
@@ -220,7 +221,9 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
                      {"transfer_extra_yaw_points", &extra_yaw_points, 0, kMaxPoints},
                      {"island_extra_points", &island_points, 0, kMaxPoints},
                      {"transfer_continuity", &continuity, 3, 4},
-                     {"search_threads", &search_threads, 0, 64}},
+                     {"search_threads", &search_threads, 0, 64},
+                     {"shape_samples_per_span", &samples_per_span, 2, 32},
+                     {"shape_coarsest_points", &coarsest_points, 1, kMaxPoints}},
                     why)) {
     return false;
   }
@@ -228,6 +231,8 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   options.shape.extra_yaw_points = static_cast<int>(extra_yaw_points);
   options.island_extra_points = static_cast<int>(island_points);
   options.search_threads = static_cast<int>(search_threads);
+  options.shape.samples_per_span = static_cast<int>(samples_per_span);
+  options.shape.coarsest_points = static_cast<int>(coarsest_points);
   options.shape.continuity = continuity == 4 ? TransferTrajectory::Continuity::kC4 : TransferTrajectory::Continuity::kC3;
   if (!(options.shape.margin >= 0.0)) {
     *why = pnh.resolveName("shape_margin") + " must be >= 0";
@@ -251,6 +256,10 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   }
   if (pnh.hasParam("shape_refine_samples") && !pnh.getParam("shape_refine_samples", options.shape.refine_samples)) {
     *why = pnh.resolveName("shape_refine_samples") + " must be a bool";
+    return false;
+  }
+  if (pnh.hasParam("search_c3_transfers") && !pnh.getParam("search_c3_transfers", options.search_c3_transfers)) {
+    *why = pnh.resolveName("search_c3_transfers") + " must be a bool";
     return false;
   }
   if (pnh.hasParam("shape_solver")) {
