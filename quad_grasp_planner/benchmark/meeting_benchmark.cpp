@@ -5,9 +5,11 @@
 // the free plan's own states (what the mission's Replanner asks in flight: fixed mode with the flown
 // closure and the remaining t_g and T_f, local mode when that is refused, 40 ms budget), 1 N margin.
 //   rosrun quad_grasp_planner meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only]
-//          [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD] [--fallbacks]
+//          [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD] [--samples-per-span N] [--coarsest N]
+//          [--search-c3] [--stop-gain G] [--fallbacks]
 // --extra, --extra-yaw and --c4 plan in the larger transfer space (PlannerOptions::shape), re-plans too:
 // there each re-plan is made twice, cold and with the flown plan's departure as the guess (depart_guess).
+// --samples-per-span, --coarsest, --search-c3 and --stop-gain as planner_benchmark's (the frontier's settings).
 // --fallbacks lists why the fixed re-plans fell back to local mode: each refusal's message with its numbers
 // left out, and how often (the guess's re-plans where there is a guess).
 #include <algorithm>
@@ -51,10 +53,18 @@ int main(int argc, char** argv) {
       options.shape.solver = ShapeSolver::kSqp;
     } else if (!std::strcmp(argv[i], "--max-tilt") && i + 1 < argc) {
       options.max_tilt = std::atof(argv[++i]);  // as plan_grasp_server's plan_max_tilt
+    } else if (!std::strcmp(argv[i], "--samples-per-span") && i + 1 < argc) {
+      options.shape.samples_per_span = std::max(2, std::atoi(argv[++i]));
+    } else if (!std::strcmp(argv[i], "--coarsest") && i + 1 < argc) {
+      options.shape.coarsest_points = std::max(1, std::atoi(argv[++i]));
+    } else if (!std::strcmp(argv[i], "--search-c3")) {
+      options.search_c3_transfers = true;
+    } else if (!std::strcmp(argv[i], "--stop-gain") && i + 1 < argc) {
+      options.shape.stop_gain = std::max(0.0, std::atof(argv[++i]));
     } else if (!std::strcmp(argv[i], "--fallbacks")) {
       list_fallbacks = true;
     } else {
-      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only] [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD] [--fallbacks]\n");
+      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only] [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD] [--samples-per-span N] [--coarsest N] [--search-c3] [--stop-gain G] [--fallbacks]\n");
       return 2;
     }
   }

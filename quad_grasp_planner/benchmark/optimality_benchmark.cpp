@@ -1,7 +1,7 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
 //          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
-//          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=R][:departure][:sps=N][:coarsest=N][:c3search],...]
+//          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=R][:departure][:sps=N][:coarsest=N][:c3search][:gain=G],...]
 //          [--verbose]
 // --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
 // max_iterations (how far SLSQP gets when given more), --continuation R their ShapeOptions::continuation.
@@ -98,7 +98,8 @@ namespace {
 // (ShapeOptions::refine_samples), ":cont=R" (ShapeOptions::continuation), ":budget=S" (its time_budget [s]),
 // ":sqp" (ShapeOptions::solver kSqp), ":rate=R" (ShapeOptions::rate_margin), ":departure" (only the
 // departure shaped: PlannerOptions::shape_approach false), ":sps=N" (ShapeOptions::samples_per_span),
-// ":coarsest=N" (ShapeOptions::coarsest_points), ":c3search" (PlannerOptions::search_c3_transfers).
+// ":coarsest=N" (ShapeOptions::coarsest_points), ":c3search" (PlannerOptions::search_c3_transfers),
+// ":gain=G" (ShapeOptions::stop_gain).
 struct Compared {
   int k = 0, j = 0;
   bool c4 = false, refine = false, sqp = false, departure = false, c3search = false;
@@ -106,6 +107,7 @@ struct Compared {
   double rate_margin = -1.0;                  // < 0: the run's
   int samples_per_span = 0;                   // 0: the run's
   int coarsest = 0;                           // 0: the run's
+  double stop_gain = -1.0;                    // < 0: the run's
   std::string label;                          // the suffixes, for the summary line
 };
 
@@ -127,6 +129,9 @@ bool parseCompared(const std::string& text, Compared* c) {
       c->departure = true;
     } else if (suffix == "c3search") {
       c->c3search = true;
+    } else if (!suffix.compare(0, 5, "gain=")) {
+      c->stop_gain = std::strtod(suffix.c_str() + 5, &rest);
+      if (*rest != '\0' || !(c->stop_gain >= 0.0)) return false;
     } else if (!suffix.compare(0, 9, "coarsest=")) {
       c->coarsest = static_cast<int>(std::strtol(suffix.c_str() + 9, &rest, 10));
       if (*rest != '\0' || c->coarsest < 1) return false;
@@ -184,7 +189,7 @@ int main(int argc, char** argv) {
         const size_t comma = std::min(list.find(',', from), list.size());
         Compared c;
         if (!parseCompared(list.substr(from, comma - from), &c)) {
-          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=M][:departure][:sps=N][:coarsest=N][:c3search][,...] "
+          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=M][:departure][:sps=N][:coarsest=N][:c3search][:gain=G][,...] "
                                "with K > 0 (K >= 0 with :c4), 0 < R < 1, S > 0, M >= 0\n");
           return 2;
         }
@@ -260,6 +265,7 @@ int main(int argc, char** argv) {
     if (c.samples_per_span > 0) o.shape.samples_per_span = c.samples_per_span;
     if (c.coarsest > 0) o.shape.coarsest_points = c.coarsest;
     o.search_c3_transfers = c.c3search;
+    if (c.stop_gain >= 0.0) o.shape.stop_gain = c.stop_gain;
     compared_planners.emplace_back(vehicle, o);
   }
   std::vector<std::vector<double>> compared_totals(compare.size()), compared_planning(compare.size());

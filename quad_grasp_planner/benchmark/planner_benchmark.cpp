@@ -4,14 +4,15 @@
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
 //          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N]
 //          [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S]
-//          [--coarsest N] [--search-c3]
+//          [--coarsest N] [--search-c3] [--stop-gain G]
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
 // sets its SLSQP evaluations per round (ShapeOptions::max_iterations); --departure-only shapes only the
 // departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin,
 // --continuation ShapeOptions::continuation, --refine-samples ShapeOptions::refine_samples, --sqp
 // ShapeOptions::solver kSqp (the planner's own SQP instead of NLopt's SLSQP),
 // --samples-per-span ShapeOptions::samples_per_span, --shape-budget ShapeOptions::time_budget [s], --coarsest
-// ShapeOptions::coarsest_points and --search-c3 PlannerOptions::search_c3_transfers (with --c4).
+// ShapeOptions::coarsest_points, --search-c3 PlannerOptions::search_c3_transfers (with --c4) and --stop-gain
+// ShapeOptions::stop_gain.
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -56,6 +57,7 @@ int main(int argc, char** argv) {
   double shape_budget = 0.0;    // > 0: ShapeOptions::time_budget [s]
   int coarsest = 0;             // > 0: ShapeOptions::coarsest_points
   bool search_c3 = false;       // PlannerOptions::search_c3_transfers
+  double stop_gain = -1.0;      // >= 0: ShapeOptions::stop_gain
   bool reference = true, verbose = false;
   std::string only_mode;
   for (int i = 1; i < argc; ++i) {
@@ -79,10 +81,11 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--coarsest") && i + 1 < argc) coarsest = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--search-c3")) search_c3 = true;
+    else if (!std::strcmp(argv[i], "--stop-gain") && i + 1 < argc) stop_gain = std::atof(argv[++i]);
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S] [--coarsest N] [--search-c3] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S] [--coarsest N] [--search-c3] [--stop-gain G] [--verbose]\n");
       return 2;
     }
   }
@@ -112,6 +115,7 @@ int main(int argc, char** argv) {
   if (shape_budget > 0.0) fast.shape.time_budget = shape_budget;
   if (coarsest > 0) fast.shape.coarsest_points = coarsest;
   fast.search_c3_transfers = search_c3;
+  if (stop_gain >= 0.0) fast.shape.stop_gain = stop_gain;
   thesis.thesis_reference = true;
   thesis.time_budget = 600.0;
   thesis.search_threads = 1;  // the reference as it always ran: its global search's tasks in turn

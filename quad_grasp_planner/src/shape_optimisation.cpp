@@ -352,9 +352,9 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
         SqpOptions sqp;
         sqp.max_iterations = options.max_iterations;
         sqp.xtol_rel = options.tolerance;
-        // Done when the QP sees less than 3e-5 of T to gain (sqp.h: the creep after that moves T by tenths
-        // of a per cent in as many iterations again; doc/optimality.md, "Fewer SQP iterations").
-        sqp.predicted_rel = 3e-5;
+        // Done when the QP sees less than stop_gain of T to gain (sqp.h: the creep after that moves T by
+        // tenths of a per cent in as many iterations again; doc/optimality.md, "Fewer SQP iterations").
+        sqp.predicted_rel = options.stop_gain;
         sqp.max_time = std::max(1e-3, options.time_budget - elapsed());
         std::vector<double> g(n, 0.0);
         g[0] = 1.0;

@@ -169,16 +169,19 @@ TEST(ParamDumpFile, ThePlannersShapeOptionsAreReadAndBadValuesRefused) {
   // The frontier configuration's knobs (README, "Optimality"): the library's defaults unless given.
   EXPECT_EQ(defaults.shape.samples_per_span, 6);
   EXPECT_EQ(defaults.shape.coarsest_points, 1);
+  EXPECT_DOUBLE_EQ(defaults.shape.stop_gain, 3e-5);
   EXPECT_FALSE(defaults.search_c3_transfers);
   ASSERT_TRUE(load("/plan_grasp_server/transfer_continuity: 4\n/plan_grasp_server/shape_samples_per_span: 3\n"
-                   "/plan_grasp_server/shape_coarsest_points: 5\n/plan_grasp_server/search_c3_transfers: true\n",
+                   "/plan_grasp_server/shape_coarsest_points: 5\n/plan_grasp_server/search_c3_transfers: true\n"
+                   "/plan_grasp_server/shape_stop_gain: 0.001\n",
                    &options, &why))
       << why;
   EXPECT_EQ(options.shape.samples_per_span, 3);
   EXPECT_EQ(options.shape.coarsest_points, 5);
   EXPECT_TRUE(options.search_c3_transfers);
+  EXPECT_DOUBLE_EQ(options.shape.stop_gain, 1e-3);
   for (const char* bad : {"/plan_grasp_server/shape_samples_per_span: 1\n", "/plan_grasp_server/shape_coarsest_points: 0\n",
-                          "/plan_grasp_server/search_c3_transfers: 3\n"}) {
+                          "/plan_grasp_server/search_c3_transfers: 3\n", "/plan_grasp_server/shape_stop_gain: -1\n"}) {
     qgp::PlannerOptions no;
     EXPECT_FALSE(load(bad, &no, &why)) << bad;
     EXPECT_NE(why.find(std::string(bad).substr(19, 12)), std::string::npos) << why;

@@ -41,6 +41,10 @@ struct ShapeOptions {
   // 5 takes 10-20 % off the planning at 14-16 points, the transfers as short (doc/optimality.md, "C^4
   // transfers, measured again").
   int coarsest_points = 1;
+  // The SQP's rounds stop when the QP's step predicts a gain of less than this share of T
+  // (SqpOptions::predicted_rel; the SLSQP's do not use it). With C^4 transfers at 16 points 3e-4 to 1e-3
+  // plans 10-17 % faster and the transfers as short (doc/optimality.md, "C^4 transfers, measured again").
+  double stop_gain = 3e-5;
   // Where an answer breaks the limits between the samples, those instants become samples and it is solved
   // again; without (false), every constraint is backed off by twice what the 1 ms check found.
   bool refine_samples = false;

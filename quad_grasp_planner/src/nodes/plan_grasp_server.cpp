@@ -19,6 +19,7 @@
 // (0: the global search's tasks on as many threads as the machine has cores; 1: one after the other; the
 // plan is the same either way), ~shape_samples_per_span (6: constraint samples per knot span),
 // ~shape_coarsest_points (1: the continuation goes down to the fewest points; n: no level below n),
+// ~shape_stop_gain (3e-5: the SQP stops where its step predicts less than this share of T to gain),
 // ~search_c3_transfers (false; true with ~transfer_continuity 4: the closure searches plan the thesis' C^3
 // transfers and the shaping makes them C^4; README, "Optimality").
 #include <ros/ros.h>

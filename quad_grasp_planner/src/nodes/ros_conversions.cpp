@@ -194,7 +194,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   double margin = 0.0;
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
                         "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "shape_continuation", "shape_time_budget", "shape_refine_samples", "shape_solver", "max_tilt",
-                        "plan_max_tilt", "shape_samples_per_span", "shape_coarsest_points", "search_c3_transfers",
+                        "plan_max_tilt", "shape_samples_per_span", "shape_coarsest_points", "shape_stop_gain", "search_c3_transfers",
                         "min_height", "island_extra_points", "search_threads"},
                   "plan_grasp_server");
   constexpr long kMaxPoints = TransferTrajectory::kMaxExtraControlPoints;
@@ -214,6 +214,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
                     {"shape_rate_margin", &options.shape.rate_margin},
                     {"shape_continuation", &options.shape.continuation},
                     {"shape_time_budget", &options.shape.time_budget},
+                    {"shape_stop_gain", &options.shape.stop_gain},
                     {"min_height", &options.min_height}},
                    why) ||
       !readIntegers(pnh,
@@ -248,6 +249,10 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   }
   if (!(options.shape.time_budget > 0.0)) {
     *why = pnh.resolveName("shape_time_budget") + " must be > 0";
+    return false;
+  }
+  if (!(options.shape.stop_gain >= 0.0 && options.shape.stop_gain < 0.1)) {
+    *why = pnh.resolveName("shape_stop_gain") + " must be in [0, 0.1) (a share of T)";
     return false;
   }
   if (pnh.hasParam("shape_approach") && !pnh.getParam("shape_approach", options.shape_approach)) {
