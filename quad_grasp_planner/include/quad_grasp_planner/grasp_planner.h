@@ -104,7 +104,7 @@ struct PlannerOptions {
   ShapeOptions shape;
   // With C^4 transfers (shape.continuity kC4): the closure searches plan the thesis' C^3 transfers, which
   // the shaping then makes C^4 (true), instead of C^4 ones from the start (false). With extra points the
-  // shaped transfers come out as short, and the search is a third faster (doc/optimality.md, "C^4
+  // shaped transfers come out as short, and the search some 40 % faster (doc/optimality.md, "C^4
   // transfers, measured again"). No effect with C^3 transfers.
   bool search_c3_transfers = false;
   // With extra points: whether the approach is reshaped too (a fixed meeting's; a free meeting's never is,
