@@ -152,10 +152,10 @@ TEST(C4Transfers, ThePlannedRotorForcesHaveNoSteps) {
   }
 }
 
-// The frontier configuration's two knobs (README, "Optimality"): the closure searched with the thesis'
-// C^3 transfers and the shaping making them C^4 (search_c3_transfers), and a continuation that stops at
-// five points (coarsest_points). Its plan is C^4 end to end, steps no force, keeps the limits, and is
-// about as short as the C^4 search's.
+// Three of the frontier configuration's settings (README, "Optimality"): the closure searched with the
+// thesis' C^3 transfers and the shaping making them C^4 (search_c3_transfers), a continuation that stops
+// at five points (coarsest_points), three samples per span. Its plan is C^4 end to end, steps no force,
+// keeps the limits, and is about as short as the C^4 search's (the same to the millisecond here).
 TEST(C4Transfers, SearchedInTheThesisSpaceAndShapedC4AsShortAsTheC4Search) {
   const VehicleParams v;
   const PlanRequest req = testing::thesisRequest(1.0, "fixed");
