@@ -18,6 +18,10 @@
   <arg name="shape_rate_margin" default="0.15" doc="with transfer_extra_points > 0: the shaped transfers keep this much more room from the rotor limits per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
   <arg name="shape_refine_samples" default="true" doc="with transfer_extra_points > 0: where a shaped transfer breaks the limits between its constraint samples, those instants become samples (false: every constraint is backed off by twice the violation, the library's default)"/>
   <arg name="shape_solver" default="sqp" doc="with transfer_extra_points > 0: what places the extra points, sqp (the planner's own, several times faster with many points) or slsqp (NLopt's SLSQP, the library's default)"/>
+  <arg name="shape_samples_per_span" default="6" doc="with transfer_extra_points > 0: constraint samples per knot span of a shaped transfer (the frontier configuration: 3; README, Optimality)"/>
+  <arg name="shape_coarsest_points" default="1" doc="with transfer_extra_points > 0: the shaping's continuation has no level with fewer extra points than this (1: down to the fewest; the frontier configuration: 5)"/>
+  <arg name="shape_stop_gain" default="0.00003" doc="with shape_solver sqp: the SQP stops where its step predicts less than this share of T to gain (the frontier configuration: 0.001)"/>
+  <arg name="search_c3_transfers" default="false" doc="with transfer_continuity 4: the closure searches plan the thesis' C^3 transfers and the shaping makes them C^4 (the frontier configuration: true)"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the vehicle's limits [N]: the feedback's headroom (base_station.launch)"/>
   <arg name="plan_max_tilt" default="1.2" doc="a tilt limit the whole plan keeps [rad] (the controller's max_tilt; 0: none; see the README, Optimality)"/>
   <arg name="link_drop_probability" default="0.01"/>
@@ -53,6 +57,10 @@
     <arg name="shape_rate_margin" value="$(arg shape_rate_margin)"/>
     <arg name="shape_refine_samples" value="$(arg shape_refine_samples)"/>
     <arg name="shape_solver" value="$(arg shape_solver)"/>
+    <arg name="shape_samples_per_span" value="$(arg shape_samples_per_span)"/>
+    <arg name="shape_coarsest_points" value="$(arg shape_coarsest_points)"/>
+    <arg name="shape_stop_gain" value="$(arg shape_stop_gain)"/>
+    <arg name="search_c3_transfers" value="$(arg search_c3_transfers)"/>
     <arg name="plan_max_tilt" value="$(arg plan_max_tilt)"/>
     <arg name="rotor_force_margin" value="$(arg rotor_force_margin)"/>
     <arg name="load_vehicle" value="false"/>
