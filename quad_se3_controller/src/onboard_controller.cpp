@@ -239,7 +239,7 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       attitude_error_ += (present.omega_ref_B - w) * dt;
       attitude_error_ = clampYawError(attitude_error_, gains_);
       present.attitude_torque_B = kr_.cwiseProduct(attitude_error_) + torque_offset_;
-      tau = onboardTorque(vehicle_, gains_, present, w);
+      tau = onboardTorque(inertia_, kw_, present, w);  // the command's loaded inertia and K_omega
       // torque_preview: the feed-forward's roll and pitch torque carried further ahead, as the thrust, for the
       // lag the compensated rotors are left with; not the yaw torque (as the motor lead below: its allocation
       // gain would turn a previewed step, a closure -> departure junction's, into a rotor limit), and as a

@@ -148,8 +148,11 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
 Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGains& gains,
                               const AttitudeCommand& cmd, const Eigen::Vector3d& w) {
   const Eigen::Matrix3d J = vehicle.withPayload(cmd.payload_mass).inertia;
-  const Eigen::Vector3d kw =
-      cmd.payload_mass > 0.0 ? scaledForInertia(gains, vehicle.inertia, J).kw : gains.kw;
+  return onboardTorque(J, cmd.payload_mass > 0.0 ? scaledForInertia(gains, vehicle.inertia, J).kw : gains.kw, cmd, w);
+}
+
+Eigen::Vector3d onboardTorque(const Eigen::Matrix3d& J, const Eigen::Vector3d& kw, const AttitudeCommand& cmd,
+                              const Eigen::Vector3d& w) {
   return cmd.attitude_torque_B + kw.cwiseProduct(cmd.omega_ref_B - w) + w.cross(J * w) +
          J * (cmd.omega_dot_ref_B - w.cross(cmd.omega_ref_B));
 }

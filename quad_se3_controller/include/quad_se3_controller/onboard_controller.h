@@ -106,7 +106,7 @@ class OnboardController {
   bool have_filtered_ = false;
   Eigen::Vector3d attitude_error_ = Eigen::Vector3d::Zero();  // e_R propagated to the present
   Eigen::Vector3d kr_ = Eigen::Vector3d::Zero();             // K_R of the current command
-  Eigen::Vector3d kw_ = Eigen::Vector3d::Zero();             // K_omega for its payload (the failsafe's)
+  Eigen::Vector3d kw_ = Eigen::Vector3d::Zero();             // K_omega for its payload (tracking's and the failsafe's)
   Eigen::Vector3d torque_offset_ = Eigen::Vector3d::Zero();  // payload moment term of the command
   Eigen::Matrix3d inertia_ = Eigen::Matrix3d::Zero();        // of the vehicle with the command's payload
   Eigen::Vector3d com_offset_ = Eigen::Vector3d::Zero();     // of the vehicle with the command's payload [m]

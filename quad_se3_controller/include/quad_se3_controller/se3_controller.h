@@ -126,6 +126,10 @@ class BaseStationController {
 // payload, the composite inertia and the scaled K_omega).
 Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGains& gains,
                               const AttitudeCommand& command, const Eigen::Vector3d& gyro_B);
+// The same with the command's inertia J and K_omega given (the onboard loop finds them once per packet, not
+// at every IMU sample).
+Eigen::Vector3d onboardTorque(const Eigen::Matrix3d& J, const Eigen::Vector3d& kw, const AttitudeCommand& command,
+                              const Eigen::Vector3d& gyro_B);
 
 // The unsplit law (eq. 8.7) with the true state, for comparison with the split one.
 Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGains& gains,
