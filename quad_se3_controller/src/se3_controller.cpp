@@ -30,8 +30,12 @@ std::string ControllerGains::validate() const {
 ControllerGains scaledForInertia(const ControllerGains& gains, const Eigen::Matrix3d& nominal,
                                  const Eigen::Matrix3d& actual) {
   ControllerGains g = gains;
+  // The inertia axis i's loop sees is 1 / (J^-1)_ii: a torque about i alone accelerates the body about i
+  // by (J^-1)_ii, the other axes taking up the products of inertia.
+  const Eigen::Matrix3d nominal_inverse = nominal.inverse(), actual_inverse = actual.inverse();
   for (int i = 0; i < 3; ++i) {
-    const double ratio = actual(i, i) / nominal(i, i);
+    double ratio = nominal_inverse(i, i) / actual_inverse(i, i);
+    if (!(std::isfinite(ratio) && ratio > 0.0)) ratio = actual(i, i) / nominal(i, i);  // (a singular inertia)
     g.kr(i) *= ratio;
     g.kw(i) *= ratio;
   }

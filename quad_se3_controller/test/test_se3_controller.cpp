@@ -163,6 +163,35 @@ TEST(Allocation, SaturationKeepsThrustAndRollPitchAndGivesUpYawFirst) {
   EXPECT_TRUE(a.forces.allFinite());
 }
 
+TEST(ScaledForInertia, EachAxisLoopKeepsItsBandwidthWithAPayload) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  EXPECT_TRUE(scaledForInertia(gains, v.inertia, v.inertia).kr.isApprox(gains.kr, 1e-12));
+  for (const double payload : {0.02, 0.1}) {
+    const Eigen::Matrix3d J = v.withPayload(payload).inertia;
+    const ControllerGains g = scaledForInertia(gains, v.inertia, J);
+    const Eigen::Matrix3d nominal_inverse = v.inertia.inverse(), loaded_inverse = J.inverse();
+    for (int i = 0; i < 3; ++i) {
+      // A unit attitude (and rate) error about axis i alone: the loaded body accelerates about i as the
+      // empty one does, so the loop's bandwidth and damping stay what they were.
+      const Eigen::Vector3d unit = Eigen::Vector3d::Unit(i);
+      EXPECT_NEAR((loaded_inverse * (g.kr(i) * unit))(i), (nominal_inverse * (gains.kr(i) * unit))(i),
+                  1e-9 * std::abs(nominal_inverse(i, i) * gains.kr(i)))
+          << "payload " << payload << " kg, axis " << i;
+      EXPECT_NEAR((loaded_inverse * (g.kw(i) * unit))(i), (nominal_inverse * (gains.kw(i) * unit))(i),
+                  1e-9 * std::abs(nominal_inverse(i, i) * gains.kw(i)));
+      // The payload 1 m out at the gripper: its products of inertia leave each axis less inertia than the
+      // diagonal says, so the gains grow by less than J_ii did.
+      EXPECT_GT(g.kr(i), gains.kr(i));
+      EXPECT_LT(g.kr(i) / gains.kr(i), 0.9 * J(i, i) / v.inertia(i, i)) << "payload " << payload << " kg, axis " << i;
+    }
+  }
+  // Without products of inertia the ratio is the diagonal's.
+  const Eigen::Matrix3d diagonal = Eigen::Vector3d(0.02, 0.03, 0.05).asDiagonal();
+  const Eigen::Matrix3d scaled_diagonal = 2.0 * diagonal;
+  EXPECT_TRUE(scaledForInertia(gains, diagonal, scaled_diagonal).kw.isApprox(2.0 * gains.kw, 1e-12));
+}
+
 TEST(VelocityEstimator, ConvergesToTheTrueVelocityAndFiltersNoise) {
   VelocityEstimator est(0.3, 0.03);
   std::mt19937 rng(5);

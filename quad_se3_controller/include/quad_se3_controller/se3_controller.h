@@ -80,7 +80,12 @@ struct TrackingErrors {
 // A payload held at the gripper centre is modelled by VehicleParams::withPayload: centre of mass
 // c = m_p r_G / M (body frame, from O_B) and the composite inertia about c.
 
-// The attitude gains scaled per axis by J_c / J, so that the loop keeps its bandwidth with a payload.
+// The attitude gains scaled per axis by the ratio of the inertia that axis' loop sees, 1 / (J^-1)_ii (a
+// torque about axis i alone accelerates the body about i by (J^-1)_ii), loaded to nominal, so that each
+// loop keeps its bandwidth with a payload. With the payload 1 m out at the gripper the products of
+// inertia make that 14 % (roll, pitch) and 17 % (yaw) less than the diagonal's J_c,ii / J_ii for 20 g,
+// and scaling by the diagonal over-gained the loaded loops: their torque noise, coupled into yaw by the
+// products of inertia, took loaded departures to the rotor limits (README, "Notes").
 ControllerGains scaledForInertia(const ControllerGains& gains, const Eigen::Matrix3d& nominal,
                                  const Eigen::Matrix3d& actual);
 
