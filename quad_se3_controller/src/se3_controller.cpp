@@ -155,10 +155,16 @@ Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGain
   return onboardTorque(J, cmd.payload_mass > 0.0 ? scaledForInertia(gains, vehicle.inertia, J).kw : gains.kw, cmd, w);
 }
 
+Eigen::Vector3d rateCouplingTorque(const Eigen::Matrix3d& J, const Eigen::Vector3d& w, const Eigen::Vector3d& w_ref) {
+  Eigen::Vector3d coupling = -J * w.cross(w_ref);
+  coupling.z() = 0.0;
+  return coupling;
+}
+
 Eigen::Vector3d onboardTorque(const Eigen::Matrix3d& J, const Eigen::Vector3d& kw, const AttitudeCommand& cmd,
                               const Eigen::Vector3d& w) {
-  return cmd.attitude_torque_B + kw.cwiseProduct(cmd.omega_ref_B - w) + w.cross(J * w) +
-         J * (cmd.omega_dot_ref_B - w.cross(cmd.omega_ref_B));
+  return cmd.attitude_torque_B + kw.cwiseProduct(cmd.omega_ref_B - w) + w.cross(J * w) + J * cmd.omega_dot_ref_B +
+         rateCouplingTorque(J, w, cmd.omega_ref_B);
 }
 
 Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGains& gains,
@@ -169,8 +175,8 @@ Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGai
   const Eigen::Matrix3d R_B_Bd = R.transpose() * R_d;
   const Eigen::Vector3d e_R = clampYawError(0.5 * vee(R_B_Bd - R_B_Bd.transpose()), gains);
   const Eigen::Vector3d e_w = R_B_Bd * w_d - w;
-  return gains.kr.cwiseProduct(e_R) + gains.kw.cwiseProduct(e_w) + w.cross(J * w) +
-         J * (R_B_Bd * w_dot_d - quad_grasp_planner::hat(w) * R_B_Bd * w_d);
+  return gains.kr.cwiseProduct(e_R) + gains.kw.cwiseProduct(e_w) + w.cross(J * w) + J * (R_B_Bd * w_dot_d) +
+         rateCouplingTorque(J, w, R_B_Bd * w_d);
 }
 
 namespace {

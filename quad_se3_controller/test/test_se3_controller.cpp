@@ -684,6 +684,29 @@ TEST(BaseStationController, TheYawAccelerationIsTheReferencesWhereTheFeedbackCor
       << "the loaded plan's yaw torque differs from the empty one's here (0.0047 N m, 0.33 N of rotor differential) [N m]";
 }
 
+TEST(OnboardTorque, TheRateCouplingActsInRollAndPitchAndLeavesTheYawToTheYawLoop) {
+  const VehicleParams v;
+  const Eigen::Matrix3d J = v.withPayload(0.02).inertia;  // products of inertia from the payload at the gripper
+  const Eigen::Vector3d kw(0.4, 0.4, 0.06);
+  AttitudeCommand cmd;
+  cmd.attitude_torque_B = Eigen::Vector3d(0.01, -0.02, 0.003);
+  cmd.omega_ref_B = Eigen::Vector3d(0.2, -1.5, 0.8);
+  cmd.omega_dot_ref_B = Eigen::Vector3d(-3.0, 1.0, -0.5);
+  const Eigen::Vector3d delta(0.3, -0.05, 0.0);  // a roll and pitch rate error, none in yaw
+  const Eigen::Vector3d w = cmd.omega_ref_B + delta;
+  const Eigen::Vector3d tracked = onboardTorque(J, kw, cmd, cmd.omega_ref_B), off = onboardTorque(J, kw, cmd, w);
+  // Lee et al.'s law in full, for comparison: its yaw row would add the coupling's 10-20 mN m.
+  const Eigen::Vector3d full = cmd.attitude_torque_B + kw.cwiseProduct(cmd.omega_ref_B - w) + w.cross(J * w) +
+                               J * (cmd.omega_dot_ref_B - w.cross(cmd.omega_ref_B));
+  EXPECT_GT(std::abs(full.z() - off.z()), 0.01);
+  EXPECT_NEAR(off.x(), full.x(), 1e-12);
+  EXPECT_NEAR(off.y(), full.y(), 1e-12);
+  // The yaw torque moves with the rate error only through the body's own gyroscopic term.
+  EXPECT_NEAR(off.z() - tracked.z(), (w.cross(J * w) - cmd.omega_ref_B.cross(J * cmd.omega_ref_B)).z(), 1e-12);
+  // Tracked exactly, the coupling is zero on every axis: the feed-forward is the plan's.
+  EXPECT_TRUE(rateCouplingTorque(J, cmd.omega_ref_B, cmd.omega_ref_B).isZero(1e-15));
+}
+
 TEST(OnboardController, AppliesItsOwnAttitudeGainNotTheBaseStations) {
   // Base station and vehicle are tuned independently: the command carries e_R, and the onboard loop
   // applies its own K_R. Two base stations that differ only in K_R give the same rotor forces onboard;

@@ -127,6 +127,15 @@ class BaseStationController {
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
 };
 
+// Lee et al.'s term -J (omega x omega_ref) (eq. 8.7's -J hat(Omega) R^T R_d Omega_d: the reference rate seen
+// from the turning body), in roll and pitch only. With omega = omega_ref + delta it is -J (delta x omega_ref),
+// a torque from rate errors times the body rate; its yaw row turns a roll or pitch rate error into yaw
+// torque, 16 mN m (1.1 N per rotor, at the yaw allocation's 71 N per N m) from 0.3 rad/s at 1.5 rad/s in a
+// loaded departure, which rotors riding the planning margin cannot give. Left out there, the same coupling
+// moves the yaw a few mrad, which the yaw loop corrects (README, "Notes", "The rate coupling's yaw row").
+Eigen::Vector3d rateCouplingTorque(const Eigen::Matrix3d& J, const Eigen::Vector3d& omega_B,
+                                   const Eigen::Vector3d& omega_ref_B);
+
 // The onboard part: body torque from a base-station command and the gyro rates (with the command's
 // payload, the composite inertia and the scaled K_omega).
 Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGains& gains,
@@ -136,7 +145,8 @@ Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGain
 Eigen::Vector3d onboardTorque(const Eigen::Matrix3d& J, const Eigen::Vector3d& kw, const AttitudeCommand& command,
                               const Eigen::Vector3d& gyro_B);
 
-// The unsplit law (eq. 8.7) with the true state, for comparison with the split one.
+// The unsplit law (eq. 8.7, the rate coupling's yaw row left out as onboard) with the true state, for
+// comparison with the split one.
 Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGains& gains,
                                const Eigen::Matrix3d& R_W_B, const Eigen::Vector3d& omega_B,
                                const Eigen::Matrix3d& R_W_Bd, const Eigen::Vector3d& omega_d_Bd,
