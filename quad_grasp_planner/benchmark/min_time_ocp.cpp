@@ -141,17 +141,17 @@ class MinTimeNlp : public Ipopt::TNLP {
              const OcpGuess& guess, const OcpOptions& options, OcpSolution* solution)
       : m_(model), vehicle_(vehicle), start_(start), end_(end), guess_(guess), options_(options),
         solution_(*solution), N_(options.intervals), nx_(model.states()),
-        tilted_(options.max_tilt < M_PI) {}
+        tilted_(options.max_tilt < M_PI), rated_(options.rate_margin > 0.0) {}
 
   bool get_nlp_info(Ipopt::Index& n, Ipopt::Index& m, Ipopt::Index& nnz_jac_g, Ipopt::Index& nnz_h_lag,
                     IndexStyleEnum& index_style) override {
     n = 1 + (N_ + 1) * nx_ + N_ * kInputs;
-    m = attitudeRow() + 4;
-    nnz_jac_g = N_ * (nx_ * (1 + nx_ + kInputs) + nx_) + (tilted_ ? 4 * (N_ - 1) : 0) + 16;
+    m = rateRow() + rateRows();
+    nnz_jac_g = N_ * (nx_ * (1 + nx_ + kInputs) + nx_) + (tilted_ ? 4 * (N_ - 1) : 0) + 16 + 3 * rateRows();
     // Lower triangle of each interval's dense block over (T, x_k, u_k) (T shared: IPOPT sums the
     // repeated (0, 0) and (T, .) entries), and of each tilt constraint's 4x4 block over q_k.
     const int nz = 1 + nx_ + kInputs;
-    nnz_h_lag = N_ * nz * (nz + 1) / 2 + (tilted_ ? 10 * (N_ - 1) : 0) + (N_ - 1) * 3 * kInputs;
+    nnz_h_lag = N_ * nz * (nz + 1) / 2 + (tilted_ ? 10 * (N_ - 1) : 0) + (N_ - 1) * 3 * kInputs + (rated_ ? 2 * (N_ - 1) : 0);
     index_style = C_STYLE;
     return true;
   }
@@ -196,6 +196,13 @@ class MinTimeNlp : public Ipopt::TNLP {
     for (int r = attitudeRow(); r < attitudeRow() + 3; ++r) g_l[r] = g_u[r] = 0.0;
     g_l[attitudeRow() + 3] = 0.5;
     g_u[attitudeRow() + 3] = kInfinity;
+    // The rate margin's rows: u - r w^2 >= F_min and u + r w^2 <= F_max (rateRow's order).
+    for (int r = rateRow(); r < rateRow() + rateRows(); r += 2) {
+      g_l[r] = vehicle_.min_rotor_force;
+      g_u[r] = kInfinity;
+      g_l[r + 1] = -kInfinity;
+      g_u[r + 1] = vehicle_.max_rotor_force;
+    }
     (void)m;
     (void)n;
     return true;
@@ -257,6 +264,9 @@ class MinTimeNlp : public Ipopt::TNLP {
     const Eigen::Map<const Eigen::Vector4d> qN(x + state(N_) + 6);
     const Eigen::Vector4d relative = A * qN;
     for (int r = 0; r < 4; ++r) g[attitudeRow() + r] = relative[r];
+    forEachRateRow([&](int row, int k, int u, double sign) {
+      g[row] = x[u] + sign * options_.rate_margin * squaredRollPitchRate(x, k);
+    });
     return true;
   }
 
@@ -281,6 +291,11 @@ class MinTimeNlp : public Ipopt::TNLP {
       for (int r = 0; r < 4; ++r) {
         for (int j = 0; j < 4; ++j) iRow[e] = attitudeRow() + r, jCol[e++] = state(N_) + 6 + j;
       }
+      forEachRateRow([&](int row, int k, int u, double) {
+        iRow[e] = row, jCol[e++] = u;
+        iRow[e] = row, jCol[e++] = state(k) + 10;
+        iRow[e] = row, jCol[e++] = state(k) + 11;
+      });
       return true;
     }
     Eigen::MatrixXd jacobian;
@@ -309,6 +324,11 @@ class MinTimeNlp : public Ipopt::TNLP {
     for (int r = 0; r < 4; ++r) {
       for (int j = 0; j < 4; ++j) values[e++] = A(r, j);
     }
+    forEachRateRow([&](int, int k, int, double sign) {
+      values[e++] = 1.0;
+      values[e++] = sign * 2.0 * options_.rate_margin * x[state(k) + 10];
+      values[e++] = sign * 2.0 * options_.rate_margin * x[state(k) + 11];
+    });
     return true;
   }
 
@@ -341,6 +361,12 @@ class MinTimeNlp : public Ipopt::TNLP {
           iRow[e] = input(k) + j, jCol[e++] = input(k) + j;
           iRow[e] = input(k - 1) + j, jCol[e++] = input(k - 1) + j;
           iRow[e] = input(k) + j, jCol[e++] = input(k - 1) + j;
+        }
+      }
+      if (rated_) {
+        for (int k = 1; k < N_; ++k) {
+          iRow[e] = jCol[e] = state(k) + 10, ++e;
+          iRow[e] = jCol[e] = state(k) + 11, ++e;
         }
       }
       return true;
@@ -402,6 +428,15 @@ class MinTimeNlp : public Ipopt::TNLP {
         values[e++] = -2.0 * obj_factor * smoothing();
       }
     }
+    if (rated_) {
+      // Each rate row's Hessian is sign x 2 r on w_x^2 and w_y^2 of its node.
+      std::vector<double> curvature(N_ + 1, 0.0);
+      forEachRateRow([&](int row, int k, int, double sign) { curvature[k] += lambda[row] * sign * 2.0 * options_.rate_margin; });
+      for (int k = 1; k < N_; ++k) {
+        values[e++] = curvature[k];
+        values[e++] = curvature[k];
+      }
+    }
     return true;
   }
 
@@ -421,6 +456,28 @@ class MinTimeNlp : public Ipopt::TNLP {
   int state(int k) const { return 1 + k * nx_; }
   double smoothing() const { return options_.smoothing / N_; }
   int attitudeRow() const { return N_ * nx_ + (tilted_ ? N_ - 1 : 0); }
+  // The rate margin's rows, after the attitude's: per interior node k (1..N-1), per input next to it
+  // (u_(k-1), then u_k), per rotor, the lower then the upper limit.
+  int rateRow() const { return attitudeRow() + 4; }
+  int rateRows() const { return rated_ ? 16 * (N_ - 1) : 0; }
+  // f(row, node k, index of the input component in x, sign: -1 lower, +1 upper) for each rate row in order.
+  template <class F>
+  void forEachRateRow(F&& f) const {
+    if (!rated_) return;
+    int row = rateRow();
+    for (int k = 1; k < N_; ++k) {
+      for (int a = k - 1; a <= k; ++a) {
+        for (int j = 0; j < kInputs; ++j) {
+          f(row++, k, input(a) + j, -1.0);
+          f(row++, k, input(a) + j, 1.0);
+        }
+      }
+    }
+  }
+  double squaredRollPitchRate(const double* x, int k) const {
+    const double* w = x + state(k) + 10;
+    return w[0] * w[0] + w[1] * w[1];
+  }
   // Rows mapping q = (w, x, y, z) to (vec(conj(e) q), e . q) for the end attitude e: linear in q.
   Eigen::Matrix4d attitudeRows() const {
     const Eigen::Quaterniond& e = end_.attitude;
@@ -440,7 +497,7 @@ class MinTimeNlp : public Ipopt::TNLP {
   const OcpOptions options_;
   OcpSolution& solution_;
   const int N_, nx_;
-  const bool tilted_;
+  const bool tilted_, rated_;
 };
 
 const char* statusName(Ipopt::ApplicationReturnStatus s) {

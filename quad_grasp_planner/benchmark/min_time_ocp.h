@@ -37,6 +37,11 @@ struct OcpOptions {
   int intervals = 40;                // N
   int substeps = 2;                  // RK4 steps per interval
   double max_tilt = 1.2;             // at every interior node [rad]; >= pi: none
+  // > 0: at every interior node k, both inputs next to it (u_(k-1), u_k) keep rate_margin x (w_x^2 + w_y^2)
+  // [N s^2/rad^2] of node k's roll and pitch rates inside the rotor limits: the room the planner's
+  // ShapeOptions::rate_margin keeps, so the reference is the minimum under the constraints a plan flown
+  // with it keeps (with motor lag, on the commanded forces)
+  double rate_margin = 0.0;
   double motor_time_constant = 0.0;  // > 0: first-order rotor lag [s]
   double min_duration = 0.05, max_duration = 30.0;  // [s]
   int max_iterations = 3000;

@@ -1,13 +1,16 @@
 // Optimality benchmark: how far our transfers are from the vehicle's true minimum time.
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
-//          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--extra K] [--extra-yaw J]
+//          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--reference-rate-margin K]
+//          [--extra K] [--extra-yaw J]
 //          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=R][:departure][:sps=N][:coarsest=N][:c3search][:gain=G],...]
 //          [--verbose]
 // --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
 // max_iterations (how far SLSQP gets when given more), --continuation R their ShapeOptions::continuation.
 // --reference-margin N solves the reference with the rotor limits shrunk by N at both ends (the planner's
 // margin is --margin): the vehicle's minimum under the margin a plan keeps, which splits our ratio into
-// what the margin costs and what the search space does.
+// what the margin costs and what the search space does. --reference-rate-margin K also keeps K x (w_x^2 +
+// w_y^2) of roll and pitch rate inside those limits (OcpOptions::rate_margin): the minimum under the
+// constraints a plan shaped with ShapeOptions::rate_margin K (:rate=K) keeps.
 // --extra K (and --extra-yaw J) also plans every scenario with K extra transfer control points of the
 // position (J of the yaw; PlannerOptions::shape) and reports both search spaces side by side against the
 // same reference, per transfer; --compare K:J,... adds more such configurations to the same run, each
@@ -199,6 +202,7 @@ int main(int argc, char** argv) {
     }
     else if (!std::strcmp(argv[i], "--margin") && i + 1 < argc) margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--reference-margin") && i + 1 < argc) reference_margin = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--reference-rate-margin") && i + 1 < argc) options.rate_margin = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--shape-budget") && i + 1 < argc) shape_budget = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) continuation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--refine-samples")) refine_samples = true;
@@ -212,7 +216,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--shape-budget S] [--shape-iterations K] [--continuation R] [--refine-samples] [--sqp] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--reference-rate-margin K] [--shape-budget S] [--shape-iterations K] [--continuation R] [--refine-samples] [--sqp] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -230,6 +234,10 @@ int main(int argc, char** argv) {
   reference_vehicle.max_rotor_force -= reference_margin;
   if (!(reference_margin >= 0.0) || reference_vehicle.max_rotor_force <= reference_vehicle.min_rotor_force) {
     std::fprintf(stderr, "optimality_benchmark: --reference-margin must be >= 0 and leave a force range\n");
+    return 2;
+  }
+  if (!(options.rate_margin >= 0.0)) {
+    std::fprintf(stderr, "optimality_benchmark: --reference-rate-margin must be >= 0\n");
     return 2;
   }
   if (verbose) options.print_level = 5;
@@ -278,10 +286,16 @@ int main(int argc, char** argv) {
   for (const benchmark::Scenario& s : benchmark::randomScenarios(vehicle, random_count, 42)) scenarios.push_back(s);
   if (static_cast<int>(scenarios.size()) > first) scenarios.resize(first);
 
+  char rate_note[96] = "";
+  if (options.rate_margin > 0.0) {
+    std::snprintf(rate_note, sizeof rate_note, ", %g N s^2/rad^2 more per (rad/s)^2 of roll and pitch rate", options.rate_margin);
+  }
   std::printf("quad_grasp optimality benchmark: %zu scenarios (global plans, %.0f N margin), reference by multiple "
-              "shooting (%d intervals, RK4 x%d, IPOPT), rotor forces [%.0f, %.0f] N, tilt <= %.2f rad\n\n",
+              "shooting (%d intervals, RK4 x%d, IPOPT), rotor forces [%.0f, %.0f] N%s, tilt <= %.2f rad\n\n",
               scenarios.size(), margin, options.intervals, options.substeps, reference_vehicle.min_rotor_force,
-              reference_vehicle.max_rotor_force, options.max_tilt);
+              reference_vehicle.max_rotor_force,
+              rate_note,
+              options.max_tilt);
   std::printf("columns: our transfer's T and largest tilt (thesis search space%s); the minimum T with our\n"
               "winding, the other one, the better (free); our T / free%s; with the motor lag; solve times\n\n",
               extra > 0 ? ", then with the extra control points" : "", extra > 0 ? " for both" : "");

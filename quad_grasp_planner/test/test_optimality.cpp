@@ -2,6 +2,7 @@
 // problem with a closed-form answer, and the physics of a real transfer.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "min_time_ocp.h"
@@ -122,6 +123,43 @@ TEST(MinTimeReference, APlannedTransferIsNeverFasterThanTheReference) {
   EXPECT_GE(s.min_force, vehicle.min_rotor_force - 1e-6);
   EXPECT_LE(s.max_force, vehicle.max_rotor_force + 1e-6);
   EXPECT_LE(s.max_tilt, options.max_tilt + 0.05) << "tilt is bounded at the nodes; between them a little more";
+}
+
+// OcpOptions::rate_margin: the answer keeps r (w_x^2 + w_y^2) of room at every interior node, for both
+// inputs next to it, and is no faster than the answer without that room (with the exact Hessian as with
+// the quasi-Newton one: the rows' curvature is in eval_h).
+TEST(MinTimeReference, ARateMarginKeepsItsRoomAndCostsTime) {
+  const VehicleParams vehicle;
+  GraspPlanner planner(vehicle);
+  const PlanResult plan = planner.plan(testing::thesisRequest(0.0, "fixed"));
+  ASSERT_TRUE(plan.success) << plan.message;
+  OcpOptions options;
+  options.intervals = 30;
+  const OcpGuess guess = guessFrom(vehicle, plan.approach, options.intervals);
+  const OcpSolution free = solveMinTime(vehicle, guess.nodes.front(), guess.nodes.back(), guess, options);
+  ASSERT_TRUE(free.verified()) << free.status;
+  double fastest = 0.0;  // the free answer's largest roll and pitch rate
+  for (const BodyState& b : free.nodes) fastest = std::max(fastest, b.omega_B.head<2>().norm());
+  ASSERT_GT(fastest, 3.0) << "a minimum-time transfer turns fast";
+  double quasi_newton = 0.0;
+  for (const bool exact : {false, true}) {
+    OcpOptions rated = options;
+    rated.rate_margin = 0.15;
+    rated.exact_hessian = exact;
+    const OcpSolution s = solveMinTime(vehicle, guess.nodes.front(), guess.nodes.back(), guess, rated);
+    ASSERT_TRUE(s.verified()) << s.status << (exact ? " (exact Hessian)" : "");
+    EXPECT_GT(s.duration, free.duration + 0.01) << "the room at " << fastest << " rad/s is not free";
+    EXPECT_LE(s.duration, plan.approach.duration() + 1e-6);
+    if (exact) EXPECT_NEAR(s.duration, quasi_newton, 1e-3 * quasi_newton) << "the same optimum either way";
+    quasi_newton = s.duration;
+    for (int k = 1; k < options.intervals; ++k) {
+      const double room = rated.rate_margin * s.nodes[k].omega_B.head<2>().squaredNorm();
+      for (int a = k - 1; a <= k; ++a) {
+        EXPECT_GE(s.inputs[a].minCoeff(), vehicle.min_rotor_force + room - 1e-6) << "node " << k;
+        EXPECT_LE(s.inputs[a].maxCoeff(), vehicle.max_rotor_force - room + 1e-6) << "node " << k;
+      }
+    }
+  }
 }
 
 // The shaping's Lagrangian Hessian (benchmark/shape_hessian.h, spline_space_benchmark --exact-hessian)
