@@ -20,7 +20,9 @@ reference_lead: 0.011      # state and reference are predicted to now + this: th
                            # (pose stamps are capture instants, so the capture latency needs no parameter)
 closure_gain_scale: 0.2    # K_p, K_v scale during the closure: with the gripper 1 m from the body, corrective
                            # tilts swing it the wrong way first, so the closure is flown on feed-forward mostly
-closure_soft_lead: 0.2     # the gains ramp down (smoothstep) over this time before t_g [s]; 0 = a step at t_g
+closure_soft_lead: 0.6     # the gains ramp down (smoothstep) over this time before t_g [s]; 0 = a step at t_g. Long
+                           # enough that the corrective tilt is gone before the closure, not swung out of it as it
+                           # starts (README, "Notes": "The closure's soft lead"; 0.2 until 2026-12-24)
 snap_smoothing: 0.02       # the reference's snap and yaw acceleration are central differences over +-this [s]:
                            # the transfers' snap steps at spline knots become ramps (0 = off)
 max_splice_position_jump: 0.001  # a re-plan in flight must start this close to the tracked reference [m]
