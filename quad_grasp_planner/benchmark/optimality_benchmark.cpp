@@ -293,9 +293,7 @@ int main(int argc, char** argv) {
   std::printf("quad_grasp optimality benchmark: %zu scenarios (global plans, %.0f N margin), reference by multiple "
               "shooting (%d intervals, RK4 x%d, IPOPT), rotor forces [%.0f, %.0f] N%s, tilt <= %.2f rad\n\n",
               scenarios.size(), margin, options.intervals, options.substeps, reference_vehicle.min_rotor_force,
-              reference_vehicle.max_rotor_force,
-              rate_note,
-              options.max_tilt);
+              reference_vehicle.max_rotor_force, rate_note, options.max_tilt);
   std::printf("columns: our transfer's T and largest tilt (thesis search space%s); the minimum T with our\n"
               "winding, the other one, the better (free); our T / free%s; with the motor lag; solve times\n\n",
               extra > 0 ? ", then with the extra control points" : "", extra > 0 ? " for both" : "");
