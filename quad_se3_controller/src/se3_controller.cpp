@@ -144,7 +144,7 @@ AttitudeCommand BaseStationController::update(const MocapState& s, const FlatOut
   // with its gyro.
   const Eigen::Matrix3d R_B_Bd = R_acting.transpose() * d.R_W_B;
   cmd.omega_ref_B = R_B_Bd * d.omega_B;
-  cmd.omega_dot_ref_B = R_B_Bd * d.omega_dot_B;
+  cmd.omega_dot_ref_B = feedForwardAcceleration(R_B_Bd, d.omega_dot_B);
   if (errors != nullptr) *errors = e;
   return cmd;
 }
@@ -153,6 +153,12 @@ Eigen::Vector3d onboardTorque(const VehicleParams& vehicle, const ControllerGain
                               const AttitudeCommand& cmd, const Eigen::Vector3d& w) {
   const Eigen::Matrix3d J = vehicle.withPayload(cmd.payload_mass).inertia;
   return onboardTorque(J, cmd.payload_mass > 0.0 ? scaledForInertia(gains, vehicle.inertia, J).kw : gains.kw, cmd, w);
+}
+
+Eigen::Vector3d feedForwardAcceleration(const Eigen::Matrix3d& R_B_Bd, const Eigen::Vector3d& w_dot_d) {
+  Eigen::Vector3d a = R_B_Bd * w_dot_d;
+  a.z() = w_dot_d.z();
+  return a;
 }
 
 Eigen::Vector3d rateCouplingTorque(const Eigen::Matrix3d& J, const Eigen::Vector3d& w, const Eigen::Vector3d& w_ref) {
@@ -175,7 +181,7 @@ Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGai
   const Eigen::Matrix3d R_B_Bd = R.transpose() * R_d;
   const Eigen::Vector3d e_R = clampYawError(0.5 * vee(R_B_Bd - R_B_Bd.transpose()), gains);
   const Eigen::Vector3d e_w = R_B_Bd * w_d - w;
-  return gains.kr.cwiseProduct(e_R) + gains.kw.cwiseProduct(e_w) + w.cross(J * w) + J * (R_B_Bd * w_dot_d) +
+  return gains.kr.cwiseProduct(e_R) + gains.kw.cwiseProduct(e_w) + w.cross(J * w) + J * feedForwardAcceleration(R_B_Bd, w_dot_d) +
          rateCouplingTorque(J, w, R_B_Bd * w_d);
 }
 

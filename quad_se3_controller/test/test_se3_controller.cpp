@@ -12,6 +12,17 @@
 namespace quad_se3_controller {
 namespace {
 
+// The base station's angular acceleration in the desired body frame, back from a command's (measured and
+// acting attitude R): the command carries its roll and pitch rows rotated into the acting frame and its yaw
+// the desired frame's own (feedForwardAcceleration), so the desired frame's roll and pitch are solved for.
+Eigen::Vector3d desiredFrameAcceleration(const AttitudeCommand& c, const Eigen::Matrix3d& R) {
+  const Eigen::Matrix3d R_B_Bd = R.transpose() * c.R_W_Bd;
+  Eigen::Vector3d d;
+  d.z() = c.omega_dot_ref_B.z();
+  d.head<2>() = R_B_Bd.topLeftCorner<2, 2>().inverse() * (c.omega_dot_ref_B.head<2>() - R_B_Bd.block<2, 1>(0, 2) * d.z());
+  return d;
+}
+
 // The onboard loop's defaults with the motor-lag compensation off: the rotor forces it commands are the
 // allocation's, without the lead-lag's history.
 OnboardParams withoutMotorLag() {
@@ -127,8 +138,9 @@ TEST_P(Seeded, SplitLawEqualsTheUnsplitOneWithIdealSensorsAndLink) {
     const Eigen::Vector3d split = onboardTorque(v, gains, cmd, w);
     // The same desired attitude and rates, back in the desired frame.
     const Eigen::Matrix3d R_Bd_B = cmd.R_W_Bd.transpose() * s.R_W_B;
-    const Eigen::Vector3d unsplit = attitudeTorque(v, gains, s.R_W_B, w, cmd.R_W_Bd, R_Bd_B * cmd.omega_ref_B,
-                                                   R_Bd_B * cmd.omega_dot_ref_B);
+    const Eigen::Vector3d w_dot_d = desiredFrameAcceleration(cmd, s.R_W_B);
+    ASSERT_TRUE(feedForwardAcceleration(R_Bd_B.transpose(), w_dot_d).isApprox(cmd.omega_dot_ref_B, 1e-12));
+    const Eigen::Vector3d unsplit = attitudeTorque(v, gains, s.R_W_B, w, cmd.R_W_Bd, R_Bd_B * cmd.omega_ref_B, w_dot_d);
     EXPECT_LT((split - unsplit).norm(), 1e-12) << split.transpose() << " vs " << unsplit.transpose();
   }
 }
@@ -646,8 +658,9 @@ TEST(BaseStationController, TheYawAccelerationIsTheReferencesWhereTheFeedbackCor
   quad_grasp_planner::VehicleState planned;
   ASSERT_EQ(quad_grasp_planner::flatToState(v, ref, &planned), quad_grasp_planner::FlatMapStatus::kOk);
   const AttitudeCommand cmd = BaseStationController(v, gains).update(s, ref, 0.01);
-  // Back in the desired body frame (the command expresses the rates in the acting one, here the measured).
-  const Eigen::Vector3d w_dot = cmd.R_W_Bd.transpose() * s.R_W_B * cmd.omega_dot_ref_B;
+  // Back in the desired body frame (the command carries roll and pitch in the acting one, here the measured).
+  const Eigen::Vector3d w_dot = desiredFrameAcceleration(cmd, s.R_W_B);
+  EXPECT_NEAR(cmd.omega_dot_ref_B.z(), w_dot.z(), 1e-15) << "the command's yaw acceleration is the desired frame's";
   EXPECT_NEAR(w_dot.z(), planned.omega_dot_B.z(), 2e-3);  // (J_yz is 2.4e-4 of J_zz)
   EXPECT_NEAR(v.inertia.row(2).dot(w_dot), v.inertia.row(2).dot(planned.omega_dot_B), 1e-12) << "the plan's yaw torque";
   EXPECT_GT((w_dot.head<2>() - planned.omega_dot_B.head<2>()).norm(), 1.0) << "roll and pitch are corrected";
@@ -661,7 +674,7 @@ TEST(BaseStationController, TheYawAccelerationIsTheReferencesWhereTheFeedbackCor
   quad_grasp_planner::VehicleState planned_loaded;
   ASSERT_EQ(quad_grasp_planner::flatToState(v.withPayload(payload), ref, &planned_loaded), quad_grasp_planner::FlatMapStatus::kOk);
   const AttitudeCommand held = loaded.update(s, ref, 0.01);
-  const Eigen::Vector3d held_w_dot = held.R_W_Bd.transpose() * s.R_W_B * held.omega_dot_ref_B;
+  const Eigen::Vector3d held_w_dot = desiredFrameAcceleration(held, s.R_W_B);
   EXPECT_NEAR(J.row(2).dot(held_w_dot), J.row(2).dot(planned_loaded.omega_dot_B), 1e-12) << "the plan's yaw torque";
   EXPECT_GT((held_w_dot.head<2>() - planned_loaded.omega_dot_B.head<2>()).norm(), 1.0) << "roll and pitch are corrected";
   // Across a payload change (the snap smoothing's window straddling a pick's closure -> departure
@@ -672,13 +685,13 @@ TEST(BaseStationController, TheYawAccelerationIsTheReferencesWhereTheFeedbackCor
     BaseStationController empty(v, gains);
     empty.setPlanPayload(plan_payload);
     const AttitudeCommand c = empty.update(s, ref, 0.01);
-    const Eigen::Vector3d c_w_dot = c.R_W_Bd.transpose() * s.R_W_B * c.omega_dot_ref_B;
+    const Eigen::Vector3d c_w_dot = desiredFrameAcceleration(c, s.R_W_B);
     EXPECT_NEAR(v.inertia.row(2).dot(c_w_dot), v.withPayload(plan_payload).inertia.row(2).dot(planned.omega_dot_B), 1e-12);
   }
   BaseStationController blended(v, gains);
   blended.setPlanPayload(0.02);
   const AttitudeCommand c = blended.update(s, ref, 0.01);
-  EXPECT_GT(std::abs(v.inertia.row(2).dot(c.R_W_Bd.transpose() * s.R_W_B * c.omega_dot_ref_B) -
+  EXPECT_GT(std::abs(v.inertia.row(2).dot(desiredFrameAcceleration(c, s.R_W_B)) -
                      v.inertia.row(2).dot(planned.omega_dot_B)),
             0.003)
       << "the loaded plan's yaw torque differs from the empty one's here (0.0047 N m, 0.33 N of rotor differential) [N m]";
@@ -705,6 +718,21 @@ TEST(OnboardTorque, TheRateCouplingActsInRollAndPitchAndLeavesTheYawToTheYawLoop
   EXPECT_NEAR(off.z() - tracked.z(), (w.cross(J * w) - cmd.omega_ref_B.cross(J * cmd.omega_ref_B)).z(), 1e-12);
   // Tracked exactly, the coupling is zero on every axis: the feed-forward is the plan's.
   EXPECT_TRUE(rateCouplingTorque(J, cmd.omega_ref_B, cmd.omega_ref_B).isZero(1e-15));
+}
+
+// A fast turn's pitch acceleration (110 rad/s^2, a departure's reversal) seen from a body 10 mrad off in
+// roll: rotated in full it asks 1.1 rad/s^2 of yaw acceleration, 21 mN m of yaw torque (1.5 N a rotor at
+// the yaw allocation's 71 N per N m) that the plan does not have. The feed-forward keeps the reference's yaw.
+TEST(FeedForwardAcceleration, RotatesRollAndPitchAndKeepsTheReferencesYaw) {
+  const Eigen::Vector3d w_dot_d(2.0, 110.0, -0.4);
+  const Eigen::Matrix3d R_B_Bd = Eigen::AngleAxisd(0.01, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const Eigen::Vector3d rotated = R_B_Bd * w_dot_d, a = feedForwardAcceleration(R_B_Bd, w_dot_d);
+  EXPECT_NEAR(rotated.z() - w_dot_d.z(), 1.1, 0.01) << "the leak, in full";
+  EXPECT_NEAR(a.z(), w_dot_d.z(), 1e-12);
+  EXPECT_NEAR(a.x(), rotated.x(), 1e-12);
+  EXPECT_NEAR(a.y(), rotated.y(), 1e-12);
+  // No attitude error: the reference's own acceleration.
+  EXPECT_TRUE(feedForwardAcceleration(Eigen::Matrix3d::Identity(), w_dot_d).isApprox(w_dot_d, 1e-15));
 }
 
 TEST(OnboardController, AppliesItsOwnAttitudeGainNotTheBaseStations) {

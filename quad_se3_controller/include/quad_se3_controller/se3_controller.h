@@ -127,6 +127,13 @@ class BaseStationController {
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
 };
 
+// The reference's angular acceleration w_dot_d (desired body frame) as the feed-forward in the body frame
+// that R_B_Bd = R^T R_d relates it to: rotated for roll and pitch, its yaw component the reference's own.
+// Rotated in full (eq. 8.7's J R^T R_d Omega_dot_d), an attitude error turns a fast turn's roll or pitch
+// acceleration into yaw torque the plan does not have: 10 mrad at 110 rad/s^2 is 21 mN m, 1.5 N a rotor at
+// the yaw allocation's 71 N per N m (README, "Notes": "The feed-forward's yaw row").
+Eigen::Vector3d feedForwardAcceleration(const Eigen::Matrix3d& R_B_Bd, const Eigen::Vector3d& w_dot_d);
+
 // Lee et al.'s term -J (omega x omega_ref) (eq. 8.7's -J hat(Omega) R^T R_d Omega_d: the reference rate seen
 // from the turning body), in roll and pitch only. With omega = omega_ref + delta it is -J (delta x omega_ref),
 // a torque from rate errors times the body rate; its yaw row turns a roll or pitch rate error into yaw
