@@ -7,7 +7,7 @@ float64 thrust_rate                    # du1/dt of the reference [N/s]: the onbo
 geometry_msgs/Quaternion orientation   # desired attitude q_W_Bd
 geometry_msgs/Vector3 attitude_torque  # K_R e_R, body frame [N m] (sign: the torque to apply), with the base station's K_R
 geometry_msgs/Vector3 angular_velocity      # omega_ref rotated into the current body frame [rad/s]
-geometry_msgs/Vector3 angular_acceleration  # omega_dot_ref rotated into the current body frame [rad/s^2]
+geometry_msgs/Vector3 angular_acceleration  # omega_dot_ref, roll and pitch rotated into the current body frame, yaw the reference's own [rad/s^2]
 geometry_msgs/Vector3 angular_jerk          # the reference's rate of change of angular_acceleration over the control period
                                             # that follows [rad/s^3]: the onboard loop carries the angular acceleration (the
                                             # torque's feed-forward) forward with it between packets; zero: held

@@ -61,7 +61,7 @@ struct AttitudeCommand {
   Eigen::Vector3d position_W = Eigen::Vector3d::Zero();          // and the position estimate [m]
   bool has_position = false;                                     // position_W is set
   Eigen::Vector3d omega_ref_B = Eigen::Vector3d::Zero();         // R^T R_d w_d [rad/s]
-  Eigen::Vector3d omega_dot_ref_B = Eigen::Vector3d::Zero();     // R^T R_d w_dot_d [rad/s^2]
+  Eigen::Vector3d omega_dot_ref_B = Eigen::Vector3d::Zero();     // feedForwardAcceleration(R^T R_d, w_dot_d) [rad/s^2]
   // The reference's rate of change of omega_dot_ref_B over the control period that follows [rad/s^3]: a
   // fast transfer's angular acceleration reverses by 30-90 rad/s^2 within 40 ms, and held between packets
   // it lags by half a packet (BaseStation sets it; the controller alone leaves it zero).
