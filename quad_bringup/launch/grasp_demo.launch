@@ -16,6 +16,7 @@
   <arg name="shape_approach" default="true" doc="with transfer_extra_points > 0: reshape a fixed meeting's approach too (false: only the departure; both fly within the rostests' bounds since the base station projects the thrust on the attitude predicted for the acting instant)"/>
   <arg name="shape_margin" default="0.0" doc="with transfer_extra_points > 0: the shaped transfers keep this much more inside the planning margin [N]"/>
   <arg name="shape_rate_margin" default="0.15" doc="with transfer_extra_points > 0: the shaped transfers keep this much more room from the rotor limits per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]"/>
+  <arg name="shape_motor_lag" default="0.0" doc="with transfer_extra_points > 0: the rotors' first-order lag [s] the shaped transfers are planned through: their rotor limits bound the command F + tau dF/dt that makes the planned forces, not the forces (0: the forces; README, Optimality)"/>
   <arg name="shape_refine_samples" default="true" doc="with transfer_extra_points > 0: where a shaped transfer breaks the limits between its constraint samples, those instants become samples (false: every constraint is backed off by twice the violation, the library's default)"/>
   <arg name="shape_solver" default="sqp" doc="with transfer_extra_points > 0: what places the extra points, sqp (the planner's own, several times faster with many points) or slsqp (NLopt's SLSQP, the library's default)"/>
   <arg name="shape_samples_per_span" default="6" doc="with transfer_extra_points > 0: constraint samples per knot span of a shaped transfer (the frontier configuration: 3; README, Optimality)"/>
@@ -55,6 +56,7 @@
     <arg name="shape_approach" value="$(arg shape_approach)"/>
     <arg name="shape_margin" value="$(arg shape_margin)"/>
     <arg name="shape_rate_margin" value="$(arg shape_rate_margin)"/>
+    <arg name="shape_motor_lag" value="$(arg shape_motor_lag)"/>
     <arg name="shape_refine_samples" value="$(arg shape_refine_samples)"/>
     <arg name="shape_solver" value="$(arg shape_solver)"/>
     <arg name="shape_samples_per_span" value="$(arg shape_samples_per_span)"/>

@@ -5,7 +5,7 @@
 // the free plan's own states (what the mission's Replanner asks in flight: fixed mode with the flown
 // closure and the remaining t_g and T_f, local mode when that is refused, 40 ms budget), 1 N margin.
 //   rosrun quad_grasp_planner meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only]
-//          [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD] [--samples-per-span N] [--coarsest N]
+//          [--rate-margin K] [--motor-lag S] [--refine-samples] [--sqp] [--max-tilt RAD] [--samples-per-span N] [--coarsest N]
 //          [--search-c3] [--stop-gain G] [--fallbacks]
 // --extra, --extra-yaw and --c4 plan in the larger transfer space (PlannerOptions::shape), re-plans too:
 // there each re-plan is made twice, cold and with the flown plan's departure as the guess (depart_guess).
@@ -47,6 +47,8 @@ int main(int argc, char** argv) {
       options.shape_approach = false;
     } else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) {
       options.shape.rate_margin = std::atof(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--motor-lag") && i + 1 < argc) {
+      options.shape.motor_lag = std::atof(argv[++i]);
     } else if (!std::strcmp(argv[i], "--refine-samples")) {
       options.shape.refine_samples = true;
     } else if (!std::strcmp(argv[i], "--sqp")) {
@@ -64,7 +66,7 @@ int main(int argc, char** argv) {
     } else if (!std::strcmp(argv[i], "--fallbacks")) {
       list_fallbacks = true;
     } else {
-      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only] [--rate-margin K] [--refine-samples] [--sqp] [--max-tilt RAD] [--samples-per-span N] [--coarsest N] [--search-c3] [--stop-gain G] [--fallbacks]\n");
+      std::fprintf(stderr, "usage: meeting_benchmark [--random N] [--extra K] [--extra-yaw J] [--c4] [--departure-only] [--rate-margin K] [--motor-lag S] [--refine-samples] [--sqp] [--max-tilt RAD] [--samples-per-span N] [--coarsest N] [--search-c3] [--stop-gain G] [--fallbacks]\n");
       return 2;
     }
   }

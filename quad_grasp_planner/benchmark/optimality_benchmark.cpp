@@ -2,7 +2,7 @@
 //   rosrun quad_grasp_planner optimality_benchmark [--random N] [--intervals N] [--all-guesses]
 //          [--no-lag] [--max-tilt RAD] [--margin N] [--reference-margin N] [--reference-rate-margin K]
 //          [--extra K] [--extra-yaw J]
-//          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=R][:departure][:sps=N][:coarsest=N][:c3search][:gain=G],...]
+//          [--compare K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=R][:lag=S][:departure][:sps=N][:coarsest=N][:c3search][:gain=G],...]
 //          [--verbose]
 // --shape-budget S and --shape-iterations K set the extended spaces' ShapeOptions::time_budget [s] and
 // max_iterations (how far SLSQP gets when given more), --continuation R their ShapeOptions::continuation.
@@ -99,7 +99,8 @@ namespace {
 
 // One configuration of --compare: "K:J" and optional suffixes ":c4" (C^4 transfers), ":refine"
 // (ShapeOptions::refine_samples), ":cont=R" (ShapeOptions::continuation), ":budget=S" (its time_budget [s]),
-// ":sqp" (ShapeOptions::solver kSqp), ":rate=R" (ShapeOptions::rate_margin), ":departure" (only the
+// ":sqp" (ShapeOptions::solver kSqp), ":rate=R" (ShapeOptions::rate_margin), ":lag=S" (ShapeOptions::motor_lag
+// [s]), ":departure" (only the
 // departure shaped: PlannerOptions::shape_approach false), ":sps=N" (ShapeOptions::samples_per_span),
 // ":coarsest=N" (ShapeOptions::coarsest_points), ":c3search" (PlannerOptions::search_c3_transfers),
 // ":gain=G" (ShapeOptions::stop_gain).
@@ -108,6 +109,7 @@ struct Compared {
   bool c4 = false, refine = false, sqp = false, departure = false, c3search = false;
   double continuation = 0.0, budget = 0.0;  // 0: the run's
   double rate_margin = -1.0;                  // < 0: the run's
+  double motor_lag = -1.0;                    // < 0: the run's
   int samples_per_span = 0;                   // 0: the run's
   int coarsest = 0;                           // 0: the run's
   double stop_gain = -1.0;                    // < 0: the run's
@@ -141,6 +143,9 @@ bool parseCompared(const std::string& text, Compared* c) {
     } else if (!suffix.compare(0, 5, "rate=")) {
       c->rate_margin = std::strtod(suffix.c_str() + 5, &rest);
       if (*rest != '\0' || !(c->rate_margin >= 0.0)) return false;
+    } else if (!suffix.compare(0, 4, "lag=")) {
+      c->motor_lag = std::strtod(suffix.c_str() + 4, &rest);
+      if (*rest != '\0' || !(c->motor_lag >= 0.0)) return false;
     } else if (!suffix.compare(0, 5, "cont=")) {
       c->continuation = std::strtod(suffix.c_str() + 5, &rest);
       if (*rest != '\0' || !(c->continuation > 0.0 && c->continuation < 1.0)) return false;
@@ -171,6 +176,7 @@ int main(int argc, char** argv) {
   double screen = -1.0;           // >= 0: ShapeOptions::screen_rows [N]
   bool departure_only = false;    // PlannerOptions::shape_approach false (the launch files')
   double rate_margin = 0.0;       // ShapeOptions::rate_margin [N s^2/rad^2] (the launch files: 0.15)
+  double motor_lag = 0.0;         // ShapeOptions::motor_lag [s]
   double continuation = ShapeOptions().continuation;  // ShapeOptions::continuation
   bool refine_samples = false;  // ShapeOptions::refine_samples
   bool sqp = false;             // ShapeOptions::solver kSqp
@@ -192,7 +198,7 @@ int main(int argc, char** argv) {
         const size_t comma = std::min(list.find(',', from), list.size());
         Compared c;
         if (!parseCompared(list.substr(from, comma - from), &c)) {
-          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=M][:departure][:sps=N][:coarsest=N][:c3search][:gain=G][,...] "
+          std::fprintf(stderr, "optimality_benchmark: --compare takes K:J[:c4][:refine][:sqp][:cont=R][:budget=S][:rate=M][:lag=S][:departure][:sps=N][:coarsest=N][:c3search][:gain=G][,...] "
                                "with K > 0 (K >= 0 with :c4), 0 < R < 1, S > 0, M >= 0\n");
           return 2;
         }
@@ -211,12 +217,13 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--departure-only")) departure_only = true;
     else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) rate_margin = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--motor-lag") && i + 1 < argc) motor_lag = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--mu") && i + 1 < argc) options.mu_strategy = argv[++i];
     else if (!std::strcmp(argv[i], "--max-iter") && i + 1 < argc) options.max_iterations = std::atoi(argv[++i]);
     else if (!std::strcmp(argv[i], "--first") && i + 1 < argc) first = std::atoi(argv[++i]);
     else {
       std::fprintf(stderr, "usage: optimality_benchmark [--random N] [--intervals N] [--all-guesses] [--no-lag] "
-                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--reference-rate-margin K] [--shape-budget S] [--shape-iterations K] [--continuation R] [--refine-samples] [--sqp] [--screen N] [--departure-only] [--rate-margin K] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
+                           "[--max-tilt RAD] [--margin N] [--reference-margin N] [--reference-rate-margin K] [--shape-budget S] [--shape-iterations K] [--continuation R] [--refine-samples] [--sqp] [--screen N] [--departure-only] [--rate-margin K] [--motor-lag S] [--extra K] [--extra-yaw J] [--first N] [--verbose]\n");
       return 2;
     }
   }
@@ -257,6 +264,7 @@ int main(int argc, char** argv) {
   if (screen >= 0.0) extended_options.shape.screen_rows = screen;
   extended_options.shape_approach = !departure_only;
   extended_options.shape.rate_margin = rate_margin;
+  extended_options.shape.motor_lag = motor_lag;
   const GraspPlanner extended(vehicle, extended_options);
   std::vector<GraspPlanner> compared_planners;
   for (const Compared& c : compare) {
@@ -269,6 +277,7 @@ int main(int argc, char** argv) {
     if (c.continuation > 0.0) o.shape.continuation = c.continuation;
     if (c.budget > 0.0) o.shape.time_budget = c.budget;
     if (c.rate_margin >= 0.0) o.shape.rate_margin = c.rate_margin;
+    if (c.motor_lag >= 0.0) o.shape.motor_lag = c.motor_lag;
     if (c.departure) o.shape_approach = false;
     if (c.samples_per_span > 0) o.shape.samples_per_span = c.samples_per_span;
     if (c.coarsest > 0) o.shape.coarsest_points = c.coarsest;

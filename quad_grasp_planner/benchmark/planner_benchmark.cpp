@@ -3,11 +3,11 @@
 // set of random scenarios, side by side with the thesis-faithful reference configuration.
 //   rosrun quad_grasp_planner planner_benchmark [--random N] [--repeat K] [--mode M] [--no-reference]
 //          [--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N]
-//          [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S]
+//          [--departure-only] [--rate-margin K] [--motor-lag S] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S]
 //          [--coarsest N] [--search-c3] [--stop-gain G]
 // --extra and --extra-yaw plan in the larger transfer space (PlannerOptions::shape); --shape-iterations
 // sets its SLSQP evaluations per round (ShapeOptions::max_iterations); --departure-only shapes only the
-// departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin,
+// departure (PlannerOptions::shape_approach false), --rate-margin is ShapeOptions::rate_margin, --motor-lag its motor_lag,
 // --continuation ShapeOptions::continuation, --refine-samples ShapeOptions::refine_samples, --sqp
 // ShapeOptions::solver kSqp (the planner's own SQP instead of NLopt's SLSQP),
 // --samples-per-span ShapeOptions::samples_per_span, --shape-budget ShapeOptions::time_budget [s], --coarsest
@@ -50,6 +50,7 @@ int main(int argc, char** argv) {
   double screen = -1.0;   // >= 0: ShapeOptions::screen_rows [N]
   bool departure_only = false;  // PlannerOptions::shape_approach false (ours only)
   double rate_margin = 0.0;     // ShapeOptions::rate_margin [N s^2/rad^2]
+  double motor_lag = 0.0;       // ShapeOptions::motor_lag [s]
   double continuation = ShapeOptions().continuation;  // ShapeOptions::continuation
   bool refine_samples = false;  // ShapeOptions::refine_samples
   bool sqp = false;  // ShapeOptions::solver = kSqp
@@ -74,6 +75,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--screen") && i + 1 < argc) screen = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--departure-only")) departure_only = true;
     else if (!std::strcmp(argv[i], "--rate-margin") && i + 1 < argc) rate_margin = std::atof(argv[++i]);
+    else if (!std::strcmp(argv[i], "--motor-lag") && i + 1 < argc) motor_lag = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--continuation") && i + 1 < argc) continuation = std::atof(argv[++i]);
     else if (!std::strcmp(argv[i], "--refine-samples")) refine_samples = true;
     else if (!std::strcmp(argv[i], "--sqp")) sqp = true;
@@ -85,7 +87,7 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(stderr,
                    "usage: planner_benchmark [--random N] [--repeat K] [--mode fixed|local|global] [--no-reference] "
-                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S] [--coarsest N] [--search-c3] [--stop-gain G] [--verbose]\n");
+                   "[--extra K] [--extra-yaw J] [--shape-iterations K] [--c4] [--max-tilt RAD] [--screen N] [--departure-only] [--rate-margin K] [--motor-lag S] [--continuation R] [--refine-samples] [--sqp] [--samples-per-span N] [--shape-budget S] [--coarsest N] [--search-c3] [--stop-gain G] [--verbose]\n");
       return 2;
     }
   }
@@ -108,6 +110,7 @@ int main(int argc, char** argv) {
   if (shape_iterations > 0) fast.shape.max_iterations = shape_iterations;
   fast.shape_approach = !departure_only;
   fast.shape.rate_margin = rate_margin;
+  fast.shape.motor_lag = motor_lag;
   fast.shape.continuation = continuation;
   fast.shape.refine_samples = refine_samples;
   if (sqp) fast.shape.solver = ShapeSolver::kSqp;

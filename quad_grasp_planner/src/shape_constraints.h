@@ -56,6 +56,11 @@ struct ShapeConstraints {
   double cos_max_tilt;
   double back_off = 0.0;  // the constraints hold this far inside the limits [N]
   double rate_margin = 0.0;  // and this much more per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]
+  // The rotors' first-order lag tau [s]; > 0: the rotor rows bound the command that makes the planned forces
+  // through it, F + tau dF/dt, not F (the forces, that command low-passed, then keep the limits too). dF/dt is
+  // the forward difference over lag_step of normalised time (backward at the end): a second sample each.
+  double motor_lag = 0.0;
+  double lag_step = 0.0;
   std::vector<double> span_widths;  // of the position spline's knot spans; empty: uniform knots
   TransferTrajectory::Continuity continuity = TransferTrajectory::Continuity::kC3;
   TransferTrajectory trial, perturbed;
@@ -67,6 +72,11 @@ struct ShapeConstraints {
   // Per sample, the interior points whose basis functions are nonzero there: [first, end) of the
   // position's (orders 2..4, the ones the forces see) and of the yaw's. A B-spline's are a few.
   std::vector<std::pair<int, int>> position_support, yaw_support;
+  // With motor_lag: the same at the second sample of each, grid[j] + lag_shift[j].
+  std::vector<double> lag_shift;
+  std::vector<Eigen::Matrix<double, 5, Eigen::Dynamic>> lag_position_basis;
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>> lag_yaw_basis;
+  std::vector<std::pair<int, int>> lag_position_support, lag_yaw_support;
 
   // The rotor forces per unit of angular acceleration (the allocation is linear, times the inertia): set by
   // prepareBasis, with the bases.
@@ -77,22 +87,38 @@ struct ShapeConstraints {
       forces_per_w_dot.col(k) = vehicle->rotorForcesFromWrench(0.0, Eigen::Vector3d::Unit(k));
     }
     forces_per_w_dot = forces_per_w_dot * vehicle->inertia;
+    basisAt(grid, &position_basis, &yaw_basis, &position_support, &yaw_support);
+    lag_shift.clear();
+    if (motor_lag <= 0.0) return;
+    std::vector<double> shifted(grid.size());
+    for (size_t j = 0; j < grid.size(); ++j) {
+      lag_shift.push_back(grid[j] + lag_step <= 1.0 ? lag_step : -lag_step);
+      shifted[j] = grid[j] + lag_shift[j];
+    }
+    basisAt(shifted, &lag_position_basis, &lag_yaw_basis, &lag_position_support, &lag_yaw_support);
+  }
+  void basisAt(const std::vector<double>& at, std::vector<Eigen::Matrix<double, 5, Eigen::Dynamic>>* position_out,
+               std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic>>* yaw_out,
+               std::vector<std::pair<int, int>>* position_support_out,
+               std::vector<std::pair<int, int>>* yaw_support_out) const {
+    auto& position = *position_out;
+    auto& yaw_basis_at = *yaw_out;
     const FlatBoundary zero;
     TransferTrajectory probe;
-    position_basis.assign(grid.size(), Eigen::Matrix<double, 5, Eigen::Dynamic>::Zero(5, extra));
-    yaw_basis.assign(grid.size(), Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, extra_yaw));
+    position.assign(at.size(), Eigen::Matrix<double, 5, Eigen::Dynamic>::Zero(5, extra));
+    yaw_basis_at.assign(at.size(), Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, extra_yaw));
     for (int i = 0; i < std::max(extra, extra_yaw); ++i) {
       TransferTrajectory::InteriorPoints p = TransferTrajectory::InteriorPoints::Zero(extra, 3);
       TransferTrajectory::InteriorYaw y = TransferTrajectory::InteriorYaw::Zero(extra_yaw);
       if (i < extra) p(i, 0) = 1.0;
       if (i < extra_yaw) y(i) = 1.0;
       probe.create(zero, zero, 1.0, p, y, span_widths, continuity);
-      for (size_t j = 0; j < grid.size(); ++j) {
-        const FlatOutput f = probe.evaluateNormalised(grid[j]);
+      for (size_t j = 0; j < at.size(); ++j) {
+        const FlatOutput f = probe.evaluateNormalised(at[j]);
         if (i < extra) {
-          position_basis[j].col(i) << f.position.x(), f.velocity.x(), f.acceleration.x(), f.jerk.x(), f.snap.x();
+          position[j].col(i) << f.position.x(), f.velocity.x(), f.acceleration.x(), f.jerk.x(), f.snap.x();
         }
-        if (i < extra_yaw) yaw_basis[j].col(i) << f.yaw, f.yaw_rate, f.yaw_acceleration;
+        if (i < extra_yaw) yaw_basis_at[j].col(i) << f.yaw, f.yaw_rate, f.yaw_acceleration;
       }
     }
     const auto support = [](const auto& basis, int first_row) {
@@ -105,11 +131,11 @@ struct ShapeConstraints {
       }
       return first < end ? std::make_pair(first, end) : std::make_pair(0, 0);
     };
-    position_support.resize(grid.size());
-    yaw_support.resize(grid.size());
-    for (size_t j = 0; j < grid.size(); ++j) {
-      position_support[j] = support(position_basis[j], 2);
-      yaw_support[j] = support(yaw_basis[j], 0);
+    position_support_out->resize(at.size());
+    yaw_support_out->resize(at.size());
+    for (size_t j = 0; j < at.size(); ++j) {
+      (*position_support_out)[j] = support(position[j], 2);
+      (*yaw_support_out)[j] = support(yaw_basis_at[j], 0);
     }
   }
 
@@ -188,6 +214,23 @@ struct ShapeConstraints {
     }
   }
 
+  // The nine rows at normalised time s of the trial (with motor_lag the rotor rows bound the command, from
+  // a second evaluation lag_step away); false at a flat-map singularity.
+  bool valuesAt(double s, double* out) const {
+    if (!pointConstraints(trial.evaluateNormalised(s), out)) return false;
+    if (motor_lag <= 0.0) return true;
+    const double shift = s + lag_step <= 1.0 ? lag_step : -lag_step;
+    double other[kPerSample];
+    if (!pointConstraints(trial.evaluateNormalised(s + shift), other)) return false;
+    combineLag(shift, trial.duration(), other, out);
+    return true;
+  }
+  // Rotor rows r of `out` (at s) become r + kappa (other_r - r), kappa = tau / (shift T): F + tau dF/dt.
+  void combineLag(double shift, double T, const double* other, double* out) const {
+    const double kappa = motor_lag / (shift * T);
+    for (int r = 0; r < 8; ++r) out[r] += kappa * (other[r] - out[r]);
+  }
+
   // The constraint values at every sample; with grad (row-major, m x n) their Jacobian.
   void constraints(const double* z, double* c, double* grad = nullptr) {
     build(z);
@@ -195,47 +238,74 @@ struct ShapeConstraints {
     const double T = z[0];
     const double h_T = 1e-7 * std::max(1.0, T);
     if (grad != nullptr) build(z, T + h_T, &perturbed);
-    const double inv[5] = {1.0, 1.0 / T, 1.0 / (T * T), 1.0 / (T * T * T), 1.0 / (T * T * T * T)};
-    VehicleState state;
+    const bool lag = motor_lag > 0.0;
+    if (lag && grad != nullptr) lag_rows.resize(static_cast<size_t>(kPerSample) * n);
     for (size_t j = 0; j < grid.size(); ++j) {
       double* out = c + kPerSample * j;
-      const FlatOutput f = trial.evaluateNormalised(grid[j]);
-      if (grad == nullptr) {
-        pointConstraints(f, out, &state);
-        continue;
-      }
-      // (every entry of the sample's rows is written below, or here at a singularity: no fill of the
-      // whole Jacobian, which is megabytes with many points)
-      if (!pointConstraints(f, out, &state)) {
-        std::fill(grad + kPerSample * j * n, grad + kPerSample * (j + 1) * n, 0.0);
-        continue;
-      }
-      FlatJacobian D;
-      flatJacobian(f, out, state, &D);
-      // dc/dT through the same D: the flat inputs' change with T at this sample (the boundary states
-      // are fixed in time, so the shape changes with T too: differences of the spline, not a scaling).
-      const FlatOutput ft = perturbed.evaluateNormalised(grid[j]);
-      Eigen::Matrix<double, kFlatInputs, 1> flat_per_T;
-      flat_per_T << (ft.acceleration - f.acceleration) / h_T, (ft.jerk - f.jerk) / h_T, (ft.snap - f.snap) / h_T,
-          (ft.yaw - f.yaw) / h_T, (ft.yaw_rate - f.yaw_rate) / h_T, (ft.yaw_acceleration - f.yaw_acceleration) / h_T;
-      const Eigen::Matrix<double, kPerSample, 1> per_T = D * flat_per_T;
-      const auto& B = position_basis[j];
-      const auto& Y = yaw_basis[j];
-      const auto [p_first, p_end] = position_support[j];
-      const auto [y_first, y_end] = yaw_support[j];
-      for (int r = 0; r < kPerSample; ++r) {
-        double* row = grad + (kPerSample * j + r) * n;
-        std::fill(row, row + n, 0.0);  // the points without support here
-        row[0] = per_T[r];
-        for (int i = p_first; i < p_end; ++i) {
-          for (int a = 0; a < 3; ++a) {
-            row[1 + 3 * i + a] = D(r, a) * B(2, i) * inv[2] + D(r, 3 + a) * B(3, i) * inv[3] +
-                                 D(r, 6 + a) * B(4, i) * inv[4];
-          }
+      double* rows = grad != nullptr ? grad + kPerSample * j * n : nullptr;
+      sampleRows(grid[j], position_basis[j], yaw_basis[j], position_support[j], yaw_support[j], T, h_T, n, out, rows);
+      if (!lag) continue;
+      double other[kPerSample];
+      const double shift = lag_shift[j];
+      sampleRows(grid[j] + shift, lag_position_basis[j], lag_yaw_basis[j], lag_position_support[j], lag_yaw_support[j],
+                 T, h_T, n, other, rows != nullptr ? lag_rows.data() : nullptr);
+      if (rows != nullptr) {
+        // d/dz of r + kappa (o - r): (1 - kappa) dr + kappa do, and dkappa/dT (o - r) = -kappa / T (o - r).
+        const double kappa = motor_lag / (shift * T);
+        for (int r = 0; r < 8; ++r) {
+          double* row = rows + r * n;
+          const double* o = lag_rows.data() + r * n;
+          for (unsigned i = 0; i < n; ++i) row[i] += kappa * (o[i] - row[i]);
+          row[0] -= kappa / T * (other[r] - out[r]);
         }
-        for (int i = y_first; i < y_end; ++i) {
-          row[1 + 3 * extra + i] = D(r, 9) * Y(0, i) + D(r, 10) * Y(1, i) * inv[1] + D(r, 11) * Y(2, i) * inv[2];
+      }
+      combineLag(shift, T, other, out);
+    }
+  }
+
+ private:
+  std::vector<double> lag_rows;  // the second sample's Jacobian rows
+
+  // One sample's nine rows at normalised time s and, with `rows` (kPerSample x n, row-major), their Jacobian.
+  void sampleRows(double s, const Eigen::Matrix<double, 5, Eigen::Dynamic>& B, const Eigen::Matrix<double, 3, Eigen::Dynamic>& Y,
+                  std::pair<int, int> p_support, std::pair<int, int> y_support, double T, double h_T, unsigned n,
+                  double* out, double* rows) const {
+    const double inv[5] = {1.0, 1.0 / T, 1.0 / (T * T), 1.0 / (T * T * T), 1.0 / (T * T * T * T)};
+    VehicleState state;
+    const FlatOutput f = trial.evaluateNormalised(s);
+    if (rows == nullptr) {
+      pointConstraints(f, out, &state);
+      return;
+    }
+    // (every entry of the sample's rows is written below, or here at a singularity: no fill of the
+    // whole Jacobian, which is megabytes with many points)
+    if (!pointConstraints(f, out, &state)) {
+      std::fill(rows, rows + kPerSample * n, 0.0);
+      return;
+    }
+    FlatJacobian D;
+    flatJacobian(f, out, state, &D);
+    // dc/dT through the same D: the flat inputs' change with T at this sample (the boundary states
+    // are fixed in time, so the shape changes with T too: differences of the spline, not a scaling).
+    const FlatOutput ft = perturbed.evaluateNormalised(s);
+    Eigen::Matrix<double, kFlatInputs, 1> flat_per_T;
+    flat_per_T << (ft.acceleration - f.acceleration) / h_T, (ft.jerk - f.jerk) / h_T, (ft.snap - f.snap) / h_T,
+        (ft.yaw - f.yaw) / h_T, (ft.yaw_rate - f.yaw_rate) / h_T, (ft.yaw_acceleration - f.yaw_acceleration) / h_T;
+    const Eigen::Matrix<double, kPerSample, 1> per_T = D * flat_per_T;
+    const auto [p_first, p_end] = p_support;
+    const auto [y_first, y_end] = y_support;
+    for (int r = 0; r < kPerSample; ++r) {
+      double* row = rows + r * n;
+      std::fill(row, row + n, 0.0);  // the points without support here
+      row[0] = per_T[r];
+      for (int i = p_first; i < p_end; ++i) {
+        for (int a = 0; a < 3; ++a) {
+          row[1 + 3 * i + a] = D(r, a) * B(2, i) * inv[2] + D(r, 3 + a) * B(3, i) * inv[3] +
+                               D(r, 6 + a) * B(4, i) * inv[4];
         }
+      }
+      for (int i = y_first; i < y_end; ++i) {
+        row[1 + 3 * extra + i] = D(r, 9) * Y(0, i) + D(r, 10) * Y(1, i) * inv[1] + D(r, 11) * Y(2, i) * inv[2];
       }
     }
   }

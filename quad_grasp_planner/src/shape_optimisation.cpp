@@ -23,6 +23,9 @@ using detail::SqpOptions;
 using detail::SqpResult;
 using detail::minimiseLinearSqp;
 
+// The time step of the rotor forces' forward difference with a motor lag [s] (ShapeConstraints::lag_step).
+constexpr double kLagStep = 5e-4;
+
 double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t, double dt, double max_tilt) {
   MinTimeTransferOptions limits;
   limits.max_tilt = max_tilt < M_PI ? max_tilt : kNoTiltLimit;
@@ -191,6 +194,8 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   ShapeConstraints problem(&vehicle, &start, &end, extra, extra_yaw, std::cos(std::min(options.max_tilt, M_PI)));
   problem.continuity = options.continuity;
   problem.rate_margin = std::max(0.0, options.rate_margin);
+  problem.motor_lag = std::max(0.0, options.motor_lag);
+  problem.lag_step = kLagStep / std::max(initial.duration(), 10.0 * kLagStep);
   problem.grid = sampleGrid(TransferTrajectory::baseSpans(options.continuity) + extra,
                             TransferTrajectory::baseYawSpans(options.continuity) + extra_yaw,
                             std::max(2, options.samples_per_span));
@@ -298,23 +303,23 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     return *std::max_element(held.begin(), held.end()) <= 1e-3;
   };
   // The instants where the trial breaks the sampled constraints between the samples (local maxima of the
-  // largest row on the dense check's grid) become samples; false when there is none new, or the grid has
-  // grown to four times its size.
+  // largest row on the dense check's grid, where it is above `above`) become samples; false when there is
+  // none new, or the grid has grown to four times its size.
   const size_t max_samples = 4 * problem.grid.size();
   // The SQP's last active set starts the next round's first QP (from the same point, on the same or a
   // refined grid: a cold first QP at 24 + 12 points takes some 850 add / drop steps).
   std::vector<int> warm_rows;
-  const auto addViolatedInstants = [&] {
+  const auto addViolatedInstants = [&](double above) {
     const int steps = std::max(2, static_cast<int>(std::ceil(problem.trial.duration() / dt)));
     std::vector<double> worst(steps + 1);
     double row[kPerSample];
     for (int i = 0; i <= steps; ++i) {
-      problem.pointConstraints(problem.trial.evaluateNormalised(static_cast<double>(i) / steps), row);
+      problem.valuesAt(static_cast<double>(i) / steps, row);
       worst[i] = *std::max_element(row, row + kPerSample);
     }
     std::vector<double> added;
     for (int i = 0; i <= steps && problem.grid.size() + added.size() < max_samples; ++i) {
-      if (worst[i] <= 1e-6 || (i > 0 && worst[i - 1] > worst[i]) || (i < steps && worst[i + 1] >= worst[i])) continue;
+      if (worst[i] <= above || (i > 0 && worst[i - 1] > worst[i]) || (i < steps && worst[i + 1] >= worst[i])) continue;
       const double at = static_cast<double>(i) / steps;
       const bool known = std::any_of(problem.grid.begin(), problem.grid.end(),
                                      [&](double g) { return std::abs(g - at) < 0.5 / steps; });
@@ -391,6 +396,12 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       }
       problem.build(z.data());
       const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);
+      // The dense check sees the forces; a motor lag's rows bound the command that makes them, which may
+      // break between the samples where the forces do not: those instants become samples too.
+      if (g <= 0.0 && problem.motor_lag > 0.0 && options.refine_samples &&
+          addViolatedInstants(problem.back_off)) {
+        continue;
+      }
       if (g <= 0.0 && !marginsHeld()) {
         // Within the limits, but not the room the margins ask at every sample (SLSQP stopped outside
         // its own rows): from here, again. The dense check sees the limits only.
@@ -415,7 +426,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       // that finds no new instant are all constraints backed off, by twice the violation: a global
       // back-off keeps the whole transfer that far from the limits for a peak at one place (0.5-1.2 N
       // for 0.25-0.6 N between samples, and 10-20 % of T with 16 points).
-      if (options.refine_samples && addViolatedInstants()) continue;
+      if (options.refine_samples && addViolatedInstants(1e-6)) continue;
       problem.back_off += 2.0 * g;
     }
   };

@@ -211,6 +211,38 @@ TEST(ShapeOptimisation, TheConstraintJacobianMatchesFiniteDifferences) {
   EXPECT_LT(worst, 1e-4 * scale) << "largest derivative " << scale;
 }
 
+// And with a motor lag: the rotor rows bound F + tau dF/dt, a forward difference through a second sample.
+TEST(ShapeOptimisation, TheConstraintJacobianWithAMotorLagMatchesFiniteDifferences) {
+  testing::ShapeTestProblem p(6);
+  ASSERT_TRUE(p.valid);
+  p.constraints.motor_lag = 0.02;
+  p.constraints.lag_step = 0.002 / p.z[0];
+  p.constraints.prepareBasis();
+  const int m = p.rows();
+  std::vector<double> values(m), jacobian(static_cast<size_t>(m) * p.n), plus(m), minus(m), unlagged(m);
+  p.constraints.constraints(p.z.data(), values.data(), jacobian.data());
+  double worst = 0.0, scale = 0.0;
+  for (int j = 0; j < p.n; ++j) {
+    const auto [zp, zm] = p.around(j, 1e-5);
+    p.constraints.constraints(zp.data(), plus.data());
+    p.constraints.constraints(zm.data(), minus.data());
+    for (int r = 0; r < m; ++r) {
+      const double fd = (plus[r] - minus[r]) / (2 * p.step(j, 1e-5));
+      worst = std::max(worst, std::abs(fd - jacobian[static_cast<size_t>(r) * p.n + j]));
+      scale = std::max(scale, std::abs(fd));
+    }
+  }
+  EXPECT_GT(scale, 1.0) << "the constraints depend on the variables";
+  EXPECT_LT(worst, 1e-4 * scale) << "largest derivative " << scale;
+  // The rows are not the forces' own: somewhere the forces change fast enough for tau dF/dt to count.
+  p.constraints.motor_lag = 0.0;
+  p.constraints.prepareBasis();
+  p.constraints.constraints(p.z.data(), unlagged.data());
+  double moved = 0.0;
+  for (int r = 0; r < m; ++r) moved = std::max(moved, std::abs(values[r] - unlagged[r]));
+  EXPECT_GT(moved, 0.05);
+}
+
 // Uniform knots cannot hold the thesis' four spans exactly; the fit closes in as points are added.
 TEST(ExtraControlPoints, TheRefitOfAThesisTransferApproachesIt) {
   testing::Random rng(3);
@@ -452,6 +484,63 @@ TEST(ShapeOptimisation, ARateMarginLeavesRoomWhereTheBodyTurnsFast) {
   expectWithinTheLimits(v, kept.trajectory, options.max_tilt);
   std::printf("rate margin 0 / 0.2 N s^2: T %.4f / %.4f s (thesis %.4f s), fastest roll/pitch %.2f / %.2f rad/s\n",
               free.trajectory.duration(), kept.trajectory.duration(), thesis.duration, w_free, w_kept);
+}
+
+// The largest excess over [F_min, F_max] of the command a first-order rotor lag tau needs to make a
+// transfer's forces, F + tau dF/dt, on a 0.5 ms grid. dF/dt by one-sided differences of the flat map, the
+// smaller excess of the two: where the forces step (the yaw acceleration does at the yaw spline's knots, by
+// millinewtons) the command is an impulse, which only one of them sees.
+double commandExcess(const VehicleParams& v, const TransferTrajectory& t, double tau) {
+  double worst = -HUGE_VAL;
+  const double h = 1e-4, T = t.duration();
+  for (double time = h; time <= T - h; time += 5e-4) {
+    VehicleState before, now, after;
+    EXPECT_EQ(flatToState(v, t.evaluate(time - h), &before), FlatMapStatus::kOk);
+    EXPECT_EQ(flatToState(v, t.evaluate(time), &now), FlatMapStatus::kOk);
+    EXPECT_EQ(flatToState(v, t.evaluate(time + h), &after), FlatMapStatus::kOk);
+    for (int i = 0; i < 4; ++i) {
+      const auto excess = [&](double rate) {
+        const double command = now.rotor_forces[i] + tau * rate;
+        return std::max(v.min_rotor_force - command, command - v.max_rotor_force);
+      };
+      worst = std::max(worst, std::min(excess((after.rotor_forces[i] - now.rotor_forces[i]) / h),
+                                       excess((now.rotor_forces[i] - before.rotor_forces[i]) / h)));
+    }
+  }
+  return worst;
+}
+
+// ShapeOptions::motor_lag: the shaped C^4 transfer asks of the rotors' command what a first-order lag needs
+// to make its forces, F + tau dF/dt, within the limits (within a little between the samples), where the
+// forces' own limits let that command leave them by newtons (1.9 N here); still far shorter than the thesis'
+// transfer.
+TEST(ShapeOptimisation, AMotorLagKeepsTheCommandThatMakesTheForcesWithinTheLimits) {
+  const VehicleParams v;
+  const double tau = 0.02;
+  ShapedAcross c4{acrossTheRoom(v), ShapeOptions(), ShapeResult()};  // both shaped as C^4 transfers
+  c4.options.time_budget = 60.0;
+  c4.options.extra_control_points = 6;
+  c4.options.extra_yaw_points = 3;
+  c4.options.continuity = TransferTrajectory::Continuity::kC4;
+  c4.options.samples_per_span = 4;
+  c4.options.solver = ShapeSolver::kSqp;
+  c4.options.refine_samples = true;
+  const ShapeResult free = optimiseTransferShape(v, c4.room.a, c4.room.b, c4.room.thesis.trajectory, c4.options, 1e-3);
+  ShapeOptions lagged_options = c4.options;
+  lagged_options.motor_lag = tau;
+  const ShapeResult lagged = optimiseTransferShape(v, c4.room.a, c4.room.b, c4.room.thesis.trajectory, lagged_options, 1e-3);
+  ASSERT_TRUE(free.improved && lagged.improved) << free.message << " / " << lagged.message;
+  const double excess_free = commandExcess(v, free.trajectory, tau);
+  const double excess_lagged = commandExcess(v, lagged.trajectory, tau);
+  EXPECT_GT(excess_free, 1.0) << "the forces' limits alone let the command leave [F_min, F_max]";
+  // Up to what happens between the samples: the refinement looks on the dense check's 1 ms grid, and a
+  // peak narrower than that (0.16 N for less than 1 ms here) is left.
+  EXPECT_LT(excess_lagged, 0.25) << "the lag's rows keep it within, up to what happens between the samples";
+  EXPECT_LT(lagged.trajectory.duration(), c4.room.thesis.duration);
+  expectWithinTheLimits(v, lagged.trajectory, lagged_options.max_tilt);
+  std::printf("motor lag 0 / %.0f ms: T %.4f / %.4f s (thesis %.4f s), command beyond the limits by %.3f / %.3f N\n",
+              1e3 * tau, free.trajectory.duration(), lagged.trajectory.duration(), c4.room.thesis.duration,
+              excess_free, excess_lagged);
 }
 
 // An SLSQP round may stop within the rotor limits (the dense check passes) but outside its own rows, the

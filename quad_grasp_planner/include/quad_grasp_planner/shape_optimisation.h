@@ -59,6 +59,10 @@ struct ShapeOptions {
   // And this much more per (rad/s)^2 of the body's roll and pitch rate [N s^2/rad^2]: a fast-turning body
   // needs rotor headroom for the controller (doc/optimality.md, "Flying the faster plans").
   double rate_margin = 0.0;
+  // The rotors' first-order lag [s]; > 0: the rotor limits bound the command that makes the planned forces
+  // through that lag, F + tau dF/dt, instead of F: the plan leaves the controller its margin where the
+  // rotors are commanded, and asks no force change faster than the motors make it (0: the forces).
+  double motor_lag = 0.0;
   // kC4: C^4 transfers (transfer.h). GraspPlanner then searches C^4 transfers from the start (the
   // duration search's MinTimeTransferOptions::continuity), and shapes them with the extra points. Given
   // a C^3 transfer, the optimisation makes it C^4 (0 extra points: T alone is optimised) and keeps the

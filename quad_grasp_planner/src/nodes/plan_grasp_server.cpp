@@ -10,6 +10,8 @@
 // ~transfer_continuity (3: the thesis' C^3 transfers; 4: C^4 ones, no steps of the planned forces),
 // ~shape_approach (true; false: with extra points only the departure is reshaped), ~shape_margin [N] (0),
 // ~shape_rate_margin [N s^2/rad^2] (0: none; more room per (rad/s)^2 of roll and pitch rate),
+// ~shape_motor_lag [s] (0: the rotor limits bound the planned forces; tau: the command that makes them
+// through a first-order rotor lag tau, F + tau dF/dt; README, "Optimality"),
 // ~plan_max_tilt [rad] (1.2: the controller's max_tilt, kept along the whole plan; 0: none),
 // ~shape_continuation (0.5: each continuation level of the shaping has half the points of the next),
 // ~shape_time_budget [s] (1: wall budget of each transfer's shaping), ~shape_refine_samples (false: a

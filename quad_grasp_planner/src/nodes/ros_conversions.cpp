@@ -193,7 +193,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   // plan that uses all of them leaves nothing to correct tracking errors with.
   double margin = 0.0;
   warnUnknownKeys(pnh, {"time_budget", "max_transfer_duration", "max_grasp_duration", "rotor_force_margin",
-                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "shape_continuation", "shape_time_budget", "shape_refine_samples", "shape_solver", "max_tilt",
+                        "transfer_extra_points", "transfer_extra_yaw_points", "transfer_continuity", "shape_approach", "shape_margin", "shape_rate_margin", "shape_motor_lag", "shape_continuation", "shape_time_budget", "shape_refine_samples", "shape_solver", "max_tilt",
                         "plan_max_tilt", "shape_samples_per_span", "shape_coarsest_points", "shape_stop_gain", "search_c3_transfers",
                         "min_height", "island_extra_points", "search_threads"},
                   "plan_grasp_server");
@@ -212,6 +212,7 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
                     {"plan_max_tilt", &plan_max_tilt},
                     {"shape_margin", &options.shape.margin},
                     {"shape_rate_margin", &options.shape.rate_margin},
+                    {"shape_motor_lag", &options.shape.motor_lag},
                     {"shape_continuation", &options.shape.continuation},
                     {"shape_time_budget", &options.shape.time_budget},
                     {"shape_stop_gain", &options.shape.stop_gain},
@@ -241,6 +242,10 @@ bool loadPlannerOptions(const ParamSource& pnh, const VehicleParams& vehicle, Pl
   }
   if (!(options.shape.rate_margin >= 0.0)) {
     *why = pnh.resolveName("shape_rate_margin") + " must be >= 0";
+    return false;
+  }
+  if (!(options.shape.motor_lag >= 0.0 && options.shape.motor_lag <= 0.2)) {
+    *why = pnh.resolveName("shape_motor_lag") + " must be in [0, 0.2] s";
     return false;
   }
   if (!(options.shape.continuation > 0.0 && options.shape.continuation < 1.0)) {
