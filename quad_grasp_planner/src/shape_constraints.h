@@ -58,7 +58,8 @@ struct ShapeConstraints {
   double rate_margin = 0.0;  // and this much more per (rad/s)^2 of roll and pitch rate [N s^2/rad^2]
   // The rotors' first-order lag tau [s]; > 0: the rotor rows bound the command that makes the planned forces
   // through it, F + tau dF/dt, not F (the forces, that command low-passed, then keep the limits too). dF/dt is
-  // the forward difference over lag_step of normalised time (backward at the end): a second sample each.
+  // the forward difference over lag_step of normalised time (backward at the end): a second sample each,
+  // which doubles the flat-map calls of every evaluation.
   double motor_lag = 0.0;
   double lag_step = 0.0;
   std::vector<double> span_widths;  // of the position spline's knot spans; empty: uniform knots

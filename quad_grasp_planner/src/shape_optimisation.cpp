@@ -24,7 +24,7 @@ using detail::SqpResult;
 using detail::minimiseLinearSqp;
 
 // The time step of the rotor forces' forward difference with a motor lag [s] (ShapeConstraints::lag_step).
-constexpr double kLagStep = 5e-4;
+constexpr double kLagStep = 0.002;
 
 double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t, double dt, double max_tilt) {
   MinTimeTransferOptions limits;
@@ -396,12 +396,6 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       }
       problem.build(z.data());
       const double g = denseViolation(vehicle, problem.trial, dt, options.max_tilt);
-      // The dense check sees the forces; a motor lag's rows bound the command that makes them, which may
-      // break between the samples where the forces do not: those instants become samples too.
-      if (g <= 0.0 && problem.motor_lag > 0.0 && options.refine_samples &&
-          addViolatedInstants(problem.back_off)) {
-        continue;
-      }
       if (g <= 0.0 && !marginsHeld()) {
         // Within the limits, but not the room the margins ask at every sample (SLSQP stopped outside
         // its own rows): from here, again. The dense check sees the limits only.

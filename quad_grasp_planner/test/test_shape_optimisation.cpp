@@ -534,7 +534,7 @@ TEST(ShapeOptimisation, AMotorLagKeepsTheCommandThatMakesTheForcesWithinTheLimit
   const double excess_lagged = commandExcess(v, lagged.trajectory, tau);
   EXPECT_GT(excess_free, 1.0) << "the forces' limits alone let the command leave [F_min, F_max]";
   // Up to what happens between the samples: the refinement looks on the dense check's 1 ms grid, and a
-  // peak narrower than that (0.16 N for less than 1 ms here) is left.
+  // peak narrower than that (0.18 N for less than 1 ms here) is left.
   EXPECT_LT(excess_lagged, 0.25) << "the lag's rows keep it within, up to what happens between the samples";
   EXPECT_LT(lagged.trajectory.duration(), c4.room.thesis.duration);
   expectWithinTheLimits(v, lagged.trajectory, lagged_options.max_tilt);
