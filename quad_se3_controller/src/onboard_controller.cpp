@@ -27,6 +27,7 @@ std::string OnboardParams::validate() const {
   if (!(motor_lead_filter > 0.0)) return "motor_lead_filter must be > 0 s";
   if (!(thrust_preview >= 0.0)) return "thrust_preview must be >= 0 s";
   if (!(torque_preview >= 0.0)) return "torque_preview must be >= 0 s";
+  if (!(yaw_reserve >= 0.0 && yaw_reserve <= 2.5)) return "yaw_reserve must be in [0, 2.5] N";
   if (!(failsafe_attitude_gain_scale > 0.0 && failsafe_attitude_gain_scale <= 1.0)) {
     return "failsafe_attitude_gain_scale must lie in (0, 1]";
   }
@@ -258,7 +259,7 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
       }
     }
   }
-  const Allocation a = allocate(vehicle_, thrust, tau);
+  const Allocation a = allocate(vehicle_, thrust, tau, params_.yaw_reserve);
   out.saturated = a.saturated;
   out.forces = a.forces;
   // Lead-lag for the first-order motor lag: F_cmd = F_f + (tau / tau_f)(F - F_f), F_f = F low-passed by tau_f,

@@ -187,19 +187,22 @@ Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGai
 
 namespace {
 
-// Largest s in [0, 1] with base + s d inside [lo, hi] on every rotor (base must be inside).
-double maxScale(const Eigen::Vector4d& base, const Eigen::Vector4d& d, double lo, double hi) {
+// Largest s in [0, 1] with base + s d inside [lo_i, hi_i] on every rotor i (base must be inside).
+double maxScale(const Eigen::Vector4d& base, const Eigen::Vector4d& d, const Eigen::Vector4d& lo, const Eigen::Vector4d& hi) {
   double s = 1.0;
   for (int i = 0; i < 4; ++i) {
-    if (d(i) > 1e-15) s = std::min(s, (hi - base(i)) / d(i));
-    if (d(i) < -1e-15) s = std::min(s, (lo - base(i)) / d(i));
+    if (d(i) > 1e-15) s = std::min(s, (hi(i) - base(i)) / d(i));
+    if (d(i) < -1e-15) s = std::min(s, (lo(i) - base(i)) / d(i));
   }
   return std::clamp(s, 0.0, 1.0);
+}
+double maxScale(const Eigen::Vector4d& base, const Eigen::Vector4d& d, double lo, double hi) {
+  return maxScale(base, d, Eigen::Vector4d::Constant(lo), Eigen::Vector4d::Constant(hi));
 }
 
 }  // namespace
 
-Allocation allocate(const VehicleParams& v, double thrust, const Eigen::Vector3d& torque) {
+Allocation allocate(const VehicleParams& v, double thrust, const Eigen::Vector3d& torque, double yaw_reserve) {
   Allocation a;
   const double lo = v.min_rotor_force, hi = v.max_rotor_force;
   const double u1 = std::clamp(std::isfinite(thrust) ? thrust : 0.0, 4.0 * lo, 4.0 * hi);
@@ -209,7 +212,10 @@ Allocation allocate(const VehicleParams& v, double thrust, const Eigen::Vector3d
   const Eigen::Vector4d f_yaw = v.rotorForcesFromWrench(0.0, Eigen::Vector3d(0.0, 0.0, tau.z()));
   a.roll_pitch_scale = maxScale(f_thrust, f_rp, lo, hi);
   const Eigen::Vector4d base = f_thrust + a.roll_pitch_scale * f_rp;
-  a.yaw_scale = maxScale(base, f_yaw, lo, hi);
+  // The yaw's band: [lo + r, hi - r], widened to where thrust and roll/pitch already put each rotor.
+  const double r = std::clamp(std::isfinite(yaw_reserve) ? yaw_reserve : 0.0, 0.0, 0.25 * (hi - lo));
+  const Eigen::Vector4d yaw_lo = base.cwiseMin(lo + r), yaw_hi = base.cwiseMax(hi - r);
+  a.yaw_scale = maxScale(base, f_yaw, yaw_lo, yaw_hi);
   a.forces = (base + a.yaw_scale * f_yaw).cwiseMax(lo).cwiseMin(hi);
   a.saturated = u1 != thrust || a.roll_pitch_scale < 1.0 || a.yaw_scale < 1.0;
   return a;

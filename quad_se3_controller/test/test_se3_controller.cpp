@@ -175,6 +175,30 @@ TEST(Allocation, SaturationKeepsThrustAndRollPitchAndGivesUpYawFirst) {
   EXPECT_TRUE(a.forces.allFinite());
 }
 
+// allocate's yaw_reserve: the yaw torque takes only the room thrust and roll/pitch leave short of the band
+// [F_min + r, F_max - r]; thrust and roll/pitch are untouched, and without the reserve the same yaw torque
+// takes a rotor to its limit.
+TEST(Allocation, TheYawsReserveKeepsItsTorqueFromTheRotorLimits) {
+  const VehicleParams v;
+  const double thrust = 4.0 * 7.5, r = 0.8;
+  // Thrust and pitch put the rotors at 9.0 / 6.0 N (front and back: 7.5 -+ 1.5 N); a yaw torque asks 1.6 N more.
+  const Eigen::Vector4d pitch_only = v.rotorForcesFromWrench(thrust, Eigen::Vector3d(0.0, 0.75, 0.0));
+  ASSERT_NEAR(pitch_only.maxCoeff(), 9.0, 1e-9);
+  const Eigen::Vector3d torque(0.0, 0.75, 4.0 * 1.6 * v.drag_to_thrust);
+  const Allocation free = allocate(v, thrust, torque);
+  const Allocation kept = allocate(v, thrust, torque, r);
+  EXPECT_NEAR(free.forces.maxCoeff(), v.max_rotor_force, 1e-9) << "without the reserve the yaw takes a rotor to its limit";
+  EXPECT_GT(free.yaw_scale, kept.yaw_scale);
+  EXPECT_NEAR(kept.forces.maxCoeff(), v.max_rotor_force - r, 1e-9) << "the yaw took the front rotor to the band's edge";
+  EXPECT_GE(kept.forces.minCoeff(), v.min_rotor_force + r - 1e-9);
+  const Eigen::Vector4d w_free = v.wrenchFromRotorForces(free.forces), w_kept = v.wrenchFromRotorForces(kept.forces);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(w_kept(k), w_free(k), 1e-9) << "thrust and roll/pitch kept, row " << k;
+  EXPECT_GT(w_kept(3), 0.0) << "some yaw torque still, from the rotors with room";
+  // Where the band leaves room the reserve changes nothing.
+  const Eigen::Vector3d small(0.05, -0.05, 0.01);
+  EXPECT_TRUE((allocate(v, 4.0 * 4.0, small, r).forces - allocate(v, 4.0 * 4.0, small).forces).isZero(1e-12));
+}
+
 TEST(ScaledForInertia, EachAxisLoopKeepsItsBandwidthWithAPayload) {
   const VehicleParams v;
   const ControllerGains gains;

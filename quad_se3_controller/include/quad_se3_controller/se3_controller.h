@@ -161,14 +161,19 @@ Eigen::Vector3d attitudeTorque(const VehicleParams& vehicle, const ControllerGai
 
 // Rotor allocation with saturation. Priority: thrust, then roll/pitch torque, then yaw torque: when the
 // unsaturated forces leave [F_min, F_max], the yaw torque is scaled down first, then roll/pitch, and
-// only then is the thrust clamped to what four rotors can give.
+// only then is the thrust clamped to what four rotors can give. With yaw_reserve r > 0 the yaw torque takes
+// only the room the thrust and roll/pitch leave short of [F_min + r, F_max - r] (no rotor is moved by it
+// beyond that band, nor further out than the others put it): yaw is the slowest loop, and the weakest (71 N
+// of rotor difference per N m), and a few mrad of yaw error otherwise drive rotors to their limits in the
+// fastest turns, where the roll and pitch loops need the room (README, "Notes": "The yaw's reserve").
 struct Allocation {
   Eigen::Vector4d forces = Eigen::Vector4d::Zero();  // [N]
   bool saturated = false;
   double yaw_scale = 1.0;         // fraction of the yaw torque kept
   double roll_pitch_scale = 1.0;  // fraction of the roll/pitch torque kept
 };
-Allocation allocate(const VehicleParams& vehicle, double thrust, const Eigen::Vector3d& torque_B);
+Allocation allocate(const VehicleParams& vehicle, double thrust, const Eigen::Vector3d& torque_B,
+                    double yaw_reserve = 0.0);
 
 // Velocity from motion-capture positions: an alpha-beta filter whose prediction uses the known
 // acceleration (the commanded thrust along the measured z_B minus gravity), so that small gains
