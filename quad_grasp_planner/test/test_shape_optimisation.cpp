@@ -189,13 +189,12 @@ TEST(ExtraControlPoints, OfTheYawKeepItsBoundaryDataAndAreC1) {
 }
 
 // The shape optimisation's constraint Jacobian (chain rule through the spline basis and the flat map)
-// against central differences of the constraint values in every variable.
-TEST(ShapeOptimisation, TheConstraintJacobianMatchesFiniteDifferences) {
-  testing::ShapeTestProblem p(5);
-  ASSERT_TRUE(p.valid);
+// against central differences of the constraint values in every variable; `values` gets the constraints at z.
+void expectTheJacobianMatchesFiniteDifferences(testing::ShapeTestProblem& p, std::vector<double>* values) {
   const int m = p.rows();
-  std::vector<double> values(m), jacobian(static_cast<size_t>(m) * p.n), plus(m), minus(m);
-  p.constraints.constraints(p.z.data(), values.data(), jacobian.data());
+  std::vector<double> jacobian(static_cast<size_t>(m) * p.n), plus(m), minus(m);
+  values->resize(m);
+  p.constraints.constraints(p.z.data(), values->data(), jacobian.data());
   double worst = 0.0, scale = 0.0;
   for (int j = 0; j < p.n; ++j) {
     const auto [zp, zm] = p.around(j, 1e-5);
@@ -211,6 +210,13 @@ TEST(ShapeOptimisation, TheConstraintJacobianMatchesFiniteDifferences) {
   EXPECT_LT(worst, 1e-4 * scale) << "largest derivative " << scale;
 }
 
+TEST(ShapeOptimisation, TheConstraintJacobianMatchesFiniteDifferences) {
+  testing::ShapeTestProblem p(5);
+  ASSERT_TRUE(p.valid);
+  std::vector<double> values;
+  expectTheJacobianMatchesFiniteDifferences(p, &values);
+}
+
 // And with a motor lag: the rotor rows bound F + tau dF/dt, a forward difference through a second sample.
 TEST(ShapeOptimisation, TheConstraintJacobianWithAMotorLagMatchesFiniteDifferences) {
   testing::ShapeTestProblem p(6);
@@ -218,22 +224,10 @@ TEST(ShapeOptimisation, TheConstraintJacobianWithAMotorLagMatchesFiniteDifferenc
   p.constraints.motor_lag = 0.02;
   p.constraints.lag_step = 0.002 / p.z[0];
   p.constraints.prepareBasis();
+  std::vector<double> values;
+  expectTheJacobianMatchesFiniteDifferences(p, &values);
   const int m = p.rows();
-  std::vector<double> values(m), jacobian(static_cast<size_t>(m) * p.n), plus(m), minus(m), unlagged(m);
-  p.constraints.constraints(p.z.data(), values.data(), jacobian.data());
-  double worst = 0.0, scale = 0.0;
-  for (int j = 0; j < p.n; ++j) {
-    const auto [zp, zm] = p.around(j, 1e-5);
-    p.constraints.constraints(zp.data(), plus.data());
-    p.constraints.constraints(zm.data(), minus.data());
-    for (int r = 0; r < m; ++r) {
-      const double fd = (plus[r] - minus[r]) / (2 * p.step(j, 1e-5));
-      worst = std::max(worst, std::abs(fd - jacobian[static_cast<size_t>(r) * p.n + j]));
-      scale = std::max(scale, std::abs(fd));
-    }
-  }
-  EXPECT_GT(scale, 1.0) << "the constraints depend on the variables";
-  EXPECT_LT(worst, 1e-4 * scale) << "largest derivative " << scale;
+  std::vector<double> unlagged(m);
   // The rows are not the forces' own: somewhere the forces change fast enough for tau dF/dt to count.
   p.constraints.motor_lag = 0.0;
   p.constraints.prepareBasis();
