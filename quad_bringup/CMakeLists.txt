@@ -110,6 +110,7 @@ if(CATKIN_ENABLE_TESTING)
   # The fastest transfers that fly within the bounds (10 + 5 points), shorter than the launch files' flags.
   add_rostest(test/pipeline_fast_transfers_default.test DEPENDENCIES test_grasp_pipeline)
   add_rostest(test/pipeline_fast_transfers_thesis_7_1_fixed_target.test DEPENDENCIES test_grasp_pipeline)
+  add_rostest(test/pipeline_frontier_pick_and_place.test DEPENDENCIES test_grasp_pipeline)
   # A target that moves on its own and changes its motion: missed without re-planning, held with it. Every
   # pipeline rostest flies in lockstep (#15): the simulator waits for each node, and for the mission while it
   # re-plans, so the verdicts do not depend on the machine's load.
