@@ -303,13 +303,13 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     return *std::max_element(held.begin(), held.end()) <= 1e-3;
   };
   // The instants where the trial breaks the sampled constraints between the samples (local maxima of the
-  // largest row on the dense check's grid, where it is above `above`) become samples; false when there is
-  // none new, or the grid has grown to four times its size.
+  // largest row on the dense check's grid; with a motor lag, of the rows that bound the command) become
+  // samples; false when there is none new, or the grid has grown to four times its size.
   const size_t max_samples = 4 * problem.grid.size();
   // The SQP's last active set starts the next round's first QP (from the same point, on the same or a
   // refined grid: a cold first QP at 24 + 12 points takes some 850 add / drop steps).
   std::vector<int> warm_rows;
-  const auto addViolatedInstants = [&](double above) {
+  const auto addViolatedInstants = [&] {
     const int steps = std::max(2, static_cast<int>(std::ceil(problem.trial.duration() / dt)));
     std::vector<double> worst(steps + 1);
     double row[kPerSample];
@@ -319,7 +319,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     }
     std::vector<double> added;
     for (int i = 0; i <= steps && problem.grid.size() + added.size() < max_samples; ++i) {
-      if (worst[i] <= above || (i > 0 && worst[i - 1] > worst[i]) || (i < steps && worst[i + 1] >= worst[i])) continue;
+      if (worst[i] <= 1e-6 || (i > 0 && worst[i - 1] > worst[i]) || (i < steps && worst[i + 1] >= worst[i])) continue;
       const double at = static_cast<double>(i) / steps;
       const bool known = std::any_of(problem.grid.begin(), problem.grid.end(),
                                      [&](double g) { return std::abs(g - at) < 0.5 / steps; });
@@ -420,7 +420,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       // that finds no new instant are all constraints backed off, by twice the violation: a global
       // back-off keeps the whole transfer that far from the limits for a peak at one place (0.5-1.2 N
       // for 0.25-0.6 N between samples, and 10-20 % of T with 16 points).
-      if (options.refine_samples && addViolatedInstants(1e-6)) continue;
+      if (options.refine_samples && addViolatedInstants()) continue;
       problem.back_off += 2.0 * g;
     }
   };
