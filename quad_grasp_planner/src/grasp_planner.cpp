@@ -335,11 +335,15 @@ void restoreInfeasible(const VehicleParams& v, const FlatBoundary& a, const Flat
   found->message.clear();
 }
 
+// ShapeOptions::evaluation_threads for a transfer shaped while nothing else runs: every core, up to two.
+int aloneThreads() { return std::thread::hardware_concurrency() >= 2 ? 2 : 1; }
+
 // A re-plan's departure shaped from the flown one (PlanRequest::depart_guess: its interior points, moved
 // with the closure's end, and its T_f): `t` := that departure when the guess fits the shaping's space and
 // the answer passes the dense check; whether it did.
+// `threads`: ShapeOptions::evaluation_threads, 2 where nothing else runs meanwhile.
 bool departFromGuess(const VehicleParams& v, const FlatBoundary& grasp_end, const FlatBoundary& final_state,
-                     const PlanRequest& req, const PlannerOptions& options, MinTimeTransferResult* t) {
+                     const PlanRequest& req, const PlannerOptions& options, MinTimeTransferResult* t, int threads) {
   const TransferShape& guess = req.depart_guess;
   // Turning as far as the flown one did (the thesis' space may have taken another winding here, and the
   // closure's yaw may be a turn off the flown one's): a turn more or less would make the shape from the
@@ -354,7 +358,9 @@ bool departFromGuess(const VehicleParams& v, const FlatBoundary& grasp_end, cons
       !warm.create(grasp_end, end, guess)) {
     return false;
   }
-  const ShapeResult shaped = optimiseTransferShape(v, grasp_end, end, warm, options.shape, options.verify_dt);
+  ShapeOptions shape = options.shape;
+  shape.evaluation_threads = threads;
+  const ShapeResult shaped = optimiseTransferShape(v, grasp_end, end, warm, shape, options.verify_dt);
   if (!(shaped.violation <= 0.0) || !(shaped.trajectory.duration() > 0.0)) return false;
   t->feasible = true;
   t->trajectory = shaped.trajectory;
@@ -389,7 +395,8 @@ bool restoreTransfers(const PlannerOptions& options_, const VehicleParams& appro
   // A re-plan's departure from the flown one first: from a closure that moved, the thesis' space may have
   // none (or an island seconds longer), and a restoration from there costs hundreds of milliseconds.
   const bool from_guess = !e->depart.feasible && e->depart.trajectory.duration() > 0.0 &&
-                          departFromGuess(depart_vehicle, grasp_end, final_state, req, options_, &e->depart);
+                          departFromGuess(depart_vehicle, grasp_end, final_state, req, options_, &e->depart,
+                                          aloneThreads());
   restore(depart_vehicle, grasp_end, final_state, &e->depart);
   if (!e->approach.feasible || !e->depart.feasible) {
     if (!restored) return from_guess;
@@ -879,7 +886,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     bool reshaped = false;
     if (req.meeting == Meeting::kFree && !req.depart_guess.empty() &&
         denseTransferViolation(depart_vehicle, chosen.depart.trajectory, options_.verify_dt, options_.transfer).value > 0.0) {
-      reshaped = departFromGuess(depart_vehicle, depart_start, final_state, req, options_, &chosen.depart);
+      reshaped = departFromGuess(depart_vehicle, depart_start, final_state, req, options_, &chosen.depart, aloneThreads());
       warm_depart = warm_depart || reshaped;
     }
     if (!reshaped) {
@@ -917,8 +924,10 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
     // each transfer between the same boundary states; the closure stays the one chosen above.
     if (options_.shape.extra_control_points > 0) {
       const auto reshape = [&](const VehicleParams& v, const FlatBoundary& a, const FlatBoundary& b,
-                               MinTimeTransferResult* transfer) {
-        const ShapeResult shaped = optimiseTransferShape(v, a, b, transfer->trajectory, options_.shape, options_.verify_dt);
+                               MinTimeTransferResult* transfer, int threads) {
+        ShapeOptions shape = options_.shape;
+        shape.evaluation_threads = threads;
+        const ShapeResult shaped = optimiseTransferShape(v, a, b, transfer->trajectory, shape, options_.verify_dt);
         if (!shaped.improved) return;
         transfer->trajectory = shaped.trajectory;
         transfer->duration = shaped.trajectory.duration();
@@ -930,7 +939,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       std::future<void> approach;
       if (req.meeting == Meeting::kFixed && options_.shape_approach) {
         approach = std::async(std::launch::async, [&] {
-          reshape(approach_vehicle, req.initial, closureStart(approach_vehicle, chosen.closure), &chosen.approach);
+          reshape(approach_vehicle, req.initial, closureStart(approach_vehicle, chosen.closure), &chosen.approach, 1);
         });
       }
       // From the flown departure (a re-plan's guess): kept at once when it stays within island_slack of
@@ -938,13 +947,14 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
       // departure is shaped from the thesis' one as well and the shorter kept.
       const FlatBoundary grasp_end = closureEnd(depart_vehicle, chosen.closure, chosen.params.duration);
       const TransferShape& guess = req.depart_guess;
+      const int departure_threads = approach.valid() ? 1 : aloneThreads();  // the approach's thread, or a second
       MinTimeTransferResult cold = chosen.depart;
       bool shape_cold = true;
       if (warm_depart) {  // already shaped from the guess, where the thesis' space had no departure
         shape_cold = chosen.depart.duration > guess.duration + options_.island_slack;
       } else {
         MinTimeTransferResult shaped;
-        if (departFromGuess(depart_vehicle, grasp_end, final_state, req, options_, &shaped) &&
+        if (departFromGuess(depart_vehicle, grasp_end, final_state, req, options_, &shaped, departure_threads) &&
             shaped.duration < chosen.depart.duration) {
           chosen.depart.trajectory = shaped.trajectory;
           chosen.depart.duration = shaped.duration;
@@ -954,7 +964,7 @@ PlanResult GraspPlanner::search(const PlanRequest& req, Clock::time_point start)
         }
       }
       if (shape_cold) {
-        reshape(depart_vehicle, grasp_end, final_state, &cold);
+        reshape(depart_vehicle, grasp_end, final_state, &cold, departure_threads);
         if (!warm_depart || cold.duration < chosen.depart.duration) {
           chosen.depart = cold;
           warm_depart = false;

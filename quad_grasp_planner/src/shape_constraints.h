@@ -5,9 +5,11 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <utility>
 #include <vector>
 
+#include "fork_join.h"
 #include "quad_grasp_planner/flat_map.h"
 #include "quad_grasp_planner/min_time_transfer.h"
 #include "quad_grasp_planner/transfer.h"
@@ -232,16 +234,36 @@ struct ShapeConstraints {
     for (int r = 0; r < 8; ++r) out[r] += kappa * (other[r] - out[r]);
   }
 
-  // The constraint values at every sample; with grad (row-major, m x n) their Jacobian.
+  // The constraint values at every sample; with grad (row-major, m x n) their Jacobian. With `fork`, the
+  // Jacobian's second half of the samples on its worker meanwhile (values alone take less than a hand-over).
   void constraints(const double* z, double* c, double* grad = nullptr) {
     build(z);
-    const unsigned n = 1 + 3 * extra + extra_yaw;
     const double T = z[0];
     const double h_T = 1e-7 * std::max(1.0, T);
     if (grad != nullptr) build(z, T + h_T, &perturbed);
+    const size_t samples = grid.size();
+    if (fork == nullptr || grad == nullptr || samples < 2) {
+      constraintsAt(0, samples, T, h_T, c, grad, &lag_rows[0]);
+      return;
+    }
+    const size_t half = samples / 2;
+    const std::function<void(int)> part = [&](int k) {
+      constraintsAt(k == 0 ? 0 : half, k == 0 ? half : samples, T, h_T, c, grad, &lag_rows[k]);
+    };
+    fork->run(part);
+  }
+  ForkJoin* fork = nullptr;  // not owned
+
+ private:
+  std::vector<double> lag_rows[2];  // the second samples' Jacobian rows, one buffer per half
+
+  // Samples [first, end) of constraints(), the trial (and with grad the perturbed one) built.
+  void constraintsAt(size_t first, size_t end, double T, double h_T, double* c, double* grad,
+                     std::vector<double>* lag_buffer) const {
+    const unsigned n = 1 + 3 * extra + extra_yaw;
     const bool lag = motor_lag > 0.0;
-    if (lag && grad != nullptr) lag_rows.resize(static_cast<size_t>(kPerSample) * n);
-    for (size_t j = 0; j < grid.size(); ++j) {
+    if (lag && grad != nullptr) lag_buffer->resize(static_cast<size_t>(kPerSample) * n);
+    for (size_t j = first; j < end; ++j) {
       double* out = c + kPerSample * j;
       double* rows = grad != nullptr ? grad + kPerSample * j * n : nullptr;
       sampleRows(grid[j], position_basis[j], yaw_basis[j], position_support[j], yaw_support[j], T, h_T, n, out, rows);
@@ -249,13 +271,13 @@ struct ShapeConstraints {
       double other[kPerSample];
       const double shift = lag_shift[j];
       sampleRows(grid[j] + shift, lag_position_basis[j], lag_yaw_basis[j], lag_position_support[j], lag_yaw_support[j],
-                 T, h_T, n, other, rows != nullptr ? lag_rows.data() : nullptr);
+                 T, h_T, n, other, rows != nullptr ? lag_buffer->data() : nullptr);
       if (rows != nullptr) {
         // d/dz of r + kappa (o - r): (1 - kappa) dr + kappa do, and dkappa/dT (o - r) = -kappa / T (o - r).
         const double kappa = motor_lag / (shift * T);
         for (int r = 0; r < 8; ++r) {
           double* row = rows + r * n;
-          const double* o = lag_rows.data() + r * n;
+          const double* o = lag_buffer->data() + r * n;
           for (unsigned i = 0; i < n; ++i) row[i] += kappa * (o[i] - row[i]);
           row[0] -= kappa / T * (other[r] - out[r]);
         }
@@ -264,8 +286,6 @@ struct ShapeConstraints {
     }
   }
 
- private:
-  std::vector<double> lag_rows;  // the second sample's Jacobian rows
 
   // One sample's nine rows at normalised time s and, with `rows` (kPerSample x n, row-major), their Jacobian.
   void sampleRows(double s, const Eigen::Matrix<double, 5, Eigen::Dynamic>& B, const Eigen::Matrix<double, 3, Eigen::Dynamic>& Y,

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <nlopt.hpp>
 #include <sstream>
 #include <vector>
@@ -25,6 +26,12 @@ using detail::minimiseLinearSqp;
 
 // The time step of the rotor forces' forward difference with a motor lag [s] (ShapeConstraints::lag_step).
 constexpr double kLagStep = 0.002;
+// A warm start (optimiseFrom): sampled this many times as densely; its local maxima of the constraints
+// within kWarmPeakRoom of their limits become samples too, and its rows within kWarmActiveRoom the first
+// QP's active set [N]. Measured on meeting_benchmark's re-plans (doc/optimality.md, "Faster warm re-plans").
+constexpr int kWarmSampleFactor = 2;
+constexpr double kWarmPeakRoom = 0.5;
+constexpr double kWarmActiveRoom = 0.05;
 
 double denseViolation(const VehicleParams& vehicle, const TransferTrajectory& t, double dt, double max_tilt) {
   MinTimeTransferOptions limits;
@@ -196,10 +203,20 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   problem.rate_margin = std::max(0.0, options.rate_margin);
   problem.motor_lag = std::max(0.0, options.motor_lag);
   problem.lag_step = kLagStep / std::max(initial.duration(), 10.0 * kLagStep);
+  // A start already in the asked space (a re-plan's, from the flown transfer: warm) sits near an optimum
+  // of the refined grid it was shaped on, which the uniform one does not see. Sampled kWarmSampleFactor
+  // times as densely, its first round rarely needs another (below).
+  const bool same_space = initial.interiorPoints().rows() == extra && initial.interiorYaw().rows() == extra_yaw &&
+                          initial.continuity() == options.continuity;
   problem.grid = sampleGrid(TransferTrajectory::baseSpans(options.continuity) + extra,
                             TransferTrajectory::baseYawSpans(options.continuity) + extra_yaw,
-                            std::max(2, options.samples_per_span));
+                            (same_space ? kWarmSampleFactor : 1) * std::max(2, options.samples_per_span));
   problem.prepareBasis();
+  std::unique_ptr<detail::ForkJoin> fork;
+  if (options.evaluation_threads >= 2) {
+    fork = std::make_unique<detail::ForkJoin>();
+    problem.fork = fork.get();
+  }
   // The shape margin, where the transfer's own boundary states (fixed: the request's and the closure's)
   // leave less room than it asks: half of what they leave, as GraspPlanner::marginFor does with the
   // rotor-force margin. Otherwise no shape keeps it at the first or last sample, and the search spends
@@ -218,7 +235,9 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const bool converting = initial.continuity() != options.continuity;
   const int n = 1 + 3 * extra + extra_yaw;
   std::vector<double> z(n);
-  z[0] = 1.05 * initial.duration();  // the fitted shape is not quite the initial one: start with room
+  // The fitted shape is not quite the initial one: start with room. A start in the asked space that passes
+  // is its own fit: it starts where it is.
+  z[0] = (same_space && result.violation <= 0.0 ? 1.0 : 1.05) * initial.duration();
   for (int i = 0; i < extra; ++i) {
     for (int a = 0; a < 3; ++a) z[1 + 3 * i + a] = fitted.interiorPoints()(i, a);
   }
@@ -309,7 +328,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   // The SQP's last active set starts the next round's first QP (from the same point, on the same or a
   // refined grid: a cold first QP at 24 + 12 points takes some 850 add / drop steps).
   std::vector<int> warm_rows;
-  const auto addViolatedInstants = [&] {
+  const auto addViolatedInstants = [&](double threshold) {
     const int steps = std::max(2, static_cast<int>(std::ceil(problem.trial.duration() / dt)));
     std::vector<double> worst(steps + 1);
     double row[kPerSample];
@@ -319,7 +338,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
     }
     std::vector<double> added;
     for (int i = 0; i <= steps && problem.grid.size() + added.size() < max_samples; ++i) {
-      if (worst[i] <= 1e-6 || (i > 0 && worst[i - 1] > worst[i]) || (i < steps && worst[i + 1] >= worst[i])) continue;
+      if (worst[i] <= threshold || (i > 0 && worst[i - 1] > worst[i]) || (i < steps && worst[i + 1] >= worst[i])) continue;
       const double at = static_cast<double>(i) / steps;
       const bool known = std::any_of(problem.grid.begin(), problem.grid.end(),
                                      [&](double g) { return std::abs(g - at) < 0.5 / steps; });
@@ -352,6 +371,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const auto rounds = [&] {
     problem.back_off = start_back_off;
     for (int round = 0; round < 12 && elapsed() < options.time_budget; ++round) {
+      bool converged = false;
       if (options.solver == ShapeSolver::kSqp) {
         // Our SQP: every row, the QP works first with those near their limit (sqp.h).
         SqpOptions sqp;
@@ -371,6 +391,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
             lower, upper, z, sqp, warm_rows, &workspace);
         z = r.z;
         warm_rows = r.active;
+        converged = r.status.rfind("converged", 0) == 0;
       } else {
         screen();
         nlopt::opt opt = solver(std::max(1e-3, options.time_budget - elapsed()));
@@ -412,7 +433,9 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
           result.violation = g;
           result.improved = true;
         }
-        if (!gained) break;
+        // Our SQP stopped on its own test (no step, or less than stop_gain of T to gain): a round from
+        // the same point, on the same samples, would stop there again.
+        if (!gained || converged) break;
         continue;
       }
       // Between the samples: where the 1 ms check finds the sampled constraints broken, those instants
@@ -420,10 +443,25 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
       // that finds no new instant are all constraints backed off, by twice the violation: a global
       // back-off keeps the whole transfer that far from the limits for a peak at one place (0.5-1.2 N
       // for 0.25-0.6 N between samples, and 10-20 % of T with 16 points).
-      if (options.refine_samples && addViolatedInstants()) continue;
+      if (options.refine_samples && addViolatedInstants(1e-6)) continue;
       problem.back_off += 2.0 * g;
     }
   };
+  // A warm start: its own near-active peaks become samples too (the first round would otherwise leave it
+  // for a shape that breaks the limits between the samples, and the next find those instants again), and
+  // its rows at or near their limits start the first QP's active set, the nearest first.
+  if (same_space && options.refine_samples) {
+    problem.build(z.data());
+    addViolatedInstants(-kWarmPeakRoom);
+    std::vector<double> c(m);
+    problem.back_off = start_back_off;
+    problem.constraints(z.data(), c.data());
+    for (unsigned r = 0; r < m; ++r) {
+      if (c[r] > -kWarmActiveRoom) warm_rows.push_back(static_cast<int>(r));
+    }
+    std::sort(warm_rows.begin(), warm_rows.end(), [&](int a, int b) { return c[a] > c[b]; });
+    if (warm_rows.size() > static_cast<size_t>(n)) warm_rows.resize(n);
+  }
   rounds();
   // From an infeasible start whose min-T search found nothing: first look for room (minimax of the
   // violation), then search min T from there. Either path alone fails on some of the section 6.6

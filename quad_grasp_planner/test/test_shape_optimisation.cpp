@@ -484,8 +484,9 @@ TEST(ShapeOptimisation, ARateMarginLeavesRoomWhereTheBodyTurnsFast) {
 // transfer's forces, F + tau dF/dt, on a 0.5 ms grid. dF/dt by one-sided differences of the flat map, the
 // smaller excess of the two: where the forces step (the yaw acceleration does at the yaw spline's knots, by
 // millinewtons) the command is an impulse, which only one of them sees.
-double commandExcess(const VehicleParams& v, const TransferTrajectory& t, double tau) {
+double commandExcess(const VehicleParams& v, const TransferTrajectory& t, double tau, double* above = nullptr) {
   double worst = -HUGE_VAL;
+  if (above != nullptr) *above = 0.0;
   const double h = 1e-4, T = t.duration();
   for (double time = h; time <= T - h; time += 5e-4) {
     VehicleState before, now, after;
@@ -497,8 +498,10 @@ double commandExcess(const VehicleParams& v, const TransferTrajectory& t, double
         const double command = now.rotor_forces[i] + tau * rate;
         return std::max(v.min_rotor_force - command, command - v.max_rotor_force);
       };
-      worst = std::max(worst, std::min(excess((after.rotor_forces[i] - now.rotor_forces[i]) / h),
-                                       excess((now.rotor_forces[i] - before.rotor_forces[i]) / h)));
+      const double e = std::min(excess((after.rotor_forces[i] - now.rotor_forces[i]) / h),
+                                excess((now.rotor_forces[i] - before.rotor_forces[i]) / h));
+      worst = std::max(worst, e);
+      if (above != nullptr && e > 0.0) *above += 5e-4;
     }
   }
   return worst;
@@ -508,17 +511,25 @@ double commandExcess(const VehicleParams& v, const TransferTrajectory& t, double
 // to make its forces, F + tau dF/dt, within the limits (within a little between the samples), where the
 // forces' own limits let that command leave them by newtons (1.9 N here); still far shorter than the thesis'
 // transfer.
+// Across the room as C^4 transfers with 6 + 3 points, our SQP and refined samples (the frontier's kind of
+// shaping, small), and a motor lag of tau [s] (0: none).
+ShapeOptions smallC4Options(double tau) {
+  ShapeOptions o;
+  o.time_budget = 60.0;  // (the evaluations decide, not the clock)
+  o.extra_control_points = 6;
+  o.extra_yaw_points = 3;
+  o.continuity = TransferTrajectory::Continuity::kC4;
+  o.samples_per_span = 4;
+  o.solver = ShapeSolver::kSqp;
+  o.refine_samples = true;
+  o.motor_lag = tau;
+  return o;
+}
+
 TEST(ShapeOptimisation, AMotorLagKeepsTheCommandThatMakesTheForcesWithinTheLimits) {
   const VehicleParams v;
   const double tau = 0.02;
-  ShapedAcross c4{acrossTheRoom(v), ShapeOptions(), ShapeResult()};  // both shaped as C^4 transfers
-  c4.options.time_budget = 60.0;
-  c4.options.extra_control_points = 6;
-  c4.options.extra_yaw_points = 3;
-  c4.options.continuity = TransferTrajectory::Continuity::kC4;
-  c4.options.samples_per_span = 4;
-  c4.options.solver = ShapeSolver::kSqp;
-  c4.options.refine_samples = true;
+  ShapedAcross c4{acrossTheRoom(v), smallC4Options(0.0), ShapeResult()};  // both shaped as C^4 transfers
   const ShapeResult free = optimiseTransferShape(v, c4.room.a, c4.room.b, c4.room.thesis.trajectory, c4.options, 1e-3);
   ShapeOptions lagged_options = c4.options;
   lagged_options.motor_lag = tau;
@@ -535,6 +546,51 @@ TEST(ShapeOptimisation, AMotorLagKeepsTheCommandThatMakesTheForcesWithinTheLimit
   std::printf("motor lag 0 / %.0f ms: T %.4f / %.4f s (thesis %.4f s), command beyond the limits by %.3f / %.3f N\n",
               1e3 * tau, free.trajectory.duration(), lagged.trajectory.duration(), c4.room.thesis.duration,
               excess_free, excess_lagged);
+}
+
+// ShapeOptions::evaluation_threads: with the constraint samples split with a worker thread the shaping is
+// the same to the last bit (each sample is evaluated alone, whichever thread evaluates it).
+TEST(ShapeOptimisation, TwoEvaluationThreadsShapeTheSameTransfer) {
+  const VehicleParams v;
+  const AcrossTheRoom room = acrossTheRoom(v);
+  const ShapeOptions one = smallC4Options(0.02);
+  ShapeOptions two = one;
+  two.evaluation_threads = 2;
+  const ShapeResult a = optimiseTransferShape(v, room.a, room.b, room.thesis.trajectory, one, 1e-3);
+  const ShapeResult b = optimiseTransferShape(v, room.a, room.b, room.thesis.trajectory, two, 1e-3);
+  ASSERT_TRUE(a.improved) << a.message;
+  EXPECT_EQ(a.trajectory.duration(), b.trajectory.duration());
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_TRUE(a.trajectory.interiorPoints() == b.trajectory.interiorPoints());
+  EXPECT_TRUE(a.trajectory.interiorYaw() == b.trajectory.interiorYaw());
+}
+
+// A warm start, a transfer already in the asked space (a re-plan's departure from the flown one), from a
+// shaped transfer's own answer: the shaping keeps it, within the limits and the command's, in a fraction of
+// the evaluations the first shaping took. It is sampled twice as densely, its near-active peaks become
+// samples, and its rows near their limits start the first QP's active set (doc/optimality.md, "Faster warm
+// re-plans").
+TEST(ShapeOptimisation, AWarmStartFromAShapedTransferKeepsItInFewEvaluations) {
+  const VehicleParams v;
+  const double tau = 0.02;
+  const AcrossTheRoom room = acrossTheRoom(v);
+  const ShapeOptions options = smallC4Options(tau);
+  const ShapeResult first = optimiseTransferShape(v, room.a, room.b, room.thesis.trajectory, options, 1e-3);
+  ASSERT_TRUE(first.improved) << first.message;
+  const ShapeResult again = optimiseTransferShape(v, room.a, room.b, first.trajectory, options, 1e-3);
+  const double T = first.trajectory.duration(), T_again = again.trajectory.duration();
+  EXPECT_NEAR(T_again, T, 2e-3 * T);
+  EXPECT_LT(again.iterations, first.iterations / 3) << again.message;
+  expectWithinTheLimits(v, again.trajectory, options.max_tilt);
+  double above_first = 0.0, above_again = 0.0;
+  const double excess_first = commandExcess(v, first.trajectory, tau, &above_first);
+  const double excess_again = commandExcess(v, again.trajectory, tau, &above_again);
+  // Between the samples the command rides a little past the limits, as the lag's rows allow (0.19 N at
+  // most for the first; 0.52 N for the warm one, whose denser samples sit elsewhere): far from the 2.3 N the
+  // forces' limits alone allow.
+  EXPECT_LT(excess_again, 0.6);
+  std::printf("across the room, 6 + 3 C^4 points with the lag: %.4f s in %d evaluations (command beyond by %.3f N for %.1f ms), warm from there %.4f s in %d (%.3f N for %.1f ms)\n",
+              T, first.iterations, excess_first, 1e3 * above_first, T_again, again.iterations, excess_again, 1e3 * above_again);
 }
 
 // An SLSQP round may stop within the rotor limits (the dense check passes) but outside its own rows, the

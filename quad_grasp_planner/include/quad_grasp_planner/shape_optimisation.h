@@ -30,6 +30,9 @@ struct ShapeOptions {
   double max_tilt = 1.2;         // [rad]; >= pi: none
   int max_iterations = 150;      // SLSQP evaluations per round (deterministic; the budget is a backstop)
   double time_budget = 1.0;      // wall [s] per transfer
+  // Threads that evaluate the constraint samples: 2 splits them with a worker thread of the shaping's own
+  // (for a caller that shapes one transfer alone, e.g. a re-plan's departure); the result is the same.
+  int evaluation_threads = 1;
   double tolerance = 1e-7;       // relative, on T and the control points
   // Continuation: the points are placed first with this fraction of them (rounded down), and so on down
   // to 2, each answer refitted as the next start. 0.5 halves them (the default); 2/3 takes smaller steps,
