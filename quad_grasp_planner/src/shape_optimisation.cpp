@@ -26,10 +26,11 @@ using detail::minimiseLinearSqp;
 
 // The time step of the rotor forces' forward difference with a motor lag [s] (ShapeConstraints::lag_step).
 constexpr double kLagStep = 0.002;
-// A warm start (optimiseFrom): sampled this many times as densely; its local maxima of the constraints
-// within kWarmPeakRoom of their limits become samples too, and its rows within kWarmActiveRoom the first
-// QP's active set [N]. Measured on meeting_benchmark's re-plans (doc/optimality.md, "Faster warm re-plans").
-constexpr int kWarmSampleFactor = 2;
+// A warm start (optimiseFrom): sampled at least this densely (per knot span); its local maxima of the
+// constraints within kWarmPeakRoom of their limits become samples too, and its rows within kWarmActiveRoom
+// the first QP's active set [N]. Measured on meeting_benchmark's re-plans (doc/optimality.md, "Faster warm
+// re-plans").
+constexpr int kWarmSamplesPerSpan = 6;
 constexpr double kWarmPeakRoom = 0.5;
 constexpr double kWarmActiveRoom = 0.05;
 
@@ -204,13 +205,13 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   problem.motor_lag = std::max(0.0, options.motor_lag);
   problem.lag_step = kLagStep / std::max(initial.duration(), 10.0 * kLagStep);
   // A start already in the asked space (a re-plan's, from the flown transfer: warm) sits near an optimum
-  // of the refined grid it was shaped on, which the uniform one does not see. Sampled kWarmSampleFactor
-  // times as densely, its first round rarely needs another (below).
+  // of the refined grid it was shaped on, which the uniform one does not see. Sampled at least
+  // kWarmSamplesPerSpan a span, its first round rarely needs another (below).
   const bool same_space = initial.interiorPoints().rows() == extra && initial.interiorYaw().rows() == extra_yaw &&
                           initial.continuity() == options.continuity;
   problem.grid = sampleGrid(TransferTrajectory::baseSpans(options.continuity) + extra,
                             TransferTrajectory::baseYawSpans(options.continuity) + extra_yaw,
-                            (same_space ? kWarmSampleFactor : 1) * std::max(2, options.samples_per_span));
+                            std::max({2, options.samples_per_span, same_space ? kWarmSamplesPerSpan : 0}));
   problem.prepareBasis();
   std::unique_ptr<detail::ForkJoin> fork;
   if (options.evaluation_threads >= 2) {
