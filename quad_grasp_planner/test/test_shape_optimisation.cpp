@@ -484,6 +484,7 @@ TEST(ShapeOptimisation, ARateMarginLeavesRoomWhereTheBodyTurnsFast) {
 // transfer's forces, F + tau dF/dt, on a 0.5 ms grid. dF/dt by one-sided differences of the flat map, the
 // smaller excess of the two: where the forces step (the yaw acceleration does at the yaw spline's knots, by
 // millinewtons) the command is an impulse, which only one of them sees.
+// With `above`: how long the command is past a limit, summed over the rotors [s].
 double commandExcess(const VehicleParams& v, const TransferTrajectory& t, double tau, double* above = nullptr) {
   double worst = -HUGE_VAL;
   if (above != nullptr) *above = 0.0;
@@ -507,10 +508,6 @@ double commandExcess(const VehicleParams& v, const TransferTrajectory& t, double
   return worst;
 }
 
-// ShapeOptions::motor_lag: the shaped C^4 transfer asks of the rotors' command what a first-order lag needs
-// to make its forces, F + tau dF/dt, within the limits (within a little between the samples), where the
-// forces' own limits let that command leave them by newtons (1.9 N here); still far shorter than the thesis'
-// transfer.
 // Across the room as C^4 transfers with 6 + 3 points, our SQP and refined samples (the frontier's kind of
 // shaping, small), and a motor lag of tau [s] (0: none).
 ShapeOptions smallC4Options(double tau) {
@@ -526,6 +523,10 @@ ShapeOptions smallC4Options(double tau) {
   return o;
 }
 
+// ShapeOptions::motor_lag: the shaped C^4 transfer asks of the rotors' command what a first-order lag needs
+// to make its forces, F + tau dF/dt, within the limits (within a little between the samples), where the
+// forces' own limits let that command leave them by newtons (1.9 N here); still far shorter than the thesis'
+// transfer.
 TEST(ShapeOptimisation, AMotorLagKeepsTheCommandThatMakesTheForcesWithinTheLimits) {
   const VehicleParams v;
   const double tau = 0.02;
@@ -590,7 +591,7 @@ TEST(ShapeOptimisation, AWarmStartFromAShapedTransferKeepsItInFewEvaluations) {
   // allow. (The refinement looks at the forces; where the warm answer's command peaks between its samples
   // nothing makes them samples. In flight: doc/optimality.md, "Faster warm re-plans".)
   EXPECT_LT(excess_again, 1.0);
-  std::printf("across the room, 6 + 3 C^4 points with the lag: %.4f s in %d evaluations (command beyond by %.3f N for %.1f ms), warm from there %.4f s in %d (%.3f N for %.1f ms)\n",
+  std::printf("across the room, 6 + 3 C^4 points with the lag: %.4f s in %d evaluations (command beyond by %.3f N, %.1f rotor-ms), warm from there %.4f s in %d (%.3f N, %.1f rotor-ms)\n",
               T, first.iterations, excess_first, 1e3 * above_first, T_again, again.iterations, excess_again, 1e3 * above_again);
 }
 
