@@ -131,6 +131,14 @@ void restoreFeasibilitySqp(ShapeConstraints* problem, const std::vector<double>&
   z->assign(r.z.begin(), r.z.end() - 1);
 }
 
+// Whether `t` is already in the space the options ask (as many extra points of each, the same continuity):
+// a warm start, e.g. a re-plan's departure from the flown one.
+bool inAskedSpace(const TransferTrajectory& t, const ShapeOptions& options) {
+  const auto points = [](int k) { return std::clamp(k, 0, TransferTrajectory::kMaxExtraControlPoints); };
+  return t.interiorPoints().rows() == points(options.extra_control_points) &&
+         t.interiorYaw().rows() == points(options.extra_yaw_points) && t.continuity() == options.continuity;
+}
+
 // The result that keeps `initial`, with its dense-check violation.
 ShapeResult unchanged(const VehicleParams& vehicle, const TransferTrajectory& initial, const ShapeOptions& options,
                       double dt) {
@@ -167,8 +175,7 @@ ShapeResult optimiseTransferShape(const VehicleParams& vehicle, const FlatBounda
   // Continuation: `continuation` times as many points first (half by default; down to 2); the answer,
   // refitted, is the starting point.
   // A start already in the asked space (a re-plan's, from the flown transfer) is where it is to start.
-  const bool warm = initial.interiorPoints().rows() == extra && initial.interiorYaw().rows() == options.extra_yaw_points &&
-                    initial.continuity() == options.continuity;
+  const bool warm = inAskedSpace(initial, options);
   const double ratio = std::clamp(options.continuation, 0.1, 0.9);
   const int coarse_points = extra > 1 ? std::clamp(static_cast<int>(extra * ratio), 1, extra - 1) : 0;
   if (extra > 2 && !warm && coarse_points >= options.coarsest_points) {
@@ -207,8 +214,7 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   // A start already in the asked space (a re-plan's, from the flown transfer: warm) sits near an optimum
   // of the refined grid it was shaped on, which the uniform one does not see. Sampled at least
   // kWarmSamplesPerSpan a span, its first round rarely needs another (below).
-  const bool same_space = initial.interiorPoints().rows() == extra && initial.interiorYaw().rows() == extra_yaw &&
-                          initial.continuity() == options.continuity;
+  const bool same_space = inAskedSpace(initial, options);
   problem.grid = sampleGrid(TransferTrajectory::baseSpans(options.continuity) + extra,
                             TransferTrajectory::baseYawSpans(options.continuity) + extra_yaw,
                             std::max({2, options.samples_per_span, same_space ? kWarmSamplesPerSpan : 0}));
