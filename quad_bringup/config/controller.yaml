@@ -4,11 +4,12 @@ kp: [7.0, 7.0, 9.0]        # K_p, world x y z [N/m]
 kv: [4.0, 4.0, 5.0]        # K_v [N s/m]
 ki: [0.0, 0.0, 0.0]        # K_i [N/(m s)]; 0 disables the integral term
 integral_limit: 1.0        # |K_i int e_p| per axis [N]
-kr: [2.0, 2.0, 0.12]       # K_R, body x y z [N m/rad]: roll/pitch about 14 rad/s with the table 7.1 inertia
-kw: [0.17, 0.17, 0.04]     # K_omega [N m s/rad]
+kr: [2.0, 2.0, 0.4]        # K_R, body x y z [N m/rad]: roll/pitch about 14 rad/s, yaw 4.5, with the table 7.1 inertia
+kw: [0.17, 0.17, 0.07]     # K_omega [N m s/rad]
 max_tilt: 1.2              # limit on the angle of the desired force from vertical [rad]
 min_thrust_ratio: 0.3      # floor of u1 / (m g): keeps attitude authority
-max_yaw_error: 0.3         # clamp of the yaw part of e_R [rad]: yaw authority (k_M/k_F = 3.5 mm) is small
+max_yaw_error: 0.09        # clamp of the yaw part of e_R [rad]: yaw authority (k_M/k_F = 3.5 mm) is small; K_R's
+                           # yaw times it (0.036 N m) is the most a yaw error asks (README, "Notes": "The yaw loop's gains")
 
 # base_station
 rate: 100.0                # control and command rate [Hz]

@@ -28,11 +28,15 @@ struct ControllerGains {
   Eigen::Vector3d kv = Eigen::Vector3d(4.0, 4.0, 5.0);   // K_v [N s/m]
   Eigen::Vector3d ki = Eigen::Vector3d::Zero();          // K_i [N/(m s)]; 0 disables the integral
   double integral_limit = 1.0;                           // |K_i int e_p| per axis [N]
-  Eigen::Vector3d kr = Eigen::Vector3d(2.0, 2.0, 0.12);  // K_R, body axes [N m/rad]
-  Eigen::Vector3d kw = Eigen::Vector3d(0.17, 0.17, 0.04);  // K_omega [N m s/rad]
+  Eigen::Vector3d kr = Eigen::Vector3d(2.0, 2.0, 0.4);  // K_R, body axes [N m/rad]
+  Eigen::Vector3d kw = Eigen::Vector3d(0.17, 0.17, 0.07);  // K_omega [N m s/rad]
   double max_tilt = 1.2;                                 // limit on the angle of f_d from vertical [rad]
   double min_thrust_ratio = 0.3;                         // floor of u1 / (m g), keeps torque authority
-  double max_yaw_error = 0.3;  // clamp of the z component of e_R: yaw authority (k_M/k_F = 3.5 mm) is small [rad]
+  // Clamp of the z component of e_R [rad]: yaw authority (k_M/k_F = 3.5 mm) is small. K_R's yaw times it
+  // (0.036 N m, as 0.12 x 0.3 before the stiffer yaw gain) is the most a yaw error asks: a few mrad get the
+  // stiff gain, a large step the torque it always had (with 0.3 the loaded 1.36 rad step of the gtest
+  // ClosedLoop.YawRecoversWithAHeldPayload ends 0.41 rad off after 10 s).
+  double max_yaw_error = 0.09;
 
   std::string validate() const;
 };
