@@ -56,6 +56,8 @@ thrust_preview: 0.006      # the thrust carried this far ahead of its command wi
                            # rotors are left with (motor_lead_filter; in process, 5 seeds x 9, 3 and 6 ms: 6 the better)
 torque_preview: 0.006      # and the roll and pitch torque's feed-forward, with the command's angular_jerk [s], for the
                            # same lag (not the yaw torque; README, "Notes": the picks' attitude error at 10 + 5 points)
+yaw_torque_preview: 0.01   # the yaw torque's feed-forward, with the command's angular_jerk [s]: the yaw has no motor
+                           # lead, so its rotors lag the whole 20 ms (0: none; README, "Notes": "The yaw torque, previewed")
 yaw_reserve: 0.5           # the yaw torque moves no rotor closer than this to a limit [N] (0: up to the limits); the yaw
                            # takes what thrust and roll/pitch leave short of [0.5, 9.5] N (README, "Notes": "The yaw's reserve")
 accel_correction_gain: 0.0 # attitude estimate for the failsafe, toward the accelerometer [rad/s]. 0: the gyro alone

@@ -27,6 +27,7 @@ std::string OnboardParams::validate() const {
   if (!(motor_lead_filter > 0.0)) return "motor_lead_filter must be > 0 s";
   if (!(thrust_preview >= 0.0)) return "thrust_preview must be >= 0 s";
   if (!(torque_preview >= 0.0)) return "torque_preview must be >= 0 s";
+  if (!(yaw_torque_preview >= 0.0 && yaw_torque_preview <= 0.1)) return "yaw_torque_preview must be in [0, 0.1] s";
   if (!(yaw_reserve >= 0.0 && yaw_reserve <= 2.5)) return "yaw_reserve must be in [0, 2.5] N";
   if (!(failsafe_attitude_gain_scale > 0.0 && failsafe_attitude_gain_scale <= 1.0)) {
     return "failsafe_attitude_gain_scale must lie in (0, 1]";
@@ -249,6 +250,9 @@ OnboardOutput OnboardController::update(double now, const Eigen::Vector3d& gyro,
         const Eigen::Vector3d lead = inertia_ * (params_.torque_preview * jerk);
         tau.head<2>() += lead.head<2>();
       }
+      // yaw_torque_preview: the yaw torque's feed-forward alone, by its own time (the yaw has no motor lead, so
+      // its rotors lag the motors' whole time constant); the feedback is not previewed, so its steps stay steps.
+      if (params_.yaw_torque_preview > 0.0) tau.z() += (inertia_ * (params_.yaw_torque_preview * jerk)).z();
     } else {
       if (!failsafeWrench(now, dt, w, &thrust, &tau)) {
         have_filtered_ = false;  // the lead-lag restarts from rest when packets resume

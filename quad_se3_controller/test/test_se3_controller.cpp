@@ -393,6 +393,45 @@ TEST(OnboardController, ThePreviewCarriesTheRollAndPitchTorqueAheadButNotTheYawT
   expectRefused([](OnboardParams* p) { p->torque_preview = -0.001; }, "torque_preview");
 }
 
+// yaw_torque_preview carries the yaw torque's feed-forward ahead with the command's angular_jerk, by itself: the
+// yaw torque has no motor lead (its allocation gain would turn the yaw feedback's steps into rotor limits), so
+// without it the rotors' yaw part lags the motors' whole time constant behind a plan shaped through that lag.
+// Only the yaw component changes, by the yaw row of J j preview for the command's payload.
+TEST(OnboardController, TheYawPreviewCarriesTheYawTorqueAheadAlone) {
+  const VehicleParams v;
+  const ControllerGains gains;
+  const Eigen::Vector3d jerk(100.0, -40.0, 20.0);  // [rad/s^3]
+  const auto torque = [&](double yaw_preview, double payload) {
+    OnboardParams params;
+    params.motor_time_constant = 0.0;  // the loop's torque itself, not the lead-lag's
+    params.torque_preview = 0.006;
+    params.yaw_torque_preview = yaw_preview;
+    OnboardController onboard(v, gains, params);
+    double t = 0.0;
+    for (; t < 0.1 - 1e-9; t += 0.002) onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    AttitudeCommand cmd;
+    cmd.thrust = (v.mass + payload) * v.gravity;
+    cmd.payload_mass = payload;
+    cmd.omega_dot_ref_B = Eigen::Vector3d(1.0, -0.5, 0.1);
+    cmd.omega_ddot_ref_B = jerk;
+    onboard.commandReceived(t, cmd, Eigen::Quaterniond::Identity(), t);
+    const OnboardOutput out = onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+    EXPECT_FALSE(out.saturated) << out.forces.transpose();
+    return Eigen::Vector3d(v.wrenchFromRotorForces(out.forces).tail<3>());
+  };
+  for (const double payload : {0.0, 0.02}) {
+    SCOPED_TRACE(payload);
+    const Eigen::Vector3d lead = torque(0.01, payload) - torque(0.0, payload);
+    const double expected = (v.withPayload(payload).inertia * (0.01 * jerk)).z();
+    EXPECT_NEAR(lead.x(), 0.0, 1e-12);
+    EXPECT_NEAR(lead.y(), 0.0, 1e-12);
+    EXPECT_NEAR(lead.z(), expected, 1e-9);
+    EXPECT_GT(std::abs(lead.z()), 1e-4) << "a yaw lead the rotors see [N m]";
+  }
+  expectRefused([](OnboardParams* p) { p->yaw_torque_preview = -0.001; }, "yaw_torque_preview");
+  expectRefused([](OnboardParams* p) { p->yaw_torque_preview = 0.2; }, "yaw_torque_preview");
+}
+
 // failsafe_attitude_gain_scale: the failsafe levels with K_R times it (K_omega as tracking): from the same
 // tilted attitude estimate, at rest, its roll and pitch torque is that fraction of the full gain's.
 TEST(OnboardController, TheFailsafeLevelsWithItsScaledAttitudeGain) {

@@ -55,6 +55,9 @@ struct OnboardParams {
   double torque_preview = 0.0;         // and the torque's feed-forward (the reference's angular acceleration) this far
                                        // ahead with the command's angular_jerk [s], for the same lag (0: on the
                                        // command's instant, carried with its age only)
+  double yaw_torque_preview = 0.0;     // the yaw torque's feed-forward carried this far ahead with the command's
+                                       // angular_jerk [s] (0: none): the yaw torque has no motor lead, so its
+                                       // rotors lag the motors' whole time constant behind the plan's
   double yaw_reserve = 0.0;            // the yaw torque moves no rotor closer than this to a limit [N] (allocate;
                                        // 0: up to the limits)
   double accel_correction_gain = 0.0;  // attitude estimator, toward the accelerometer [rad/s]; 0: gyro only

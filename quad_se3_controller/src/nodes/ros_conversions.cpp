@@ -299,6 +299,7 @@ bool loadOnboardParams(const quad_grasp_planner::ParamSource& pnh, OnboardParams
                       {"motor_lead_filter", &p.motor_lead_filter},
                       {"thrust_preview", &p.thrust_preview},
                       {"torque_preview", &p.torque_preview},
+                      {"yaw_torque_preview", &p.yaw_torque_preview},
                       {"yaw_reserve", &p.yaw_reserve},
                       {"accel_correction_gain", &p.accel_correction_gain},
                       {"failsafe_ground_height", &p.failsafe_ground_height}},
@@ -318,7 +319,7 @@ std::vector<std::string> warnUnknownControllerKeys(const quad_grasp_planner::Par
       "command_timeout", "failsafe_descent_rate", "failsafe_velocity_gain", "failsafe_attitude_gain_scale", "failsafe_landed_speed", "failsafe_landed_time",
       "failsafe_horizontal_gain", "failsafe_max_tilt", "failsafe_integral_time", "failsafe_integral_limit",
       "believed_motor_time_constant", "motor_lead_filter",
-      "thrust_preview", "torque_preview", "yaw_reserve",
+      "thrust_preview", "torque_preview", "yaw_torque_preview", "yaw_reserve",
       "accel_correction_gain", "failsafe_ground_height",
       // target tracker
       "target_estimator/position_noise", "target_estimator/acceleration_noise", "target_estimator/initial_velocity_std",
