@@ -360,26 +360,31 @@ TEST(OnboardController, CarriesTheAngularAccelerationForwardWithItsRateBetweenPa
 // angular_jerk (the lag the compensated rotors are left with, as thrust_preview for the thrust), as a torque
 // J j preview of the vehicle with the command's payload, whose yaw component is left out: the yaw torque is
 // the same with and without it, also for a loaded vehicle whose products of inertia couple the axes.
+// The body torque of the onboard loop's first output after a command with angular acceleration and jerk `jerk`
+// (at rest, level, for a vehicle holding `payload` [kg]); `params`' lead-lag off, so the loop's torque itself.
+Eigen::Vector3d previewedTorque(const VehicleParams& v, OnboardParams params, double payload, const Eigen::Vector3d& jerk) {
+  params.motor_time_constant = 0.0;
+  OnboardController onboard(v, ControllerGains(), params);
+  double t = 0.0;
+  for (; t < 0.1 - 1e-9; t += 0.002) onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+  AttitudeCommand cmd;
+  cmd.thrust = (v.mass + payload) * v.gravity;
+  cmd.payload_mass = payload;
+  cmd.omega_dot_ref_B = Eigen::Vector3d(1.0, -0.5, 0.1);
+  cmd.omega_ddot_ref_B = jerk;
+  onboard.commandReceived(t, cmd, Eigen::Quaterniond::Identity(), t);
+  const OnboardOutput out = onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
+  EXPECT_FALSE(out.saturated) << "within the rotor limits: the allocation scales nothing " << out.forces.transpose();
+  return v.wrenchFromRotorForces(out.forces).tail<3>();
+}
+
 TEST(OnboardController, ThePreviewCarriesTheRollAndPitchTorqueAheadButNotTheYawTorque) {
   const VehicleParams v;
-  const ControllerGains gains;
   const Eigen::Vector3d jerk(100.0, -40.0, 20.0);  // [rad/s^3]
   const auto torque = [&](double preview, double payload) {
     OnboardParams params;
-    params.motor_time_constant = 0.0;  // the loop's torque itself, not the lead-lag's
     params.torque_preview = preview;
-    OnboardController onboard(v, gains, params);
-    double t = 0.0;
-    for (; t < 0.1 - 1e-9; t += 0.002) onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
-    AttitudeCommand cmd;
-    cmd.thrust = (v.mass + payload) * v.gravity;
-    cmd.payload_mass = payload;
-    cmd.omega_dot_ref_B = Eigen::Vector3d(1.0, -0.5, 0.1);
-    cmd.omega_ddot_ref_B = jerk;
-    onboard.commandReceived(t, cmd, Eigen::Quaterniond::Identity(), t);
-    const OnboardOutput out = onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
-    EXPECT_FALSE(out.saturated) << "within the rotor limits: the allocation scales nothing " << out.forces.transpose();
-    return Eigen::Vector3d(v.wrenchFromRotorForces(out.forces).tail<3>());
+    return previewedTorque(v, params, payload, jerk);
   };
   for (const double payload : {0.0, 0.02}) {
     SCOPED_TRACE(payload);
@@ -399,25 +404,12 @@ TEST(OnboardController, ThePreviewCarriesTheRollAndPitchTorqueAheadButNotTheYawT
 // Only the yaw component changes, by the yaw row of J j preview for the command's payload.
 TEST(OnboardController, TheYawPreviewCarriesTheYawTorqueAheadAlone) {
   const VehicleParams v;
-  const ControllerGains gains;
   const Eigen::Vector3d jerk(100.0, -40.0, 20.0);  // [rad/s^3]
   const auto torque = [&](double yaw_preview, double payload) {
     OnboardParams params;
-    params.motor_time_constant = 0.0;  // the loop's torque itself, not the lead-lag's
     params.torque_preview = 0.006;
     params.yaw_torque_preview = yaw_preview;
-    OnboardController onboard(v, gains, params);
-    double t = 0.0;
-    for (; t < 0.1 - 1e-9; t += 0.002) onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
-    AttitudeCommand cmd;
-    cmd.thrust = (v.mass + payload) * v.gravity;
-    cmd.payload_mass = payload;
-    cmd.omega_dot_ref_B = Eigen::Vector3d(1.0, -0.5, 0.1);
-    cmd.omega_ddot_ref_B = jerk;
-    onboard.commandReceived(t, cmd, Eigen::Quaterniond::Identity(), t);
-    const OnboardOutput out = onboard.update(t, Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, v.gravity));
-    EXPECT_FALSE(out.saturated) << out.forces.transpose();
-    return Eigen::Vector3d(v.wrenchFromRotorForces(out.forces).tail<3>());
+    return previewedTorque(v, params, payload, jerk);
   };
   for (const double payload : {0.0, 0.02}) {
     SCOPED_TRACE(payload);
