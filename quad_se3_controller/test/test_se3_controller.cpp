@@ -356,10 +356,6 @@ TEST(OnboardController, CarriesTheAngularAccelerationForwardWithItsRateBetweenPa
   }
 }
 
-// torque_preview carries the feed-forward's roll and pitch torque that much further ahead with the command's
-// angular_jerk (the lag the compensated rotors are left with, as thrust_preview for the thrust), as a torque
-// J j preview of the vehicle with the command's payload, whose yaw component is left out: the yaw torque is
-// the same with and without it, also for a loaded vehicle whose products of inertia couple the axes.
 // The body torque of the onboard loop's first output after a command with angular acceleration and jerk `jerk`
 // (at rest, level, for a vehicle holding `payload` [kg]); `params`' lead-lag off, so the loop's torque itself.
 Eigen::Vector3d previewedTorque(const VehicleParams& v, OnboardParams params, double payload, const Eigen::Vector3d& jerk) {
@@ -378,6 +374,10 @@ Eigen::Vector3d previewedTorque(const VehicleParams& v, OnboardParams params, do
   return v.wrenchFromRotorForces(out.forces).tail<3>();
 }
 
+// torque_preview carries the feed-forward's roll and pitch torque that much further ahead with the command's
+// angular_jerk (the lag the compensated rotors are left with, as thrust_preview for the thrust), as a torque
+// J j preview of the vehicle with the command's payload, whose yaw component is left out: the yaw torque is
+// the same with and without it, also for a loaded vehicle whose products of inertia couple the axes.
 TEST(OnboardController, ThePreviewCarriesTheRollAndPitchTorqueAheadButNotTheYawTorque) {
   const VehicleParams v;
   const Eigen::Vector3d jerk(100.0, -40.0, 20.0);  // [rad/s^3]

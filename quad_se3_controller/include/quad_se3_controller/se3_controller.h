@@ -28,7 +28,7 @@ struct ControllerGains {
   Eigen::Vector3d kv = Eigen::Vector3d(4.0, 4.0, 5.0);   // K_v [N s/m]
   Eigen::Vector3d ki = Eigen::Vector3d::Zero();          // K_i [N/(m s)]; 0 disables the integral
   double integral_limit = 1.0;                           // |K_i int e_p| per axis [N]
-  Eigen::Vector3d kr = Eigen::Vector3d(2.0, 2.0, 0.4);  // K_R, body axes [N m/rad]
+  Eigen::Vector3d kr = Eigen::Vector3d(2.0, 2.0, 0.4);   // K_R, body axes [N m/rad]
   Eigen::Vector3d kw = Eigen::Vector3d(0.17, 0.17, 0.07);  // K_omega [N m s/rad]
   double max_tilt = 1.2;                                 // limit on the angle of f_d from vertical [rad]
   double min_thrust_ratio = 0.3;                         // floor of u1 / (m g), keeps torque authority
