@@ -217,7 +217,8 @@ ShapeResult optimiseFrom(const VehicleParams& vehicle, const FlatBoundary& start
   const bool same_space = inAskedSpace(initial, options);
   problem.grid = sampleGrid(TransferTrajectory::baseSpans(options.continuity) + extra,
                             TransferTrajectory::baseYawSpans(options.continuity) + extra_yaw,
-                            std::max({2, options.samples_per_span, same_space ? kWarmSamplesPerSpan : 0}));
+                            std::max({2, options.samples_per_span, same_space ? kWarmSamplesPerSpan : 0}), {},
+                            options.continuity == TransferTrajectory::Continuity::kC3);
   problem.prepareBasis();
   std::unique_ptr<detail::ForkJoin> fork;
   if (options.evaluation_threads >= 2) {

@@ -188,6 +188,51 @@ TEST(ExtraControlPoints, OfTheYawKeepItsBoundaryDataAndAreC1) {
   }
 }
 
+// A C^4 transfer's constraint samples: its rotor forces are continuous across every knot (so a left limit
+// there would repeat the knot's sample), and its grid holds each knot once and every C^3 grid's instant.
+TEST(SampleGrid, AC4TransferIsSampledOnceAtEachKnotWhereItsForcesAreContinuous) {
+  const VehicleParams v;
+  testing::Random rng(17);
+  FlatBoundary a, b;
+  a.position = Eigen::Vector3d(0, 3, 2);
+  b.position = Eigen::Vector3d(1, -3, 2.5);
+  b.velocity = Eigen::Vector3d(0, -1, 0);
+  b.yaw = 0.8;
+  TransferTrajectory thesis;
+  ASSERT_TRUE(thesis.create(a, b, 2.5, TransferTrajectory::Continuity::kC4));
+  for (const auto [extra, extra_yaw] : {std::pair{6, 8}, std::pair{6, 5}}) {  // knots aligned, and not
+    const TransferTrajectory fitted = thesis.withExtraPoints(extra, extra_yaw, TransferTrajectory::Continuity::kC4);
+    TransferTrajectory::InteriorPoints points = fitted.interiorPoints();
+    TransferTrajectory::InteriorYaw yaw = fitted.interiorYaw();
+    for (int i = 0; i < extra; ++i) {
+      for (int k = 0; k < 3; ++k) points(i, k) += rng.uniform(-0.1, 0.1);
+    }
+    for (int i = 0; i < extra_yaw; ++i) yaw(i) += rng.uniform(-0.2, 0.2);
+    TransferTrajectory t;
+    ASSERT_TRUE(t.create(a, b, 2.5, points, yaw, {}, TransferTrajectory::Continuity::kC4));
+    const std::vector<double> c3 = detail::sampleGrid(t.spans(), t.yawSpans(), 3);
+    const std::vector<double> c4 = detail::sampleGrid(t.spans(), t.yawSpans(), 3, {}, false);
+    for (size_t i = 1; i < c4.size(); ++i) EXPECT_GT(c4[i] - c4[i - 1], 1e-9) << "a repeated sample at " << c4[i];
+    EXPECT_EQ(c4.front(), 0.0);
+    EXPECT_EQ(c4.back(), 1.0);
+    double largest_step = 0.0;
+    for (double s : c3) {
+      const double nearest = *std::min_element(c4.begin(), c4.end(), [s](double x, double y) {
+        return std::abs(x - s) < std::abs(y - s);
+      });
+      EXPECT_LT(std::abs(nearest - s), 1e-11) << "the C^3 grid's " << s << " is not in the C^4 one";
+      if (nearest == s) continue;  // a left limit: the forces there are the knot's
+      VehicleState left, at;
+      ASSERT_EQ(flatToState(v, t.evaluateNormalised(s), &left), FlatMapStatus::kOk);
+      ASSERT_EQ(flatToState(v, t.evaluateNormalised(nearest), &at), FlatMapStatus::kOk);
+      largest_step = std::max(largest_step, (left.rotor_forces - at.rotor_forces).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(largest_step, 1e-6) << extra << " + " << extra_yaw << " points: the forces step at a knot [N]";
+    // Aligned knots (as many position spans as yaw spans): one sample per knot, none added for the yaw's.
+    if (t.spans() == t.yawSpans()) EXPECT_EQ(c4.size(), static_cast<size_t>(3 * t.spans() + 1));
+  }
+}
+
 // The shape optimisation's constraint Jacobian (chain rule through the spline basis and the flat map)
 // against central differences of the constraint values in every variable; `values` gets the constraints at z.
 void expectTheJacobianMatchesFiniteDifferences(testing::ShapeTestProblem& p, std::vector<double>* values) {
