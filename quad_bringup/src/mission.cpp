@@ -154,6 +154,9 @@ GraspOutcome Mission::finish(const ReplanStats* replans) {
       const auto& [t, at_limit] = rotor_at_limit_[k];
       if (at_limit && t >= maneuver_start && t <= t_done) o.saturated_time += rotor_at_limit_[k + 1].first - t;
     }
+    // To the microsecond: a sum of differences of stamps carries rounding (five 2 ms commands at a limit
+    // summed to 0.010000000000000009 s, beyond a 10 ms bound they are within).
+    o.saturated_time = std::round(o.saturated_time * 1e6) / 1e6;
   }
   // The reference flown: each plan from its start until the next one's.
   std::vector<Eigen::Vector3d> flown, reference;

@@ -121,6 +121,25 @@ TEST(Mission, CountsTimeAtARotorLimitInsideTheManeuverOnly) {
   EXPECT_NEAR(m.finish().saturated_time, 0.1, 0.005);
 }
 
+// Five 2 ms commands at a limit are 10 ms, within a 10 ms bound: the sum of their stamps' differences is
+// not left 1e-17 s beyond it.
+TEST(Mission, TenMillisecondsAtALimitAreTenNotABitMore) {
+  const qgp::VehicleParams v;
+  const Eigen::Vector3d start(0, -1, 2);
+  Mission m({grasp(start, start + Eigen::Vector3d(0, 2, 0), false, false)}, v, MissionParams());
+  const FlownPlan p = plan(start, v.gripperOffsetBody());
+  m.planned(0.0, p);  // maneuver over [0.5, 2.5] s
+  for (int k = 0; k < 1500; ++k) {
+    const double t = 0.3 + 0.002 * k;  // the stamps of a 500 Hz loop, as the pipeline's sum them
+    const bool at_limit = k >= 400 && k < 405;
+    m.rotorCommand(t, Eigen::Vector4d(at_limit ? v.max_rotor_force : 2.0, 2.0, 2.0, 2.0));
+  }
+  fly(m, p, m.startTime(), Eigen::Vector3d::Zero(), m.measureAt());
+  const double saturated = m.finish().saturated_time;
+  EXPECT_LE(saturated, 0.010);
+  EXPECT_GE(saturated, 0.010);
+}
+
 TEST(Mission, APlanningFailureEndsTheMission) {
   Mission m({grasp({0, 0, 1}, {0, 0, 1}, false, false), grasp({0, 0, 1}, {0, 0, 1}, true, false)}, qgp::VehicleParams(),
             MissionParams());
