@@ -25,7 +25,9 @@ closure_soft_lead: 0.6     # the gains ramp down (smoothstep) over this time bef
                            # enough that the corrective tilt is gone before the closure, not swung out of it as it
                            # starts (README, "Notes": "The closure's soft lead"; 0.2 until 2026-12-24)
 snap_smoothing: 0.02       # the reference's snap and yaw acceleration are central differences over +-this [s]:
-                           # the transfers' snap steps at spline knots become ramps (0 = off)
+                           # the transfers' snap steps at spline knots become ramps (0 = off). The launch files
+                           # (snap_smoothing:=auto) keep this for C^3 transfers and set 0.01 for C^4 ones, whose snap
+                           # has no steps (README, "Notes": "Less snap smoothing for C^4 plans")
 max_splice_position_jump: 0.001  # a re-plan in flight must start this close to the tracked reference [m]
 max_splice_velocity_jump: 0.01   # and this close in velocity [m/s]; else it is refused and the old plan flown
 target_feedback_lead: 1.5   # the grasp closes the loop on the target estimate: over this lead before t_g the

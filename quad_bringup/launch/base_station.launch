@@ -18,6 +18,7 @@
   <arg name="shape_samples_per_span" default="6" doc="with transfer_extra_points > 0: constraint samples per knot span of a shaped transfer (the frontier configuration: 3; README, Optimality)"/>
   <arg name="shape_coarsest_points" default="1" doc="with transfer_extra_points > 0: the shaping's continuation has no level with fewer extra points than this (1: down to the fewest; the frontier configuration: 5)"/>
   <arg name="shape_stop_gain" default="0.00003" doc="with shape_solver sqp: the SQP stops where its step predicts less than this share of T to gain (the frontier configuration: 0.001)"/>
+  <arg name="snap_smoothing" default="auto" doc="the base station's snap smoothing [s] (controller.yaml); auto: controller.yaml's (20 ms) with C^3 transfers, whose snap steps at the knots, and 10 ms with C^4 transfers (transfer_continuity 4), whose snap is continuous: there +-20 ms blurs the feed-forward the closures need, and none lets the rotors touch their limits (README, Notes: &quot;Less snap smoothing for C^4 plans&quot;)"/>
   <arg name="search_c3_transfers" default="false" doc="with transfer_continuity 4: the closure searches plan the thesis' C^3 transfers and the shaping makes them C^4 (the frontier configuration: true)"/>
   <arg name="plan_max_tilt" default="1.2" doc="a tilt limit the whole plan keeps [rad] (the controller's max_tilt; 0: none; see the README, Optimality)"/>
   <arg name="controller_required" default="true" doc="end the launch when the base-station controller dies (false: the planner keeps serving; the vehicle's failsafe lands it)"/>
@@ -53,6 +54,8 @@
           args="$(eval ('load quad_se3_controller/BaseStation ' + manager) if manager else '')"
           output="screen" required="$(arg controller_required)">
       <rosparam file="$(find quad_bringup)/config/controller.yaml" command="load"/>
+      <param name="snap_smoothing" value="0.01" if="$(eval snap_smoothing == 'auto' and int(transfer_continuity) == 4)"/>
+      <param name="snap_smoothing" value="$(arg snap_smoothing)" unless="$(eval snap_smoothing == 'auto')"/>
     </node>
     <node machine="$(arg machine)" name="target_tracker" pkg="$(eval 'nodelet' if manager else 'quad_se3_controller')" type="$(eval 'nodelet' if manager else 'target_tracker')"
           args="$(eval ('load quad_se3_controller/TargetTracker ' + manager) if manager else '')" output="screen">

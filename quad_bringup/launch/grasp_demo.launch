@@ -22,6 +22,7 @@
   <arg name="shape_samples_per_span" default="6" doc="with transfer_extra_points > 0: constraint samples per knot span of a shaped transfer (the frontier configuration: 3; README, Optimality)"/>
   <arg name="shape_coarsest_points" default="1" doc="with transfer_extra_points > 0: the shaping's continuation has no level with fewer extra points than this (1: down to the fewest; the frontier configuration: 5)"/>
   <arg name="shape_stop_gain" default="0.00003" doc="with shape_solver sqp: the SQP stops where its step predicts less than this share of T to gain (the frontier configuration: 0.001)"/>
+  <arg name="snap_smoothing" default="auto" doc="the base station's snap smoothing [s]; auto: controller.yaml's 20 ms with C^3 transfers, 10 ms with C^4 (base_station.launch)"/>
   <arg name="search_c3_transfers" default="false" doc="with transfer_continuity 4: the closure searches plan the thesis' C^3 transfers and the shaping makes them C^4 (the frontier configuration: true)"/>
   <arg name="rotor_force_margin" default="1.0" doc="planned rotor forces stay this far inside the vehicle's limits [N]: the feedback's headroom (base_station.launch)"/>
   <arg name="plan_max_tilt" default="1.2" doc="a tilt limit the whole plan keeps [rad] (the controller's max_tilt; 0: none; see the README, Optimality)"/>
@@ -63,6 +64,7 @@
     <arg name="shape_coarsest_points" value="$(arg shape_coarsest_points)"/>
     <arg name="shape_stop_gain" value="$(arg shape_stop_gain)"/>
     <arg name="search_c3_transfers" value="$(arg search_c3_transfers)"/>
+    <arg name="snap_smoothing" value="$(arg snap_smoothing)"/>
     <arg name="plan_max_tilt" value="$(arg plan_max_tilt)"/>
     <arg name="rotor_force_margin" value="$(arg rotor_force_margin)"/>
     <arg name="load_vehicle" value="false"/>
