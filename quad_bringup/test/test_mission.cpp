@@ -1,6 +1,8 @@
 // Mission (the mission node's sequencing and measurement), driven through sim time without a master.
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "quad_bringup/mission.h"
 
 namespace quad_bringup {
@@ -107,35 +109,38 @@ TEST(Mission, NoGroundTruthIsAFailureWithAReasonNotASentinel) {
   EXPECT_NE(o.message.find("no ground truth"), std::string::npos) << o.message;
 }
 
-TEST(Mission, CountsTimeAtARotorLimitInsideTheManeuverOnly) {
+// The time at a rotor limit of one grasp's maneuver (over [0.5, 2.5] s), flown as planned, with rotor commands
+// at `stamps`, command k at a limit where at_limit(k).
+double saturatedTime(const std::vector<double>& stamps, const std::function<bool(size_t)>& at_limit) {
   const qgp::VehicleParams v;
   const Eigen::Vector3d start(0, -1, 2);
   Mission m({grasp(start, start + Eigen::Vector3d(0, 2, 0), false, false)}, v, MissionParams());
   const FlownPlan p = plan(start, v.gripperOffsetBody());
-  m.planned(0.0, p);  // maneuver over [0.5, 2.5] s
-  for (double t = 0.0; t < 3.0; t += 0.002) {
-    const bool at_limit = (t > 0.2 && t < 0.4) || (t > 1.0 && t < 1.1);  // before the maneuver, then 0.1 s in it
-    m.rotorCommand(t, Eigen::Vector4d(at_limit ? v.max_rotor_force : 2.0, 2.0, 2.0, 2.0));
+  m.planned(0.0, p);
+  for (size_t k = 0; k < stamps.size(); ++k) {
+    m.rotorCommand(stamps[k], Eigen::Vector4d(at_limit(k) ? v.max_rotor_force : 2.0, 2.0, 2.0, 2.0));
   }
   fly(m, p, m.startTime(), Eigen::Vector3d::Zero(), m.measureAt());
-  EXPECT_NEAR(m.finish().saturated_time, 0.1, 0.005);
+  return m.finish().saturated_time;
+}
+
+TEST(Mission, CountsTimeAtARotorLimitInsideTheManeuverOnly) {
+  std::vector<double> stamps;
+  for (double t = 0.0; t < 3.0; t += 0.002) stamps.push_back(t);
+  // Before the maneuver, then 0.1 s in it.
+  const double saturated = saturatedTime(stamps, [&](size_t k) {
+    const double t = stamps[k];
+    return (t > 0.2 && t < 0.4) || (t > 1.0 && t < 1.1);
+  });
+  EXPECT_NEAR(saturated, 0.1, 0.005);
 }
 
 // Five 2 ms commands at a limit are 10 ms, within a 10 ms bound: the sum of their stamps' differences is
 // not left 1e-17 s beyond it.
 TEST(Mission, TenMillisecondsAtALimitAreTenNotABitMore) {
-  const qgp::VehicleParams v;
-  const Eigen::Vector3d start(0, -1, 2);
-  Mission m({grasp(start, start + Eigen::Vector3d(0, 2, 0), false, false)}, v, MissionParams());
-  const FlownPlan p = plan(start, v.gripperOffsetBody());
-  m.planned(0.0, p);  // maneuver over [0.5, 2.5] s
-  for (int k = 0; k < 1500; ++k) {
-    const double t = 0.3 + 0.002 * k;  // the stamps of a 500 Hz loop, as the pipeline's sum them
-    const bool at_limit = k >= 400 && k < 405;
-    m.rotorCommand(t, Eigen::Vector4d(at_limit ? v.max_rotor_force : 2.0, 2.0, 2.0, 2.0));
-  }
-  fly(m, p, m.startTime(), Eigen::Vector3d::Zero(), m.measureAt());
-  const double saturated = m.finish().saturated_time;
+  std::vector<double> stamps;
+  for (int k = 0; k < 1500; ++k) stamps.push_back(0.3 + 0.002 * k);  // a 500 Hz loop's, as the pipeline's
+  const double saturated = saturatedTime(stamps, [](size_t k) { return k >= 400 && k < 405; });
   EXPECT_LE(saturated, 0.010);
   EXPECT_GE(saturated, 0.010);
 }
