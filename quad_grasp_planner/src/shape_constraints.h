@@ -27,18 +27,18 @@ inline constexpr int kPerSample = 9;  // 4 upper, 4 lower rotor limits, tilt
 // `breaks`: the position spans' starts and the end (non-uniform knots); empty: uniform.
 // `forces_step` false (a C^4 transfer: snap and yaw acceleration, hence the forces, are continuous): no left
 // limits. A position knot's would repeat the sample at the knot itself, the same constraint rows twice
-// (degenerate rows for the QP, and half again the samples at 3 a span); a yaw knot is sampled at the knot,
+// (degenerate rows for the QP, and a third more samples at 3 a span); a yaw knot is sampled at the knot,
 // once where a position sample already sits there.
 inline std::vector<double> sampleGrid(int spans, int yaw_spans, int per_span, const std::vector<double>& breaks = {},
                                       bool forces_step = true) {
-  const double left = forces_step ? 1e-12 : 0.0;
+  const double left = forces_step ? 1e-12 : 0.0;  // before a knot, or at it
   std::vector<double> s;
   for (int k = 0; k < spans; ++k) {
     for (int i = 0; i < per_span; ++i) {
       s.push_back(breaks.empty() ? (k + double(i) / per_span) / spans
                                  : breaks[k] + (breaks[k + 1] - breaks[k]) * double(i) / per_span);
     }
-    if (k + 1 < spans && forces_step) s.push_back((breaks.empty() ? double(k + 1) / spans : breaks[k + 1]) - 1e-12);
+    if (k + 1 < spans && forces_step) s.push_back((breaks.empty() ? double(k + 1) / spans : breaks[k + 1]) - left);
   }
   for (int k = 1; k < yaw_spans; ++k) s.push_back(double(k) / yaw_spans - left);
   s.push_back(1.0);
