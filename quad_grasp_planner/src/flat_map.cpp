@@ -76,28 +76,42 @@ bool flatYawFromRotation(const Eigen::Matrix3d& R, double* yaw) {
   return true;
 }
 
-FlatMapStatus flatToState(const VehicleParams& vehicle, const FlatOutput& f, VehicleState* out) {
-  if (!allFinite(f)) return FlatMapStatus::kNonFinite;
-  const double m = vehicle.mass;
-  const Eigen::Vector3d t = f.acceleration + vehicle.gravity * Eigen::Vector3d::UnitZ();
+FlatMapStatus flatAttitude(const VehicleParams& vehicle, const Eigen::Vector3d& acceleration, double cos_yaw,
+                           double sin_yaw, FlatAttitude* out) {
+  const Eigen::Vector3d t = acceleration + vehicle.gravity * Eigen::Vector3d::UnitZ();
   const double t_norm = t.norm();
   if (!(t_norm > kMinThrustAccel)) return FlatMapStatus::kThrustDirectionUndefined;
 
   // Attitude (eq. 4.2-4.4).
   const Eigen::Vector3d z_b = t / t_norm;
-  const double cos_yaw = std::cos(f.yaw), sin_yaw = std::sin(f.yaw);
   const Eigen::Vector3d y_c(-sin_yaw, cos_yaw, 0.0);
   const Eigen::Vector3d x_tilde = y_c.cross(z_b);
   const double n = x_tilde.norm();
   if (!(n > kMinCosRoll)) return FlatMapStatus::kRollSingular;
-  Eigen::Matrix3d R;
-  R.col(0) = x_tilde / n;
-  R.col(2) = z_b;
-  R.col(1) = z_b.cross(R.col(0));
-  const YawTerms k = yawTerms(R, cos_yaw, sin_yaw);
+  FlatAttitude& a = *out;
+  a.cos_yaw = cos_yaw;
+  a.sin_yaw = sin_yaw;
+  a.thrust_acceleration = t_norm;
+  a.R_W_B.col(0) = x_tilde / n;
+  a.R_W_B.col(2) = z_b;
+  a.R_W_B.col(1) = z_b.cross(a.R_W_B.col(0));
+  const YawTerms k = yawTerms(a.R_W_B, cos_yaw, sin_yaw);
+  a.n = k.n;
+  a.c1 = k.c1;
+  a.c2 = k.c2;
+  a.y_b_dot_x_c = k.y_b_dot_x_c;
+  a.z_b_dot_x_c = k.z_b_dot_x_c;
+  return FlatMapStatus::kOk;
+}
+
+void flatStateFromAttitude(const VehicleParams& vehicle, const FlatAttitude& a, const FlatOutput& f, VehicleState* out) {
+  const double m = vehicle.mass;
+  const Eigen::Matrix3d& R = a.R_W_B;
+  const Eigen::Vector3d z_b = R.col(2);
+  const YawTerms k{a.n, a.c1, a.c2, a.y_b_dot_x_c, a.z_b_dot_x_c};
 
   // Thrust and its derivatives (eq. 4.2, 4.4, 4.9).
-  const double u1 = m * t_norm;
+  const double u1 = m * a.thrust_acceleration;
   const double u1_dot = m * z_b.dot(f.jerk);
   // h = w x z_B (eq. 4.5).
   const Eigen::Vector3d h = (m / u1) * (f.jerk - z_b.dot(f.jerk) * z_b);
@@ -135,6 +149,15 @@ FlatMapStatus flatToState(const VehicleParams& vehicle, const FlatOutput& f, Veh
   out->thrust_acceleration = u1_ddot;
   out->torque_B = tau;
   out->rotor_forces = vehicle.rotorForcesFromWrench(u1, tau);
+}
+
+FlatMapStatus flatToState(const VehicleParams& vehicle, const FlatOutput& f, VehicleState* out, FlatAttitude* attitude) {
+  if (!allFinite(f)) return FlatMapStatus::kNonFinite;
+  FlatAttitude local;
+  FlatAttitude& a = attitude != nullptr ? *attitude : local;
+  const FlatMapStatus status = flatAttitude(vehicle, f.acceleration, std::cos(f.yaw), std::sin(f.yaw), &a);
+  if (status != FlatMapStatus::kOk) return status;
+  flatStateFromAttitude(vehicle, a, f, out);
   return FlatMapStatus::kOk;
 }
 

@@ -165,19 +165,24 @@ struct ShapeConstraints {
     VehicleState state;
     return pointConstraints(f, out, &state);
   }
-  bool pointConstraints(const FlatOutput& f, double* out, VehicleState* state_out) const {
+  // With `attitude`, also the flat map's first stage (for flatJacobian).
+  bool pointConstraints(const FlatOutput& f, double* out, VehicleState* state_out,
+                        FlatAttitude* attitude = nullptr) const {
     VehicleState& state = *state_out;
-    if (flatToState(*vehicle, f, &state) != FlatMapStatus::kOk) {
+    if (flatToState(*vehicle, f, &state, attitude) != FlatMapStatus::kOk) {
       std::fill(out, out + kPerSample, kSingularViolation);
       return false;
     }
+    stateConstraints(state, out);
+    return true;
+  }
+  void stateConstraints(const VehicleState& state, double* out) const {
     const double room = back_off + rate_margin * state.omega_B.head<2>().squaredNorm();
     for (int i = 0; i < 4; ++i) {
       out[i] = state.rotor_forces[i] - vehicle->max_rotor_force + room;
       out[4 + i] = vehicle->min_rotor_force - state.rotor_forces[i] + room;
     }
     out[8] = 10.0 * (cos_max_tilt - state.R_W_B(2, 2)) + back_off;
-    return true;
   }
 
   using FlatJacobian = Eigen::Matrix<double, kPerSample, kFlatInputs>;
@@ -188,23 +193,23 @@ struct ShapeConstraints {
   }
   static bool affineInput(int q) { return (q >= 6 && q < 9) || q == 11; }  // the snap and the yaw acceleration
 
-  // D = dc/du at f, the nine rows against the twelve flat inputs; `out` and `state` are pointConstraints'
-  // at f. The snap and the yaw acceleration enter the forces only through w_dot, linearly, and neither the
-  // tilt nor the body rates (flat_map.cpp): with k = m / u1, dw_dot/ds = k (-y_B; x_B; (c1 / n) x_B) and
-  // dw_dot_z / dpsi_ddot = c2 / n. Their columns in closed form; the other eight by forward differences of
-  // the flat map.
-  void flatJacobian(const FlatOutput& f, const double* out, const VehicleState& state, FlatJacobian* D_out) const {
+  // D = dc/du at f, the nine rows against the twelve flat inputs; `out`, `state` and `attitude` are
+  // pointConstraints' at f. The snap and the yaw acceleration enter the forces only through w_dot, linearly,
+  // and neither the tilt nor the body rates (flat_map.cpp): with k = m / u1, dw_dot/ds = k (-y_B; x_B;
+  // (c1 / n) x_B) and dw_dot_z / dpsi_ddot = c2 / n. Their columns in closed form; the other eight by forward
+  // differences of the flat map, in its two stages: the jerk's and the yaw rate's keep f's attitude, the
+  // acceleration's its yaw's sine and cosine (the same bits as the whole map, in less time).
+  void flatJacobian(const FlatOutput& f, const double* out, const VehicleState& state, const FlatAttitude& attitude,
+                    FlatJacobian* D_out) const {
     FlatJacobian& D = *D_out;
     const Eigen::Matrix3d& R = state.R_W_B;
-    const Eigen::Vector3d x_c(std::cos(f.yaw), std::sin(f.yaw), 0.0), y_c(-x_c.y(), x_c.x(), 0.0);
-    const double n_yaw = R.col(1).dot(y_c), c1 = y_c.dot(R.col(2)), c2 = R.col(0).dot(x_c);
     const double k = vehicle->mass / state.thrust;
     Eigen::Matrix3d w_dot_per_snap;
     w_dot_per_snap.row(0) = -k * R.col(1).transpose();
     w_dot_per_snap.row(1) = k * R.col(0).transpose();
-    w_dot_per_snap.row(2) = (c1 / n_yaw) * w_dot_per_snap.row(1);
+    w_dot_per_snap.row(2) = (attitude.c1 / attitude.n) * w_dot_per_snap.row(1);
     const Eigen::Matrix<double, 4, 3> per_snap = forces_per_w_dot * w_dot_per_snap;
-    const Eigen::Vector4d per_yaw_acceleration = forces_per_w_dot.col(2) * (c2 / n_yaw);
+    const Eigen::Vector4d per_yaw_acceleration = forces_per_w_dot.col(2) * (attitude.c2 / attitude.n);
     D.block<4, 3>(0, 6) = per_snap;
     D.block<4, 3>(4, 6) = -per_snap;
     D.block<1, 3>(8, 6).setZero();
@@ -218,10 +223,22 @@ struct ShapeConstraints {
       const double h = 1e-7 * std::max(1.0, std::abs(*x));
       *x += h;
       double ch[kPerSample];
-      if (!pointConstraints(g, ch)) {
+      VehicleState perturbed_state;
+      bool ok = true;
+      if (q == 9) {  // the yaw: the whole map
+        ok = pointConstraints(g, ch, &perturbed_state);
+      } else if (q < 3) {  // the acceleration: a new attitude at the same yaw
+        FlatAttitude a;
+        ok = flatAttitude(*vehicle, g.acceleration, attitude.cos_yaw, attitude.sin_yaw, &a) == FlatMapStatus::kOk;
+        if (ok) flatStateFromAttitude(*vehicle, a, g, &perturbed_state);
+      } else {  // the jerk and the yaw rate
+        flatStateFromAttitude(*vehicle, attitude, g, &perturbed_state);
+      }
+      if (!ok) {
         D.col(q).setZero();
         continue;
       }
+      if (q != 9) stateConstraints(perturbed_state, ch);
       for (int r = 0; r < kPerSample; ++r) D(r, q) = (ch[r] - out[r]) / h;
     }
   }
@@ -309,12 +326,13 @@ struct ShapeConstraints {
     }
     // (every entry of the sample's rows is written below, or here at a singularity: no fill of the
     // whole Jacobian, which is megabytes with many points)
-    if (!pointConstraints(f, out, &state)) {
+    FlatAttitude attitude;
+    if (!pointConstraints(f, out, &state, &attitude)) {
       std::fill(rows, rows + kPerSample * n, 0.0);
       return;
     }
     FlatJacobian D;
-    flatJacobian(f, out, state, &D);
+    flatJacobian(f, out, state, attitude, &D);
     // dc/dT through the same D: the flat inputs' change with T at this sample (the boundary states
     // are fixed in time, so the shape changes with T too: differences of the spline, not a scaling).
     const FlatOutput ft = perturbed.evaluateNormalised(s);

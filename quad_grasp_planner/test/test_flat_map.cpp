@@ -186,6 +186,44 @@ TEST_P(FlatMapTest, InverseWithoutThrustRateGivesTheMinimumNormJerk) {
   EXPECT_LT((again.omega_B - s.omega_B).norm(), 1e-9);
 }
 
+// The Jacobian of the shaping's constraints differentiates the map in its two stages (shape_constraints.h):
+// a jerk or yaw-rate change keeps the attitude, an acceleration change keeps the yaw's sine and cosine. Each
+// must be the whole map's answer to the bit, or the stages are a different map.
+TEST_P(FlatMapTest, TheTwoStagesAreTheWholeMapBitForBit) {
+  testing::Random rng(GetParam());
+  const VehicleParams v = VehicleParams().withPayload(0.02);  // a payload: the thrust's moment too
+  const PolynomialFlatTrajectory traj(rng);
+  const auto same = [](const VehicleState& a, const VehicleState& b) {
+    return a.R_W_B == b.R_W_B && a.omega_B == b.omega_B && a.omega_dot_B == b.omega_dot_B && a.thrust == b.thrust &&
+           a.thrust_rate == b.thrust_rate && a.thrust_acceleration == b.thrust_acceleration &&
+           a.torque_B == b.torque_B && a.rotor_forces == b.rotor_forces;
+  };
+  for (double t = 0.0; t <= 1.0; t += 0.25) {
+    const FlatOutput f = traj.at(t);
+    VehicleState whole, staged;
+    FlatAttitude attitude;
+    ASSERT_EQ(flatToState(v, f, &whole, &attitude), FlatMapStatus::kOk);
+    EXPECT_EQ(attitude.cos_yaw, std::cos(f.yaw));
+    EXPECT_EQ(attitude.R_W_B, whole.R_W_B);
+    FlatOutput g = f;
+    g.jerk += Eigen::Vector3d(1e-7, -2e-7, 3e-7);
+    g.yaw_rate += 1e-7;
+    ASSERT_EQ(flatToState(v, g, &whole), FlatMapStatus::kOk);
+    flatStateFromAttitude(v, attitude, g, &staged);
+    EXPECT_TRUE(same(whole, staged)) << "t = " << t << ": the jerk and the yaw rate changed";
+    g.acceleration += Eigen::Vector3d(-1e-7, 1e-7, 2e-7);
+    ASSERT_EQ(flatToState(v, g, &whole), FlatMapStatus::kOk);
+    FlatAttitude moved;
+    ASSERT_EQ(flatAttitude(v, g.acceleration, attitude.cos_yaw, attitude.sin_yaw, &moved), FlatMapStatus::kOk);
+    flatStateFromAttitude(v, moved, g, &staged);
+    EXPECT_TRUE(same(whole, staged)) << "t = " << t << ": the acceleration changed";
+  }
+  // Free fall has no attitude, from either stage.
+  FlatAttitude none;
+  EXPECT_EQ(flatAttitude(v, -v.gravity * Eigen::Vector3d::UnitZ(), 1.0, 0.0, &none),
+            FlatMapStatus::kThrustDirectionUndefined);
+}
+
 INSTANTIATE_TEST_SUITE_P(Seeds, FlatMapTest, ::testing::ValuesIn(testing::seeds()));
 
 TEST(FlatMap, HoverGivesWeightThrustZeroTorqueEqualForces) {

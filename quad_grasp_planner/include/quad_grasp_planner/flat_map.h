@@ -47,8 +47,29 @@ enum class FlatMapStatus {
 };
 const char* toString(FlatMapStatus status);
 
-// Forward flat map. On any status other than kOk, *state is left untouched (never NaN).
-FlatMapStatus flatToState(const VehicleParams& vehicle, const FlatOutput& flat, VehicleState* state);
+// The part of the forward flat map that depends on the acceleration and the yaw alone: the attitude, the
+// thrust per unit mass |a + g e3| and the terms of the yaw constraint x_B . y_C = 0 (flat_map.cpp).
+struct FlatAttitude {
+  double cos_yaw = 1.0, sin_yaw = 0.0;
+  Eigen::Matrix3d R_W_B = Eigen::Matrix3d::Identity();
+  double thrust_acceleration = 0.0;  // |a + g e3| [m/s^2]
+  double n = 1.0, c1 = 0.0, c2 = 1.0, y_b_dot_x_c = 0.0, z_b_dot_x_c = 0.0;
+};
+
+// Forward flat map. On any status other than kOk, *state is left untouched (never NaN). With `attitude`,
+// also its first stage.
+FlatMapStatus flatToState(const VehicleParams& vehicle, const FlatOutput& flat, VehicleState* state,
+                          FlatAttitude* attitude = nullptr);
+
+// The forward flat map in its two stages, for a caller that varies some flat inputs at fixed others (finite
+// differences): the same arithmetic as flatToState, which is the two in sequence, so the same bits. The
+// first: the attitude from the acceleration and the yaw's cosine and sine (the input is not checked for NaN).
+FlatMapStatus flatAttitude(const VehicleParams& vehicle, const Eigen::Vector3d& acceleration, double cos_yaw,
+                           double sin_yaw, FlatAttitude* attitude);
+// The second: the rest of the state from that attitude and the jerk, snap, yaw rate and yaw acceleration of
+// `flat` (whose acceleration and yaw the attitude must be of).
+void flatStateFromAttitude(const VehicleParams& vehicle, const FlatAttitude& attitude, const FlatOutput& flat,
+                           VehicleState* state);
 
 // The flat output of a vehicle whose centre of mass is off O_B (VehicleParams::com_offset c: a held
 // payload). The flat map is exact for the centre of mass r_C = r_B + R c (Newton's law holds for r_C,
