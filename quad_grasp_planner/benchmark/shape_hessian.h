@@ -66,14 +66,15 @@ inline void lagrangianHessian(detail::ShapeConstraints* c, const double* z, cons
   c->build(z, T - h_T, &minus);
   std::vector<int> columns, unused;
   VehicleState state, other;
+  FlatAttitude attitude, other_attitude;
   ShapeConstraints::FlatJacobian D0, D;
   for (size_t j = 0; j < c->grid.size(); ++j) {
     const Eigen::Map<const Rows> lam(lambda + kPerSample * j);
     if (!(lam.array() != 0.0).any()) continue;
     const FlatOutput f = c->trial.evaluateNormalised(c->grid[j]);
     double out[kPerSample], o2[kPerSample];
-    if (!c->pointConstraints(f, out, &state)) continue;
-    c->flatJacobian(f, out, state, &D0);
+    if (!c->pointConstraints(f, out, &state, &attitude)) continue;
+    c->flatJacobian(f, out, state, attitude, &D0);
     const Eigen::Matrix<double, kInputs, 1> grad0 = D0.transpose() * lam;
     Eigen::Matrix<double, kInputs, kInputs> G = Eigen::Matrix<double, kInputs, kInputs>::Zero();
     for (int q = 0; q < kInputs; ++q) {
@@ -82,8 +83,8 @@ inline void lagrangianHessian(detail::ShapeConstraints* c, const double* z, cons
       double* x = ShapeConstraints::flatInput(&g, q);
       const double h = 1e-4 * std::max(1.0, std::abs(*x));
       *x += h;
-      if (!c->pointConstraints(g, o2, &other)) continue;
-      c->flatJacobian(g, o2, other, &D);
+      if (!c->pointConstraints(g, o2, &other, &other_attitude)) continue;
+      c->flatJacobian(g, o2, other, other_attitude, &D);
       G.col(q) = (D.transpose() * lam - grad0) / h;
     }
     // Symmetric: an affine input's row from the nonlinear inputs' columns.
@@ -109,8 +110,8 @@ inline void lagrangianHessian(detail::ShapeConstraints* c, const double* z, cons
     for (int side = 0; side < 2 && ok; ++side) {
       const double sign = side == 0 ? 1.0 : -1.0;
       const FlatOutput fs = (side == 0 ? plus : minus).evaluateNormalised(c->grid[j]);
-      if (!(ok = c->pointConstraints(fs, o2, &other))) break;
-      c->flatJacobian(fs, o2, other, &D);
+      if (!(ok = c->pointConstraints(fs, o2, &other, &other_attitude))) break;
+      c->flatJacobian(fs, o2, other, other_attitude, &D);
       const Eigen::Matrix<double, kInputs, Eigen::Dynamic> As = flatPerPoint(*c, j, T + sign * h_T, &unused);
       grad_T += sign * (As.transpose() * (D.transpose() * lam)) / (2.0 * h_T);
       second += lam.dot(Eigen::Map<const Rows>(o2));
