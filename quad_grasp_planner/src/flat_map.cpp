@@ -15,7 +15,7 @@ constexpr double kMinThrustAccel = 1e-6;  // |t| below this [m/s^2]: thrust dire
 constexpr double kMinCosRoll = 1e-6;
 constexpr double kMinCosPitch = 1e-6;
 
-bool allFinite(const FlatOutput& f) {
+inline bool allFinite(const FlatOutput& f) {
   return f.position.allFinite() && f.velocity.allFinite() && f.acceleration.allFinite() &&
          f.jerk.allFinite() && f.snap.allFinite() && std::isfinite(f.yaw) &&
          std::isfinite(f.yaw_rate) && std::isfinite(f.yaw_acceleration);
@@ -30,7 +30,7 @@ struct YawTerms {
   double y_b_dot_x_c, z_b_dot_x_c;
 };
 
-YawTerms yawTerms(const Eigen::Matrix3d& R, double cos_yaw, double sin_yaw) {
+inline YawTerms yawTerms(const Eigen::Matrix3d& R, double cos_yaw, double sin_yaw) {
   const Eigen::Vector3d x_c(cos_yaw, sin_yaw, 0.0);
   const Eigen::Vector3d y_c(-sin_yaw, cos_yaw, 0.0);
   return {R.col(1).dot(y_c), y_c.dot(R.col(2)), R.col(0).dot(x_c), R.col(1).dot(x_c),
@@ -44,7 +44,7 @@ struct YawTermRates {
   double n_dot, c1_dot, c2_dot;
 };
 
-YawTermRates yawTermRates(const YawTerms& k, const Eigen::Vector3d& w, double yaw_rate) {
+inline YawTermRates yawTermRates(const YawTerms& k, const Eigen::Vector3d& w, double yaw_rate) {
   const double p = w.x(), q = w.y(), r = w.z();
   return {p * k.c1 - yaw_rate * k.y_b_dot_x_c,   // n_dot (x_B . y_C = 0)
           -yaw_rate * k.z_b_dot_x_c - p * k.n,   // c1_dot

@@ -14,6 +14,23 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// (x_i, y_i) <- (c x_i + s y_i, -s x_i + c y_i) for n pairs of two arrays that do not overlap. A large share
+// of a QP's fixed cost: a warm start adds some fifty rows, each by up to n rotations of J's columns of length
+// n. With AVX2 where the CPU has it (a clone chosen at load time), four pairs at a time: the same products
+// and sums per element either way (FMA is a separate ISA flag, not enabled), so the same bits.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define QUAD_GRASP_AVX2_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define QUAD_GRASP_AVX2_CLONES
+#endif
+QUAD_GRASP_AVX2_CLONES void rotatePairs(double c, double s, double* __restrict x, double* __restrict y, int n) {
+  for (int i = 0; i < n; ++i) {
+    const double u = x[i], v = y[i];
+    x[i] = c * u + s * v;
+    y[i] = -s * u + c * v;
+  }
+}
+
 // A plane rotation (c, s) taking (a, b) to (hypot(a, b), 0).
 struct Rotation {
   double c = 1.0, s = 0.0;
@@ -21,15 +38,13 @@ struct Rotation {
     const double h = std::sqrt(a * a + b * b);  // (no overflow at these magnitudes; hypot is slower)
     return h > 0.0 ? Rotation{a / h, b / h} : Rotation{};
   }
-  void apply(double* x, double* y) const { apply(x, y, 1); }
-  // To n pairs (x_i, y_i) of two arrays that do not overlap (J's columns; vectorised).
-  void apply(double* __restrict x, double* __restrict y, int n) const {
-    for (int i = 0; i < n; ++i) {
-      const double u = x[i], v = y[i];
-      x[i] = c * u + s * v;
-      y[i] = -s * u + c * v;
-    }
+  void apply(double* x, double* y) const {
+    const double u = *x, v = *y;
+    *x = c * u + s * v;
+    *y = -s * u + c * v;
   }
+  // To n pairs (x_i, y_i) of two arrays that do not overlap (J's columns; vectorised).
+  void apply(double* __restrict x, double* __restrict y, int n) const { rotatePairs(c, s, x, y, n); }
 };
 
 }  // namespace

@@ -103,16 +103,6 @@ Eigen::Vector4d VehicleParams::wrenchFromRotorForces(const Eigen::Vector4d& forc
   return allocationMatrix() * forces;
 }
 
-Eigen::Vector4d VehicleParams::rotorForcesFromWrench(double thrust,
-                                                     const Eigen::Vector3d& torque_B) const {
-  // Closed-form inverse of allocationMatrix().
-  const double l = arm_length, c = drag_to_thrust;
-  const double u1 = thrust, u2 = torque_B.x(), u3 = torque_B.y(), u4 = torque_B.z();
-  const double common = 0.25 * u1, yaw = 0.25 * u4 / c;
-  return Eigen::Vector4d(common - 0.5 * u3 / l + yaw, common + 0.5 * u2 / l - yaw,
-                         common + 0.5 * u3 / l + yaw, common - 0.5 * u2 / l - yaw);
-}
-
 Eigen::Vector4d rotorSpeedsFromForces(const Eigen::Vector4d& forces, double thrust_coefficient) {
   return (forces.array().max(0.0) / thrust_coefficient).sqrt().matrix();
 }

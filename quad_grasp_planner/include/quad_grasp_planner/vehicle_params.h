@@ -51,7 +51,15 @@ struct VehicleParams {
   // Thrust u1 [N] and body torque (u2, u3, u4) [N m] from the four rotor forces [N].
   Eigen::Vector4d wrenchFromRotorForces(const Eigen::Vector4d& forces) const;
   // The unique rotor forces that produce thrust u1 [N] and body torque [N m] (no saturation).
-  Eigen::Vector4d rotorForcesFromWrench(double thrust, const Eigen::Vector3d& torque_B) const;
+  // (Inline: the flat map calls it at every sample of every shaping's constraints.)
+  Eigen::Vector4d rotorForcesFromWrench(double thrust, const Eigen::Vector3d& torque_B) const {
+    // Closed-form inverse of allocationMatrix().
+    const double l = arm_length, c = drag_to_thrust;
+    const double u1 = thrust, u2 = torque_B.x(), u3 = torque_B.y(), u4 = torque_B.z();
+    const double common = 0.25 * u1, yaw = 0.25 * u4 / c;
+    return Eigen::Vector4d(common - 0.5 * u3 / l + yaw, common + 0.5 * u2 / l - yaw,
+                           common + 0.5 * u3 / l + yaw, common - 0.5 * u2 / l - yaw);
+  }
 };
 
 // Rotor speeds [rad/s] from rotor forces [N] through F_i = k_F w_i^2 (thesis eq. 2.6), with the
