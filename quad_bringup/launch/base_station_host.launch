@@ -10,8 +10,8 @@
   <arg name="planning_time_budget" default="1.0"/>
   <arg name="mission_required" default="false" doc="end this launch (and so the base station) with the mission"/>
   <arg name="lockstep" default="false" doc="the split in lockstep (README, Lockstep): sets /lockstep before these nodes start; run sim.launch with lockstep:=true real_time_factor:=0 and its participants"/>
-  <param name="/lockstep" value="$(arg lockstep)"/>
   <arg name="planner_preset" default="default" doc="base_station.launch's: default or frontier (README, Optimality)"/>
+  <param name="/lockstep" value="$(arg lockstep)"/>
   <include file="$(find quad_bringup)/launch/base_station.launch">
     <arg name="planning_time_budget" value="$(arg planning_time_budget)"/>
     <arg name="planner_preset" value="$(arg planner_preset)"/>
